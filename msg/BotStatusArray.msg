@@ -1,0 +1,3 @@
+# Every bot the rescue centre knows, published latched on /rescue/status.
+Header header
+BotStatus[] bots

@@ -1,0 +1,5 @@
+"""Install the ROS-free core library city_rescue (see src/city_rescue)."""
+from catkin_pkg.python_setup import generate_distutils_setup
+from setuptools import setup
+
+setup(**generate_distutils_setup(packages=["city_rescue"], package_dir={"": "src"}))

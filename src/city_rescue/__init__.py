@@ -1,0 +1,1 @@
+"""City Rescue core: ROS-free algorithms (maps, classifier, controllers, FSM, simulator)."""
