@@ -16,6 +16,19 @@ catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime std_msgs)
 
 # Python nodes and tools (catkin_lint fails the tests when one is missing here).
 catkin_install_python(PROGRAMS
+  scripts/rescue_viz_node
+  scripts/fsm_node
+  scripts/car_cmd_switch_node
+  scripts/kinematics_node
+  scripts/topic_relay_node
+  scripts/city_map
+  scripts/city_sim_node
+  scripts/inject_fault
+  scripts/bench_sim
+  scripts/rescue_center_node
+  scripts/rescue_agent_node
+  scripts/rescue_status
+  scripts/bench_rescue_center
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # Shell tools.

@@ -5,6 +5,9 @@ Inverse: car command (v, omega) -> wheel duty cycles, as dt-car-interface did in
 """
 from dataclasses import dataclass, fields
 
+# Keys of a Duckietown calibration file that carry no kinematics parameter.
+METADATA_KEYS = frozenset({"calibration_time"})
+
 
 @dataclass(frozen=True)
 class KinematicsParams:
@@ -18,16 +21,30 @@ class KinematicsParams:
     omega_max: float = 8.0    # rad/s
 
     @classmethod
-    def from_dict(cls, values, source="kinematics parameters"):
-        """Build from a calibration dict; missing keys keep their defaults, unknown keys are refused."""
+    def from_dict(cls, values, source="kinematics parameters", base=None):
+        """Build from a calibration dict; missing keys keep the values of `base` (default: the
+        defaults), unknown keys and values that make the wheels undrivable are refused."""
         known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
+        unknown = sorted(set(values) - known - METADATA_KEYS)
         if unknown:
             raise ValueError("%s: unknown keys %s (known: %s)" % (source, unknown, sorted(known)))
+        merged = {f.name: getattr(base or cls(), f.name) for f in fields(cls)}
         try:
-            return cls(**{key: float(value) for key, value in values.items()})
+            merged.update({key: float(value) for key, value in values.items() if key in known})
         except (TypeError, ValueError) as err:
             raise ValueError("%s: non-numeric value (%s)" % (source, err))
+        params = cls(**merged)
+        params.check(source)
+        return params
+
+    def check(self, source="kinematics parameters"):
+        """Refuse values that would divide by zero or invert a wheel."""
+        for name in ("baseline", "radius", "k", "limit", "v_max", "omega_max"):
+            if not getattr(self, name) > 0:
+                raise ValueError("%s: %s must be > 0, got %r" % (source, name, getattr(self, name)))
+        if not (self.gain - abs(self.trim)) > 0:
+            raise ValueError("%s: gain %r with trim %r drives a wheel backwards (need gain > |trim|)"
+                             % (source, self.gain, self.trim))
 
 
 def _clip(value, bound):

@@ -1,0 +1,21 @@
+# rescue_center_node (/rescue/rescue_center). Defaults reproduce the 2019 rescue centre.
+# map_file is set by launch/rescue_server.launch (default: the AMoD lab map).
+
+# Bots classified and rescued: "all" or a list of bot numbers. 2019 watched no bot until
+# `rosparam set /rescue/rescue_center/add_duckiebot N`; remove_duckiebot N stops watching.
+monitored: []
+add_duckiebot: -1
+remove_duckiebot: -1
+
+distress:
+  stuck_time: 10.0              # s without moving before STUCK_GENERAL / STUCK_IN_INTERSECTION
+  intersection_wait_time: 30.0  # s allowed stationary in INTERSECTION_COORDINATION / _CONTROL
+  max_heading_error_deg: 70.0   # WRONG_HEADING on straights (2019 code: 70; report text: 90)
+  movement_threshold: 0.5       # m; 2019 launch dist_thres 0.5, compared against metres
+
+cslam_fallback_after: 2.0       # s without a /simple_loc_bots pose before /cslam_markers is used
+spawn_agents: true              # start and supervise one rescue_agent_node per monitored bot
+agent_restart_delay: 1.0        # s between noticing a dead agent and restarting it
+agent_output: log               # log | screen (agent console output)
+supervision_rate: 4.0           # Hz: agent supervision, add/remove/trigger params
+status_rate: 2.0                # Hz: /rescue/status refresh (also published on every change)

@@ -1,0 +1,45 @@
+# city_sim (scripts/city_sim_node): the simulated lab. Loaded as private parameters by
+# launch/sim_lab.launch; the map, bots, seed and rtf come from the launch arguments.
+physics_rate: 50.0        # Hz of sim time: physics steps and /clock messages
+control_rate: 25.0        # Hz of sim time: simulated lane controller (car_cmd) and FSM events
+ground_truth_rate: 20.0   # Hz of sim time: /sim/ground_truth
+marker_rate: 5.0          # Hz of sim time: /sim/markers
+lane_offset: 0.165        # m from the road edge to the lane centre (physical markings)
+start_time: 100.0         # s: first /clock value (0 would read as "no time yet" to rospy)
+duration: 0.0             # sim s after which the node exits (0: run until shut down)
+bot_nodes: true           # true: the real fsm/car_cmd_switch/kinematics nodes close the loop
+start_lane_following: true  # call /<veh>/fsm_node/set_state LANE_FOLLOWING once per bot
+lockstep: true            # wait (wall time) for each car_cmd's wheels_cmd before time runs on
+lockstep_timeout: 0.05    # s of wall time
+world:
+  noise_d: 0.005            # m, std of the simulated lane pose d
+  noise_phi: 0.02           # rad, std of the simulated lane pose phi
+  lane_lost_distance: 0.15  # m: farther from its lane the simulated perception stops the bot
+  lane_lost_heading_deg: 60.0
+  in_lane_distance: 0.115   # m: truth in_lane needs the axis within half a lane width ...
+  in_lane_heading_deg: 30.0 # ... and the heading within this of the lane direction
+  follow_distance: 0.30     # m axis to axis: simulated vehicle detection stops the follower
+  follower:                 # PI law of interfaces.md section 6 (2020 gains)
+    v_bar: 0.19
+    k_d: -6.0
+    k_theta: -5.0
+    k_Id: -0.3
+    d_limit: 0.2615
+    integral_limit: 0.3
+    curvature_feedforward: true
+  intersection:
+    stop_line_distance: 0.07  # m of the approach lane left when the wheel axis stops
+    wait_min: 2.0             # s in INTERSECTION_COORDINATION
+    wait_max: 5.0
+    resend_period: 1.0        # s between repeats of an event the FSM has not answered
+  motors:                   # the physical plant (kinematics.yaml is the bot's own belief)
+    radius: 0.0318
+    baseline: 0.1
+    k: 27.0
+    trim: 0.0               # > 0: right wheel faster than commanded, left slower
+    lag: 0.0                # s, first-order motor time constant
+  faults:
+    off_road_min_push: 0.20
+    off_road_max_push: 0.90
+    crash_speed: 0.2
+    crash_timeout: 20.0

@@ -1,0 +1,25 @@
+# Simulated watchtowers and cslam (scripts/sim_watchtowers_node), numbers of
+# /work/shared/reference/watchtowers.md. The tower poses themselves come from
+# config/watchtowers/<map>.yaml (~watchtowers_file, set by the launch file).
+seed: 0
+publish_detection_arrays: true
+marker_rate_hz: 10.0          # /cslam_markers, as the 2019 cslam
+delivery_rate_hz: 100.0       # detections leave on time even between ground-truth messages (20 Hz)
+observer:
+  tag_size: 0.065             # black-square edge, m
+  tag_height: 0.13            # above the floor, m (DB19)
+  tag_yaw_deg: 0.0            # tag x axis along the bot heading
+  noise_px_centre: 0.2        # corner noise std dev, px, at the image centre ...
+  noise_px_edge: 0.5          # ... growing to this in the image corners
+  max_obliquity_deg: 70.0     # tag normal vs line of sight beyond which nothing is decoded
+  min_side_px: 8.0            # smaller tags are not decoded
+  border_px: 2.0              # every corner at least this far inside the image
+  rate_hz: [15.0, 20.0]       # frames per second, drawn per tower
+  latency_s: [0.15, 0.25]     # image time -> server, drawn per frame
+cslam:
+  tower_position_error_m: 0.04
+  tower_angle_error_deg: 3.0
+  bot_position_error_m: 0.02
+  bot_heading_error_deg: 3.0
+  refresh_s: 5.0              # one graph optimisation every 5 s ...
+  lag_s: [2.0, 4.0]           # ... whose result is this old when it comes out

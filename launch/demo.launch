@@ -1,0 +1,46 @@
+<!-- The whole simulated lab on one master, under simulated time: the lab server
+     (rescue_server.launch: simple_localization + rescue centre, every bot monitored),
+     the simulator with every bot's real Duckiebot-side nodes (sim_lab.launch) and the
+     simulated watchtowers + cslam (sim_watchtowers_node). scripts/demo and
+     scripts/scenarios start it on a free port and drive the faults; by hand:
+       roslaunch -p 11411 city_rescue demo.launch bots:=3 seed:=1 rtf:=1.0 [rviz:=true] -->
+<launch>
+  <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml"/>
+  <arg name="watchtowers" default="$(find city_rescue)/config/watchtowers/ethz_amod_lab_k31.yaml"
+       doc="config/watchtowers/<map name>.yaml of the map"/>
+  <arg name="bots" default="3" doc="a count N (bots 1..N) or a list of bot numbers, e.g. '2,5'"/>
+  <arg name="seed" default="0"/>
+  <arg name="rtf" default="1.0" doc="sim s per wall s; 0: as fast as the CPU allows"/>
+  <arg name="monitored" default="all"/>
+  <arg name="localization_mode" default="full_chain"/>
+  <arg name="rviz" default="false"/>
+  <arg name="output" default="log"/>
+
+  <param name="/use_sim_time" value="true"/>
+
+  <include file="$(find city_rescue)/launch/rescue_server.launch">
+    <arg name="map" value="$(arg map)"/>
+    <arg name="monitored" value="$(arg monitored)"/>
+    <arg name="localization_mode" value="$(arg localization_mode)"/>
+  </include>
+
+  <include file="$(find city_rescue)/launch/sim_lab.launch">
+    <arg name="map" value="$(arg map)"/>
+    <arg name="bots" value="$(arg bots)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="rtf" value="$(arg rtf)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+
+  <node pkg="city_rescue" type="sim_watchtowers_node" name="sim_watchtowers" output="$(arg output)"
+        required="true">
+    <rosparam command="load" file="$(find city_rescue)/config/sim_watchtowers.yaml"/>
+    <param name="watchtowers_file" value="$(arg watchtowers)"/>
+    <param name="seed" value="$(arg seed)"/>
+  </node>
+
+  <include if="$(arg rviz)" file="$(find city_rescue)/launch/rviz.launch">
+    <arg name="map" value="$(arg map)"/>
+    <arg name="watchtowers" value="$(arg watchtowers)"/>
+  </include>
+</launch>

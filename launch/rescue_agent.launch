@@ -1,0 +1,16 @@
+<launch>
+  <!-- One rescue agent, for running agents by hand (the rescue centre normally starts them
+       itself; set its spawn_agents: false then).
+       Usage: roslaunch city_rescue rescue_agent.launch botID:=26 -->
+  <arg name="botID" doc="bot number N: drives autobotNN, node /rescue/rescue_agents/rescue_agent_N"/>
+  <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml"/>
+  <arg name="agent_config" default="$(find city_rescue)/config/rescue_agent.yaml"/>
+
+  <group ns="rescue/rescue_agents">
+    <node pkg="city_rescue" type="rescue_agent_node" name="rescue_agent_$(arg botID)" output="screen">
+      <rosparam command="load" file="$(arg agent_config)"/>
+      <param name="bot_number" value="$(arg botID)"/>
+      <param name="map_file" value="$(arg map)"/>
+    </node>
+  </group>
+</launch>

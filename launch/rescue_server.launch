@@ -1,0 +1,27 @@
+<launch>
+  <!-- Lab server: simple_localization and the rescue centre (which starts one rescue agent
+       per monitored bot itself, under /rescue/rescue_agents).
+       Usage: roslaunch city_rescue rescue_server.launch monitored:=all
+              roslaunch city_rescue rescue_server.launch monitored:="[26, 27]" localization_mode:=legacy -->
+  <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml" doc="city map (gd1 YAML)"/>
+  <arg name="monitored" default="[]"
+       doc="bots rescued: all, or a YAML list of numbers; [] (2019) waits for ~add_duckiebot"/>
+  <arg name="localization_mode" default="full_chain" doc="simple_localization ~mode (full_chain | legacy)"/>
+  <arg name="with_localization" default="true" doc="false: poses come from elsewhere (tests, bags)"/>
+  <arg name="center_config" default="$(find city_rescue)/config/rescue_center.yaml"/>
+  <arg name="agent_config" default="$(find city_rescue)/config/rescue_agent.yaml"
+       doc="parameters the centre gives every rescue agent it starts"/>
+
+  <include if="$(arg with_localization)" file="$(find city_rescue)/launch/simple_localization.launch">
+    <arg name="mode" value="$(arg localization_mode)"/>
+  </include>
+
+  <group ns="rescue">
+    <node pkg="city_rescue" type="rescue_center_node" name="rescue_center" required="true" output="screen">
+      <rosparam command="load" file="$(arg center_config)"/>
+      <rosparam command="load" file="$(arg agent_config)" ns="agent"/>
+      <param name="map_file" value="$(arg map)"/>
+      <rosparam param="monitored" subst_value="true">$(arg monitored)</rosparam>
+    </node>
+  </group>
+</launch>

@@ -1,0 +1,92 @@
+"""A bot's floor pose from one tag detection: the full chain and the 2019 planar recipe.
+
+Full chain: T_map_base = T_map_cam * T_cam_tag * T_tag_base, with T_tag_base from the
+tag's mount on the bot (height 0.13 m, tag z pointing down, tag x to the bot's right by
+default). With `upright` (default) the bot is taken to stand on the floor: the heading
+comes from the chain's rotation, the position is the tag's map position minus the mount
+offset turned by that heading. That equals the plain chain for a level tag and stays
+right when AprilTag flips a roof tag's tilt, which would otherwise move the footprint
+by 0.13 m * sin(tilt).
+
+Legacy (2019): the tower's planar pose (x, y, psi = heading of the image-right axis),
+the tag's camera-frame x/y taken as floor offsets (depth ignored), heading = yaw of
+R_tag^T * Rz(psi) * Rz(90 deg). Biased by 8-39 cm for towers pitched 80-60 deg.
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from city_rescue.pose_math import (
+    invert_transform, make_transform, rot_z, rotation_from_rpy, wrap_angle, yaw_of)
+
+# apriltag_ros tag frames are the AprilTag library's turned 180 deg about x (watchtowers.md):
+# camera_from_tag (library) = camera_from_tag (apriltag_ros) @ APRILTAG_ROS_TO_LIBRARY.
+APRILTAG_ROS_TO_LIBRARY = make_transform(np.diag([1.0, -1.0, -1.0]))
+
+
+@dataclass(frozen=True)
+class TagMount:
+    """Where the roof tag sits on the bot (base footprint frame: x forward, z up)."""
+
+    x: float = 0.0
+    y: float = 0.0
+    height: float = 0.13
+    roll_deg: float = 180.0   # tag z points down, like floor tags (Rz * Rx(180))
+    pitch_deg: float = 0.0
+    yaw_deg: float = -90.0    # tag x points to the bot's right, tag top forward
+
+    @property
+    def base_from_tag(self):
+        rotation = rotation_from_rpy(*(math.radians(a) for a in
+                                       (self.roll_deg, self.pitch_deg, self.yaw_deg)))
+        return make_transform(rotation, (self.x, self.y, self.height))
+
+    @property
+    def tag_from_base(self):
+        return invert_transform(self.base_from_tag)
+
+
+@dataclass(frozen=True)
+class FloorPose:
+    """A bot footprint pose in the map: x, y (m), heading (rad), and checks on it."""
+
+    x: float
+    y: float
+    heading: float
+    z: float = 0.0          # footprint height the chain gives (0 when all is consistent)
+    tilt: float = 0.0       # angle of the chain's base z axis from vertical, rad
+
+
+def full_chain_pose(map_from_camera, camera_from_tag, mount, upright=True):
+    """Bot footprint pose from the tower's 6-DoF pose and one tag detection."""
+    map_from_tag = map_from_camera @ camera_from_tag
+    map_from_base = map_from_tag @ mount.tag_from_base
+    rotation = map_from_base[:3, :3]
+    heading = yaw_of(rotation)
+    tilt = math.acos(max(-1.0, min(1.0, rotation[2, 2])))
+    if not upright:
+        x, y, z = map_from_base[:3, 3]
+        return FloorPose(float(x), float(y), heading, float(z), tilt)
+    offset = rot_z(heading) @ np.array([mount.x, mount.y, mount.height])
+    x, y, z = map_from_tag[:3, 3] - offset
+    return FloorPose(float(x), float(y), heading, float(z), tilt)
+
+
+def legacy_pose(tower_x, tower_y, tower_psi, camera_from_tag):
+    """The 2019 planar recipe (tower_psi = floor heading of image right, rad)."""
+    tx, ty = camera_from_tag[0, 3], camera_from_tag[1, 3]
+    c, s = math.cos(tower_psi), math.sin(tower_psi)
+    x = tower_x + c * tx + s * ty
+    y = tower_y + s * tx - c * ty
+    composed = camera_from_tag[:3, :3].T @ rot_z(tower_psi) @ rot_z(math.pi / 2.0)
+    return FloorPose(float(x), float(y), wrap_angle(yaw_of(composed)))
+
+
+def straight_down_camera(x, y, z, psi):
+    """6-DoF stand-in for a tower known only by its planar pose (yaw-only cslam marker).
+
+    A camera looking straight down with image right at heading `psi`: the full chain
+    then gives the 2019 recipe's floor position, plus the real depth.
+    """
+    return make_transform(rot_z(psi) @ np.diag([1.0, -1.0, -1.0]), (x, y, z))

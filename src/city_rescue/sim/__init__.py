@@ -1,0 +1,1 @@
+"""Simulated lab (ROS-free core): lane graph, bot physics, lane following, intersections, faults."""

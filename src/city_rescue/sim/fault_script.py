@@ -1,0 +1,128 @@
+"""A script of faults for the simulated lab: what to inject, when, and into which bot.
+
+Each planned fault has an earliest time and the situation it needs (a bot crossing an
+intersection for `freeze_in_intersection`, on a straight for `turn_around`, ...). At
+every ground-truth snapshot `due()` picks, among the bots free for it (healthy, not in
+an open fault), one in the wanted situation, with a seeded RNG. A fault that finds no
+bot within `give_up_s` is skipped, so a run never hangs on an unlucky layout.
+"""
+import math
+from dataclasses import dataclass
+
+from city_rescue.sim.scoring import FAULT_KINDS, tile_class
+
+TILE_WANTS = ("any", "straight", "curve", "intersection")
+
+# The FSM state each kind needs (None: any driving state).
+_NEEDS_STATE = {
+    "off_road": "LANE_FOLLOWING",
+    "turn_around": "LANE_FOLLOWING",
+    "stall": "LANE_FOLLOWING",
+    "freeze_in_intersection": "INTERSECTION_CONTROL",
+    "hold_at_stop_line": "LANE_FOLLOWING",
+    "crash": "LANE_FOLLOWING",
+    "hide": "LANE_FOLLOWING",
+}
+_DEFAULT_TILE = {"freeze_in_intersection": "intersection", "turn_around": "straight"}
+
+
+@dataclass
+class PlannedFault:
+    at: float                   # earliest time, s after the script started
+    kind: str
+    tile: str = "any"           # any, straight, curve, intersection
+    bot: str = ""               # a given bot, or "" for any free one
+    other_bot: str = ""         # crash partner, or "" for the free bot nearest to `bot`
+    give_up_s: float = 60.0
+
+    def __post_init__(self):
+        if self.kind not in FAULT_KINDS:
+            raise ValueError("unknown fault kind %r (known: %s)" % (self.kind, ", ".join(FAULT_KINDS)))
+        if self.kind in _DEFAULT_TILE and self.tile == "any":
+            self.tile = _DEFAULT_TILE[self.kind]
+        if self.tile not in TILE_WANTS:
+            raise ValueError("fault %s: tile must be one of %s, got %r" % (self.kind, TILE_WANTS, self.tile))
+
+    @classmethod
+    def from_dict(cls, values, source="fault script"):
+        known = set(cls.__dataclass_fields__)
+        unknown = sorted(set(values) - known)
+        if unknown or "at" not in values or "kind" not in values:
+            raise ValueError("%s: a fault needs 'at' and 'kind' (optional %s), got %s"
+                             % (source, sorted(known - {"at", "kind"}), sorted(values)))
+        return cls(at=float(values["at"]), kind=str(values["kind"]), tile=str(values.get("tile", "any")),
+                   bot=str(values.get("bot", "")), other_bot=str(values.get("other_bot", "")),
+                   give_up_s=float(values.get("give_up_s", 60.0)))
+
+
+def suits(kind, tile, truth):
+    """Whether a bot's ground truth is the situation a planned fault needs."""
+    if truth.fault or not truth.on_road or not truth.in_lane or truth.in_collision:
+        return False
+    if truth.fsm_state != _NEEDS_STATE[kind]:
+        return False
+    if kind == "hold_at_stop_line" and tile_class(truth.tile_kind) == "intersection":
+        return False            # it must still reach the next stop line
+    return tile == "any" or tile_class(truth.tile_kind) == tile
+
+
+class FaultScript:
+    """Hands out planned faults as the situation allows; deterministic for a seed."""
+
+    def __init__(self, plan, rng, start_time=0.0):
+        self.pending = sorted(plan, key=lambda f: f.at)
+        self.start_time = start_time
+        self.skipped = []
+        self._rng = rng
+
+    @property
+    def done(self):
+        return not self.pending
+
+    def due(self, now, truths, is_free):
+        """[(planned, veh, other_veh)] to inject now. truths: SimBotTruth-likes; is_free(veh) -> bool."""
+        elapsed = now - self.start_time
+        chosen, taken = [], set()
+        for planned in list(self.pending):
+            if planned.at > elapsed:
+                break
+            free = [t for t in truths if is_free(t.veh) and t.veh not in taken]
+            candidates = [t for t in free if suits(planned.kind, planned.tile, t)
+                          and (not planned.bot or t.veh == planned.bot)]
+            other = ""
+            if planned.kind == "crash":
+                candidates, partner_of = self._with_partner(candidates, free, planned)
+            if candidates:
+                truth = candidates[int(self._rng.integers(len(candidates)))]
+                if planned.kind == "crash":
+                    other = partner_of[truth.veh]
+                    taken.add(other)
+                taken.add(truth.veh)
+                chosen.append((planned, truth.veh, other))
+                self.pending.remove(planned)
+            elif elapsed - planned.at > planned.give_up_s:
+                self.skipped.append(planned)
+                self.pending.remove(planned)
+        return chosen
+
+    @staticmethod
+    def _with_partner(candidates, free, planned):
+        """Crash candidates that have a partner; the partner is the nearest other free bot."""
+        partner_of = {}
+        for truth in candidates:
+            others = [t for t in free if t.veh != truth.veh and not t.fault
+                      and (not planned.other_bot or t.veh == planned.other_bot)]
+            if others:
+                nearest = min(others, key=lambda t: math.hypot(t.x - truth.x, t.y - truth.y))
+                partner_of[truth.veh] = nearest.veh
+        return [t for t in candidates if t.veh in partner_of], partner_of
+
+
+def demo_plan(duration_s):
+    """Every fault kind once, spread over the run (the demo's default script)."""
+    kinds = ["off_road", "stall", "turn_around", "hold_at_stop_line", "freeze_in_intersection",
+             "crash", "hide"]
+    tiles = {"off_road": "straight", "stall": "curve"}
+    spacing = max(5.0, 0.6 * duration_s / len(kinds))
+    return [PlannedFault(at=10.0 + k * spacing, kind=kind, tile=tiles.get(kind, "any"),
+                         give_up_s=max(30.0, spacing)) for k, kind in enumerate(kinds)]

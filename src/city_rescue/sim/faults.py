@@ -1,0 +1,201 @@
+"""Faults the simulated lab can inject, one per distress the rescue must handle.
+
+- off_road: the bot is pushed sideways off the road, onto the asphalt/floor tile
+  beside its lane (right side first), heading kept, wheels stopped.
+- turn_around: the bot is turned 180 deg in place, in its lane.
+- stall: the motors deliver nothing, whatever is commanded.
+- freeze_in_intersection: the motors stop half-way through the bot's next
+  intersection crossing (at once when it is crossing), FSM left in INTERSECTION_CONTROL.
+- hold_at_stop_line: at its next (or current) stop line the bot never gets intersection_go.
+- crash: the bot and another one (the nearest when none is named) drive at each
+  other until they touch, then their motors stop.
+- hide: the bot stays physically normal but no tower sees it (truth fault "hide").
+- clear: remove any fault of the bot.
+
+The physical part of every fault ends when the bot's FSM enters LANE_RECOVERY (the
+rescue has taken it over). The record (truth `fault`, `fault_since` = sim time the
+fault took effect) stays until the bot is back in LANE_FOLLOWING after that rescue;
+"hide" stays until "clear". A fault that waits for an intersection is "armed": it
+is recorded only when it takes effect.
+"""
+import math
+from dataclasses import dataclass
+
+from city_rescue.kinematics import inverse
+from city_rescue.sim.bot import footprint_corners
+from city_rescue.sim.intersection import CROSSING, WAITING
+from city_rescue.sim.lane_graph import DRIVABLE_KINDS, wrap_angle
+
+KINDS = ("off_road", "turn_around", "stall", "freeze_in_intersection", "hold_at_stop_line",
+         "crash", "hide", "clear")
+
+
+@dataclass
+class FaultParams:
+    off_road_min_push: float = 0.20   # m, lateral push search range for off_road
+    off_road_max_push: float = 0.90
+    crash_speed: float = 0.2          # m/s of both bots of a crash
+    crash_timeout: float = 20.0       # s: a crash that has not touched by then just stops both
+
+
+@dataclass
+class FaultState:
+    kind: str = ""          # recorded (effective) fault
+    since: float = 0.0
+    armed: str = ""         # waits for an intersection
+    locked: bool = False    # motors deliver nothing
+    crash_partner: int = None
+    hidden: bool = False
+
+
+def _record(world, bot, kind, detail=""):
+    bot.fault.kind, bot.fault.since = kind, world.now
+    world.fault_log.append((world.now, bot.number, kind, detail))
+
+
+def inject(world, kind, number, other=None):
+    """Apply a fault; returns (success, message)."""
+    if kind not in KINDS:
+        return False, "unknown fault kind %r (known: %s)" % (kind, ", ".join(KINDS))
+    if number not in world.bots:
+        return False, "no simulated bot %s" % number
+    bot = world.bots[number]
+    return _INJECTORS[kind](world, bot, other)
+
+
+def _off_road(world, bot, _other):
+    body, graph, p = bot.body, world.graph, world.params.fault
+    heading = bot.projection.heading if bot.projection is not None else body.theta
+    right = (math.sin(heading), -math.cos(heading))
+    steps = int(round((p.off_road_max_push - p.off_road_min_push) / 0.05)) + 1
+    for side in (1.0, -1.0):
+        for k in range(steps):
+            push = side * (p.off_road_min_push + 0.05 * k)
+            x, y = body.x + push * right[0], body.y + push * right[1]
+            if _off_road_spot_free(world, bot, x, y, body.theta):
+                body.place(x, y, body.theta)
+                body.command(0.0, 0.0)
+                _record(world, bot, "off_road", "pushed %.2f m %s" % (abs(push), "right" if side > 0 else "left"))
+                return True, "%s pushed %.2f m off the road to (%.2f, %.2f)" % (bot.veh, abs(push), x, y)
+    return False, "%s: no asphalt or floor beside its lane" % bot.veh
+
+
+def _off_road_spot_free(world, bot, x, y, theta):
+    graph = world.graph
+    corners = footprint_corners(x, y, theta)
+    for cx, cy in corners + [(x, y)]:
+        tile = graph.tile_at(cx, cy)
+        if tile is None or graph.tile_kind(tile) in DRIVABLE_KINDS or graph.on_road(cx, cy):
+            return False
+    return all(math.hypot(o.body.x - x, o.body.y - y) > 0.3 for o in world.bots.values() if o is not bot)
+
+
+def _turn_around(world, bot, _other):
+    body = bot.body
+    body.place(body.x, body.y, body.theta + math.pi)
+    body.command(0.0, 0.0)
+    _record(world, bot, "turn_around")
+    return True, "%s turned around to heading %.0f deg" % (bot.veh, math.degrees(body.theta))
+
+
+def _stall(world, bot, _other):
+    bot.fault.locked = True
+    _record(world, bot, "stall")
+    return True, "%s motors stalled until its rescue starts" % bot.veh
+
+
+def _freeze(world, bot, _other):
+    if bot.intersection.phase == CROSSING:
+        bot.fault.locked = True
+        _record(world, bot, "freeze_in_intersection")
+        return True, "%s frozen in the intersection" % bot.veh
+    bot.fault.armed = "freeze_in_intersection"
+    return True, "%s will freeze in its next intersection" % bot.veh
+
+
+def _hold(world, bot, _other):
+    bot.intersection.hold = True
+    if bot.intersection.phase == WAITING:
+        _record(world, bot, "hold_at_stop_line")
+        return True, "%s held at its stop line" % bot.veh
+    bot.fault.armed = "hold_at_stop_line"
+    return True, "%s will be held at its next stop line" % bot.veh
+
+
+def _crash(world, bot, other):
+    if other is None:
+        others = [o for o in world.bots.values() if o is not bot]
+        if not others:
+            return False, "crash needs a second bot"
+        partner = min(others, key=lambda o: math.hypot(o.body.x - bot.body.x, o.body.y - bot.body.y))
+    elif other in world.bots and other != bot.number:
+        partner = world.bots[other]
+    else:
+        return False, "crash: no second simulated bot %s" % other
+    for a, b in ((bot, partner), (partner, bot)):
+        a.fault.crash_partner = b.number
+        _record(world, a, "crash", "with %s" % b.veh)
+    return True, "%s and %s drive into each other" % (bot.veh, partner.veh)
+
+
+def _hide(world, bot, _other):
+    bot.fault.hidden = True
+    _record(world, bot, "hide")
+    return True, "%s hidden from every tower" % bot.veh
+
+
+def _clear(world, bot, _other):
+    bot.fault = FaultState()
+    bot.intersection.hold = False
+    bot.body.override = None
+    world.fault_log.append((world.now, bot.number, "clear", ""))
+    return True, "%s has no fault" % bot.veh
+
+
+_INJECTORS = {"off_road": _off_road, "turn_around": _turn_around, "stall": _stall,
+              "freeze_in_intersection": _freeze, "hold_at_stop_line": _hold, "crash": _crash,
+              "hide": _hide, "clear": _clear}
+
+
+def before_physics(world, bot):
+    """Impose the fault on the motors for the coming step."""
+    fault, body = bot.fault, bot.body
+    if fault.crash_partner is not None:
+        partner = world.bots[fault.crash_partner]
+        if partner.number in bot.contacts or world.now - fault.since > world.params.fault.crash_timeout:
+            fault.crash_partner, fault.locked = None, True
+        else:
+            bearing = math.atan2(partner.body.y - body.y, partner.body.x - body.x)
+            omega = 4.0 * wrap_angle(bearing - body.theta)
+            v = world.params.fault.crash_speed if abs(wrap_angle(bearing - body.theta)) < 1.0 else 0.0
+            body.override = inverse(v, omega, world.params.kinematics)
+            return
+    body.override = (0.0, 0.0) if fault.locked else None
+
+
+def after_physics(world, bot):
+    """Arm -> effect for freeze_in_intersection: half-way along the turn."""
+    if bot.fault.armed == "freeze_in_intersection" and bot.intersection.phase == CROSSING:
+        seg = world.graph.segments[bot.segment]
+        if bot.segment == bot.intersection.turn_segment and bot.projection.s >= 0.4 * seg.length:
+            bot.fault.armed, bot.fault.locked = "", True
+            _record(world, bot, "freeze_in_intersection")
+
+
+def after_intersection_update(world, bot):
+    """Arm -> effect for hold_at_stop_line: the bot is waiting at the line."""
+    if bot.fault.armed == "hold_at_stop_line" and bot.intersection.phase == WAITING:
+        bot.fault.armed = ""
+        _record(world, bot, "hold_at_stop_line")
+
+
+def on_fsm_change(world, bot, previous, state):
+    """The rescue takes over (LANE_RECOVERY) and hands back (LANE_FOLLOWING)."""
+    fault = bot.fault
+    if state == "LANE_RECOVERY":
+        fault.locked, fault.armed, fault.crash_partner = False, "", None
+        bot.intersection.hold = False
+        bot.body.override = None
+    elif previous == "LANE_RECOVERY" and state == "LANE_FOLLOWING" and fault.kind and fault.kind != "hide":
+        world.fault_log.append((world.now, bot.number, "recovered", fault.kind))
+        fault.kind, fault.since = "", 0.0

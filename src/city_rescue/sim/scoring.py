@@ -1,0 +1,428 @@
+"""Scoring of rescues in the simulated lab: fault -> detection -> rescue outcome.
+
+The simulator's ground truth is the judge. Each injected fault opens a record; the
+rescue centre's /rescue/status tells when it noticed (distress class != 0 or
+in_rescue) and when its rescue ended; the truth tells how far the bot travelled
+before that, whether it collided meanwhile, and whether the rescue worked: success
+means that after the rescue ended the bot is in LANE_FOLLOWING, in its lane (right
+direction), for `settle_s` (10 s) in a row, and drives on (moves at least `min_drive_m`
+meanwhile: a bot standing still in its lane has not been rescued). Shared by scripts/demo and scripts/scenarios.
+
+Inputs are duck-typed so nodes pass their messages straight in: truth objects have
+the SimBotTruth fields (veh, x, y, tile_kind, on_road, in_lane, in_collision,
+fsm_state, fault), status objects the BotStatus ones (veh, distress_class, in_rescue).
+"""
+from dataclasses import dataclass, field
+
+from city_rescue.distress import (INTERSECTION_FSM_STATES, NORMAL_OPERATION, OUT_OF_LANE,
+                                  STUCK_AT_INTERSECTION, STUCK_GENERAL, STUCK_IN_INTERSECTION,
+                                  WRONG_HEADING, class_name)
+
+BOT_LENGTH = 0.18
+FAULT_KINDS = ("off_road", "turn_around", "stall", "freeze_in_intersection", "hold_at_stop_line",
+               "crash", "hide")
+TELEPORT_STEP_M = 0.1        # a larger jump between two truths is a fault's push, not driving
+
+
+def tile_class(tile_kind):
+    """straight / curve / intersection / off_road: the groups the 2019 report compared."""
+    kind = tile_kind or ""
+    if kind == "straight":
+        return "straight"
+    if kind.startswith("curve"):
+        return "curve"
+    if kind.startswith("3way") or kind == "4way":
+        return "intersection"
+    return "off_road"
+
+
+def expected_class(kind, tile_kind, fsm_state):
+    """The distress class the report's rules give for a fault, from the truth at injection.
+
+    None for `hide`: a bot seen by no tower is not in distress, nothing should be rescued.
+    """
+    if kind == "hide":
+        return None
+    if kind == "off_road":
+        return OUT_OF_LANE
+    if kind == "turn_around":
+        return WRONG_HEADING
+    if kind == "hold_at_stop_line" or fsm_state in INTERSECTION_FSM_STATES:
+        return STUCK_AT_INTERSECTION
+    if kind == "freeze_in_intersection" or tile_class(tile_kind) == "intersection":
+        return STUCK_IN_INTERSECTION
+    return STUCK_GENERAL
+
+
+@dataclass
+class Event:
+    time: float
+    veh: str
+    kind: str           # fault, detected, rescue_started, rescue_ended, success, failed, false_alarm, ...
+    text: str
+
+
+@dataclass
+class FaultRecord:
+    index: int
+    veh: str
+    kind: str
+    injected_at: float                  # the request
+    other_bot: str = ""
+    effective_at: float = None          # the truth first shows the fault
+    tile_kind: str = ""                 # where the bot was then
+    fsm_state: str = ""
+    expected: object = None             # class number; None: no rescue expected (or not in effect yet)
+    detected_at: float = None
+    detected_class: int = None
+    distance_m: float = 0.0             # travelled between injection and detection
+    rescue_started_at: float = None
+    rescue_ended_at: float = None
+    lane_following_since: float = None  # start of the current good stretch after detection
+    succeeded_at: float = None          # time the bot was back in lane following for good
+    result: str = "pending"             # pending, success, failed, not_detected, not_in_effect,
+                                        # no_action (hide: right), rescued_hidden (hide: wrong)
+    reason: str = ""
+    commands: int = 0
+    collisions: int = 0
+    _last_xy: tuple = field(default=None, repr=False)
+    _in_collision: bool = field(default=False, repr=False)
+    _in_rescue: bool = field(default=False, repr=False)
+    _good_start_xy: tuple = field(default=None, repr=False)
+
+    @property
+    def open(self):
+        return self.result == "pending"
+
+    @property
+    def tile(self):
+        return tile_class(self.tile_kind)
+
+    @property
+    def detection_delay(self):
+        if self.detected_at is None:
+            return None
+        return self.detected_at - (self.effective_at if self.effective_at is not None else self.injected_at)
+
+    @property
+    def distance_bot_lengths(self):
+        return self.distance_m / BOT_LENGTH if self.detected_at is not None else None
+
+    @property
+    def rescue_time(self):
+        """Detection -> back in lane following (the start of the 10 s good stretch)."""
+        if self.succeeded_at is None or self.detected_at is None:
+            return None
+        return self.succeeded_at - self.detected_at
+
+    @property
+    def class_correct(self):
+        return self.expected is not None and self.detected_class == self.expected
+
+    def as_dict(self):
+        return {
+            "index": self.index, "bot": self.veh, "kind": self.kind, "other_bot": self.other_bot,
+            "injected_at": self.injected_at, "effective_at": self.effective_at, "tile_kind": self.tile_kind, "tile": self.tile,
+            "fsm_state": self.fsm_state,
+            "expected_class": self.expected, "expected_name": _name(self.expected),
+            "detected": self.detected_at is not None, "detected_class": self.detected_class,
+            "detected_name": _name(self.detected_class), "class_correct": self.class_correct,
+            "detection_delay_s": self.detection_delay, "detection_distance_m": self.distance_m
+            if self.detected_at is not None else None,
+            "detection_distance_bot_lengths": self.distance_bot_lengths,
+            "rescue_started_at": self.rescue_started_at, "rescue_ended_at": self.rescue_ended_at,
+            "success": self.result == "success", "result": self.result, "reason": self.reason,
+            "time_to_lane_following_s": self.rescue_time, "commands": self.commands,
+            "collisions_during_rescue": self.collisions,
+        }
+
+
+def _name(distress_class):
+    return "-" if distress_class is None else class_name(distress_class)
+
+
+@dataclass(frozen=True)
+class ScoringParams:
+    settle_s: float = 10.0            # success: lane following this long ...
+    min_drive_m: float = 0.3          # ... and driving on (a still-stalled bot has not been rescued)
+    effect_timeout_s: float = 60.0    # an armed fault (next intersection) must take effect by then
+    detect_timeout_s: float = 60.0    # after the effect (STUCK_AT_INTERSECTION needs 30 s + pose lag)
+    rescue_timeout_s: float = 120.0   # after detection
+    hide_watch_s: float = 30.0        # a hidden bot is watched this long for unwanted rescues
+
+
+class Scoreboard:
+    """Bookkeeping of one run. Feed it faults, truths, statuses and rescue commands in time order."""
+
+    def __init__(self, params=ScoringParams()):
+        self.params = params
+        self.records = []
+        self.events = []
+        self.false_alarms = []         # (time, veh, class)
+        self._status = {}              # veh -> (distress_class, in_rescue)
+        self._truth = {}               # veh -> latest truth
+        self._written_off = set()      # bots whose rescue failed: their later alarms are not false
+
+    # ---- inputs -------------------------------------------------------------------------
+    def fault_injected(self, now, veh, kind, other_bot=""):
+        """Open a record per bot hit (both bots of a crash); returns the new events.
+
+        Faults that wait for an intersection take effect later: the record's clock
+        (delay, distance, expected class from the situation) starts when the truth
+        first shows the fault.
+        """
+        events = []
+        for hit in [veh] + ([other_bot] if kind == "crash" and other_bot else []):
+            partner = (other_bot if hit == veh else veh) if kind == "crash" else ""
+            record = FaultRecord(len(self.records) + 1, hit, kind, now, other_bot=partner)
+            self.records.append(record)
+            with_other = " with %s" % partner if partner else ""
+            events.append(self._event(now, hit, "fault", "fault %s%s injected" % (kind, with_other)))
+        return events
+
+    def on_truth(self, now, truths):
+        """truths: iterable of SimBotTruth-like objects at sim time `now`."""
+        events = []
+        for truth in truths:
+            self._truth[truth.veh] = truth
+            record = self._open_record(truth.veh)
+            if record is None:
+                continue
+            if record.effective_at is None:
+                if truth.fault != record.kind:
+                    continue
+                events.append(self._take_effect(now, record, truth))
+            self._track_motion(record, truth)
+            events.extend(self._check_outcome(now, record, truth))
+        for record in self.records:
+            if record.open:
+                events.extend(self._check_timeouts(now, record))
+        return events
+
+    def on_status(self, now, statuses):
+        """statuses: iterable of BotStatus-like objects (the rescue centre's view)."""
+        events = []
+        for status in statuses:
+            previous_class, previous_rescue = self._status.get(status.veh, (NORMAL_OPERATION, False))
+            self._status[status.veh] = (status.distress_class, status.in_rescue)
+            alarm = status.distress_class != NORMAL_OPERATION or status.in_rescue
+            was_alarm = previous_class != NORMAL_OPERATION or previous_rescue
+            record = self._open_record(status.veh)
+            if record is None:
+                if alarm and not was_alarm:
+                    events.extend(self._unexplained_alarm(now, status))
+                continue
+            if alarm and record.detected_at is None:
+                record.detected_at = now
+                record.detected_class = status.distress_class
+                verdict = "as expected" if record.class_correct else "expected %s" % _name(record.expected)
+                events.append(self._event(now, status.veh, "detected", "distress detected: %s (%s) after %.1f s, "
+                                          "%.1f bot lengths" % (_name(status.distress_class), verdict,
+                                                                record.detection_delay,
+                                                                record.distance_bot_lengths)))
+            if status.in_rescue and not record._in_rescue:
+                if record.rescue_started_at is None:
+                    record.rescue_started_at = now
+                events.append(self._event(now, status.veh, "rescue_started", "rescue started"))
+                record.lane_following_since = None
+            if record._in_rescue and not status.in_rescue:
+                record.rescue_ended_at = now
+                events.append(self._event(now, status.veh, "rescue_ended",
+                                          "rescue finished after %.1f s, %d commands"
+                                          % (now - record.rescue_started_at, record.commands)))
+            record._in_rescue = status.in_rescue
+        return events
+
+    def on_command(self, now, veh):
+        """One message on /<veh>/lane_recovery_node/car_cmd."""
+        record = self._open_record(veh)
+        if record is not None and record.detected_at is not None:
+            record.commands += 1
+
+    def finish(self, now):
+        """Close every open record at the end of a run."""
+        events = []
+        for record in self.records:
+            if not record.open:
+                continue
+            if record.effective_at is None:
+                events.append(self._close(now, record, "not_in_effect", "the fault never took effect"))
+            elif record.expected is None:
+                events.append(self._close(now, record, "no_action", "no rescue while hidden"))
+            elif record.detected_at is None:
+                events.append(self._close(now, record, "not_detected", "run ended before detection"))
+            else:
+                events.append(self._close(now, record, "failed", "run ended before the bot was back "
+                                                                 "in lane following for %.0f s"
+                                          % self.params.settle_s))
+        return events
+
+    # ---- queries ------------------------------------------------------------------------
+    def busy(self, veh):
+        """A bot with an open record, or written off: no new fault for it."""
+        return self._open_record(veh) is not None or veh in self._written_off
+
+    def healthy(self, veh):
+        status = self._status.get(veh, (NORMAL_OPERATION, False))
+        return not self.busy(veh) and status == (NORMAL_OPERATION, False)
+
+    # ---- internals ----------------------------------------------------------------------
+    def _open_record(self, veh):
+        for record in reversed(self.records):
+            if record.veh == veh and record.open:
+                return record
+        return None
+
+    def _event(self, now, veh, kind, text):
+        event = Event(now, veh, kind, text)
+        self.events.append(event)
+        return event
+
+    def _take_effect(self, now, record, truth):
+        record.effective_at = now
+        record.tile_kind, record.fsm_state = truth.tile_kind, truth.fsm_state
+        record.expected = expected_class(record.kind, truth.tile_kind, truth.fsm_state)
+        record._last_xy = (truth.x, truth.y)
+        expect = "no rescue expected" if record.expected is None else "expect %s" % _name(record.expected)
+        return self._event(now, record.veh, "effect", "fault %s in effect on %s tile (%s); %s"
+                           % (record.kind, truth.tile_kind or "?", truth.fsm_state or "?", expect))
+
+    def _track_motion(self, record, truth):
+        if record.detected_at is None and record._last_xy is not None:
+            step = ((truth.x - record._last_xy[0]) ** 2 + (truth.y - record._last_xy[1]) ** 2) ** 0.5
+            if step < TELEPORT_STEP_M:
+                record.distance_m += step
+        record._last_xy = (truth.x, truth.y)
+        if record.detected_at is not None and truth.in_collision and not record._in_collision:
+            record.collisions += 1
+        record._in_collision = truth.in_collision
+
+    def _check_outcome(self, now, record, truth):
+        if record.expected is None:
+            if record.rescue_started_at is not None:
+                return [self._close(now, record, "rescued_hidden", "a rescue started on a hidden bot")]
+            return []
+        if record.rescue_ended_at is None or record._in_rescue:
+            return []
+        good = truth.fsm_state == "LANE_FOLLOWING" and truth.in_lane and truth.on_road
+        if not good:
+            record.lane_following_since = None
+            return []
+        if record.lane_following_since is None:
+            record.lane_following_since = now
+            record._good_start_xy = (truth.x, truth.y)
+            return []
+        driven = ((truth.x - record._good_start_xy[0]) ** 2 + (truth.y - record._good_start_xy[1]) ** 2) ** 0.5
+        if now - record.lane_following_since >= self.params.settle_s and driven >= self.params.min_drive_m:
+            record.succeeded_at = record.lane_following_since
+            return [self._close(now, record, "success", "back in lane following for %.0f s; rescue time "
+                                "%.1f s" % (self.params.settle_s, record.rescue_time))]
+        return []
+
+    def _check_timeouts(self, now, record):
+        p = self.params
+        if record.effective_at is None:
+            if now - record.injected_at > p.effect_timeout_s:
+                return [self._close(now, record, "not_in_effect", "the fault never took effect")]
+            return []
+        if record.expected is None:
+            if now - record.effective_at >= p.hide_watch_s:
+                return [self._close(now, record, "no_action", "no rescue while hidden")]
+            return []
+        if record.detected_at is None and now - record.effective_at > p.detect_timeout_s:
+            return [self._close(now, record, "not_detected", "not detected within %.0f s" % p.detect_timeout_s)]
+        if record.detected_at is not None and now - record.detected_at > p.rescue_timeout_s:
+            return [self._close(now, record, "failed", "not back in lane following within %.0f s"
+                                % p.rescue_timeout_s)]
+        return []
+
+    def _close(self, now, record, result, reason):
+        record.result, record.reason = result, reason
+        if result in ("failed", "not_detected", "rescued_hidden"):
+            self._written_off.add(record.veh)
+        kind = {"success": "success", "no_action": "ok"}.get(result, "failed")
+        return self._event(now, record.veh, kind, "%s: %s" % (result.replace("_", " "), reason))
+
+    def _unexplained_alarm(self, now, status):
+        if status.veh in self._written_off:
+            return []
+        truth = self._truth.get(status.veh)
+        if truth is not None and (truth.in_collision or not truth.on_road or not truth.in_lane):
+            # A real secondary incident (hit by a faulty bot): the alarm is right, just not scripted.
+            return [self._event(now, status.veh, "secondary", "distress detected without a scripted fault: "
+                                "%s (truth: collision %s, on road %s, in lane %s)"
+                                % (_name(status.distress_class), truth.in_collision, truth.on_road,
+                                   truth.in_lane))]
+        self.false_alarms.append((now, status.veh, status.distress_class))
+        return [self._event(now, status.veh, "false_alarm", "FALSE ALARM: %s on a healthy bot"
+                            % _name(status.distress_class))]
+
+
+def summary_rows(records):
+    """Per distress class and per tile kind: trials, success rate, median rescue time and
+    median detection distance (bot lengths). Records without an expected class (hide,
+    faults that never took effect) are left out."""
+    groups = {}
+    for record in records:
+        if record.expected is None:
+            continue
+        groups.setdefault(("class", _name(record.expected)), []).append(record)
+        groups.setdefault(("tile", record.tile), []).append(record)
+    rows = []
+    for (axis, name), members in sorted(groups.items()):
+        successes = [r for r in members if r.result == "success"]
+        rows.append({
+            "group": axis, "name": name, "trials": len(members), "successes": len(successes),
+            "success_rate": len(successes) / len(members),
+            "detected": sum(r.detected_at is not None for r in members),
+            "class_correct": sum(r.class_correct for r in members),
+            "median_rescue_time_s": _median([r.rescue_time for r in successes]),
+            "median_detection_bot_lengths": _median([r.distance_bot_lengths for r in members
+                                                     if r.detected_at is not None]),
+            "median_commands": _median([r.commands for r in successes]),
+        })
+    return rows
+
+
+def _median(values):
+    values = sorted(v for v in values if v is not None)
+    if not values:
+        return None
+    middle = len(values) // 2
+    return values[middle] if len(values) % 2 else 0.5 * (values[middle - 1] + values[middle])
+
+
+def _fmt(value, pattern):
+    return "-" if value is None else pattern % value
+
+
+def fault_table(records):
+    """The demo's final table, one line per fault, as text."""
+    header = ("#", "t (s)", "bot", "fault", "tile", "detected", "after s", "bot len", "expected",
+              "classified", "rescue", "rescue s", "cmds", "coll")
+    rows = [header]
+    for r in records:
+        rows.append((str(r.index), "%.0f" % r.injected_at, r.veh, r.kind, r.tile_kind or "?",
+                     "yes" if r.detected_at is not None else "no", _fmt(r.detection_delay, "%.1f"),
+                     _fmt(r.distance_bot_lengths, "%.1f"), _name(r.expected), _name(r.detected_class),
+                     r.result, _fmt(r.rescue_time, "%.1f"), str(r.commands), str(r.collisions)))
+    return _format_rows(rows)
+
+
+def summary_table(rows):
+    header = ("group", "name", "trials", "success", "rate", "detected", "class ok", "median rescue s",
+              "median det. bot len")
+    lines = [header]
+    for row in rows:
+        lines.append((row["group"], row["name"], str(row["trials"]), str(row["successes"]),
+                      "%.0f%%" % (100.0 * row["success_rate"]), str(row["detected"]),
+                      str(row["class_correct"]), _fmt(row["median_rescue_time_s"], "%.1f"),
+                      _fmt(row["median_detection_bot_lengths"], "%.1f")))
+    return _format_rows(lines)
+
+
+def _format_rows(rows):
+    widths = [max(len(row[k]) for row in rows) for k in range(len(rows[0]))]
+    lines = ["  ".join(cell.ljust(width) for cell, width in zip(row, widths)).rstrip() for row in rows]
+    lines.insert(1, "  ".join("-" * width for width in widths))
+    return "\n".join(lines)

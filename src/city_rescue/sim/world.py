@@ -1,0 +1,354 @@
+"""The simulated city: N bots on a lane graph, physics, perception, collisions, truth.
+
+ROS-free and deterministic for a seed: the node feeds it wheel commands and FSM
+states and publishes what it returns. With `internal_bot_side` the world also
+plays the bot's FSM and kinematics itself (unit tests, benchmarks of the node
+alone); otherwise the real bot-side nodes close the loop over ROS.
+"""
+import math
+import random
+from dataclasses import dataclass, field, fields
+
+from city_rescue.kinematics import KinematicsParams, inverse
+from city_rescue.naming import veh_name
+from city_rescue.sim import faults
+from city_rescue.sim.bot import BotBody, MotorParams, boxes_overlap, footprint_corners
+from city_rescue.sim.intersection import (AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO, STOPPING,
+                                          WAITING, IntersectionBehaviour, IntersectionParams)
+from city_rescue.sim.lane_follower import LaneFollower, LaneFollowerParams
+from city_rescue.sim.lane_graph import wrap_angle
+
+LANE_CONTROLLED_STATES = ("LANE_FOLLOWING", "INTERSECTION_CONTROL")
+INTERNAL_FSM = {
+    ("LANE_FOLLOWING", AT_STOP_LINE): "INTERSECTION_COORDINATION",
+    ("INTERSECTION_COORDINATION", INTERSECTION_GO): "INTERSECTION_CONTROL",
+    ("INTERSECTION_CONTROL", INTERSECTION_DONE): "LANE_FOLLOWING",
+}
+
+
+@dataclass
+class WorldParams:
+    noise_d: float = 0.005            # m, std of the simulated lane-pose d
+    noise_phi: float = 0.02           # rad, std of the simulated lane-pose phi
+    lane_lost_distance: float = 0.15  # m: farther from the lane the perception gives up (bot stops)
+    lane_lost_heading: float = math.radians(60.0)
+    relocalize_distance: float = 0.2  # m: farther from the tracked lane, search the nearest lane again
+    in_lane_distance: float = 0.115   # m: truth in_lane needs the axis within half a lane width
+    in_lane_heading: float = math.radians(30.0)
+    follow_distance: float = 0.30     # m axis to axis: a bot this close ahead makes the follower wait
+    follow_half_width: float = 0.13   # m: lateral extent of the "ahead" corridor
+    collision_memory: float = 0.25    # s: in_collision stays True this long after a contact
+    internal_bot_side: bool = False   # play FSM + kinematics inside the world (no ROS bot nodes)
+    start_state: str = "LANE_FOLLOWING"  # FSM state of the internal bot side
+    kinematics: KinematicsParams = field(default_factory=KinematicsParams)
+    motors: MotorParams = field(default_factory=MotorParams)
+    follower: LaneFollowerParams = field(default_factory=LaneFollowerParams)
+    intersection: IntersectionParams = field(default_factory=IntersectionParams)
+    fault: faults.FaultParams = field(default_factory=faults.FaultParams)
+
+
+@dataclass
+class BotTruth:
+    """Mirror of SimBotTruth.msg."""
+    veh: str
+    bot_number: int
+    x: float
+    y: float
+    theta: float
+    v: float
+    omega: float
+    tile_i: int
+    tile_j: int
+    tile_kind: str
+    on_road: bool
+    lane_error: float
+    in_lane: bool
+    in_collision: bool
+    fsm_state: str
+    fault: str
+    fault_since: float
+
+
+@dataclass
+class ControlOutput:
+    """What the simulated perception/controllers of one bot say at a control tick."""
+    bot_number: int
+    events: list
+    car_cmd: tuple = None  # (v, omega) while the lane controller is active, else None
+
+
+class SimBot:
+    def __init__(self, number, body, segment, rng, params):
+        self.number = number
+        self.veh = veh_name(number)
+        self.body = body
+        self.segment = segment
+        self.projection = None
+        self.rng = rng
+        self.follower = LaneFollower(params.follower)
+        self.intersection = IntersectionBehaviour(rng, params.intersection)
+        self.fsm_state = params.start_state if params.internal_bot_side else ""
+        self.fault = faults.FaultState()
+        self.last_contact = -math.inf
+        self.contacts = set()       # bots touched during the last step
+
+
+class World:
+    def __init__(self, graph, params=None, seed=0, start_time=0.0):
+        self.graph = graph
+        self.params = params or WorldParams()
+        self.seed = seed
+        self.rng = random.Random(seed)
+        self.now = float(start_time)
+        self.bots = {}
+        self.collisions = []   # (time, bot_a, bot_b) at the start of every contact
+        self.fault_log = []    # (time, bot, kind, detail)
+        self._pair_contact = {}
+        self._map_size = (graph.width * graph.tile_size, graph.height * graph.tile_size)
+
+    # ---- setup -------------------------------------------------------------------------
+    def add_bot(self, number, x, y, theta):
+        if number in self.bots:
+            raise ValueError("bot %d added twice" % number)
+        body = BotBody(x, y, theta, self.params.motors)
+        seg, _ = self.graph.nearest_lane(x, y, theta)
+        if seg is None:
+            seg, _ = self.graph.nearest_lane(x, y, theta, max_heading_diff=math.pi)
+        bot = SimBot(number, body, seg.index, random.Random("%s/%d" % (self.seed, number)), self.params)
+        bot.projection = seg.project(x, y)
+        self.bots[number] = bot
+        return bot
+
+    def add_bot_on_lane(self, number, segment_index, s):
+        x, y, heading = self.graph.segments[segment_index].point_at(s)
+        bot = self.add_bot(number, x, y, heading)
+        bot.segment = segment_index
+        bot.projection = self.graph.segments[segment_index].project(x, y)
+        return bot
+
+    def place_bots(self, numbers):
+        """Spread bots over the middles of straight lanes: one per tile first, seeded."""
+        straights = [s for s in self.graph.segments if s.tile_kind == "straight"]
+        if len(numbers) > len(straights):
+            raise ValueError("%d bots but only %d straight lanes on the map" % (len(numbers), len(straights)))
+        self.rng.shuffle(straights)
+        seen, first, second = set(), [], []
+        for seg in straights:
+            (second if seg.tile in seen else first).append(seg)
+            seen.add(seg.tile)
+        for number, seg in zip(numbers, first + second):
+            self.add_bot_on_lane(number, seg.index, seg.length / 2.0)
+
+    # ---- inputs ------------------------------------------------------------------------
+    def set_wheels(self, number, duty_left, duty_right):
+        self.bots[number].body.command(duty_left, duty_right)
+
+    def set_fsm_state(self, number, state):
+        """A new FSM mode of a bot (from its fsm_node, or the internal FSM)."""
+        bot = self.bots[number]
+        previous, bot.fsm_state = bot.fsm_state, state
+        if state == previous:
+            return
+        if state not in LANE_CONTROLLED_STATES + ("INTERSECTION_COORDINATION",):
+            bot.intersection.reset()
+            bot.follower.reset()
+        faults.on_fsm_change(self, bot, previous, state)
+
+    def inject_fault(self, kind, number, other=None):
+        return faults.inject(self, kind, number, other)
+
+    # ---- physics -----------------------------------------------------------------------
+    def step(self, dt):
+        """Advance the physics by dt seconds."""
+        self.now += dt
+        for bot in self.bots.values():
+            faults.before_physics(self, bot)
+        for bot in self.bots.values():
+            bot.contacts = set()
+        for bot in self.bots.values():
+            self._move(bot, dt)
+        for bot in self.bots.values():
+            self._track(bot)
+            faults.after_physics(self, bot)
+
+    def _move(self, bot, dt):
+        body = bot.body
+        body.update_wheels(dt)
+        if body.v == 0.0 and body.omega == 0.0:
+            return
+        x, y, theta = body.predict(dt)
+        corners = footprint_corners(x, y, theta)
+        width, height = self._map_size
+        if any(not (0.0 <= cx <= width and 0.0 <= cy <= height) for cx, cy in corners):
+            body.v = body.omega = 0.0
+            return
+        for other in self.bots.values():
+            if other is bot or math.hypot(other.body.x - x, other.body.y - y) > 0.3:
+                continue
+            if boxes_overlap(corners, footprint_corners(other.body.x, other.body.y, other.body.theta)):
+                was_overlapping = boxes_overlap(footprint_corners(body.x, body.y, body.theta),
+                                                footprint_corners(other.body.x, other.body.y, other.body.theta))
+                separating = math.hypot(other.body.x - x, other.body.y - y) > \
+                    math.hypot(other.body.x - body.x, other.body.y - body.y)
+                if not (was_overlapping and separating):
+                    self._contact(bot, other)
+                    return
+        body.place(x, y, theta)
+
+    def _contact(self, bot, other):
+        """Bot-bot overlap: neither moves and both motors stop until a new command."""
+        pair = (min(bot.number, other.number), max(bot.number, other.number))
+        if self.now - self._pair_contact.get(pair, -math.inf) > self.params.collision_memory:
+            self.collisions.append((self.now,) + pair)
+        self._pair_contact[pair] = self.now
+        for b, o in ((bot, other), (other, bot)):
+            b.last_contact = self.now
+            b.contacts.add(o.number)
+            b.body.command(0.0, 0.0)
+            b.body.duty_left = b.body.duty_right = 0.0
+            b.body.v = b.body.omega = 0.0
+
+    # ---- perception --------------------------------------------------------------------
+    def _track(self, bot):
+        """Keep the lane the bot is on: advance along successors, search again when lost."""
+        body, graph = bot.body, self.graph
+        seg = graph.segments[bot.segment]
+        proj = seg.project(body.x, body.y)
+        for _ in range(3):
+            if not (proj.beyond > 0.0 and proj.s >= seg.length / 2.0 and seg.successors):
+                break
+            choices = [graph.segments[k] for k in seg.successors]
+            turn = bot.intersection.turn_segment
+            if turn in seg.successors:
+                seg = graph.segments[turn]
+            elif len(choices) == 1:
+                seg = choices[0]
+            else:
+                seg = min(choices, key=lambda c: self._fit_cost(c, body))
+            proj = seg.project(body.x, body.y)
+        if (abs(proj.d) > self.params.relocalize_distance or proj.beyond > 0.05
+                or abs(wrap_angle(body.theta - proj.heading)) > math.pi / 2.0):
+            found, found_proj = graph.nearest_lane(body.x, body.y, body.theta)
+            if found is not None:
+                seg, proj = found, found_proj
+        bot.segment, bot.projection = seg.index, proj
+
+    @staticmethod
+    def _fit_cost(seg, body):
+        proj = seg.project(body.x, body.y)
+        return abs(proj.d) + proj.beyond + 0.1 * abs(wrap_angle(body.theta - proj.heading))
+
+    def lane_pose(self, bot):
+        """Noisy (d, phi, curvature) of the tracked lane, or None when the lane is lost."""
+        body, proj = bot.body, bot.projection
+        phi = wrap_angle(body.theta - proj.heading)
+        if (abs(proj.d) > self.params.lane_lost_distance or abs(phi) > self.params.lane_lost_heading
+                or proj.beyond > 0.05 or not self.graph.on_road(body.x, body.y)):
+            return None
+        return (proj.d + bot.rng.gauss(0.0, self.params.noise_d),
+                phi + bot.rng.gauss(0.0, self.params.noise_phi), proj.curvature)
+
+    def _blocked_ahead(self, bot):
+        """A bot in the corridor just ahead (the simulated vehicle detection)."""
+        body = bot.body
+        c, s = math.cos(body.theta), math.sin(body.theta)
+        crossing = bot.intersection.phase not in (STOPPING, WAITING) and bot.fsm_state == "INTERSECTION_CONTROL"
+        for other in self.bots.values():
+            if other is bot:
+                continue
+            if crossing and other.intersection.phase in (STOPPING, WAITING):
+                continue
+            dx, dy = other.body.x - body.x, other.body.y - body.y
+            ahead, side = dx * c + dy * s, -dx * s + dy * c
+            if 0.0 < ahead < self.params.follow_distance and abs(side) < self.params.follow_half_width:
+                return True
+        return False
+
+    # ---- control -----------------------------------------------------------------------
+    def control(self, dt):
+        """One tick of every bot's simulated perception and controllers (dt since the last)."""
+        outputs = []
+        claimed = {b.intersection.claims_tile() for b in self.bots.values()} - {None}
+        for bot in self.bots.values():
+            seg = self.graph.segments[bot.segment]
+            events = []
+            if bot.fsm_state in LANE_CONTROLLED_STATES + ("INTERSECTION_COORDINATION",):
+                own = bot.intersection.claims_tile()
+                events = bot.intersection.update(self.now, bot.fsm_state, seg, bot.projection,
+                                                 self.graph, claimed - {own})
+                claimed.add(bot.intersection.claims_tile())
+                faults.after_intersection_update(self, bot)
+            car_cmd = None
+            if bot.fsm_state in LANE_CONTROLLED_STATES:
+                car_cmd = (0.0, 0.0)
+                pose = self.lane_pose(bot)
+                if pose is not None and not bot.intersection.wants_stop():
+                    scale = 0.0 if self._blocked_ahead(bot) else 1.0
+                    car_cmd = bot.follower.command(pose[0], pose[1], pose[2], dt, scale)
+            out = ControlOutput(bot.number, events, car_cmd)
+            if self.params.internal_bot_side:
+                self._play_bot_side(bot, out)
+            outputs.append(out)
+        return outputs
+
+    def _play_bot_side(self, bot, out):
+        for event in out.events:
+            target = INTERNAL_FSM.get((bot.fsm_state, event))
+            if target:
+                self.set_fsm_state(bot.number, target)
+                if target == "INTERSECTION_COORDINATION":
+                    bot.body.command(0.0, 0.0)
+        if out.car_cmd is not None and bot.fsm_state in LANE_CONTROLLED_STATES:
+            bot.body.command(*inverse(out.car_cmd[0], out.car_cmd[1], self.params.kinematics))
+
+    # ---- truth -------------------------------------------------------------------------
+    def truth(self, number):
+        bot = self.bots[number]
+        body, graph = bot.body, self.graph
+        tile = graph.tile_at(body.x, body.y)
+        seg, proj = graph.nearest_lane(body.x, body.y, body.theta)
+        lane_error = math.hypot(proj.d, proj.beyond) if seg is not None else math.inf
+        in_lane = (seg is not None and lane_error <= self.params.in_lane_distance
+                   and abs(wrap_angle(body.theta - proj.heading)) <= self.params.in_lane_heading)
+        return BotTruth(
+            veh=bot.veh, bot_number=number, x=body.x, y=body.y, theta=body.theta, v=body.v,
+            omega=body.omega, tile_i=tile[0] if tile else -1, tile_j=tile[1] if tile else -1,
+            tile_kind=graph.tile_kind(tile) if tile else "", on_road=graph.on_road(body.x, body.y),
+            lane_error=lane_error, in_lane=in_lane,
+            in_collision=self.now - bot.last_contact <= self.params.collision_memory,
+            fsm_state=bot.fsm_state, fault=bot.fault.kind, fault_since=bot.fault.since)
+
+    def truths(self):
+        return [self.truth(n) for n in sorted(self.bots)]
+
+
+def _dataclass_from(cls, values, source):
+    known = {f.name: f for f in fields(cls)}
+    unknown = sorted(set(values) - set(known))
+    if unknown:
+        raise ValueError("%s: unknown keys %s (known: %s)" % (source, unknown, sorted(known)))
+    try:
+        return cls(**{k: type(getattr(cls(), k))(v) for k, v in values.items()})
+    except (TypeError, ValueError) as err:
+        raise ValueError("%s: bad value (%s)" % (source, err))
+
+
+def world_params_from_config(config, source="simulator config"):
+    """WorldParams from a config dict (sim.yaml): nested sections follower, intersection,
+    motors, faults, kinematics; angles in degrees (lane_lost_heading_deg, in_lane_heading_deg)."""
+    config = dict(config or {})
+    nested = {"follower": LaneFollowerParams, "intersection": IntersectionParams,
+              "motors": MotorParams, "faults": faults.FaultParams, "kinematics": KinematicsParams}
+    built = {}
+    for key, cls in nested.items():
+        section = config.pop(key, {}) or {}
+        if not isinstance(section, dict):
+            raise ValueError("%s: '%s' must be a mapping" % (source, key))
+        built["fault" if key == "faults" else key] = _dataclass_from(cls, section, "%s: %s" % (source, key))
+    for key in ("lane_lost_heading", "in_lane_heading"):
+        if key + "_deg" in config:
+            config[key] = math.radians(float(config.pop(key + "_deg")))
+    scalars = _dataclass_from(WorldParams, config, source)
+    for key, value in built.items():
+        setattr(scalars, key, value)
+    return scalars

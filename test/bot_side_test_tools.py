@@ -1,0 +1,80 @@
+"""Helpers shared by the Duckiebot-side rostest scripts: record a topic and wait on a
+condition with a timeout (never a fixed sleep)."""
+import threading
+import time
+
+import rospy
+
+
+class Recorder:
+    """Keeps every message of a topic; wait_for() blocks until one satisfies a predicate."""
+
+    def __init__(self, topic, msg_class, **subscriber_args):
+        self.messages = []
+        self.condition = threading.Condition()
+        self.subscriber = rospy.Subscriber(topic, msg_class, self._on_message, **subscriber_args)
+
+    def _on_message(self, msg):
+        with self.condition:
+            self.messages.append(msg)
+            self.condition.notify_all()
+
+    def mark(self):
+        """Index to pass to wait_for(since=...) so only later messages count."""
+        with self.condition:
+            return len(self.messages)
+
+    def wait_for(self, predicate=lambda msg: True, timeout=5.0, since=0):
+        """The first message from index `since` on satisfying `predicate`, or None on timeout."""
+        deadline = time.monotonic() + timeout
+        with self.condition:
+            while True:
+                for msg in self.messages[since:]:
+                    if predicate(msg):
+                        return msg
+                remaining = deadline - time.monotonic()
+                if remaining <= 0:
+                    return None
+                self.condition.wait(remaining)
+
+
+def wait_until(condition, timeout=5.0, period=0.02):
+    """Poll `condition()` until true or the (wall-clock) timeout; returns its last value."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = condition()
+        if value or time.monotonic() > deadline:
+            return value
+        threading.Event().wait(period)
+
+
+def wait_for_subscribers(publisher, count=1, timeout=10.0):
+    """Wait until `publisher` has `count` connections, so the first message is not lost."""
+    return wait_until(lambda: publisher.get_num_connections() >= count, timeout)
+
+
+class SimClock:
+    """Drives /clock from the test (needs /use_sim_time): sim time runs at `rate` x wall time,
+    so timing checks made on ROS stamps hold even on a loaded machine."""
+
+    def __init__(self, step=0.005, rate=0.5, start=100.0):
+        from rosgraph_msgs.msg import Clock
+        self._clock_class = Clock
+        self.step, self.rate, self.now = step, rate, start
+        self.publisher = rospy.Publisher("/clock", Clock, queue_size=10)
+        self._stop = threading.Event()
+        self._publish()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _publish(self):
+        self.publisher.publish(self._clock_class(clock=rospy.Time.from_sec(self.now)))
+
+    def _run(self):
+        while not self._stop.wait(self.step / self.rate):
+            self.now += self.step
+            self._publish()
+
+    def stop(self):
+        self._stop.set()
+        self.thread.join()

@@ -1,0 +1,2 @@
+tiles: [[straight/E, straight/E]
+tile_size: 0.585

@@ -1,0 +1,2 @@
+tiles: []
+tile_size: 0.585

@@ -1,0 +1,2 @@
+tiles:
+- [straight/E, straight/E]

@@ -1,0 +1,2 @@
+tile_size: 0.585
+objects: {}

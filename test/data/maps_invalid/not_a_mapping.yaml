@@ -1,0 +1,2 @@
+- [straight/E, straight/E]
+- [straight/E, straight/E]

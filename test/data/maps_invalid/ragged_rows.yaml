@@ -1,0 +1,4 @@
+tiles:
+- [straight/E, straight/E]
+- [straight/E]
+tile_size: 0.585

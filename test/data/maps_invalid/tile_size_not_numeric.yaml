@@ -1,0 +1,3 @@
+tiles:
+- [straight/E, straight/E]
+tile_size: large

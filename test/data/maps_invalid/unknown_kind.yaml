@@ -1,0 +1,3 @@
+tiles:
+- [straight/E, roundabout/N]
+tile_size: 0.585

@@ -1,0 +1,3 @@
+tiles:
+- [straight/E, curve_left/Q]
+tile_size: 0.585

@@ -1,0 +1,69 @@
+"""Agents are started without blocking, noticed when dead and restarted after a delay."""
+from city_rescue.agent_supervisor import (DIED, RESTARTED, SPAWN_FAILED, STARTED,
+                                          AgentSupervisor)
+
+
+class FakeProcess:
+    def __init__(self):
+        self.alive = True
+
+    def is_alive(self):
+        return self.alive
+
+    def stop(self):
+        self.alive = False
+
+
+def make(delay=1.0):
+    spawned = []
+
+    def spawn(bot):
+        spawned.append(FakeProcess())
+        return spawned[-1]
+    return AgentSupervisor(spawn, delay), spawned
+
+
+def test_wanted_agent_starts_on_the_next_poll_only_once():
+    sup, spawned = make()
+    sup.want(26)
+    sup.want(26)
+    assert sup.not_running() == [26]
+    assert sup.poll(0.0) == [(26, STARTED, 1)]
+    assert sup.poll(0.1) == [] and len(spawned) == 1
+    assert sup.not_running() == []
+
+
+def test_dead_agent_is_reported_and_restarted_after_the_delay():
+    sup, spawned = make(delay=1.0)
+    sup.want(26)
+    sup.poll(0.0)
+    spawned[0].alive = False
+    assert sup.poll(5.0) == [(26, DIED, 1)]
+    assert sup.not_running() == [26]
+    assert sup.poll(5.5) == []
+    assert sup.poll(6.0) == [(26, RESTARTED, 2)]
+    assert sup.is_running(26)
+
+
+def test_failing_spawn_is_retried_and_does_not_raise():
+    calls = []
+
+    def spawn(bot):
+        calls.append(bot)
+        if len(calls) == 1:
+            raise RuntimeError("no such package")
+        return FakeProcess()
+    sup = AgentSupervisor(spawn, 1.0)
+    sup.want(3)
+    assert sup.poll(0.0)[0][:2] == (3, SPAWN_FAILED)
+    assert sup.poll(0.5) == []
+    assert sup.poll(1.0) == [(3, STARTED, 1)]
+
+
+def test_stop_all_stops_every_agent():
+    sup, spawned = make()
+    for bot in (1, 2):
+        sup.want(bot)
+    sup.poll(0.0)
+    sup.stop_all()
+    assert not any(p.alive for p in spawned)

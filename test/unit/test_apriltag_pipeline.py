@@ -1,0 +1,80 @@
+"""The server-side AprilTag pipeline on rendered watchtower frames: real detector, PnP,
+every AprilTagExtended field, and no crash on bad input."""
+import math
+import os
+
+import cv2
+import numpy as np
+import pytest
+
+from city_rescue import camera_render
+from city_rescue.apriltag_pipeline import AprilTagPipeline, decode_image
+from city_rescue.city_map import CityMap
+from city_rescue.pose_math import yaw_of
+from city_rescue.watchtowers import load_watchtowers
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+LAB_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")
+LAB_TOWERS = os.path.join(REPO, "config", "watchtowers", "ethz_amod_lab_k31.yaml")
+BOT = (1.46, 2.95, math.radians(80.0), 405)
+
+
+@pytest.fixture(scope="module")
+def tower():
+    return load_watchtowers(LAB_TOWERS).get("watchtower104")
+
+
+@pytest.fixture(scope="module")
+def frame(tower):
+    city = CityMap.load(LAB_MAP)
+    renderer = camera_render.TowerRenderer(tower, city)
+    image = renderer.render([BOT], noise_sigma=2.0, rng=np.random.default_rng(7))
+    ok, jpeg = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, 90])
+    assert ok
+    return decode_image(jpeg.tobytes())
+
+
+def _bot_tag(detections):
+    found = [d for d in detections if d.tag_id == BOT[3]]
+    assert len(found) == 1
+    return found[0]
+
+
+@pytest.mark.parametrize("rectify", ["corners", "image"])
+def test_roof_tag_pose_in_the_map_matches_the_rendered_bot(tower, frame, rectify):
+    detection = _bot_tag(AprilTagPipeline(tower.camera, rectify=rectify).process(frame))
+    map_from_tag = tower.map_from_camera @ detection.camera_from_tag
+    x, y, theta, _ = BOT
+    assert np.linalg.norm(map_from_tag[:3, 3] - [x, y, camera_render.ROOF_TAG_HEIGHT]) < 0.01
+    assert abs(math.degrees(math.remainder(yaw_of(map_from_tag[:3, :3]) - theta,
+                                           2 * math.pi))) < 2.0
+    assert map_from_tag[2, 2] < -0.98       # tag z points down
+
+
+def test_every_apriltag_extended_field_is_filled(tower, frame):
+    detection = _bot_tag(AprilTagPipeline(tower.camera).process(frame))
+    assert detection.family == "tag36h11"
+    assert detection.hamming == 0
+    assert detection.decision_margin > 20.0
+    assert 0.0 < detection.pose_error < 1e-5
+    # The homography carries the ideal tag onto the corners, its centre onto the centre.
+    ideal = np.array([[-1, 1, 1], [1, 1, 1], [1, -1, 1], [-1, -1, 1]], float)
+    mapped = ideal @ detection.homography.T
+    assert np.allclose(mapped[:, :2] / mapped[:, 2:], detection.corners, atol=1e-3)
+    expected, _ = tower.project([[BOT[0], BOT[1], camera_render.ROOF_TAG_HEIGHT]])
+    assert np.linalg.norm(detection.center - expected[0]) < 1.0
+
+
+def test_a_frame_without_tags_gives_no_detection(tower):
+    blank = np.full((480, 640), camera_render.ROAD_GREY, np.uint8)
+    assert AprilTagPipeline(tower.camera).process(blank) == []
+
+
+@pytest.mark.parametrize("data", [b"", b"\xff\xd8\xff garbage", bytes(range(256)) * 10])
+def test_corrupt_compressed_images_decode_to_none(data):
+    assert decode_image(data) is None
+
+
+def test_unknown_rectify_mode_is_refused(tower):
+    with pytest.raises(ValueError):
+        AprilTagPipeline(tower.camera, rectify="sideways")

@@ -1,0 +1,133 @@
+"""Every distress class is reached from a constructed pose history (report §III-D)."""
+import os
+
+import pytest
+
+from city_rescue import distress
+from city_rescue.city_map import CityMap
+from city_rescue.distress import DistressParams, PoseHistory, classify
+from fake_city_map import TS, FakeCityMap
+
+MAP = FakeCityMap()
+PARAMS = DistressParams()
+IN_LANE = (0.75 * TS, 0.3, 90.0)          # north-bound lane of the straight
+ON_INTERSECTION = (0.5 * TS, 1.5 * TS, 0.0)
+ON_ASPHALT = (1.5 * TS, 0.3, 90.0)
+
+
+def history_at(pose, since=0.0, params=PARAMS):
+    history = PoseHistory(params.movement_threshold)
+    history.add(pose[0], pose[1], pose[2], since)
+    return history
+
+
+def test_defaults_are_2019():
+    assert (PARAMS.stuck_time, PARAMS.intersection_wait_time,
+            PARAMS.max_heading_error_deg, PARAMS.movement_threshold) == (10.0, 30.0, 70.0, 0.5)
+
+
+def test_empty_history_is_normal_and_raises_nothing():
+    assert classify(PoseHistory(0.5), None, 100.0, MAP, PARAMS) == distress.NORMAL_OPERATION
+
+
+def test_manual_trigger_wins_even_without_pose():
+    assert classify(PoseHistory(0.5), None, 0.0, MAP, PARAMS, manual_trigger=True) == distress.DEBUG
+    assert classify(history_at(ON_ASPHALT), None, 1.0, MAP, PARAMS, True) == distress.DEBUG
+
+
+def test_moving_bot_in_lane_is_normal():
+    assert classify(history_at(IN_LANE), "LANE_FOLLOWING", 1.0, MAP, PARAMS) == \
+        distress.NORMAL_OPERATION
+
+
+@pytest.mark.parametrize("x, y", [(1.5 * TS, 0.3), (-0.2, 0.3), (0.3, -0.1), (10.0, 10.0)])
+def test_asphalt_and_off_map_are_out_of_lane(x, y):
+    assert classify(history_at((x, y, 0.0)), None, 1.0, MAP, PARAMS) == distress.OUT_OF_LANE
+
+
+@pytest.mark.parametrize("heading, expected", [
+    (90.0 + 69.0, distress.NORMAL_OPERATION),
+    (90.0 - 69.0, distress.NORMAL_OPERATION),
+    (90.0 + 71.0, distress.WRONG_HEADING),
+    (-90.0, distress.WRONG_HEADING),
+    (90.0 - 71.0, distress.WRONG_HEADING),
+])
+def test_wrong_heading_beyond_70_deg_on_a_straight(heading, expected):
+    assert classify(history_at((IN_LANE[0], IN_LANE[1], heading)), None, 1.0, MAP, PARAMS) == expected
+
+
+def test_heading_is_not_judged_on_an_intersection():
+    pose = (ON_INTERSECTION[0], ON_INTERSECTION[1], 180.0)
+    assert classify(history_at(pose), None, 1.0, MAP, PARAMS) == distress.NORMAL_OPERATION
+
+
+def test_stuck_general_only_after_10_s():
+    history = history_at(IN_LANE, since=0.0)
+    assert classify(history, "LANE_FOLLOWING", 9.9, MAP, PARAMS) == distress.NORMAL_OPERATION
+    assert classify(history, "LANE_FOLLOWING", 10.1, MAP, PARAMS) == distress.STUCK_GENERAL
+
+
+def test_stuck_in_intersection_after_10_s_on_a_4way():
+    history = history_at(ON_INTERSECTION)
+    assert classify(history, "LANE_FOLLOWING", 10.1, MAP, PARAMS) == distress.STUCK_IN_INTERSECTION
+
+
+@pytest.mark.parametrize("state", ["INTERSECTION_COORDINATION", "INTERSECTION_CONTROL"])
+def test_waiting_at_an_intersection_is_allowed_30_s(state):
+    history = history_at(IN_LANE)
+    assert classify(history, state, 29.9, MAP, PARAMS) == distress.NORMAL_OPERATION
+    assert classify(history, state, 30.1, MAP, PARAMS) == distress.STUCK_AT_INTERSECTION
+
+
+def test_small_motions_do_not_reset_the_stuck_timer():
+    history = history_at(IN_LANE, since=0.0)
+    for step in range(1, 12):
+        history.add(IN_LANE[0], IN_LANE[1] + 0.04 * (step % 2), 90.0, float(step))
+    assert history.last_moved == 0.0
+    assert classify(history, None, 11.0, MAP, PARAMS) == distress.STUCK_GENERAL
+
+
+def test_moving_more_than_the_threshold_resets_the_stuck_timer():
+    history = history_at(IN_LANE, since=0.0)
+    history.add(IN_LANE[0], IN_LANE[1] + 0.51, 90.0, 8.0)
+    assert history.last_moved == 8.0
+    assert classify(history, None, 15.0, MAP, PARAMS) == distress.NORMAL_OPERATION
+
+
+def test_mark_moved_restarts_the_timer():
+    history = history_at(IN_LANE, since=0.0)
+    history.mark_moved(20.0)
+    assert classify(history, None, 25.0, MAP, PARAMS) == distress.NORMAL_OPERATION
+
+
+def test_params_from_dict_rejects_unknown_and_negative():
+    assert DistressParams.from_dict({"stuck_time": 5}).stuck_time == 5.0
+    with pytest.raises(ValueError, match="stuk_time"):
+        DistressParams.from_dict({"stuk_time": 5})
+    with pytest.raises(ValueError, match="movement_threshold"):
+        DistressParams.from_dict({"movement_threshold": -1})
+    with pytest.raises(ValueError):
+        DistressParams.from_dict({"stuck_time": "soon"})
+
+
+def test_heading_difference_wraps():
+    assert distress.heading_difference_deg(179.0, -179.0) == pytest.approx(-2.0)
+    assert distress.heading_difference_deg(-179.0, 179.0) == pytest.approx(2.0)
+    assert distress.heading_difference_deg(0.0, 180.0) == pytest.approx(180.0)
+
+
+LAB_MAP_FILE = os.path.join(os.path.dirname(__file__), "..", "..", "maps", "ethz_amod_lab_k31.yaml")
+
+
+@pytest.mark.parametrize("pose, fsm_state, still_for, expected", [
+    ((0.4387, 2.3, 90.0), "LANE_FOLLOWING", 0.0, distress.NORMAL_OPERATION),
+    ((0.4387, 2.3, -90.0), "LANE_FOLLOWING", 0.0, distress.WRONG_HEADING),
+    ((0.877, 2.3, 90.0), "LANE_FOLLOWING", 0.0, distress.OUT_OF_LANE),
+    ((0.4387, 2.3, 90.0), "LANE_FOLLOWING", 11.0, distress.STUCK_GENERAL),
+    ((1.4625, 1.4625, 0.0), "LANE_FOLLOWING", 11.0, distress.STUCK_IN_INTERSECTION),
+    ((0.4387, 2.3, 90.0), "INTERSECTION_COORDINATION", 29.0, distress.NORMAL_OPERATION),
+    ((0.4387, 2.3, 90.0), "INTERSECTION_COORDINATION", 31.0, distress.STUCK_AT_INTERSECTION),
+])
+def test_classes_on_the_lab_map(pose, fsm_state, still_for, expected):
+    lab = CityMap.load(LAB_MAP_FILE)
+    assert classify(history_at(pose), fsm_state, still_for, lab, PARAMS) == expected

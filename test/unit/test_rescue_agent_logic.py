@@ -1,0 +1,160 @@
+"""The rescue agent's loop: timing, readiness checks, special cases and safety stops."""
+import pytest
+
+from city_rescue import distress
+from city_rescue.rescue_agent_logic import (DONE, FAILED, STOP, STOPPED, BotView,
+                                            RescueAgentLogic, RescueAgentParams)
+from city_rescue.stuck_controller import StuckController
+from fake_city_map import TS, FakeCityMap
+
+TICK = 0.05
+LANE_X = 0.75 * TS      # north-bound lane of the fake straight
+
+
+class Harness:
+    """Agent plus a bot that holds its pose still unless told otherwise; records commands."""
+
+    def __init__(self, pose, distress_class=distress.OUT_OF_LANE, **params):
+        self.agent = RescueAgentLogic(FakeCityMap(), RescueAgentParams(**params), StuckController())
+        self.now = 0.0
+        self.view = BotView(monitored=True, in_rescue=True, distress_class=distress_class,
+                            rescue_since=0.0, pose=pose, pose_stamp=0.0)
+        self.fresh_poses = True
+        self.log = []      # (time, command, outcome)
+
+    def run(self, seconds):
+        for _ in range(int(round(seconds / TICK))):
+            if self.fresh_poses:
+                self.view.pose_stamp = self.now
+            self.agent.update(self.view)
+            step = self.agent.step(self.now)
+            if step.command is not None or step.outcome is not None:
+                self.log.append((round(self.now, 3), step.command, step.outcome))
+            self.now += TICK
+
+    def moves(self):
+        return [(t, c) for t, c, _ in self.log if c is not None and c != STOP]
+
+    def outcomes(self):
+        return [o for _, _, o in self.log if o is not None]
+
+
+def test_idle_until_the_centre_reports_a_rescue():
+    h = Harness((LANE_X, 0.3, 90.0))
+    h.view.in_rescue = False
+    h.run(2.0)
+    assert h.log == [] and not h.agent.active
+
+
+def test_stops_first_then_holds_each_command_and_stops_one_second():
+    h = Harness((LANE_X + 0.1, 0.3, 90.0))
+    h.run(4.2)
+    assert h.log[0] == (0.0, STOP, None)
+    moves = h.moves()
+    assert len(moves) == 3
+    assert all(c[0] == pytest.approx(-0.3) for _, c in moves)
+    starts = [t for t, _ in moves]
+    assert starts[1] - starts[0] == pytest.approx(1.3, abs=TICK + 1e-6)
+    stops_after_first = [t for t, c, _ in h.log if c == STOP and t > starts[0]]
+    assert stops_after_first[0] - starts[0] == pytest.approx(0.3, abs=TICK + 1e-6)
+
+
+def test_ready_bot_finishes_after_three_commands():
+    h = Harness((LANE_X + 0.05, 0.3, 95.0))
+    h.run(6.0)
+    assert len(h.moves()) == 3
+    assert h.outcomes() == [DONE]
+    assert not h.agent.active
+
+
+def test_bot_not_ready_gets_more_commands():
+    h = Harness((LANE_X + 0.2, 0.3, 90.0))      # 0.2 m > quarter tile 0.146 m
+    h.run(8.0)
+    assert len(h.moves()) > 3
+    assert h.outcomes() == []
+
+
+def test_heading_beyond_30_deg_is_not_ready():
+    h = Harness((LANE_X, 0.3, 125.0))
+    h.run(8.0)
+    assert h.outcomes() == []
+
+
+def test_a_finished_rescue_is_not_restarted_by_the_same_stale_record():
+    h = Harness((LANE_X, 0.3, 90.0))
+    h.run(6.0)
+    assert h.outcomes() == [DONE]
+    h.run(3.0)
+    assert h.outcomes() == [DONE]
+    h.view.rescue_since = h.now                  # the centre starts a new rescue
+    h.run(1.0)
+    assert h.agent.active
+
+
+def test_monitoring_removed_stops_the_bot_and_reports_stopped():
+    h = Harness((LANE_X + 0.2, 0.3, 90.0))
+    h.run(1.0)
+    h.view.monitored = False
+    h.run(0.1)
+    assert h.log[-1][1:] == (STOP, STOPPED)
+    assert not h.agent.active
+
+
+def test_stale_pose_stops_the_bot_and_waits():
+    h = Harness((LANE_X + 0.2, 0.3, 90.0))
+    h.run(0.1)                                   # first command is being held
+    h.fresh_poses = False
+    h.run(3.0)
+    stale_at = h.view.pose_stamp
+    after = [(t, c) for t, c, _ in h.log if t >= stale_at + 1.0]
+    assert after and after[0][1] == STOP
+    assert all(c == STOP for _, c in after)
+    h.fresh_poses = True
+    before = len(h.moves())
+    h.run(0.2)
+    assert len(h.moves()) == before + 1          # resumes with a new command
+
+
+def test_time_limit_stops_the_bot_and_reports_failure():
+    h = Harness((LANE_X + 0.25, 0.3, 90.0), max_rescue_time=5.0)
+    h.run(7.0)
+    assert h.outcomes() == [FAILED]
+    assert h.log[-1][1] == STOP
+    assert not h.agent.active
+
+
+def test_no_desired_pose_reverses_straight():
+    h = Harness((1.8 * TS, 0.3, 0.0))            # far on asphalt: the fake map has no answer
+    h.run(1.0)
+    assert h.moves()[0][1] == (-0.3, 0.0)
+
+
+def test_entering_an_intersection_relabels_and_never_finishes_there():
+    h = Harness((LANE_X, 1.5 * TS, 0.0))         # on the 4-way, distress OUT_OF_LANE
+    h.run(8.0)
+    assert h.agent.distress_class == distress.STUCK_IN_INTERSECTION
+    assert h.outcomes() == []
+
+
+def test_intersection_finishes_when_ready_for_the_previous_desired_pose():
+    h = Harness((LANE_X, TS - 0.02, 90.0))
+    h.run(0.1)                                   # one command computed on the straight
+    h.view.pose = (LANE_X, TS + 0.02, 90.0)      # then the bot is seen on the 4-way
+    h.run(1.5)
+    assert h.outcomes() == [DONE]
+
+
+def test_everything_ok_forces_ready():
+    h = Harness((LANE_X + 0.25, 0.3, 180.0), everything_ok=True)
+    h.run(6.0)
+    assert h.outcomes() == [DONE]
+
+
+def test_params_validation():
+    assert RescueAgentParams.from_dict({"pose_timeout": 2}).pose_timeout == 2.0
+    with pytest.raises(ValueError, match="pose_timout"):
+        RescueAgentParams.from_dict({"pose_timout": 2})
+    with pytest.raises(ValueError, match="everything_ok"):
+        RescueAgentParams.from_dict({"everything_ok": "yes"})
+    with pytest.raises(ValueError, match="commands_per_check"):
+        RescueAgentParams.from_dict({"commands_per_check": 0})

@@ -1,0 +1,180 @@
+"""Scoring of simulated rescues and the fault script: what the demo table and the scenario JSON say."""
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from city_rescue.sim.fault_script import FaultScript, PlannedFault, demo_plan, suits
+from city_rescue.sim.scoring import (BOT_LENGTH, Scoreboard, ScoringParams, expected_class, fault_table,
+                                     summary_rows, summary_table, tile_class)
+
+
+def truth(veh="autobot01", x=0.0, y=0.0, tile_kind="straight", fsm_state="LANE_FOLLOWING", fault="",
+          on_road=True, in_lane=True, in_collision=False):
+    return SimpleNamespace(veh=veh, x=x, y=y, tile_kind=tile_kind, fsm_state=fsm_state, fault=fault,
+                           on_road=on_road, in_lane=in_lane, in_collision=in_collision)
+
+
+def status(veh="autobot01", distress_class=0, in_rescue=False):
+    return SimpleNamespace(veh=veh, distress_class=distress_class, in_rescue=in_rescue)
+
+
+def test_expected_class_follows_the_report_rules():
+    assert expected_class("off_road", "straight", "LANE_FOLLOWING") == 1
+    assert expected_class("turn_around", "straight", "LANE_FOLLOWING") == 2
+    assert expected_class("hold_at_stop_line", "straight", "INTERSECTION_COORDINATION") == 3
+    # The FSM check comes first: frozen while INTERSECTION_CONTROL is "stuck at" after 30 s.
+    assert expected_class("freeze_in_intersection", "4way", "INTERSECTION_CONTROL") == 3
+    assert expected_class("freeze_in_intersection", "4way", "LANE_FOLLOWING") == 4
+    assert expected_class("stall", "3way_left", "LANE_FOLLOWING") == 4
+    assert expected_class("stall", "curve_left", "LANE_FOLLOWING") == 5
+    assert expected_class("crash", "straight", "LANE_FOLLOWING") == 5
+    assert expected_class("hide", "straight", "LANE_FOLLOWING") is None
+    assert [tile_class(k) for k in ("straight", "curve_right", "3way_left", "4way", "asphalt")] == \
+        ["straight", "curve", "intersection", "intersection", "off_road"]
+
+
+def drive(board, t0, t1, veh="autobot01", dt=0.1, speed=0.2, **truth_fields):
+    """Truth snapshots of a bot driving along +x from t0 to t1; returns the events."""
+    events = []
+    for t in np.arange(t0, t1, dt):
+        events += board.on_truth(t, [truth(veh, x=speed * t, **truth_fields)])
+    return events
+
+
+def test_a_successful_rescue_is_scored_from_the_truth():
+    board = Scoreboard()
+    drive(board, 0.0, 5.0)
+    board.fault_injected(5.0, "autobot01", "stall")
+    drive(board, 5.0, 5.5, fault="stall", speed=0.0)
+    # The bot stood still: no distance before the detection at 17 s.
+    drive(board, 5.5, 17.0, fault="stall", speed=0.0)
+    events = board.on_status(17.0, [status(distress_class=5, in_rescue=True)])
+    assert [e.kind for e in events] == ["detected", "rescue_started"]
+    for k in range(5):
+        board.on_command(18.0 + k, "autobot01")
+    drive(board, 17.0, 25.0, fsm_state="LANE_RECOVERY", in_lane=False, speed=0.0)
+    board.on_status(25.0, [status()])
+    events = drive(board, 25.0, 36.0)
+    record, = board.records
+    assert record.result == "success", record.reason
+    assert record.expected == 5 and record.detected_class == 5 and record.class_correct
+    assert record.detection_delay == pytest.approx(12.0, abs=0.11)
+    assert record.distance_m == pytest.approx(0.0, abs=1e-9)
+    assert record.rescue_time == pytest.approx(8.0, abs=0.11)
+    assert record.commands == 5 and record.collisions == 0
+    assert "success" in [e.kind for e in events]
+    assert board.false_alarms == []
+    assert "STUCK_GENERAL" in fault_table(board.records)
+
+
+def test_detection_distance_counts_driving_but_not_the_push():
+    board = Scoreboard()
+    drive(board, 0.0, 1.0)
+    board.fault_injected(1.0, "autobot01", "off_road")
+    board.on_truth(1.0, [truth(x=0.2, y=0.5, fault="off_road", on_road=False, tile_kind="asphalt")])
+    for k in range(1, 11):       # 10 steps of 2 cm: 0.2 m = 1.1 bot lengths
+        board.on_truth(1.0 + 0.1 * k, [truth(x=0.2 + 0.02 * k, y=0.5, fault="off_road", on_road=False,
+                                             tile_kind="asphalt")])
+    board.on_status(2.0, [status(distress_class=1, in_rescue=True)])
+    record, = board.records
+    assert record.expected == 1
+    assert record.distance_bot_lengths == pytest.approx(0.2 / BOT_LENGTH)
+
+
+def test_a_rescue_that_leaves_the_bot_out_of_lane_fails_at_the_timeout():
+    board = Scoreboard(ScoringParams(rescue_timeout_s=20.0))
+    drive(board, 0.0, 1.0)
+    board.fault_injected(1.0, "autobot01", "turn_around")
+    drive(board, 1.0, 2.0, fault="turn_around", in_lane=False)
+    board.on_status(2.0, [status(distress_class=2, in_rescue=True)])
+    board.on_status(6.0, [status()])
+    drive(board, 6.0, 30.0, fault="turn_around", in_lane=False)
+    record, = board.records
+    assert record.result == "failed" and record.rescue_time is None
+    # Its later alarms are the same trouble, not false alarms; and it gets no new fault.
+    board.on_status(31.0, [status(distress_class=2, in_rescue=True)])
+    assert board.false_alarms == [] and board.busy("autobot01")
+
+
+def test_false_alarms_and_secondary_incidents_are_told_apart():
+    board = Scoreboard()
+    board.on_truth(1.0, [truth("autobot01"), truth("autobot02", in_collision=True)])
+    events = board.on_status(1.0, [status("autobot01", 5, True), status("autobot02", 5, True)])
+    assert [e.kind for e in events] == ["false_alarm", "secondary"]
+    assert board.false_alarms == [(1.0, "autobot01", 5)]
+
+
+def test_armed_faults_start_the_clock_when_they_take_effect_and_hide_expects_no_rescue():
+    board = Scoreboard(ScoringParams(hide_watch_s=10.0))
+    drive(board, 0.0, 1.0)
+    board.fault_injected(1.0, "autobot01", "hold_at_stop_line")
+    drive(board, 1.0, 4.0)
+    board.on_truth(4.0, [truth(fault="hold_at_stop_line", fsm_state="INTERSECTION_COORDINATION")])
+    record, = board.records
+    assert record.effective_at == 4.0 and record.expected == 3
+    board.fault_injected(5.0, "autobot02", "hide")
+    board.on_truth(5.0, [truth("autobot02", fault="hide")])
+    board.on_truth(16.0, [truth("autobot02", fault="hide")])
+    hide = board.records[1]
+    assert hide.result == "no_action"
+    assert [row["name"] for row in summary_rows(board.records)] == ["STUCK_AT_INTERSECTION", "straight"]
+    board.finish(20.0)
+    assert record.result == "not_detected"
+
+
+def test_crash_opens_a_record_for_each_bot():
+    board = Scoreboard()
+    board.on_truth(0.0, [truth("autobot01"), truth("autobot02", x=0.5)])
+    events = board.fault_injected(0.0, "autobot01", "crash", other_bot="autobot02")
+    assert [r.veh for r in board.records] == ["autobot01", "autobot02"]
+    assert [r.other_bot for r in board.records] == ["autobot02", "autobot01"]
+    assert len(events) == 2
+
+
+def test_summary_groups_by_class_and_tile():
+    board = Scoreboard()
+    drive(board, 0.0, 1.0)
+    board.fault_injected(1.0, "autobot01", "off_road")
+    board.on_truth(1.0, [truth(fault="off_road", tile_kind="asphalt", on_road=False)])
+    rows = summary_rows(board.records)
+    assert {(r["group"], r["name"]) for r in rows} == {("class", "OUT_OF_LANE"), ("tile", "off_road")}
+    assert rows[0]["success_rate"] == 0.0 and rows[0]["median_rescue_time_s"] is None
+    assert "OUT_OF_LANE" in summary_table(rows)
+
+
+def test_fault_script_waits_for_the_situation_and_is_seeded():
+    plan = [PlannedFault(at=5.0, kind="freeze_in_intersection"), PlannedFault(at=0.0, kind="turn_around")]
+    assert plan[0].tile == "intersection" and plan[1].tile == "straight"
+    bots = [truth("autobot01", tile_kind="curve_left"), truth("autobot02", tile_kind="straight"),
+            truth("autobot03", tile_kind="4way", fsm_state="INTERSECTION_CONTROL")]
+    script = FaultScript(plan, np.random.default_rng(0))
+    assert [(p.kind, veh) for p, veh, _ in script.due(1.0, bots, lambda veh: True)] == \
+        [("turn_around", "autobot02")]
+    assert script.due(4.0, bots, lambda veh: True) == []
+    assert [(p.kind, veh) for p, veh, _ in script.due(5.0, bots, lambda veh: veh != "autobot01")] == \
+        [("freeze_in_intersection", "autobot03")]
+    assert script.done
+
+
+def test_fault_script_gives_up_and_picks_crash_partners():
+    script = FaultScript([PlannedFault(at=0.0, kind="freeze_in_intersection", give_up_s=10.0),
+                          PlannedFault(at=0.0, kind="crash")], np.random.default_rng(1))
+    bots = [truth("autobot01", x=0.0), truth("autobot02", x=2.0), truth("autobot03", x=0.4)]
+    chosen = script.due(0.0, bots, lambda veh: True)
+    assert len(chosen) == 1 and chosen[0][0].kind == "crash"
+    _, veh, other = chosen[0]
+    assert other != veh and {veh, other} <= {"autobot01", "autobot02", "autobot03"}
+    script.due(11.0, bots, lambda veh: True)
+    assert script.done and [p.kind for p in script.skipped] == ["freeze_in_intersection"]
+
+
+def test_fault_plans_are_validated():
+    with pytest.raises(ValueError, match="unknown fault kind"):
+        PlannedFault(at=0.0, kind="explode")
+    with pytest.raises(ValueError, match="needs 'at' and 'kind'"):
+        PlannedFault.from_dict({"kind": "stall"})
+    assert not suits("hold_at_stop_line", "any", truth(tile_kind="4way"))
+    kinds = [p.kind for p in demo_plan(300.0)]
+    assert sorted(kinds) == sorted(["off_road", "stall", "turn_around", "hold_at_stop_line",
+                                    "freeze_in_intersection", "crash", "hide"])

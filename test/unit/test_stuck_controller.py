@@ -1,0 +1,116 @@
+"""Output signs of the Table I PI controller, for both delta_d sign rules."""
+import math
+
+import pytest
+
+from city_rescue.stuck_controller import (StuckController, StuckControllerParams,
+                                          distance_error, wrap_angle)
+
+
+def test_defaults_are_table_1():
+    p = StuckControllerParams()
+    assert (p.v_ref, p.c1, p.c2, p.k_p, p.k_i, p.dt, p.distance_sign) == \
+        (0.3, -5.0, 1.0, 6.0, 0.1, 0.3, "coordinate_sum")
+
+
+def test_always_reverses_at_v_ref():
+    v, _ = StuckController().command(1.0, 1.0, 30.0, 0.5, 2.0, 90.0)
+    assert v == -0.3
+
+
+def test_on_the_desired_pose_there_is_nothing_to_correct():
+    assert StuckController().command(1.0, 2.0, 90.0, 1.0, 2.0, 90.0) == (-0.3, 0.0)
+
+
+def test_2019_rule_desired_point_with_smaller_coordinate_sum():
+    # desired 0.1 m to the west: x + y smaller -> delta_d = -0.1, err = 0.5, omega = 3.0
+    v, omega = StuckController().command(0.5, 1.0, 90.0, 0.4, 1.0, 90.0)
+    assert omega == pytest.approx(6 * (-5) * (-0.1))
+    assert omega > 0
+
+
+def test_2019_rule_desired_point_with_larger_coordinate_sum():
+    _, omega = StuckController().command(0.4, 1.0, 90.0, 0.5, 1.0, 90.0)
+    assert omega == pytest.approx(-3.0)
+
+
+def test_heading_error_counter_clockwise_gives_positive_omega():
+    # desired heading 20 deg CCW of the current one
+    _, omega = StuckController().command(1.0, 1.0, 70.0, 1.0, 1.0, 90.0)
+    assert omega == pytest.approx(6 * math.radians(20))
+
+
+def test_heading_error_clockwise_gives_negative_omega():
+    _, omega = StuckController().command(1.0, 1.0, 110.0, 1.0, 1.0, 90.0)
+    assert omega == pytest.approx(-6 * math.radians(20))
+
+
+def test_heading_error_is_wrapped():
+    _, omega = StuckController().command(1.0, 1.0, 170.0, 1.0, 1.0, -170.0)
+    assert omega == pytest.approx(6 * math.radians(20))
+
+
+def test_integral_accumulates_dt_ki_err_and_resets():
+    controller = StuckController()
+    _, first = controller.command(1.0, 1.0, 70.0, 1.0, 1.0, 90.0)
+    err = math.radians(20)
+    assert controller.integral == pytest.approx(0.3 * 0.1 * err)
+    _, second = controller.command(1.0, 1.0, 70.0, 1.0, 1.0, 90.0)
+    assert second == pytest.approx(first + 0.3 * 0.1 * err)
+    controller.reset()
+    assert controller.command(1.0, 1.0, 70.0, 1.0, 1.0, 90.0)[1] == pytest.approx(first)
+
+
+LATERAL = StuckControllerParams(distance_sign="signed_lateral")
+
+
+@pytest.mark.parametrize("lane_heading", [0.0, 90.0, 180.0, -90.0, 45.0])
+def test_signed_lateral_bot_left_of_its_lane_turns_ccw(lane_heading):
+    # Reversing, a CCW turn moves the tail to the right of the lane direction.
+    psi = math.radians(lane_heading)
+    left = (-math.sin(psi) * 0.1, math.cos(psi) * 0.1)
+    controller = StuckController(LATERAL)
+    _, omega = controller.command(1.0 + left[0], 1.0 + left[1], lane_heading, 1.0, 1.0, lane_heading)
+    assert omega == pytest.approx(30 * 0.1)
+
+
+@pytest.mark.parametrize("lane_heading", [0.0, 90.0, 180.0, -90.0])
+def test_signed_lateral_bot_right_of_its_lane_turns_cw(lane_heading):
+    psi = math.radians(lane_heading)
+    right = (math.sin(psi) * 0.1, -math.cos(psi) * 0.1)
+    _, omega = StuckController(LATERAL).command(1.0 + right[0], 1.0 + right[1], lane_heading,
+                                                1.0, 1.0, lane_heading)
+    assert omega == pytest.approx(-3.0)
+
+
+def test_signed_lateral_ignores_offset_along_the_lane():
+    assert distance_error(1.0, 1.5, 1.0, 1.0, 90.0, "signed_lateral") == pytest.approx(0.0)
+
+
+def reverse_in_closed_loop(params, start, lane_x=0.4387, lane_heading=90.0, steps=40):
+    """Integrate unicycle kinematics under the controller, one 0.3 s hold per command."""
+    x, y, heading = start
+    controller = StuckController(params)
+    for _ in range(steps):
+        v, omega = controller.command(x, y, heading, lane_x, y, lane_heading)
+        for _ in range(30):
+            x += v * math.cos(math.radians(heading)) * 0.01
+            y += v * math.sin(math.radians(heading)) * 0.01
+            heading += math.degrees(omega * 0.01)
+    return x, heading
+
+
+def test_signed_lateral_converges_to_the_lane_line_while_reversing():
+    x, heading = reverse_in_closed_loop(LATERAL, (0.55, 3.0, 90.0))
+    assert abs(x - 0.4387) < 0.02
+    assert abs(wrap_angle(math.radians(heading - 90.0))) < math.radians(5)
+
+
+def test_params_validation():
+    assert StuckControllerParams.from_dict({"k_p": 3}).k_p == 3.0
+    with pytest.raises(ValueError, match="distance_sign"):
+        StuckControllerParams.from_dict({"distance_sign": "magic"})
+    with pytest.raises(ValueError, match="kp"):
+        StuckControllerParams.from_dict({"kp": 1})
+    with pytest.raises(ValueError, match="c1"):
+        StuckControllerParams.from_dict({"c1": float("nan")})
