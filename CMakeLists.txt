@@ -16,7 +16,18 @@ catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime std_msgs)
 
 # Python nodes and tools (catkin_lint fails the tests when one is missing here).
 catkin_install_python(PROGRAMS
+  scripts/sim_watchtowers_node
+  scripts/watchtower_sim_node
+  scripts/apriltag_processor_node
+  scripts/calibrate_towers
+  scripts/simple_localization_node
+  scripts/bench_simple_localization
+  scripts/bench_localization
+  scripts/sim_lab_session
   scripts/rescue_viz_node
+  scripts/rviz_screenshot
+  scripts/record
+  scripts/replay
   scripts/fsm_node
   scripts/car_cmd_switch_node
   scripts/kinematics_node
@@ -29,13 +40,21 @@ catkin_install_python(PROGRAMS
   scripts/rescue_agent_node
   scripts/rescue_status
   scripts/bench_rescue_center
+  scripts/bench_stuck_controller
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # Shell tools.
 install(PROGRAMS
+  scripts/demo
   scripts/ros
+  scripts/scenarios
   scripts/setup
   scripts/test
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY config launch maps DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# Docker entrypoints (the images run them from the source tree; ros_env.sh is their common part).
+install(PROGRAMS docker/entrypoint_duckiebot.sh docker/entrypoint_server.sh
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES docker/ros_env.sh DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

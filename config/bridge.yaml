@@ -21,4 +21,4 @@ lab_msg_package: city_rescue
 # command on stop_topic at once, and every period while the bot is in LANE_RECOVERY.
 stop_topic: lane_recovery_node/car_cmd
 link_check_period: 0.1
-link_probe_timeout: 0.3
+link_probe_timeout: 0.5

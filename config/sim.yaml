@@ -10,7 +10,8 @@ duration: 0.0             # sim s after which the node exits (0: run until shut 
 bot_nodes: true           # true: the real fsm/car_cmd_switch/kinematics nodes close the loop
 start_lane_following: true  # call /<veh>/fsm_node/set_state LANE_FOLLOWING once per bot
 lockstep: true            # wait (wall time) for each car_cmd's wheels_cmd before time runs on
-lockstep_timeout: 0.05    # s of wall time
+lockstep_timeout: 0.2     # s of wall time (a bot that misses it is not waited for until it answers again)
+wait_for_bots: 30.0       # s of wall time: /clock stands still until every bot is in LANE_FOLLOWING (0: no wait)
 world:
   noise_d: 0.005            # m, std of the simulated lane pose d
   noise_phi: 0.02           # rad, std of the simulated lane pose phi

@@ -8,7 +8,7 @@ delivery_rate_hz: 100.0       # detections leave on time even between ground-tru
 observer:
   tag_size: 0.065             # black-square edge, m
   tag_height: 0.13            # above the floor, m (DB19)
-  tag_yaw_deg: 0.0            # tag x axis along the bot heading
+  tag_yaw_deg: -90.0          # tag x to the bot's right, top forward (bot_pose.TagMount)
   noise_px_centre: 0.2        # corner noise std dev, px, at the image centre ...
   noise_px_edge: 0.5          # ... growing to this in the image corners
   max_obliquity_deg: 70.0     # tag normal vs line of sight beyond which nothing is decoded

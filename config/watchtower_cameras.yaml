@@ -5,6 +5,7 @@
 # Tower poses and intrinsics: config/watchtowers/<map>.yaml (~watchtowers_file).
 sim:
   fps: 10.0                 # frames per second per tower (real towers: ~17 with tags)
+  static_fps: 1.0           # ... while it sees no bot (0: none); enough for calibrate_towers
   resolution: [640, 480]    # [1296, 972] possible; K scales with the size ratio
   encoding: jpeg            # jpeg or png
   jpeg_quality: 90

@@ -7,7 +7,7 @@
 <launch>
   <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml"/>
   <arg name="watchtowers" default="$(find city_rescue)/config/watchtowers/ethz_amod_lab_k31.yaml"
-       doc="config/watchtowers/<map name>.yaml of the map"/>
+       doc="the watchtower file of the map: config/watchtowers/MAP_NAME.yaml"/>
   <arg name="bots" default="3" doc="a count N (bots 1..N) or a list of bot numbers, e.g. '2,5'"/>
   <arg name="seed" default="0"/>
   <arg name="rtf" default="1.0" doc="sim s per wall s; 0: as fast as the CPU allows"/>

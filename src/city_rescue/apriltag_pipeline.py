@@ -27,6 +27,7 @@ import numpy as np
 
 from city_rescue.camera_render import TAG_BLACK_SIZE, tag_corners
 from city_rescue.pose_math import make_transform
+from city_rescue.watchtowers import CameraModel
 
 # The AprilTag library puts pixel (0, 0)'s centre at (0.5, 0.5); OpenCV at (0, 0).
 DETECTOR_PIXEL_OFFSET = 0.5
@@ -66,6 +67,22 @@ class DetectorOptions:
                                  blur=float(self.blur), refine_edges=bool(self.refine_edges))
 
 
+def pipeline_settings(section):
+    """AprilTagPipeline keyword arguments from a config section (`processor:` of
+    config/watchtower_cameras.yaml); TypeError / ValueError on unknown or bad entries."""
+    section = dict(section or {})
+    unknown = sorted(set(section) - {"detector", "rectify", "tag_size", "tag_sizes"})
+    if unknown:
+        raise ValueError("unknown processor keys %s" % unknown)
+    tag_sizes = {int(k): float(v) for k, v in (section.get("tag_sizes") or {}).items()}
+    rectify = str(section.get("rectify", "corners"))
+    if rectify not in RECTIFY_MODES:
+        raise ValueError("rectify must be one of %s, got %r" % (RECTIFY_MODES, rectify))
+    return {"options": DetectorOptions(**dict(section.get("detector") or {})),
+            "rectify": rectify, "tag_size": float(section.get("tag_size", TAG_BLACK_SIZE)),
+            "tag_sizes": tag_sizes}
+
+
 def decode_image(data):
     """Grayscale uint8 image of compressed (jpeg / png) bytes, or None when corrupt."""
     buffer = np.frombuffer(bytes(data), dtype=np.uint8)
@@ -75,6 +92,18 @@ def decode_image(data):
     if image is None or image.size == 0:
         return None
     return image
+
+
+def camera_from_info(width, height, k, d, distortion_model="plumb_bob"):
+    """CameraModel of a sensor_msgs/CameraInfo's fields; ValueError when unusable."""
+    if distortion_model not in ("plumb_bob", "") or len(d) > 5:
+        raise ValueError("distortion model %r with %d coefficients is not plumb_bob"
+                         % (distortion_model, len(d)))
+    k = [float(v) for v in k]
+    if width <= 0 or height <= 0 or len(k) != 9 or k[0] <= 0 or k[4] <= 0:
+        raise ValueError("camera_info without a valid size and K")
+    return CameraModel(int(width), int(height), tuple(k),
+                       tuple(float(v) for v in d) + (0.0,) * (5 - len(d)))
 
 
 class AprilTagPipeline:

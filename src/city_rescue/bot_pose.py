@@ -10,7 +10,8 @@ by 0.13 m * sin(tilt).
 
 Legacy (2019): the tower's planar pose (x, y, psi = heading of the image-right axis),
 the tag's camera-frame x/y taken as floor offsets (depth ignored), heading = yaw of
-R_tag^T * Rz(psi) * Rz(90 deg). Biased by 8-39 cm for towers pitched 80-60 deg.
+R_tag^T * Rz(psi) * Rz(90 deg). Biased by 8-39 cm toward the tower for towers pitched
+80-60 deg; the heading is right for a level tag.
 """
 import math
 from dataclasses import dataclass
@@ -73,13 +74,17 @@ def full_chain_pose(map_from_camera, camera_from_tag, mount, upright=True):
     return FloorPose(float(x), float(y), heading, float(z), tilt)
 
 
-def legacy_pose(tower_x, tower_y, tower_psi, camera_from_tag):
-    """The 2019 planar recipe (tower_psi = floor heading of image right, rad)."""
+def legacy_pose(tower_x, tower_y, tower_psi, camera_from_tag, tag_yaw=-math.pi / 2.0):
+    """The 2019 planar recipe (tower_psi = floor heading of image right, rad).
+
+    2019 added a fixed 90 deg to the heading: that is -tag_yaw for the tag mounted with
+    its x axis to the bot's right (TagMount's default), the mount it implies.
+    """
     tx, ty = camera_from_tag[0, 3], camera_from_tag[1, 3]
     c, s = math.cos(tower_psi), math.sin(tower_psi)
     x = tower_x + c * tx + s * ty
     y = tower_y + s * tx - c * ty
-    composed = camera_from_tag[:3, :3].T @ rot_z(tower_psi) @ rot_z(math.pi / 2.0)
+    composed = camera_from_tag[:3, :3].T @ rot_z(tower_psi) @ rot_z(-tag_yaw)
     return FloorPose(float(x), float(y), wrap_angle(yaw_of(composed)))
 
 
@@ -90,3 +95,12 @@ def straight_down_camera(x, y, z, psi):
     then gives the 2019 recipe's floor position, plus the real depth.
     """
     return make_transform(rot_z(psi) @ np.diag([1.0, -1.0, -1.0]), (x, y, z))
+
+
+def camera_from_tag_for(map_from_camera, x, y, heading, mount=TagMount()):
+    """The exact tag pose a camera sees for a bot at (x, y, heading): the inverse chain.
+
+    Ground truth for simulators, tests and benchmarks (tag frame: AprilTag library).
+    """
+    map_from_base = make_transform(rot_z(heading), (x, y, 0.0))
+    return invert_transform(map_from_camera) @ map_from_base @ mount.base_from_tag

@@ -104,7 +104,7 @@ def parse_config(params, source="bridge config"):
             raise BridgeConfigError("%s: %s must be one of %s, got %r"
                                     % (source, side, ", ".join(RELABEL_PACKAGES), packages[side]))
     periods = {}
-    for key, default in (("link_check_period", 0.1), ("link_probe_timeout", 0.3)):
+    for key, default in (("link_check_period", 0.1), ("link_probe_timeout", 0.5)):
         try:
             periods[key] = float(params.get(key, default))
         except (TypeError, ValueError):

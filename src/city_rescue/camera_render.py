@@ -13,19 +13,21 @@ box, and applies the lens distortion of the whole image with one precomputed cv2
 Tag frame (AprilTag library convention, the one AprilTagExtended.transform uses here):
 origin at the tag centre, x to the right and y down on the upright tag image, z into
 the tag. A floor tag at map (x, y, theta) has orientation Rz(theta) * Rx(180 deg); a
-bot's roof tag is the same with the bot's heading, ROOF_TAG_HEIGHT above the floor.
+bot's roof tag sits where the localization's city_rescue.bot_pose.TagMount says (0.13 m
+up, z down), so rendered frames and the pose chain agree by construction.
 """
 import math
 
 import cv2
 import numpy as np
 
+from city_rescue.bot_pose import TagMount
+from city_rescue.city_map import INTERSECTION_KINDS, ROAD_KINDS
 from city_rescue.pose_math import make_transform, rot_x, rot_z
 
 TAG_BLACK_SIZE = 0.065      # m, edge of the black square every lab tag has
 TAG_DATA_CELLS = 8          # black border + 6 x 6 data bits
 TAG_PRINTED_CELLS = 10      # plus the white border of the printed tag
-ROOF_TAG_HEIGHT = 0.13      # m above the floor
 BOT_LENGTH = 0.18           # m, footprint of the roof plate
 BOT_WIDTH = 0.15
 BOT_BOX_OFFSET = -0.024     # m, box centre along the heading from the wheel axis
@@ -72,9 +74,9 @@ def floor_tag_transform(x, y, theta_deg, height=0.0):
     return make_transform(rot_z(math.radians(theta_deg)) @ rot_x(math.pi), [x, y, height])
 
 
-def roof_tag_transform(x, y, theta):
+def roof_tag_transform(x, y, theta, mount=TagMount()):
     """4x4 map <- tag of the roof tag of a bot at (x, y) heading theta (radians)."""
-    return floor_tag_transform(x, y, math.degrees(theta), ROOF_TAG_HEIGHT)
+    return make_transform(rot_z(theta), [x, y, 0.0]) @ mount.base_from_tag
 
 
 def tag_corners(black_size=TAG_BLACK_SIZE):
@@ -150,7 +152,7 @@ def _draw_tile(texture, kind, orientation, x0, y0, size):
     background = {"asphalt": ASPHALT_GREY, "floor": LAB_FLOOR_GREY, "grass": GRASS_GREY,
                   "calibration_tile": LAB_FLOOR_GREY}.get(kind, ROAD_GREY)
     texture.polygon(corners, background)
-    if kind not in ("straight", "curve_left", "curve_right", "3way_left", "3way_right", "4way"):
+    if kind not in ROAD_KINDS:
         return
     quarter_turns = {"E": 0, "N": 1, "W": 2, "S": 3}.get(orientation or "E", 0)
     centre = np.array([x0 + size / 2.0, y0 + size / 2.0])
@@ -187,7 +189,7 @@ def _draw_tile(texture, kind, orientation, x0, y0, size):
     if kind in ("3way_left", "3way_right"):
         v = edge if kind == "3way_left" else 1 - edge
         texture.band(local(0, v), local(1, v), WHITE_LINE_WIDTH, WHITE_LINE_GREY)
-    if kind != "curve_left" and kind != "curve_right":
+    if kind in INTERSECTION_KINDS:
         # Stop lines across the incoming right-hand lane of every open arm.
         arms = {"3way_left": ("W", "E", "N"), "3way_right": ("W", "E", "S"),
                 "4way": ("W", "E", "N", "S")}[kind]
@@ -205,10 +207,12 @@ def _draw_tile(texture, kind, orientation, x0, y0, size):
 class TowerRenderer:
     """Renders one watchtower's distorted grayscale frames of the floor and the bots."""
 
-    def __init__(self, tower, city_map, floor_texture=None, tag_black_size=TAG_BLACK_SIZE):
+    def __init__(self, tower, city_map, floor_texture=None, tag_black_size=TAG_BLACK_SIZE,
+                 mount=TagMount()):
         self.tower = tower
         self.camera = tower.camera
         self.tag_black_size = tag_black_size
+        self.mount = mount
         self._camera_from_map = tower.camera_from_map
         self._build_render_camera()
         texture = floor_texture or FloorTexture(city_map)
@@ -310,14 +314,28 @@ class TowerRenderer:
         centre = np.array([x, y]) + BOT_BOX_OFFSET * heading
         plate = [centre + a * BOT_LENGTH / 2 * heading + b * BOT_WIDTH / 2 * left
                  for a, b in ((1, 1), (-1, 1), (-1, -1), (1, -1))]
-        points = np.array([[p[0], p[1], ROOF_TAG_HEIGHT] for p in plate])
+        points = np.array([[p[0], p[1], self.mount.height] for p in plate])
         pixels, depth = self._project(points)
         if np.any(depth < 0.05):
             return
         cv2.fillConvexPoly(image, np.round(pixels * 16).astype(np.int32), BOT_PLATE_GREY,
                            cv2.LINE_AA, shift=4)
         if tag_id is not None:
-            self._draw_tag(image, tag_id, roof_tag_transform(x, y, theta))
+            self._draw_tag(image, tag_id, roof_tag_transform(x, y, theta, self.mount))
+
+    def shows_any(self, bots):
+        """Whether any bot of `bots` ((x, y, theta, tag_id) tuples) is inside the image:
+        when none is, a frame differs from the empty floor only by its noise."""
+        for x, y, theta, _ in bots:
+            heading = np.array([math.cos(theta), math.sin(theta)])
+            left = np.array([-heading[1], heading[0]])
+            centre = np.array([x, y]) + BOT_BOX_OFFSET * heading
+            points = [np.append(centre + a * BOT_LENGTH / 2 * heading + b * BOT_WIDTH / 2 * left,
+                                self.mount.height)
+                      for a, b in ((1, 1), (-1, 1), (-1, -1), (1, -1), (0, 0))]
+            if np.any(self.tower.project(np.array(points))[1]):
+                return True
+        return False
 
     def render(self, bots, noise_sigma=0.0, rng=None):
         """Distorted uint8 frame showing `bots`: iterable of (x, y, theta_rad, tag_id or None).
@@ -338,3 +356,20 @@ class TowerRenderer:
             noise = rng.standard_normal(frame.shape, dtype=np.float32) * noise_sigma
             frame = np.clip(frame + noise, 0, 255).astype(np.uint8)
         return frame
+
+
+def select_towers(config, selection):
+    """Towers of a WatchtowerConfig named by `selection`: 'all' / '' / None for every
+    tower, else a list or comma / space separated names or numbers ('104,watchtower105').
+    Raises ValueError naming an unknown tower."""
+    if selection in (None, "", "all") or selection == []:
+        return list(config.towers)
+    items = selection if isinstance(selection, list) else str(selection).replace(",", " ").split()
+    towers = []
+    for item in items:
+        tower = config.by_number(item) if str(item).isdigit() else config.get(str(item))
+        if tower is None:
+            raise ValueError("no tower %r in %s (towers: %s)" % (item, config.source,
+                                                                 ", ".join(config.names)))
+        towers.append(tower)
+    return towers

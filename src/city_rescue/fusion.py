@@ -1,11 +1,12 @@
 """One pose per bot from several towers that see it at about the same image time.
 
 Every new tower estimate is fused with the latest estimate of each other tower whose
-image stamp lies within `window` seconds of it: the estimates agreeing (within
-`outlier_distance` and `outlier_heading_deg`) with the best-supported one are averaged
-with weights 1 / sigma^2, the rest are rejected as outliers. Output stamps per bot
-never go backwards: an estimate older than the bot's last output is kept for later
-fusions but produces no output of its own.
+image stamp lies within `window` seconds of it. The estimates agreeing (within
+`outlier_distance` and `outlier_heading_deg`) with the one most others agree with are
+averaged with weights 1 / sigma^2; the rest are outliers (the majority wins; of two
+towers that disagree, the more precise one). Output stamps per bot never go backwards:
+an estimate older than the bot's last output still counts in later fusions but produces
+no output of its own.
 """
 import math
 from dataclasses import dataclass
@@ -78,13 +79,13 @@ class Fusion:
                 <= math.radians(self.params.outlier_heading_deg))
 
     def _consistent(self, candidates):
-        """The candidates agreeing with the one most (weight-)supported by the others."""
+        """The candidates agreeing with the one most others agree with (ties: by weight)."""
         if len(candidates) == 1:
             return candidates
 
         def support(c):
-            agreeing = sum(_weight(o) for o in candidates if self._agree(c, o))
-            return (agreeing, _weight(c), c.stamp)
+            agreeing = [o for o in candidates if self._agree(c, o)]
+            return (len(agreeing), sum(_weight(o) for o in agreeing), c.stamp)
 
         reference = max(candidates, key=support)
         return [c for c in candidates if self._agree(reference, c)]

@@ -105,6 +105,11 @@ class RescueAgentLogic:
     def active(self):
         return self.phase != _IDLE
 
+    @property
+    def desired_pose(self):
+        """(x, y, heading_deg) the rescue is steering to, None before the first command."""
+        return self._last_desired
+
     def update(self, view):
         self.view = view
 
@@ -180,13 +185,15 @@ class RescueAgentLogic:
         return self._hold(command, now)
 
     def _desired_pose(self, x, y, heading):
-        position = self.map.ideal_position(x, y, heading)
-        if position is None or not all(math.isfinite(c) for c in position):
+        """Desired position and heading taken from the same lane.
+
+        2019 looked the heading up again at the desired position; on a 4-way the
+        projection can land nearer another corner and flip that heading by 180 deg.
+        """
+        pose = self.map.ideal_pose(x, y, heading)
+        if pose is None or not all(math.isfinite(c) for c in pose):
             return None
-        desired_heading = self.map.ideal_heading(position[0], position[1])
-        if desired_heading is None:
-            return None
-        return position[0], position[1], desired_heading
+        return pose
 
     def _ready(self, desired):
         if self.params.everything_ok:

@@ -37,7 +37,7 @@ TILE_COLORS = {
     "asphalt": (0.52, 0.52, 0.52, 1.0),
     "floor": (0.78, 0.70, 0.58, 1.0),
     "grass": (0.28, 0.56, 0.26, 1.0),
-    "calibration_tile": (0.86, 0.86, 0.86, 1.0),
+    "calibration_tile": (0.80, 0.78, 0.56, 1.0),
 }
 UNKNOWN_TILE_COLOR = (1.0, 0.0, 1.0, 1.0)
 
@@ -52,7 +52,7 @@ BOT_COLORS = {
 LANE_COLOR = (0.95, 0.95, 0.95, 0.85)
 GRID_COLOR = (0.05, 0.05, 0.05, 1.0)
 TOWER_COLOR = (1.00, 0.85, 0.10, 1.0)
-FOOTPRINT_COLOR = (1.00, 0.85, 0.10, 0.35)
+FOOTPRINT_COLOR = (1.00, 0.85, 0.10, 0.22)
 DESIRED_COLOR = (0.95, 0.15, 0.95, 1.0)
 TRAIL_COLOR = (0.95, 0.45, 0.95, 0.9)
 TEXT_COLOR = (1.0, 1.0, 1.0, 1.0)
@@ -197,7 +197,7 @@ def watchtower_view_markers(towers, area, samples_per_side=8, max_range=3.0):
             continue
         outline.append(outline[0])
         markers.append(MarkerSpec("watchtower_views", tower.number, LINE_STRIP,
-                                  scale=(0.008, 0.0, 0.0), color=FOOTPRINT_COLOR,
+                                  scale=(0.006, 0.0, 0.0), color=FOOTPRINT_COLOR,
                                   points=tuple((px, py, Z_FOOTPRINT) for px, py in outline)))
     return markers
 

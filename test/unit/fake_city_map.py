@@ -49,3 +49,9 @@ class FakeCityMap:
         if kind == "asphalt" and x < 1.25 * TS and y < TS:
             return 0.75 * TS, y
         return None
+
+    def ideal_pose(self, x, y, heading_deg=None):
+        position = self.ideal_position(x, y, heading_deg)
+        if position is None:
+            return None
+        return position[0], position[1], self.ideal_heading(*position)

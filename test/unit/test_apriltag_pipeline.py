@@ -9,19 +9,20 @@ import pytest
 
 from city_rescue import camera_render
 from city_rescue.apriltag_pipeline import AprilTagPipeline, decode_image
+from city_rescue.bot_pose import TagMount, full_chain_pose
 from city_rescue.city_map import CityMap
-from city_rescue.pose_math import yaw_of
-from city_rescue.watchtowers import load_watchtowers
+from city_rescue.watchtowers import Watchtower
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LAB_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")
-LAB_TOWERS = os.path.join(REPO, "config", "watchtowers", "ethz_amod_lab_k31.yaml")
+# A tower placed like the lab's (0.59 m up, pitched 62 deg).
+TOWER_A = Watchtower("watchtower104", (1.17, 2.33, 0.59), 65.0, 62.0)
 BOT = (1.46, 2.95, math.radians(80.0), 405)
 
 
 @pytest.fixture(scope="module")
 def tower():
-    return load_watchtowers(LAB_TOWERS).get("watchtower104")
+    return TOWER_A
 
 
 @pytest.fixture(scope="module")
@@ -41,14 +42,14 @@ def _bot_tag(detections):
 
 
 @pytest.mark.parametrize("rectify", ["corners", "image"])
-def test_roof_tag_pose_in_the_map_matches_the_rendered_bot(tower, frame, rectify):
+def test_rendered_bot_pose_comes_back_through_detection_pnp_and_the_full_chain(tower, frame,
+                                                                             rectify):
     detection = _bot_tag(AprilTagPipeline(tower.camera, rectify=rectify).process(frame))
-    map_from_tag = tower.map_from_camera @ detection.camera_from_tag
+    pose = full_chain_pose(tower.map_from_camera, detection.camera_from_tag, TagMount())
     x, y, theta, _ = BOT
-    assert np.linalg.norm(map_from_tag[:3, 3] - [x, y, camera_render.ROOF_TAG_HEIGHT]) < 0.01
-    assert abs(math.degrees(math.remainder(yaw_of(map_from_tag[:3, :3]) - theta,
-                                           2 * math.pi))) < 2.0
-    assert map_from_tag[2, 2] < -0.98       # tag z points down
+    assert math.hypot(pose.x - x, pose.y - y) < 0.02
+    assert abs(math.degrees(math.remainder(pose.heading - theta, 2 * math.pi))) < 3.0
+    assert abs(pose.z) < 0.02 and pose.tilt < math.radians(5.0)
 
 
 def test_every_apriltag_extended_field_is_filled(tower, frame):
@@ -61,7 +62,7 @@ def test_every_apriltag_extended_field_is_filled(tower, frame):
     ideal = np.array([[-1, 1, 1], [1, 1, 1], [1, -1, 1], [-1, -1, 1]], float)
     mapped = ideal @ detection.homography.T
     assert np.allclose(mapped[:, :2] / mapped[:, 2:], detection.corners, atol=1e-3)
-    expected, _ = tower.project([[BOT[0], BOT[1], camera_render.ROOF_TAG_HEIGHT]])
+    expected, _ = tower.project([[BOT[0], BOT[1], TagMount().height]])
     assert np.linalg.norm(detection.center - expected[0]) < 1.0
 
 

@@ -9,12 +9,15 @@ import numpy as np
 import pytest
 
 from city_rescue import camera_render
+from city_rescue.bot_pose import TagMount
 from city_rescue.city_map import CityMap
-from city_rescue.watchtowers import Watchtower, load_watchtowers
+from city_rescue.watchtowers import Watchtower
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LAB_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")
-LAB_TOWERS = os.path.join(REPO, "config", "watchtowers", "ethz_amod_lab_k31.yaml")
+# Towers placed like the lab's (0.6 m, pitched 62-65 deg), each seeing 3-4 ground tags.
+TOWER_A = Watchtower("watchtower104", (1.17, 2.33, 0.59), 65.0, 62.0)
+TOWER_B = Watchtower("watchtower108", (1.5, 1.45, 0.6), 90.0, 65.0)
 
 
 @pytest.fixture(scope="module")
@@ -59,19 +62,19 @@ def test_upright_floor_tag_seen_from_above_has_the_libraries_corner_order(city, 
 
 def test_bot_roof_tags_appear_where_the_distorted_camera_projects_them(city, texture,
                                                                       detector):
-    tower = load_watchtowers(LAB_TOWERS).get("watchtower104")
+    tower = TOWER_A
     renderer = camera_render.TowerRenderer(tower, city, texture)
     bots = [(1.46, 2.90, math.radians(90.0), 401), (1.20, 3.20, math.radians(-30.0), 402)]
     found = {d["id"]: d for d in detector.detect(renderer.render(bots))}
     for x, y, _, tag_id in bots:
-        expected, visible = tower.project([[x, y, camera_render.ROOF_TAG_HEIGHT]])
+        expected, visible = tower.project([[x, y, TagMount().height]])
         assert visible[0]
         # The AprilTag library's pixel centres sit at +0.5 of OpenCV's.
         assert np.linalg.norm(found[tag_id]["center"] - 0.5 - expected[0]) < 0.5
 
 
 def test_frame_has_the_camera_resolution_and_noise_is_reproducible(city, texture):
-    tower = load_watchtowers(LAB_TOWERS).get("watchtower104")
+    tower = TOWER_A
     big = replace(tower, camera=tower.camera.scaled(1296, 972))
     assert camera_render.TowerRenderer(big, city, texture).render([]).shape == (972, 1296)
     renderer = camera_render.TowerRenderer(tower, city, texture)
@@ -83,7 +86,15 @@ def test_frame_has_the_camera_resolution_and_noise_is_reproducible(city, texture
 
 
 def test_a_frame_without_bots_shows_only_ground_tags(city, texture, detector):
-    tower = load_watchtowers(LAB_TOWERS).get("watchtower108")
+    tower = TOWER_B
     ids = {d["id"] for d in detector.detect(camera_render.TowerRenderer(tower, city, texture)
                                             .render([]))}
     assert ids and ids <= {t["tag_id"] for t in city.floor_tags}
+
+
+def test_renderer_knows_whether_a_bot_is_in_its_image(city, texture):
+    renderer = camera_render.TowerRenderer(TOWER_A, city, texture)
+    assert renderer.shows_any([(1.46, 2.90, 1.57, 401)])
+    # Behind the tower (it looks north-east from (1.17, 2.33)).
+    assert not renderer.shows_any([(0.4, 1.5, 0.0, 401), (0.2, 2.0, 3.0, 402)])
+    assert not renderer.shows_any([])

@@ -158,3 +158,21 @@ def test_params_validation():
         RescueAgentParams.from_dict({"everything_ok": "yes"})
     with pytest.raises(ValueError, match="commands_per_check"):
         RescueAgentParams.from_dict({"commands_per_check": 0})
+
+
+def test_desired_heading_on_a_4way_comes_from_the_same_lane_as_the_position():
+    # In the lab 4-way the projection of (1.44, 1.44) onto the arc about the NE corner
+    # lies nearer another corner; its heading must still be that arc's (135 deg).
+    import os
+    from city_rescue.city_map import CityMap
+    lab = CityMap.load(os.path.join(os.path.dirname(__file__), "..", "..", "maps",
+                                    "ethz_amod_lab_k31.yaml"))
+    agent = RescueAgentLogic(lab, RescueAgentParams(), StuckController())
+    agent.update(BotView(monitored=True, in_rescue=True, distress_class=distress.DEBUG,
+                         rescue_since=0.0, pose=(1.44, 1.44, 135.0), pose_stamp=0.0))
+    now = 0.0
+    while agent.desired_pose is None and now < 5.0:
+        agent.step(now)
+        now += TICK
+    assert agent.desired_pose[2] == pytest.approx(lab.ideal_pose(1.44, 1.44)[2])
+    assert agent.desired_pose[2] == pytest.approx(135.0, abs=1.0)

@@ -10,9 +10,9 @@ from city_rescue.sim.scoring import (BOT_LENGTH, Scoreboard, ScoringParams, expe
 
 
 def truth(veh="autobot01", x=0.0, y=0.0, tile_kind="straight", fsm_state="LANE_FOLLOWING", fault="",
-          on_road=True, in_lane=True, in_collision=False):
+          on_road=True, in_lane=True, in_collision=False, v=0.19):
     return SimpleNamespace(veh=veh, x=x, y=y, tile_kind=tile_kind, fsm_state=fsm_state, fault=fault,
-                           on_road=on_road, in_lane=in_lane, in_collision=in_collision)
+                           on_road=on_road, in_lane=in_lane, in_collision=in_collision, v=v)
 
 
 def status(veh="autobot01", distress_class=0, in_rescue=False):
@@ -73,6 +73,7 @@ def test_detection_distance_counts_driving_but_not_the_push():
     drive(board, 0.0, 1.0)
     board.fault_injected(1.0, "autobot01", "off_road")
     board.on_truth(1.0, [truth(x=0.2, y=0.5, fault="off_road", on_road=False, tile_kind="asphalt")])
+    assert board.records[0].tile_kind == "straight"     # the road it was pushed from
     for k in range(1, 11):       # 10 steps of 2 cm: 0.2 m = 1.1 bot lengths
         board.on_truth(1.0 + 0.1 * k, [truth(x=0.2 + 0.02 * k, y=0.5, fault="off_road", on_road=False,
                                              tile_kind="asphalt")])
@@ -99,9 +100,10 @@ def test_a_rescue_that_leaves_the_bot_out_of_lane_fails_at_the_timeout():
 
 def test_false_alarms_and_secondary_incidents_are_told_apart():
     board = Scoreboard()
-    board.on_truth(1.0, [truth("autobot01"), truth("autobot02", in_collision=True)])
-    events = board.on_status(1.0, [status("autobot01", 5, True), status("autobot02", 5, True)])
-    assert [e.kind for e in events] == ["false_alarm", "secondary"]
+    board.on_truth(1.0, [truth("autobot01"), truth("autobot02", in_collision=True), truth("autobot03", v=0.0)])
+    events = board.on_status(1.0, [status("autobot01", 5, True), status("autobot02", 5, True),
+                                   status("autobot03", 5, True)])
+    assert [e.kind for e in events] == ["false_alarm", "secondary", "secondary"]
     assert board.false_alarms == [(1.0, "autobot01", 5)]
 
 
@@ -110,6 +112,9 @@ def test_armed_faults_start_the_clock_when_they_take_effect_and_hide_expects_no_
     drive(board, 0.0, 1.0)
     board.fault_injected(1.0, "autobot01", "hold_at_stop_line")
     drive(board, 1.0, 4.0)
+    # An alarm before the fault is in effect is not its detection.
+    assert [e.kind for e in board.on_status(3.0, [status(distress_class=5)])] == ["false_alarm"]
+    board.on_status(3.5, [status()])
     board.on_truth(4.0, [truth(fault="hold_at_stop_line", fsm_state="INTERSECTION_COORDINATION")])
     record, = board.records
     assert record.effective_at == 4.0 and record.expected == 3
@@ -135,30 +140,30 @@ def test_crash_opens_a_record_for_each_bot():
 def test_summary_groups_by_class_and_tile():
     board = Scoreboard()
     drive(board, 0.0, 1.0)
-    board.fault_injected(1.0, "autobot01", "off_road")
-    board.on_truth(1.0, [truth(fault="off_road", tile_kind="asphalt", on_road=False)])
+    board.fault_injected(1.0, "autobot01", "stall")
+    board.on_truth(1.0, [truth(fault="stall", tile_kind="curve_left")])
     rows = summary_rows(board.records)
-    assert {(r["group"], r["name"]) for r in rows} == {("class", "OUT_OF_LANE"), ("tile", "off_road")}
+    assert {(r["group"], r["name"]) for r in rows} == {("class", "STUCK_GENERAL"), ("tile", "curve")}
     assert rows[0]["success_rate"] == 0.0 and rows[0]["median_rescue_time_s"] is None
-    assert "OUT_OF_LANE" in summary_table(rows)
+    assert "STUCK_GENERAL" in summary_table(rows)
 
 
 def test_fault_script_waits_for_the_situation_and_is_seeded():
-    plan = [PlannedFault(at=5.0, kind="freeze_in_intersection"), PlannedFault(at=0.0, kind="turn_around")]
-    assert plan[0].tile == "intersection" and plan[1].tile == "straight"
+    plan = [PlannedFault(at=5.0, kind="stall", tile="intersection"), PlannedFault(at=0.0, kind="turn_around")]
+    assert plan[1].tile == "straight"
     bots = [truth("autobot01", tile_kind="curve_left"), truth("autobot02", tile_kind="straight"),
-            truth("autobot03", tile_kind="4way", fsm_state="INTERSECTION_CONTROL")]
+            truth("autobot03", tile_kind="4way")]
     script = FaultScript(plan, np.random.default_rng(0))
     assert [(p.kind, veh) for p, veh, _ in script.due(1.0, bots, lambda veh: True)] == \
         [("turn_around", "autobot02")]
     assert script.due(4.0, bots, lambda veh: True) == []
     assert [(p.kind, veh) for p, veh, _ in script.due(5.0, bots, lambda veh: veh != "autobot01")] == \
-        [("freeze_in_intersection", "autobot03")]
+        [("stall", "autobot03")]
     assert script.done
 
 
 def test_fault_script_gives_up_and_picks_crash_partners():
-    script = FaultScript([PlannedFault(at=0.0, kind="freeze_in_intersection", give_up_s=10.0),
+    script = FaultScript([PlannedFault(at=0.0, kind="stall", tile="curve", give_up_s=10.0),
                           PlannedFault(at=0.0, kind="crash")], np.random.default_rng(1))
     bots = [truth("autobot01", x=0.0), truth("autobot02", x=2.0), truth("autobot03", x=0.4)]
     chosen = script.due(0.0, bots, lambda veh: True)
@@ -166,7 +171,7 @@ def test_fault_script_gives_up_and_picks_crash_partners():
     _, veh, other = chosen[0]
     assert other != veh and {veh, other} <= {"autobot01", "autobot02", "autobot03"}
     script.due(11.0, bots, lambda veh: True)
-    assert script.done and [p.kind for p in script.skipped] == ["freeze_in_intersection"]
+    assert script.done and [p.kind for p in script.skipped] == ["stall"]
 
 
 def test_fault_plans_are_validated():
@@ -175,6 +180,7 @@ def test_fault_plans_are_validated():
     with pytest.raises(ValueError, match="needs 'at' and 'kind'"):
         PlannedFault.from_dict({"kind": "stall"})
     assert not suits("hold_at_stop_line", "any", truth(tile_kind="4way"))
+    assert not suits("stall", "any", truth(v=0.0))        # queued behind another bot
     kinds = [p.kind for p in demo_plan(300.0)]
     assert sorted(kinds) == sorted(["off_road", "stall", "turn_around", "hold_at_stop_line",
                                     "freeze_in_intersection", "crash", "hide"])

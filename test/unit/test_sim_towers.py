@@ -48,6 +48,21 @@ def test_full_chain_gives_back_the_true_pose_within_centimetres():
     assert math.degrees(np.median(heading_errors)) < 3.0
 
 
+def test_simple_localization_reads_the_detections_back_with_its_default_mount():
+    """The contract with city_rescue.bot_pose: same tag frame, same mount on the bot."""
+    from city_rescue.bot_pose import TagMount, full_chain_pose
+    from city_rescue.pose_math import make_transform
+    camera = tower()
+    observer = TowerObserver([camera], seed=8)
+    x, y, _ = look_point(camera)
+    for theta in (-2.5, -1.0, 0.0, 0.7, 2.0, 3.1):
+        detection = observer.observe(observer._towers[0], 3, x, y + 0.05, theta, stamp=0.0)
+        pose = full_chain_pose(camera.map_from_camera, make_transform(detection.rotation, detection.translation),
+                               TagMount())
+        assert math.hypot(pose.x - x, pose.y - y - 0.05) < 0.02
+        assert abs(math.degrees(wrap_angle(pose.heading - theta))) < 5.0
+
+
 def test_detection_carries_every_apriltag_field_in_library_conventions():
     camera = tower()
     observer = TowerObserver([camera], seed=1)

@@ -11,11 +11,13 @@ from city_rescue import camera_render
 from city_rescue.apriltag_pipeline import AprilTagPipeline
 from city_rescue.city_map import CityMap
 from city_rescue.tower_calibration import GroundTagAccumulator, calibrated_config, config_yaml
-from city_rescue.watchtowers import Watchtower, load_watchtowers, parse_watchtowers
+from city_rescue.watchtowers import Watchtower, WatchtowerConfig, parse_watchtowers
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LAB_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")
-LAB_TOWERS = os.path.join(REPO, "config", "watchtowers", "ethz_amod_lab_k31.yaml")
+# Towers placed like the lab's (0.6 m, pitched 62-65 deg), each seeing 3-4 ground tags.
+TOWER_A = Watchtower("watchtower104", (1.17, 2.33, 0.59), 65.0, 62.0)
+TOWER_B = Watchtower("watchtower108", (1.5, 1.45, 0.6), 90.0, 65.0)
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +27,8 @@ def city():
 
 @pytest.fixture(scope="module")
 def lab():
-    return load_watchtowers(LAB_TOWERS)
+    other = Watchtower("watchtower101", (-0.15, 2.78, 0.61), 345.0, 66.0)
+    return WatchtowerConfig("ethz_amod_lab_k31", (other, TOWER_A, TOWER_B))
 
 
 def _calibrate(tower, city, frames=3, bots=()):

@@ -1,5 +1,6 @@
 """Watchtower config: the lab file is usable (every road seen), the geometry matches the
 brief's definition, and a bad file is refused with a message naming it."""
+import glob
 import math
 import os
 
@@ -14,8 +15,8 @@ from city_rescue.watchtowers import (
     extrinsics_from_transform, load_watchtowers, parse_watchtowers, save_watchtowers)
 
 REPO = os.path.join(os.path.dirname(__file__), "..", "..")
+TOWER_FILES = sorted(glob.glob(os.path.join(REPO, "config", "watchtowers", "*.yaml")))
 LAB_TOWERS = os.path.join(REPO, "config", "watchtowers", "ethz_amod_lab_k31.yaml")
-LAB_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")
 TAG_HEIGHT = 0.13
 TAG_MARGIN_PX = 40  # a whole 0.065 m tag fits in the image
 
@@ -25,9 +26,11 @@ def lab():
     return load_watchtowers(LAB_TOWERS)
 
 
-@pytest.fixture(scope="module")
-def lab_map():
-    return CityMap.load(LAB_MAP)
+@pytest.fixture(scope="module", params=TOWER_FILES, ids=os.path.basename)
+def towers_and_map(request):
+    """Every shipped watchtower file with the map it names (maps/<map>.yaml)."""
+    config = load_watchtowers(request.param)
+    return config, CityMap.load(os.path.join(REPO, "maps", config.map_name + ".yaml"))
 
 
 def road_tile_centres(city_map):
@@ -42,44 +45,57 @@ def tower_views(config, points):
     return np.array([tower.sees(points, TAG_MARGIN_PX) for tower in config])
 
 
-def test_lab_has_towers_101_to_117_mounted_like_real_watchtowers(lab):
-    assert lab.map_name == "ethz_amod_lab_k31"
-    assert lab.names == ["watchtower%d" % n for n in range(101, 118)]
-    for tower in lab:
+def test_lab_has_towers_101_to_117():
+    assert load_watchtowers(LAB_TOWERS).names == ["watchtower%d" % n for n in range(101, 118)]
+
+
+def test_towers_are_mounted_like_real_watchtowers(towers_and_map):
+    config, city_map = towers_and_map
+    assert config.map_name == city_map.name
+    for tower in config:
         assert 0.58 <= tower.position[2] <= 0.63, tower.name
         assert 60.0 <= tower.pitch_deg <= 80.0, tower.name
+        i, j = (math.floor(v / city_map.tile_size) for v in tower.position[:2])
+        if city_map.tile_kind(i, j) in ROAD_KINDS:   # a post on a road tile: only at a corner
+            corner = [round(v / city_map.tile_size) * city_map.tile_size
+                      for v in tower.position[:2]]
+            assert math.dist(corner, tower.position[:2]) <= 0.075, tower.name
 
 
-def test_every_road_tile_centre_is_seen_by_a_tower_and_most_by_two(lab, lab_map):
-    centres = road_tile_centres(lab_map)
-    seen_by = tower_views(lab, centres).sum(axis=0)
+def test_every_road_tile_centre_is_seen_by_a_tower_and_most_by_two(towers_and_map):
+    config, city_map = towers_and_map
+    centres = road_tile_centres(city_map)
+    seen_by = tower_views(config, centres).sum(axis=0)
     unseen = [c[:2] for c, n in zip(centres, seen_by) if n == 0]
     assert not unseen, "road tile centres no tower sees: %s" % unseen
     assert np.mean(seen_by >= 2) >= 2.0 / 3.0
 
 
-def test_every_lane_centre_point_is_seen_by_a_tower(lab, lab_map):
+def test_every_lane_centre_point_is_seen_by_a_tower(towers_and_map):
+    config, city_map = towers_and_map
     points = []
-    for line in lab_map.lane_centre_lines():
+    for line in city_map.lane_centre_lines():
         for (x0, y0), (x1, y1) in zip(line[:-1], line[1:]):
             for t in (0.0, 0.5):
                 points.append((x0 + t * (x1 - x0), y0 + t * (y1 - y0), TAG_HEIGHT))
-    seen_by = tower_views(lab, points).sum(axis=0)
+    seen_by = tower_views(config, points).sum(axis=0)
     assert np.all(seen_by >= 1)
 
 
-def test_each_tower_sees_about_three_to_five_tiles(lab, lab_map):
+def test_each_tower_sees_about_three_to_five_tiles(towers_and_map):
+    config, city_map = towers_and_map
     step = 0.02
     grid = np.mgrid[-1.0:4.5:step, -1.0:4.5:step].reshape(2, -1).T
     floor = np.column_stack([grid, np.full(len(grid), TAG_HEIGHT)])
-    for tower in lab:
-        tiles = tower.sees(floor, TAG_MARGIN_PX).sum() * step * step / lab_map.tile_size ** 2
+    for tower in config:
+        tiles = tower.sees(floor, TAG_MARGIN_PX).sum() * step * step / city_map.tile_size ** 2
         assert 3.0 <= tiles <= 5.5, "%s sees %.1f tiles" % (tower.name, tiles)
 
 
-def test_every_view_overlaps_another(lab, lab_map):
-    views = tower_views(lab, road_tile_centres(lab_map))
-    for index, tower in enumerate(lab):
+def test_every_view_overlaps_another(towers_and_map):
+    config, city_map = towers_and_map
+    views = tower_views(config, road_tile_centres(city_map))
+    for index, tower in enumerate(config):
         others = np.delete(views, index, axis=0).any(axis=0)
         assert np.any(views[index] & others), "%s overlaps no other view" % tower.name
 
@@ -145,7 +161,7 @@ def test_projection_matches_opencv():
     np.testing.assert_allclose(ours, theirs.reshape(-1, 2), atol=1e-6)
 
 
-def test_planar_yaw_is_the_image_right_heading(lab):
+def test_planar_yaw_is_the_image_right_heading():
     tower = Watchtower("watchtower101", (0.0, 0.0, 0.6), 90.0, 70.0)
     assert tower.planar_yaw_deg == pytest.approx(0.0)
 
@@ -218,7 +234,9 @@ def test_missing_or_broken_file_is_refused_naming_it(tmp_path):
         load_watchtowers(str(broken))
 
 
-def test_lab_file_is_plain_yaml_for_other_tools():
-    with open(LAB_TOWERS) as stream:
+@pytest.mark.parametrize("path", TOWER_FILES, ids=os.path.basename)
+def test_shipped_files_are_plain_yaml_named_after_their_map(path):
+    with open(path) as stream:
         data = yaml.safe_load(stream)
-    assert set(data) == {"map", "camera", "towers"}
+    assert set(data) <= {"map", "camera", "towers"}
+    assert os.path.basename(path) == data["map"] + ".yaml"

@@ -79,11 +79,11 @@ class BotBody:
         self.x, self.y, self.theta = x, y, math.atan2(math.sin(theta), math.cos(theta))
 
 
-def footprint_corners(x, y, theta):
-    """The four corners of the footprint box of a bot whose wheel axis is at (x, y)."""
+def footprint_corners(x, y, theta, margin=0.0):
+    """The four corners of the footprint box (grown by margin) of a bot whose wheel axis is at (x, y)."""
     c, s = math.cos(theta), math.sin(theta)
     cx, cy = x - BOX_CENTRE_BEHIND_AXIS * c, y - BOX_CENTRE_BEHIND_AXIS * s
-    hl, hw = BOT_LENGTH / 2.0, BOT_WIDTH / 2.0
+    hl, hw = BOT_LENGTH / 2.0 + margin, BOT_WIDTH / 2.0 + margin
     return [(cx + a * hl * c - b * hw * s, cy + a * hl * s + b * hw * c)
             for a, b in ((1, 1), (1, -1), (-1, -1), (-1, 1))]
 

@@ -1,7 +1,8 @@
 """A script of faults for the simulated lab: what to inject, when, and into which bot.
 
-Each planned fault has an earliest time and the situation it needs (a bot crossing an
-intersection for `freeze_in_intersection`, on a straight for `turn_around`, ...). At
+Each planned fault has an earliest time and the situation it needs (a bot lane following
+on a straight for `turn_around`, two free bots for `crash`, ...; the simulator itself
+holds `freeze_in_intersection` and `hold_at_stop_line` until the next intersection). At
 every ground-truth snapshot `due()` picks, among the bots free for it (healthy, not in
 an open fault), one in the wanted situation, with a seeded RNG. A fault that finds no
 bot within `give_up_s` is skipped, so a run never hangs on an unlucky layout.
@@ -18,12 +19,12 @@ _NEEDS_STATE = {
     "off_road": "LANE_FOLLOWING",
     "turn_around": "LANE_FOLLOWING",
     "stall": "LANE_FOLLOWING",
-    "freeze_in_intersection": "INTERSECTION_CONTROL",
+    "freeze_in_intersection": "LANE_FOLLOWING",   # armed: it takes effect in the next crossing
     "hold_at_stop_line": "LANE_FOLLOWING",
     "crash": "LANE_FOLLOWING",
     "hide": "LANE_FOLLOWING",
 }
-_DEFAULT_TILE = {"freeze_in_intersection": "intersection", "turn_around": "straight"}
+_DEFAULT_TILE = {"turn_around": "straight"}
 
 
 @dataclass
@@ -34,6 +35,9 @@ class PlannedFault:
     bot: str = ""               # a given bot, or "" for any free one
     other_bot: str = ""         # crash partner, or "" for the free bot nearest to `bot`
     give_up_s: float = 60.0
+    force_state: str = ""       # FSM state forced (fsm_node/set_state) once the fault is in effect:
+                                # e.g. LANE_FOLLOWING on a bot frozen in an intersection, so the
+                                # centre sees STUCK_IN_INTERSECTION rather than STUCK_AT_INTERSECTION
 
     def __post_init__(self):
         if self.kind not in FAULT_KINDS:
@@ -52,12 +56,16 @@ class PlannedFault:
                              % (source, sorted(known - {"at", "kind"}), sorted(values)))
         return cls(at=float(values["at"]), kind=str(values["kind"]), tile=str(values.get("tile", "any")),
                    bot=str(values.get("bot", "")), other_bot=str(values.get("other_bot", "")),
-                   give_up_s=float(values.get("give_up_s", 60.0)))
+                   give_up_s=float(values.get("give_up_s", 60.0)),
+                   force_state=str(values.get("force_state", "")))
+
+
+MIN_SPEED = 0.05     # m/s: a bot standing still (queued behind another) is not driving normally
 
 
 def suits(kind, tile, truth):
     """Whether a bot's ground truth is the situation a planned fault needs."""
-    if truth.fault or not truth.on_road or not truth.in_lane or truth.in_collision:
+    if truth.fault or not truth.on_road or not truth.in_lane or truth.in_collision or truth.v < MIN_SPEED:
         return False
     if truth.fsm_state != _NEEDS_STATE[kind]:
         return False
@@ -110,7 +118,7 @@ class FaultScript:
         """Crash candidates that have a partner; the partner is the nearest other free bot."""
         partner_of = {}
         for truth in candidates:
-            others = [t for t in free if t.veh != truth.veh and not t.fault
+            others = [t for t in free if t.veh != truth.veh and suits("crash", "any", t)
                       and (not planned.other_bot or t.veh == planned.other_bot)]
             if others:
                 nearest = min(others, key=lambda t: math.hypot(t.x - truth.x, t.y - truth.y))
@@ -119,10 +127,12 @@ class FaultScript:
 
 
 def demo_plan(duration_s):
-    """Every fault kind once, spread over the run (the demo's default script)."""
-    kinds = ["off_road", "stall", "turn_around", "hold_at_stop_line", "freeze_in_intersection",
+    """Every fault kind once, spread over the first half of the run (the demo's default
+    script); a fault waits for a free bot in its situation until the run's last quarter."""
+    kinds = ["off_road", "turn_around", "stall", "hold_at_stop_line", "freeze_in_intersection",
              "crash", "hide"]
     tiles = {"off_road": "straight", "stall": "curve"}
-    spacing = max(5.0, 0.6 * duration_s / len(kinds))
-    return [PlannedFault(at=10.0 + k * spacing, kind=kind, tile=tiles.get(kind, "any"),
-                         give_up_s=max(30.0, spacing)) for k, kind in enumerate(kinds)]
+    spacing = max(3.0, 0.5 * duration_s / len(kinds))
+    return [PlannedFault(at=5.0 + k * spacing, kind=kind, tile=tiles.get(kind, "any"),
+                         give_up_s=max(10.0, 0.75 * duration_s - 5.0 - k * spacing))
+            for k, kind in enumerate(kinds)]

@@ -1,17 +1,20 @@
 """Faults the simulated lab can inject, one per distress the rescue must handle.
 
 - off_road: the bot is pushed sideways off the road, onto the asphalt/floor tile
-  beside its lane (right side first), heading kept, wheels stopped.
+  beside its lane (right side first; where the road has no such side, the nearest
+  non-road spot), its whole footprint off the road, heading kept, wheels stopped.
 - turn_around: the bot is turned 180 deg in place, in its lane.
 - stall: the motors deliver nothing, whatever is commanded.
-- freeze_in_intersection: the motors stop half-way through the bot's next
-  intersection crossing (at once when it is crossing), FSM left in INTERSECTION_CONTROL.
+- freeze_in_intersection: the motors stop 40 % into the bot's turn through the
+  intersection it is crossing or will cross next, FSM left in INTERSECTION_CONTROL.
 - hold_at_stop_line: at its next (or current) stop line the bot never gets intersection_go.
 - crash: the bot and another one (the nearest when none is named) drive at each
   other until they touch, then their motors stop.
 - hide: the bot stays physically normal but no tower sees it (truth fault "hide").
 - clear: remove any fault of the bot.
 
+While a fault holds the motors (stall, freeze, crash) the bot's simulated navigation
+pauses too: no stop-line or intersection events, so the FSM state stays what it was.
 The physical part of every fault ends when the bot's FSM enters LANE_RECOVERY (the
 rescue has taken it over). The record (truth `fault`, `fault_since` = sim time the
 fault took effect) stays until the bot is back in LANE_FOLLOWING after that rescue;
@@ -64,20 +67,32 @@ def inject(world, kind, number, other=None):
 
 
 def _off_road(world, bot, _other):
-    body, graph, p = bot.body, world.graph, world.params.fault
+    body, p = bot.body, world.params.fault
     heading = bot.projection.heading if bot.projection is not None else body.theta
+    for dx, dy, how in _off_road_candidates(heading, p):
+        x, y = body.x + dx, body.y + dy
+        if _off_road_spot_free(world, bot, x, y, body.theta):
+            body.place(x, y, body.theta)
+            body.command(0.0, 0.0)
+            detail = "pushed %.2f m %s" % (math.hypot(dx, dy), how)
+            _record(world, bot, "off_road", detail)
+            return True, "%s %s off the road to (%.2f, %.2f)" % (bot.veh, detail, x, y)
+    return False, "%s: no asphalt or floor within %.1f m" % (bot.veh, p.off_road_max_push)
+
+
+def _off_road_candidates(heading, p):
+    """Pushes to try: square to the lane (right, then left), then any direction, nearest first."""
     right = (math.sin(heading), -math.cos(heading))
     steps = int(round((p.off_road_max_push - p.off_road_min_push) / 0.05)) + 1
-    for side in (1.0, -1.0):
+    for side, how in ((1.0, "right"), (-1.0, "left")):
         for k in range(steps):
             push = side * (p.off_road_min_push + 0.05 * k)
-            x, y = body.x + push * right[0], body.y + push * right[1]
-            if _off_road_spot_free(world, bot, x, y, body.theta):
-                body.place(x, y, body.theta)
-                body.command(0.0, 0.0)
-                _record(world, bot, "off_road", "pushed %.2f m %s" % (abs(push), "right" if side > 0 else "left"))
-                return True, "%s pushed %.2f m off the road to (%.2f, %.2f)" % (bot.veh, abs(push), x, y)
-    return False, "%s: no asphalt or floor beside its lane" % bot.veh
+            yield push * right[0], push * right[1], how
+    for k in range(steps):
+        push = p.off_road_min_push + 0.05 * k
+        for step in range(24):
+            angle = heading - math.pi / 2.0 + math.radians(15.0 * step)
+            yield push * math.cos(angle), push * math.sin(angle), "at %.0f deg" % math.degrees(angle)
 
 
 def _off_road_spot_free(world, bot, x, y, theta):
@@ -105,12 +120,8 @@ def _stall(world, bot, _other):
 
 
 def _freeze(world, bot, _other):
-    if bot.intersection.phase == CROSSING:
-        bot.fault.locked = True
-        _record(world, bot, "freeze_in_intersection")
-        return True, "%s frozen in the intersection" % bot.veh
     bot.fault.armed = "freeze_in_intersection"
-    return True, "%s will freeze in its next intersection" % bot.veh
+    return True, "%s will freeze inside its current or next intersection crossing" % bot.veh
 
 
 def _hold(world, bot, _other):

@@ -57,7 +57,8 @@ class IntersectionBehaviour:
         """Advance the phase; returns the list of events to publish.
 
         segment/projection: the lane the bot tracks; crossing_tiles: intersection tiles
-        another bot is crossing right now (the coordinator keeps them one at a time)."""
+        another bot has been given the go for or stands in (the coordinator keeps them
+        one bot at a time)."""
         events = []
         if self.phase == DRIVE:
             successors = [graph.segments[k] for k in segment.successors]

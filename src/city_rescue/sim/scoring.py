@@ -10,7 +10,7 @@ meanwhile: a bot standing still in its lane has not been rescued). Shared by scr
 
 Inputs are duck-typed so nodes pass their messages straight in: truth objects have
 the SimBotTruth fields (veh, x, y, tile_kind, on_road, in_lane, in_collision,
-fsm_state, fault), status objects the BotStatus ones (veh, distress_class, in_rescue).
+fsm_state, fault, v), status objects the BotStatus ones (veh, distress_class, in_rescue).
 """
 from dataclasses import dataclass, field
 
@@ -22,6 +22,7 @@ BOT_LENGTH = 0.18
 FAULT_KINDS = ("off_road", "turn_around", "stall", "freeze_in_intersection", "hold_at_stop_line",
                "crash", "hide")
 TELEPORT_STEP_M = 0.1        # a larger jump between two truths is a fault's push, not driving
+BLOCKED_SPEED = 0.02         # m/s: a lane-following bot this slow is standing (queued behind a bot)
 
 
 def tile_class(tile_kind):
@@ -89,6 +90,7 @@ class FaultRecord:
     _in_collision: bool = field(default=False, repr=False)
     _in_rescue: bool = field(default=False, repr=False)
     _good_start_xy: tuple = field(default=None, repr=False)
+    _tile_before: str = field(default="", repr=False)
 
     @property
     def open(self):
@@ -175,6 +177,8 @@ class Scoreboard:
         for hit in [veh] + ([other_bot] if kind == "crash" and other_bot else []):
             partner = (other_bot if hit == veh else veh) if kind == "crash" else ""
             record = FaultRecord(len(self.records) + 1, hit, kind, now, other_bot=partner)
+            before = self._truth.get(hit)
+            record._tile_before = before.tile_kind if before is not None else ""
             self.records.append(record)
             with_other = " with %s" % partner if partner else ""
             events.append(self._event(now, hit, "fault", "fault %s%s injected" % (kind, with_other)))
@@ -208,6 +212,8 @@ class Scoreboard:
             alarm = status.distress_class != NORMAL_OPERATION or status.in_rescue
             was_alarm = previous_class != NORMAL_OPERATION or previous_rescue
             record = self._open_record(status.veh)
+            if record is not None and record.effective_at is None:
+                record = None         # an alarm before the fault took effect is not its detection
             if record is None:
                 if alarm and not was_alarm:
                     events.extend(self._unexplained_alarm(now, status))
@@ -232,6 +238,16 @@ class Scoreboard:
                                           % (now - record.rescue_started_at, record.commands)))
             record._in_rescue = status.in_rescue
         return events
+
+    def state_forced(self, now, veh, fsm_state):
+        """The script forced the FSM of a bot whose fault is in effect: the expected class follows."""
+        record = self._open_record(veh)
+        if record is None or record.effective_at is None:
+            return []
+        record.fsm_state = fsm_state
+        record.expected = expected_class(record.kind, record.tile_kind, fsm_state)
+        return [self._event(now, veh, "forced", "FSM forced to %s; now expect %s"
+                            % (fsm_state, _name(record.expected)))]
 
     def on_command(self, now, veh):
         """One message on /<veh>/lane_recovery_node/car_cmd."""
@@ -280,12 +296,14 @@ class Scoreboard:
 
     def _take_effect(self, now, record, truth):
         record.effective_at = now
-        record.tile_kind, record.fsm_state = truth.tile_kind, truth.fsm_state
+        # A push off the road lands on asphalt: the tile that counts is the road it left.
+        record.tile_kind = record._tile_before if record.kind == "off_road" else truth.tile_kind
+        record.fsm_state = truth.fsm_state
         record.expected = expected_class(record.kind, truth.tile_kind, truth.fsm_state)
         record._last_xy = (truth.x, truth.y)
         expect = "no rescue expected" if record.expected is None else "expect %s" % _name(record.expected)
         return self._event(now, record.veh, "effect", "fault %s in effect on %s tile (%s); %s"
-                           % (record.kind, truth.tile_kind or "?", truth.fsm_state or "?", expect))
+                           % (record.kind, record.tile_kind or "?", truth.fsm_state or "?", expect))
 
     def _track_motion(self, record, truth):
         if record.detected_at is None and record._last_xy is not None:
@@ -347,15 +365,18 @@ class Scoreboard:
         if status.veh in self._written_off:
             return []
         truth = self._truth.get(status.veh)
-        if truth is not None and (truth.in_collision or not truth.on_road or not truth.in_lane):
-            # A real secondary incident (hit by a faulty bot): the alarm is right, just not scripted.
+        blocked = truth is not None and truth.fsm_state == "LANE_FOLLOWING" and abs(truth.v) < BLOCKED_SPEED
+        if truth is not None and (truth.in_collision or not truth.on_road or not truth.in_lane or blocked):
+            # A real secondary incident (hit by a faulty bot, or queued behind a stalled one for
+            # longer than the stuck time): the alarm is right, just not scripted.
             return [self._event(now, status.veh, "secondary", "distress detected without a scripted fault: "
-                                "%s (truth: collision %s, on road %s, in lane %s)"
+                                "%s (truth: collision %s, on road %s, in lane %s, standing %s)"
                                 % (_name(status.distress_class), truth.in_collision, truth.on_road,
-                                   truth.in_lane))]
+                                   truth.in_lane, blocked))]
         self.false_alarms.append((now, status.veh, status.distress_class))
-        return [self._event(now, status.veh, "false_alarm", "FALSE ALARM: %s on a healthy bot"
-                            % _name(status.distress_class))]
+        seen = "" if truth is None else " (truth: %s on %s, %.2f m/s)" % (truth.fsm_state, truth.tile_kind, truth.v)
+        return [self._event(now, status.veh, "false_alarm", "FALSE ALARM: %s on a healthy bot%s"
+                            % (_name(status.distress_class), seen))]
 
 
 def summary_rows(records):
@@ -396,13 +417,13 @@ def _fmt(value, pattern):
     return "-" if value is None else pattern % value
 
 
-def fault_table(records):
-    """The demo's final table, one line per fault, as text."""
+def fault_table(records, start=0.0):
+    """The demo's final table, one line per fault, as text (times relative to `start`)."""
     header = ("#", "t (s)", "bot", "fault", "tile", "detected", "after s", "bot len", "expected",
               "classified", "rescue", "rescue s", "cmds", "coll")
     rows = [header]
     for r in records:
-        rows.append((str(r.index), "%.0f" % r.injected_at, r.veh, r.kind, r.tile_kind or "?",
+        rows.append((str(r.index), "%.0f" % (r.injected_at - start), r.veh, r.kind, r.tile_kind or "?",
                      "yes" if r.detected_at is not None else "no", _fmt(r.detection_delay, "%.1f"),
                      _fmt(r.distance_bot_lengths, "%.1f"), _name(r.expected), _name(r.detected_class),
                      r.result, _fmt(r.rescue_time, "%.1f"), str(r.commands), str(r.collisions)))

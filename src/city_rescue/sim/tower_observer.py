@@ -16,9 +16,10 @@ the homography maps the ideal tag with corners (-1, 1), (1, 1), (1, -1), (-1, -1
 (distorted) pixels. `rotation` / `translation` are T_cam_tag: the tag pose in the
 camera optical frame (x right, y down, z forward).
 
-A roof tag is mounted like a floor tag lying at the bot's pose, 0.13 m up:
+A roof tag sits over the wheel axis, 0.13 m up, like a floor tag turned by tag_yaw:
 T_map_tag = Trans(x, y, 0.13) * Rz(theta + tag_yaw) * Rx(180 deg), so its z points
-down and (with tag_yaw 0) its x axis points along the bot's heading. Hence
+down; with the default tag_yaw -90 deg its x axis points to the bot's right and its
+top (-y) forward, the mount city_rescue.bot_pose.TagMount assumes by default. Hence
 heading = atan2(R_map_tag[1, 0], R_map_tag[0, 0]) - tag_yaw.
 """
 import math
@@ -39,7 +40,7 @@ _UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 50, 1e-1
 class ObserverParams:
     tag_size: float = 0.065              # black-square edge, m
     tag_height: float = 0.13             # above the floor, m
-    tag_yaw_deg: float = 0.0             # tag x axis relative to the bot heading
+    tag_yaw_deg: float = -90.0           # tag x axis relative to the bot heading (x to the right)
     noise_px_centre: float = 0.2         # corner noise std dev at the image centre
     noise_px_edge: float = 0.5           # ... in the image corners
     max_obliquity_deg: float = 70.0      # tag normal vs line of sight: beyond, no detection
@@ -104,7 +105,7 @@ def heading_from_tag_rotation(r_map_tag, params):
 class _TowerState:
     """Per-tower precomputation (field of view) and frame clock."""
 
-    def __init__(self, tower, rate_hz, first_frame):
+    def __init__(self, tower, rate_hz, first_frame, tag_height):
         self.name = tower.name
         camera = tower.camera
         self.width, self.height = camera.width, camera.height
@@ -120,9 +121,31 @@ class _TowerState:
         # Rays beyond the image corners fold back through the polynomial distortion:
         # projecting them would invent detections, so they are cut before projection.
         self.max_normalized_radius = 1.05 * float(np.max(np.linalg.norm(normalized, axis=1)))
+        self.footprint = self._footprint(normalized, tag_height)
         self.centre = np.array([self.K[0, 2], self.K[1, 2]])
         self.corner_radius = float(np.hypot(max(self.centre[0], camera.width - self.centre[0]),
                                             max(self.centre[1], camera.height - self.centre[1])))
+
+
+    def _footprint(self, corner_rays, tag_height, margin=0.15):
+        """(x, y, radius): a circle on the map holding every tag position this camera can see,
+        so the exact test runs only for bots near the view (most tower-bot pairs are far)."""
+        edge = np.linspace(0.0, 1.0, 9)[:-1, None]
+        rays = np.vstack([a + (b - a) * edge for a, b in zip(corner_rays, np.roll(corner_rays, -1, axis=0))])
+        directions = np.column_stack([rays, np.ones(len(rays))]) @ self.rotation.T
+        down = directions[:, 2] < -1e-6
+        if not np.all(down):
+            return None     # the view reaches the horizon: no bound, always test exactly
+        scale = (tag_height - self.position[2]) / directions[:, 2]
+        points = self.position[:2] + directions[:, :2] * scale[:, None]
+        centre = points.mean(axis=0)
+        return centre[0], centre[1], float(np.max(np.linalg.norm(points - centre, axis=1))) + margin
+
+    def may_see(self, x, y):
+        if self.footprint is None:
+            return True
+        cx, cy, radius = self.footprint
+        return (x - cx) ** 2 + (y - cy) ** 2 <= radius * radius
 
 
 class TowerObserver:
@@ -141,7 +164,8 @@ class TowerObserver:
         self._towers = []
         for tower in sorted(towers, key=lambda t: t.name):
             rate = self._rng.uniform(*params.rate_hz)
-            self._towers.append(_TowerState(tower, rate, start_time + self._rng.uniform(0.0, 1.0 / rate)))
+            self._towers.append(_TowerState(tower, rate, start_time + self._rng.uniform(0.0, 1.0 / rate),
+                                            params.tag_height))
         half = params.tag_size / 2.0
         self._object_points = np.array([[-half, half, 0.0], [half, half, 0.0],
                                         [half, -half, 0.0], [-half, -half, 0.0]])
@@ -166,6 +190,8 @@ class TowerObserver:
             tower.next_frame = max(tower.next_frame + tower.period, now)
             latency = self._rng.uniform(*self.params.latency_s)
             for bot_number, x, y, theta in bots:
+                if not tower.may_see(x, y):
+                    continue
                 detection = self.observe(tower, bot_number, x, y, theta, now)
                 if detection is not None:
                     detection.deliver_at = now + latency

@@ -10,13 +10,13 @@ import random
 from dataclasses import dataclass, field, fields
 
 from city_rescue.kinematics import KinematicsParams, inverse
-from city_rescue.naming import veh_name
+from city_rescue.naming import bot_number, veh_name
 from city_rescue.sim import faults
 from city_rescue.sim.bot import BotBody, MotorParams, boxes_overlap, footprint_corners
 from city_rescue.sim.intersection import (AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO, STOPPING,
                                           WAITING, IntersectionBehaviour, IntersectionParams)
 from city_rescue.sim.lane_follower import LaneFollower, LaneFollowerParams
-from city_rescue.sim.lane_graph import wrap_angle
+from city_rescue.sim.lane_graph import INTERSECTION_KINDS, wrap_angle
 
 LANE_CONTROLLED_STATES = ("LANE_FOLLOWING", "INTERSECTION_CONTROL")
 INTERNAL_FSM = {
@@ -37,7 +37,7 @@ class WorldParams:
     in_lane_heading: float = math.radians(30.0)
     follow_distance: float = 0.30     # m axis to axis: a bot this close ahead makes the follower wait
     follow_half_width: float = 0.13   # m: lateral extent of the "ahead" corridor
-    collision_memory: float = 0.25    # s: in_collision stays True this long after a contact
+    contact_margin: float = 0.02      # m: footprints this close count as touching (truth in_collision)
     internal_bot_side: bool = False   # play FSM + kinematics inside the world (no ROS bot nodes)
     start_state: str = "LANE_FOLLOWING"  # FSM state of the internal bot side
     kinematics: KinematicsParams = field(default_factory=KinematicsParams)
@@ -89,8 +89,7 @@ class SimBot:
         self.intersection = IntersectionBehaviour(rng, params.intersection)
         self.fsm_state = params.start_state if params.internal_bot_side else ""
         self.fault = faults.FaultState()
-        self.last_contact = -math.inf
-        self.contacts = set()       # bots touched during the last step
+        self.contacts = set()       # bots whose footprint touches this one's
 
 
 class World:
@@ -103,13 +102,16 @@ class World:
         self.bots = {}
         self.collisions = []   # (time, bot_a, bot_b) at the start of every contact
         self.fault_log = []    # (time, bot, kind, detail)
-        self._pair_contact = {}
+        self._touching = set()  # pairs (a < b) whose footprints touch
         self._map_size = (graph.width * graph.tile_size, graph.height * graph.tile_size)
 
     # ---- setup -------------------------------------------------------------------------
     def add_bot(self, number, x, y, theta):
         if number in self.bots:
             raise ValueError("bot %d added twice" % number)
+        width, height = self._map_size
+        if not all(0.0 <= cx <= width and 0.0 <= cy <= height for cx, cy in footprint_corners(x, y, theta)):
+            raise ValueError("bot %d at (%.2f, %.2f) does not fit inside the map" % (number, x, y))
         body = BotBody(x, y, theta, self.params.motors)
         seg, _ = self.graph.nearest_lane(x, y, theta)
         if seg is None:
@@ -164,12 +166,29 @@ class World:
         for bot in self.bots.values():
             faults.before_physics(self, bot)
         for bot in self.bots.values():
-            bot.contacts = set()
-        for bot in self.bots.values():
             self._move(bot, dt)
+        self._update_contacts()
         for bot in self.bots.values():
             self._track(bot)
             faults.after_physics(self, bot)
+
+    def _update_contacts(self):
+        """Touching pairs; a pair's collision is recorded when its contact starts."""
+        numbers = sorted(self.bots)
+        touching = {(a, b) for k, a in enumerate(numbers) for b in numbers[k + 1:] if self._in_contact(a, b)}
+        for pair in sorted(touching - self._touching):
+            self.collisions.append((self.now,) + pair)
+        self._touching = touching
+        for bot in self.bots.values():
+            bot.contacts = {b if a == bot.number else a for a, b in touching if bot.number in (a, b)}
+
+    def _in_contact(self, a, b):
+        body_a, body_b = self.bots[a].body, self.bots[b].body
+        if math.hypot(body_a.x - body_b.x, body_a.y - body_b.y) > 0.35:
+            return False
+        margin = self.params.contact_margin
+        return boxes_overlap(footprint_corners(body_a.x, body_a.y, body_a.theta, margin),
+                             footprint_corners(body_b.x, body_b.y, body_b.theta, margin))
 
     def _move(self, bot, dt):
         body = bot.body
@@ -191,19 +210,14 @@ class World:
                 separating = math.hypot(other.body.x - x, other.body.y - y) > \
                     math.hypot(other.body.x - body.x, other.body.y - body.y)
                 if not (was_overlapping and separating):
-                    self._contact(bot, other)
+                    self._stop_both(bot, other)
                     return
         body.place(x, y, theta)
 
-    def _contact(self, bot, other):
+    @staticmethod
+    def _stop_both(bot, other):
         """Bot-bot overlap: neither moves and both motors stop until a new command."""
-        pair = (min(bot.number, other.number), max(bot.number, other.number))
-        if self.now - self._pair_contact.get(pair, -math.inf) > self.params.collision_memory:
-            self.collisions.append((self.now,) + pair)
-        self._pair_contact[pair] = self.now
-        for b, o in ((bot, other), (other, bot)):
-            b.last_contact = self.now
-            b.contacts.add(o.number)
+        for b in (bot, other):
             b.body.command(0.0, 0.0)
             b.body.duty_left = b.body.duty_right = 0.0
             b.body.v = b.body.omega = 0.0
@@ -268,11 +282,12 @@ class World:
     def control(self, dt):
         """One tick of every bot's simulated perception and controllers (dt since the last)."""
         outputs = []
-        claimed = {b.intersection.claims_tile() for b in self.bots.values()} - {None}
+        claimed = {b.intersection.claims_tile() for b in self.bots.values()} | self._occupied_intersections()
         for bot in self.bots.values():
             seg = self.graph.segments[bot.segment]
             events = []
-            if bot.fsm_state in LANE_CONTROLLED_STATES + ("INTERSECTION_COORDINATION",):
+            driving_itself = bot.body.override is None   # a fault holding the motors pauses navigation
+            if driving_itself and bot.fsm_state in LANE_CONTROLLED_STATES + ("INTERSECTION_COORDINATION",):
                 own = bot.intersection.claims_tile()
                 events = bot.intersection.update(self.now, bot.fsm_state, seg, bot.projection,
                                                  self.graph, claimed - {own})
@@ -290,6 +305,15 @@ class World:
                 self._play_bot_side(bot, out)
             outputs.append(out)
         return outputs
+
+    def _occupied_intersections(self):
+        """Intersection tiles with a bot's wheel axis inside: the coordinator keeps them clear."""
+        tiles = set()
+        for bot in self.bots.values():
+            tile = self.graph.tile_at(bot.body.x, bot.body.y)
+            if tile is not None and self.graph.tile_kind(tile) in INTERSECTION_KINDS:
+                tiles.add(tile)
+        return tiles
 
     def _play_bot_side(self, bot, out):
         for event in out.events:
@@ -315,7 +339,7 @@ class World:
             omega=body.omega, tile_i=tile[0] if tile else -1, tile_j=tile[1] if tile else -1,
             tile_kind=graph.tile_kind(tile) if tile else "", on_road=graph.on_road(body.x, body.y),
             lane_error=lane_error, in_lane=in_lane,
-            in_collision=self.now - bot.last_contact <= self.params.collision_memory,
+            in_collision=bool(bot.contacts),
             fsm_state=bot.fsm_state, fault=bot.fault.kind, fault_since=bot.fault.since)
 
     def truths(self):
@@ -352,3 +376,22 @@ def world_params_from_config(config, source="simulator config"):
     for key, value in built.items():
         setattr(scalars, key, value)
     return scalars
+
+
+def parse_bots(value):
+    """Bot numbers from a launch argument: a count (3 -> bots 1..3), a list of numbers or
+    names, or a string such as '5,7' or 'autobot05 autobot07'."""
+    if isinstance(value, int):
+        return list(range(1, value + 1))
+    items = value if isinstance(value, list) else str(value).replace(",", " ").split()
+    if not isinstance(value, list) and len(items) == 1 and str(items[0]).isdigit():
+        return list(range(1, int(items[0]) + 1))
+    numbers = []
+    for item in items:
+        number = int(item) if str(item).isdigit() else bot_number(str(item))
+        if number is None:
+            raise ValueError("bots: %r is neither a bot number nor an autobotNN name" % item)
+        numbers.append(number)
+    if not numbers or len(set(numbers)) != len(numbers):
+        raise ValueError("bots: %r must name each bot once" % (value,))
+    return numbers

@@ -1,0 +1,66 @@
+# simple_localization (/simple_localization/loc_node): private parameters.
+# launch/simple_localization.launch loads this file and sets ~mode, ~watchtowers_file,
+# ~offsets_file and ~tag_mapping_file from its args.
+
+mode: full_chain            # full_chain | legacy (the 2019 planar recipe, for comparison)
+tag_ttl: 2.0                # s: detections whose image stamp is older are dropped (2019: 2.0)
+max_future: 0.5             # s: detections stamped further ahead of now are dropped
+queue_size: 1000            # per input topic: 20 towers x 20 Hz for 2.5 s without a drop
+
+# Tower poses, best source first: tf (map -> <tower>/camera_optical_frame, e.g. from
+# scripts/calibrate_towers), config (~watchtowers_file), cslam (/cslam_markers, ns
+# watchtowers; yaw-only markers are taken as cameras looking straight down).
+pose_sources: [tf, config, cslam]
+map_frame: map
+tower_frame_format: "{tower}/camera_optical_frame"
+tf_dynamic: false           # false: only /tf_static is read (calibrations are static)
+tf_refresh_period: 1.0      # s between TF look-ups of the tower poses
+cslam_tower_height: 0.6     # m: optical centre height for cslam markers with z = 0
+towers: []                  # extra towers to subscribe <tower>/apriltag_detector_node/detections
+                            # for, besides those of ~watchtowers_file
+detections_topic_format: "/{tower}/apriltag_detector_node/detections"
+
+# Tag -> bot: empty = Duckietown convention (tag 399 + N is autobotN); otherwise a file of
+# 2019 `tag:bot` lines or YAML {tag: bot}, which replaces the convention.
+tag_mapping_file: ""
+tag_frame: apriltag         # apriltag (library: z into the tag) | apriltag_ros
+tag_mount:                  # the roof tag on the bot (base footprint: x forward, z up)
+  x: 0.0
+  y: 0.0
+  height: 0.13              # m above the floor (DB19)
+  roll_deg: 180.0           # tag z points down
+  pitch_deg: 0.0
+  yaw_deg: -90.0            # tag x to the bot's right: the mount 2019's "+90 deg" implies
+upright: true               # bots stand on the floor: immune to AprilTag tilt flips
+
+# Quality checks (full chain).
+max_height_error: 0.10      # m: footprint this far off the floor = wrong tower pose / mount
+max_tilt_deg: 45.0          # tag normal this far from vertical = wrong tag frame convention
+
+# Weights: sigma^2 = (sigma_at_1m * distance)^2 + pose_error_gain * pose_error.
+sigma_at_1m: 0.01
+pose_error_gain: 10.0
+planar_tower_sigma_factor: 3.0   # towers known only by a yaw-only cslam marker
+
+fusion:
+  window: 0.06              # s: frames of different towers this close in image time are fused
+  outlier_distance: 0.10    # m
+  outlier_heading_deg: 30.0
+
+# Offset calibration (2019 procedure; see the README). Offsets are kept per mode in
+# ~offsets_file (empty: $ROS_HOME/city_rescue/simple_localization_offsets.yaml).
+measuring_offset: false
+offset_tower_id: -1         # tower number (101, 5); -1: none
+offset_bot_id: 26           # bot placed in that tower's view (2019 default autobot26)
+offset_match_window: 0.25   # s: cslam pose and own estimate paired when this close in time
+cslam_latency: 3.0          # s: age assumed for cslam bot markers with a zero stamp
+calibration_poll_period: 1.0   # s between reads of the three rosparams above
+offsets_file: ""
+
+# Outputs.
+tf_child_suffix: simple_loc      # TF map -> <veh>/<suffix>
+publish_tf: true
+publish_markers: true            # /simple_loc: bots red arrows, towers cubes
+tower_marker_period: 1.0         # s
+warn_period: 10.0                # s: at most one warning per kind of dropped input
+profile: false                   # true: per-detection CPU/wall times via ~profile_stats

@@ -1,0 +1,233 @@
+"""simple_localization core: the full chain recovers the true pose, legacy mode shows the
+2019 bias of watchtowers.md, and malformed detections are rejected, never crash."""
+import math
+
+import numpy as np
+import pytest
+
+from city_rescue.bot_pose import (
+    APRILTAG_ROS_TO_LIBRARY, TagMount, camera_from_tag_for, full_chain_pose, legacy_pose)
+from city_rescue.localization import InputRejected, Localizer, LocalizerParams
+from city_rescue.offset_calibration import Offset, OffsetStore
+from city_rescue.pose_math import (
+    make_transform, matrix_to_quaternion, rot_x, transform_from_translation_quaternion, wrap_angle)
+from city_rescue.tag_mapping import TagMapping
+from city_rescue.watchtowers import Watchtower
+
+NOW = 1700000000.25
+TOWER = Watchtower("watchtower101", (1.0, 0.5, 0.6), yaw_deg=90.0, pitch_deg=70.0)
+
+
+def detection(tower, x, y, heading, mount=TagMount()):
+    """(translation, quaternion) a perfect detector reports for a bot at (x, y, heading)."""
+    camera_from_tag = camera_from_tag_for(tower.map_from_camera, x, y, heading, mount)
+    return camera_from_tag[:3, 3].tolist(), matrix_to_quaternion(camera_from_tag[:3, :3]).tolist()
+
+
+def points_in_view(tower, count=40, seed=0):
+    rng = np.random.default_rng(seed)
+    points = []
+    while len(points) < count:
+        x, y = rng.uniform(-1.5, 1.5, 2) + tower.position[:2]
+        if tower.sees([(x, y, 0.13)], 40)[0]:
+            points.append((x, y, rng.uniform(-math.pi, math.pi)))
+    return points
+
+
+def localizer(mode="full_chain", tower=TOWER, offsets=None, **params):
+    loc = Localizer(LocalizerParams(mode=mode, **params), offsets=offsets)
+    loc.set_tower_pose(tower.name, "config", tower.map_from_camera)
+    return loc
+
+
+@pytest.mark.parametrize("yaw,pitch,roll", [(90, 70, 0), (-30, 62, 0), (200, 78, 4)])
+def test_full_chain_recovers_the_pose_exactly_across_the_view(yaw, pitch, roll):
+    tower = Watchtower("watchtower05", (1.0, 1.0, 0.61), yaw, pitch, roll)
+    for x, y, heading in points_in_view(tower):
+        t, q = detection(tower, x, y, heading)
+        pose = full_chain_pose(tower.map_from_camera, transform_from_translation_quaternion(t, q),
+                               TagMount())
+        assert (pose.x, pose.y, pose.z) == pytest.approx((x, y, 0.0), abs=1e-9)
+        assert wrap_angle(pose.heading - heading) == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("pitch,low,high", [(60, 0.22, 0.42), (70, 0.15, 0.215), (80, 0.075, 0.095)])
+def test_legacy_recipe_is_biased_toward_the_tower_as_watchtowers_md(pitch, low, high):
+    tower = Watchtower("watchtower05", (0.0, 0.0, 0.6), 0.0, pitch)
+    psi = math.radians(tower.planar_yaw_deg)
+    for x, y, heading in points_in_view(tower):
+        camera_from_tag = camera_from_tag_for(tower.map_from_camera, x, y, heading)
+        pose = legacy_pose(0.0, 0.0, psi, camera_from_tag)
+        along, across = pose.x - x, pose.y - y      # the tower looks along +x
+        assert low <= -along <= high
+        assert abs(across) < 1e-9
+        assert wrap_angle(pose.heading - heading) == pytest.approx(0.0, abs=1e-6)
+
+
+def test_mount_height_and_offset_are_parameters():
+    mount = TagMount(x=-0.02, y=0.01, height=0.11, yaw_deg=0.0)
+    t, q = detection(TOWER, 1.1, 1.0, 0.4, mount)
+    loc = localizer(mount=mount)
+    fused = loc.process("watchtower101", 425, NOW, t, q, 1e-7, NOW).fused
+    assert (fused.x, fused.y, fused.heading) == pytest.approx((1.1, 1.0, 0.4), abs=1e-9)
+    wrong = localizer().process("watchtower101", 425, NOW, t, q, 1e-7, NOW).fused
+    assert math.hypot(wrong.x - 1.1, wrong.y - 1.0) > 0.005
+
+
+def test_upright_footprint_survives_a_tilted_tag_estimate():
+    camera_from_tag = camera_from_tag_for(TOWER.map_from_camera, 1.0, 1.0, 0.0)
+    tilted = camera_from_tag @ make_transform(rot_x(math.radians(15.0)))  # AprilTag flip
+    upright = full_chain_pose(TOWER.map_from_camera, tilted, TagMount(), upright=True)
+    plain = full_chain_pose(TOWER.map_from_camera, tilted, TagMount(), upright=False)
+    assert math.hypot(upright.x - 1.0, upright.y - 1.0) < 1e-9
+    assert math.hypot(plain.x - 1.0, plain.y - 1.0) > 0.02
+
+
+def test_apriltag_ros_tag_frames_are_converted():
+    camera_from_tag = camera_from_tag_for(TOWER.map_from_camera, 1.2, 1.1, 1.0)
+    ros_frame = camera_from_tag @ APRILTAG_ROS_TO_LIBRARY
+    loc = localizer(tag_frame="apriltag_ros")
+    fused = loc.process("watchtower101", 401, NOW, ros_frame[:3, 3],
+                        matrix_to_quaternion(ros_frame[:3, :3]), 0.0, NOW).fused
+    assert (fused.x, fused.y, fused.heading) == pytest.approx((1.2, 1.1, 1.0), abs=1e-9)
+
+
+def test_output_carries_bot_number_tower_and_image_stamp():
+    t, q = detection(TOWER, 1.0, 1.0, 0.0)
+    result = localizer().process("/watchtower101/camera", 425, NOW - 0.2, t, q, 1e-7, NOW)
+    assert result.fused.bot == 26 and result.fused.towers == ("watchtower101",)
+    assert result.fused.stamp == NOW - 0.2
+
+
+@pytest.mark.parametrize("frame,tag,translation,quaternion,reason", [
+    ("camera", 425, [0, 0, 0.5], [0, 0, 0, 1], "unknown_tower"),
+    ("watchtower1", 425, [0, 0, 0.5], [0, 0, 0, 1], "unknown_tower"),
+    ("watchtower101", 9999, [0, 0, 0.5], [0, 0, 0, 1], "unknown_tag"),
+    ("watchtower101", 301, [0, 0, 0.5], [0, 0, 0, 1], "unknown_tag"),
+    ("watchtower101", 425, [0, float("nan"), 0.5], [0, 0, 0, 1], "bad_transform"),
+    ("watchtower101", 425, [0, 0, 0.5], [0, 0, 0, 0], "zero_quaternion"),
+    ("watchtower101", 425, [0, 0, 0.5], [float("nan"), 0, 0, 1], "bad_transform"),
+    ("watchtower101", 425, [0, 0, -0.5], [0, 0, 0, 1], "bad_transform"),
+    ("watchtower102", 425, [0, 0, 0.5], [0, 0, 0, 1], "no_tower_pose"),
+    ("watchtower101", 425, [0, 0, 0.5], [0.7071068, 0, 0, 0.7071068], "implausible"),
+])
+def test_malformed_detections_are_rejected_with_a_reason(frame, tag, translation, quaternion,
+                                                         reason):
+    with pytest.raises(InputRejected) as error:
+        localizer().process(frame, tag, NOW, translation, quaternion, 0.0, NOW)
+    assert error.value.reason == reason
+    assert str(error.value)
+
+
+def test_tag_ttl_compares_full_stamps():
+    t, q = detection(TOWER, 1.0, 1.0, 0.0)
+    loc = localizer(tag_ttl=2.0)
+    now = 1000.9
+    assert loc.process("watchtower101", 425, 999.0, t, q, 0.0, now).fused is not None  # 1.9 s
+    with pytest.raises(InputRejected) as error:
+        loc.process("watchtower101", 425, 998.8, t, q, 0.0, now)                      # 2.1 s
+    assert error.value.reason == "stale"
+    with pytest.raises(InputRejected) as error:
+        loc.process("watchtower101", 425, now + 5.0, t, q, 0.0, now)
+    assert error.value.reason == "future"
+
+
+def test_legacy_mode_publishes_only_calibrated_towers_with_their_offset():
+    t, q = detection(TOWER, 1.0, 1.0, 0.0)
+    loc = localizer("legacy")
+    result = loc.process("watchtower101", 425, NOW, t, q, 0.0, NOW)
+    assert result.fused is None and result.dropped == "uncalibrated"
+    assert result.estimate.y == pytest.approx(1.0 - 0.191, abs=0.005)  # the 2019 bias
+    offsets = OffsetStore()
+    offsets.set("legacy", "watchtower101", Offset(0.0, -0.191, 0.0))
+    calibrated = localizer("legacy", offsets=offsets)
+    fused = calibrated.process("watchtower101", 425, NOW, t, q, 0.0, NOW).fused
+    assert (fused.x, fused.y) == pytest.approx((1.0, 1.0), abs=0.005)
+
+
+def test_full_chain_publishes_uncalibrated_towers():
+    loc = localizer()
+    assert loc.publishes("watchtower101") and not loc.is_calibrated("watchtower101")
+
+
+def test_tower_pose_sources_are_taken_best_first():
+    loc = Localizer()
+    loc.set_planar_tower_pose("watchtower05", 1.0, 0.5, 0.0, 0.0)
+    assert loc.tower_pose("watchtower05").source == "cslam"
+    assert loc.tower_pose("watchtower05").map_from_camera[2, 3] == 0.6  # nominal height
+    loc.set_tower_pose("watchtower05", "config", TOWER.map_from_camera)
+    assert loc.tower_pose("watchtower05").source == "config"
+    loc.set_tower_pose("watchtower05", "tf", TOWER.map_from_camera)
+    assert loc.tower_pose("watchtower05").source == "tf"
+    loc.forget_tower_pose("watchtower05", "tf")
+    assert loc.tower_pose("watchtower05").source == "config"
+    assert Localizer(LocalizerParams(pose_sources=("cslam",))).tower_pose("watchtower05") is None
+
+
+def test_cslam_markers_give_a_full_pose_when_they_carry_the_camera_orientation():
+    loc = Localizer()
+    loc.set_cslam_tower_pose("watchtower101", TOWER.position,
+                             matrix_to_quaternion(TOWER.map_from_camera[:3, :3]))
+    full = loc.tower_pose("watchtower101")
+    assert full.six_dof and full.source == "cslam"
+    np.testing.assert_allclose(full.map_from_camera, TOWER.map_from_camera, atol=1e-12)
+    loc.set_cslam_tower_pose("watchtower101", (1.0, 0.5, 0.0), [0.0, 0.0, 0.0, 1.0])
+    planar = loc.tower_pose("watchtower101")
+    assert not planar.six_dof and planar.planar == (1.0, 0.5, 0.0)
+    with pytest.raises(ValueError):
+        loc.set_cslam_tower_pose("watchtower101", (1.0, 0.5, 0.0), [0.0, 0.0, 0.0, 0.0])
+
+
+def test_cslam_only_tower_gives_the_2019_estimate_with_a_larger_sigma():
+    t, q = detection(TOWER, 1.0, 1.0, 0.3)
+    loc = Localizer()
+    loc.set_planar_tower_pose("watchtower101", 1.0, 0.5, 0.6, math.radians(TOWER.planar_yaw_deg))
+    cslam = loc.process("watchtower101", 425, NOW, t, q, 0.0, NOW).estimate
+    exact = localizer().process("watchtower101", 425, NOW, t, q, 0.0, NOW).estimate
+    legacy = legacy_pose(1.0, 0.5, math.radians(TOWER.planar_yaw_deg),
+                         camera_from_tag_for(TOWER.map_from_camera, 1.0, 1.0, 0.3))
+    assert (cslam.x, cslam.y) == pytest.approx((legacy.x, legacy.y), abs=1e-9)
+    assert cslam.sigma == pytest.approx(3.0 * exact.sigma)
+
+
+def test_sigma_grows_with_distance_and_pose_error():
+    loc = localizer()
+    near, far = (detection(TOWER, 1.0, y, 0.0) for y in (0.7, 1.3))
+    sigma = [loc.process("watchtower101", 425, NOW + i * 0.1, t, q, e, NOW + 1).estimate.sigma
+             for i, (t, q, e) in enumerate([(*near, 0.0), (*far, 0.0), (*near, 1e-4)])]
+    assert sigma[0] < sigma[1] and sigma[0] < sigma[2]
+
+
+def test_mapping_file_overrides_the_convention():
+    t, q = detection(TOWER, 1.0, 1.0, 0.0)
+    loc = Localizer(tag_mapping=TagMapping({7: 3}, "test"))
+    loc.set_tower_pose("watchtower101", "config", TOWER.map_from_camera)
+    assert loc.process("watchtower101", 7, NOW, t, q, 0.0, NOW).fused.bot == 3
+    with pytest.raises(InputRejected):
+        loc.process("watchtower101", 425, NOW, t, q, 0.0, NOW)
+
+
+def test_offset_measurement_feeds_only_the_measured_tower_and_bot():
+    t, q = detection(TOWER, 1.0, 1.0, 0.0)
+    loc = localizer("legacy")
+    loc.start_measurement("watchtower101", 26)
+    for i in range(5):
+        stamp = NOW - 1.0 + 0.05 * i
+        loc.process("watchtower101", 425, stamp, t, q, 0.0, NOW)
+        loc.process("watchtower101", 426, stamp, t, q, 0.0, NOW)
+        assert loc.add_reference(26, stamp + 0.01, 1.0, 1.0, 0.0)
+    assert not loc.add_reference(27, NOW - 1.0, 1.0, 1.0, 0.0)
+    offset = loc.commit_measurement()
+    assert (offset.dx, offset.dy, offset.samples) == pytest.approx((0.0, -0.191, 5), abs=0.005)
+    assert loc.is_calibrated("watchtower101") and loc.measurement is None
+    fused = loc.process("watchtower101", 425, NOW, t, q, 0.0, NOW).fused
+    assert (fused.x, fused.y) == pytest.approx((1.0, 1.0), abs=1e-6)
+
+
+def test_bad_params_are_refused():
+    with pytest.raises(ValueError):
+        LocalizerParams(mode="fancy")
+    with pytest.raises(ValueError):
+        LocalizerParams(tag_frame="opencv")
+    with pytest.raises(ValueError):
+        LocalizerParams(pose_sources=("gps",))

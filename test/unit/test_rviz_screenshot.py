@@ -1,0 +1,132 @@
+"""The rviz view, end to end: a roscore on a free port, launch/rviz.launch's viz node
+fed with a /rescue/status of four bots (one per colour state), rviz under Xvfb
+(scripts/rviz_screenshot), and a screenshot that must show the map tiles and
+every bot colour. Takes about half a minute; every process is stopped at the end."""
+import os
+import pathlib
+import shutil
+import signal
+import socket
+import subprocess
+import time
+
+import cv2
+import pytest
+import rosgraph
+
+from city_rescue import screenshot
+from city_rescue import viz_markers as viz
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+STATUS = """
+header: {frame_id: map}
+bots:
+  - {veh: autobot01, bot_number: 1, monitored: true, fsm_state: LANE_FOLLOWING, pose_valid: true,
+     x: 1.0, y: 3.07, heading_deg: 0.0, distress_class: 0, distress_name: NORMAL_OPERATION}
+  - {veh: autobot05, bot_number: 5, monitored: true, fsm_state: LANE_RECOVERY, pose_valid: true,
+     x: 2.75, y: 1.62, heading_deg: 150.0, distress_class: 1, distress_name: OUT_OF_LANE,
+     in_rescue: true, rescue_since: {secs: 1, nsecs: 0}}
+  - {veh: autobot26, bot_number: 26, monitored: true, fsm_state: LANE_FOLLOWING, pose_valid: true,
+     x: 0.44, y: 1.2, heading_deg: -90.0, distress_class: 2, distress_name: WRONG_HEADING}
+  - {veh: autobot27, bot_number: 27, monitored: false, fsm_state: LANE_FOLLOWING, pose_valid: true,
+     x: 3.36, y: 0.6, heading_deg: 90.0, distress_class: 0, distress_name: NORMAL_OPERATION}
+"""
+# A bot body is 0.18 x 0.15 m, about 900 px at the config's 190 px/m.
+MIN_BOT_PIXELS = 300
+MIN_TILE_PIXELS = 5000
+
+pytestmark = pytest.mark.skipif(not (shutil.which("Xvfb") and shutil.which("rviz")
+                                     and shutil.which("import")),
+                                reason="needs Xvfb, rviz and ImageMagick (scripts/setup)")
+
+
+def free_port():
+    with socket.socket() as sock:
+        sock.bind(("", 0))
+        return sock.getsockname()[1]
+
+
+class Processes:
+    """Processes started in their own process group, stopped in reverse order."""
+
+    def __init__(self, env, log_dir):
+        self.env = env
+        self.log_dir = log_dir
+        self.started = []
+
+    def start(self, name, command):
+        log = open(self.log_dir / (name + ".log"), "w")
+        process = subprocess.Popen(command, env=self.env, stdout=log, stderr=subprocess.STDOUT,
+                                   start_new_session=True)
+        self.started.append((process, log))
+        return process
+
+    def stop_all(self):
+        for process, log in reversed(self.started):
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGINT)
+                try:
+                    process.wait(timeout=15)
+                except subprocess.TimeoutExpired:
+                    os.killpg(process.pid, signal.SIGKILL)
+                    process.wait()
+            log.close()
+
+
+def wait_until(condition, timeout, what):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return
+        time.sleep(0.2)
+    raise AssertionError("timed out after %.0f s waiting for %s" % (timeout, what))
+
+
+def master_up(uri):
+    try:
+        rosgraph.Master("/test", master_uri=uri).getPid()
+        return True
+    except OSError:
+        return False
+
+
+def viz_topics_published(uri):
+    published = {name for name, _ in rosgraph.Master("/test", master_uri=uri).getPublishedTopics("")}
+    return {"/rescue/viz/map", "/rescue/viz/bots", "/rescue/status"} <= published
+
+
+@pytest.fixture
+def lab_view(tmp_path):
+    port = free_port()
+    uri = "http://localhost:%d" % port
+    env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOME=str(tmp_path / "ros_home"))
+    status_file = tmp_path / "status.yaml"
+    status_file.write_text(STATUS)
+    processes = Processes(env, tmp_path)
+    try:
+        processes.start("roscore", ["roscore", "-p", str(port)])
+        wait_until(lambda: master_up(uri), 30, "the roscore")
+        processes.start("viz", ["roslaunch", "city_rescue", "rviz.launch", "rviz:=false"])
+        processes.start("status", ["rostopic", "pub", "-l", "-f", str(status_file),
+                                   "/rescue/status", "city_rescue/BotStatusArray"])
+        wait_until(lambda: viz_topics_published(uri), 60, "the viz node and the status")
+        yield env, tmp_path
+    finally:
+        processes.stop_all()
+
+
+def test_rviz_shows_the_map_and_every_bot_colour(lab_view):
+    env, tmp_path = lab_view
+    shot = tmp_path / "rviz.png"
+    result = subprocess.run([str(REPO / "scripts" / "rviz_screenshot"), str(shot),
+                             "--timeout", "120"], env=env, capture_output=True, text=True,
+                            timeout=180)
+    assert result.returncode == 0, result.stdout + result.stderr
+    image = cv2.imread(str(shot))[:, :, ::-1]
+    assert not screenshot.is_blank(image)
+    tiles = screenshot.tile_colour_counts(image)
+    for kind in ("straight", "curve_left", "3way_left", "4way", "asphalt"):
+        assert tiles[kind] > MIN_TILE_PIXELS, (kind, tiles)
+    bots = screenshot.bot_colour_counts(image)
+    for state in viz.BOT_STATES:
+        assert bots[state] > MIN_BOT_PIXELS, (state, bots)
