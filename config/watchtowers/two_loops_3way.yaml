@@ -25,8 +25,3 @@ towers:
     yaw_deg: -105.0
     pitch_deg: 68.0
     roll_deg: 0.0
-  watchtower05:
-    position: [-0.20, -0.20, 0.63]
-    yaw_deg: -180.0
-    pitch_deg: 68.0
-    roll_deg: 0.0

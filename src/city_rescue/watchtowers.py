@@ -167,6 +167,7 @@ class Watchtower:
     _map_from_camera: np.ndarray = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
+        object.__setattr__(self, "position", tuple(float(v) for v in self.position))
         object.__setattr__(self, "_map_from_camera", camera_transform(
             self.position, self.yaw_deg, self.pitch_deg, self.roll_deg))
 

@@ -40,6 +40,15 @@ def road_tile_centres(city_map):
             if city_map.tile_kind(i, j) in ROAD_KINDS]
 
 
+def lane_centre_points(city_map):
+    points = []
+    for line in city_map.lane_centre_lines():
+        for (x0, y0), (x1, y1) in zip(line[:-1], line[1:]):
+            for t in (0.0, 0.5):
+                points.append((x0 + t * (x1 - x0), y0 + t * (y1 - y0), TAG_HEIGHT))
+    return points
+
+
 def tower_views(config, points):
     """towers x points boolean matrix: which tower sees a bot tag at which point."""
     return np.array([tower.sees(points, TAG_MARGIN_PX) for tower in config])
@@ -73,12 +82,7 @@ def test_every_road_tile_centre_is_seen_by_a_tower_and_most_by_two(towers_and_ma
 
 def test_every_lane_centre_point_is_seen_by_a_tower(towers_and_map):
     config, city_map = towers_and_map
-    points = []
-    for line in city_map.lane_centre_lines():
-        for (x0, y0), (x1, y1) in zip(line[:-1], line[1:]):
-            for t in (0.0, 0.5):
-                points.append((x0 + t * (x1 - x0), y0 + t * (y1 - y0), TAG_HEIGHT))
-    seen_by = tower_views(config, points).sum(axis=0)
+    seen_by = tower_views(config, lane_centre_points(city_map)).sum(axis=0)
     assert np.all(seen_by >= 1)
 
 
@@ -92,10 +96,11 @@ def test_each_tower_sees_about_three_to_five_tiles(towers_and_map):
         assert 3.0 <= tiles <= 5.5, "%s sees %.1f tiles" % (tower.name, tiles)
 
 
-def test_every_view_overlaps_another(towers_and_map):
+def test_every_view_covers_lanes_and_overlaps_another(towers_and_map):
     config, city_map = towers_and_map
-    views = tower_views(config, road_tile_centres(city_map))
+    views = tower_views(config, lane_centre_points(city_map))
     for index, tower in enumerate(config):
+        assert views[index].mean() >= 0.02, "%s sees little road" % tower.name
         others = np.delete(views, index, axis=0).any(axis=0)
         assert np.any(views[index] & others), "%s overlaps no other view" % tower.name
 
