@@ -4,8 +4,10 @@
 # Commands:
 #   bot (default)  launch/duckiebot.launch for $VEHICLE_NAME and, when LAB_ROS_MASTER_IP
 #                  names another master than ROS_MASTER_URI, launch/bridge.launch to it
-#   sim-lab        the simulated lab (launch/sim_lab.launch) on the selected map, joining
-#                  the master of ROS_MASTER_URI (waits for it)
+#   sim-lab [ARG:=VALUE ...]  the simulated lab (docker/simulated_lab.launch: simulator,
+#                  bots, simulated watchtowers) on the selected map and its
+#                  config/watchtowers/$MAP_NAME.yaml, joining the master of ROS_MASTER_URI
+#                  (waits for it); e.g. bots:=3 seed:=1
 #   anything else  run as is in the same environment
 set -euo pipefail
 # shellcheck source=docker/ros_env.sh
@@ -39,7 +41,13 @@ case "${1:-bot}" in
     ;;
   sim-lab)
     shift
-    exec roslaunch --wait city_rescue sim_lab.launch map:="$CITY_RESCUE_MAP" "$@"
+    towers="$repo/config/watchtowers/$MAP_NAME.yaml"
+    if [ ! -f "$towers" ]; then
+      echo "entrypoint: MAP_NAME=$MAP_NAME: no watchtower file $towers" >&2
+      exit 2
+    fi
+    exec roslaunch --wait "$repo/docker/simulated_lab.launch" map:="$CITY_RESCUE_MAP" \
+      watchtowers:="$towers" "$@"
     ;;
   *)
     exec "$@"

@@ -7,7 +7,7 @@
 #   fault is in effect).
 # A run ends when every fault is scored (success = back in LANE_FOLLOWING in its lane for
 # 10 s, driving on) or at `duration`. Healthy bots of a run count the false alarms.
-# `repeat: N` runs seeds seed .. seed+N-1; `scripts/scenarios --repeat N` multiplies all.
+# `repeat: N` runs seeds seed .. seed+N-1; `scripts/scenarios --repeat N` overrides it for all runs.
 defaults:
   map: maps/ethz_amod_lab_k31.yaml
   bots: 3

@@ -18,7 +18,9 @@ says they differ beyond the tolerances when:
 - the numbers of driving (non-zero) or of stop commands differ by more than
   `command_count_abs`, or `command_count_rel` of the recorded number if larger;
 - fewer than `command_match_fraction` of the recorded driving commands agree with the
-  replayed command of the same rank within `command_v` m/s and `command_omega` rad/s.
+  replayed command of the same rank within `command_v` m/s and `command_omega` rad/s
+  plus `command_omega_rel` of the recorded |omega| (the PI command is proportional to
+  the pose error, and a pose a few updates older changes it in proportion).
 
 The replayed server sees the recorded poses open-loop, so it computes its commands
 from the same poses: equal decisions up to timer jitter, which is what these
@@ -58,6 +60,7 @@ class Tolerances:
     time_drift: float = 0.05
     command_v: float = 0.05
     command_omega: float = 0.5
+    command_omega_rel: float = 0.1
     command_count_abs: int = 2
     command_count_rel: float = 0.25
     command_match_fraction: float = 0.8
@@ -231,12 +234,13 @@ def _compare_rescue(mine, theirs, tol):
     problems += _count_problems(where, mine.stops, theirs.stops, "stop commands", tol)
     pairs = list(zip(mine.drive, theirs.drive))
     agreeing = sum(1 for a, b in pairs if abs(a.value[0] - b.value[0]) <= tol.command_v
-                   and abs(a.value[1] - b.value[1]) <= tol.command_omega)
+                   and abs(a.value[1] - b.value[1]) <=
+                   tol.command_omega + tol.command_omega_rel * abs(a.value[1]))
     if mine.drive and agreeing < tol.command_match_fraction * len(mine.drive):
         problems.append("%s: %d of %d driving commands agree with the replayed one of the same "
-                        "rank (%.2f m/s, %.2f rad/s; need %.0f%%)"
+                        "rank (%.2f m/s, %.2f rad/s + %.0f%%; need %.0f%%)"
                         % (where, agreeing, len(mine.drive), tol.command_v, tol.command_omega,
-                           100 * tol.command_match_fraction))
+                           100 * tol.command_omega_rel, 100 * tol.command_match_fraction))
     return problems
 
 

@@ -2,10 +2,13 @@
 
 Per detection: tower name from the frame id, bot from the tag, checks (stamp age by
 full stamps, finite transform, non-zero quaternion, tag in front of the camera), the
-bot's floor pose by the full chain or the 2019 recipe (bot_pose), the tower's offset
-if it was calibrated, then fusion with the other towers (fusion). Tower poses come
-from several sources, best first: TF, the watchtower config file, and the yaw-only
-cslam markers (treated as a camera looking straight down, as 2019 did implicitly).
+bot's floor pose by the full chain or the 2019 recipe (bot_pose), a plausibility check
+(a roof tag tilted far from level is an AprilTag orientation flip or a wrong
+convention), the tower's offset if it was calibrated, then fusion with the other
+towers (fusion). Tower poses come from several sources, best first: TF, the
+watchtower config file, and /cslam_markers (a full camera pose when the marker carries
+one; a yaw-only marker is taken as a camera looking straight down, which is what the
+2019 recipe implicitly assumed).
 """
 import math
 from dataclasses import dataclass, field

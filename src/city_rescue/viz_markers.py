@@ -54,7 +54,7 @@ GRID_COLOR = (0.05, 0.05, 0.05, 1.0)
 TOWER_COLOR = (1.00, 0.85, 0.10, 1.0)
 FOOTPRINT_COLOR = (1.00, 0.85, 0.10, 0.22)
 DESIRED_COLOR = (0.95, 0.15, 0.95, 1.0)
-TRAIL_COLOR = (0.95, 0.45, 0.95, 0.9)
+TRAIL_COLOR = (1.00, 0.55, 1.00, 1.0)
 TEXT_COLOR = (1.0, 1.0, 1.0, 1.0)
 
 # Heights (m) that stack the layers in a top-down view.
@@ -391,15 +391,15 @@ def rescue_markers(bots, trails, desired_poses):
             continue
         yaw = math.radians(heading_deg)
         markers.append(MarkerSpec("desired_pose_discs", number, CYLINDER,
-                                  position=(x, y, Z_DESIRED), scale=(0.08, 0.08, 0.004),
+                                  position=(x, y, Z_DESIRED), scale=(0.1, 0.1, 0.004),
                                   color=DESIRED_COLOR))
         markers.append(MarkerSpec("desired_poses", number, ARROW,
                                   position=(x, y, Z_DESIRED), yaw=yaw,
-                                  scale=(0.2, 0.03, 0.03), color=DESIRED_COLOR))
+                                  scale=(0.22, 0.035, 0.035), color=DESIRED_COLOR))
     for number, trail in sorted(trails.trails.items()):
         if len(trail.points) < 2:
             continue
-        markers.append(MarkerSpec("rescue_paths", number, LINE_STRIP, scale=(0.02, 0.0, 0.0),
+        markers.append(MarkerSpec("rescue_paths", number, LINE_STRIP, scale=(0.025, 0.0, 0.0),
                                   color=TRAIL_COLOR,
                                   points=tuple((px, py, Z_TRAIL) for px, py in trail.points)))
     return markers

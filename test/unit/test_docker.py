@@ -69,10 +69,12 @@ def test_compose_runs_server_and_simulated_lab_on_the_server_master():
     services = yaml.safe_load((DOCKER / "compose.yaml").read_text())["services"]
     assert set(services) == {"server", "lab"}
     for service in services.values():
-        assert (DOCKER.parent / service["build"]["context"].replace("..", ".")).exists()
+        assert (DOCKER / service["build"]["context"]).resolve() == REPO
         assert (REPO / service["build"]["dockerfile"]).is_file()
         assert service["environment"]["ROS_MASTER_URI"] == "http://server:11311"
-    assert services["lab"]["command"] == ["sim-lab"]
+    assert services["lab"]["command"][0] == "sim-lab"
+    assert services["server"]["command"] == ["server", "monitored:=all"]
+    assert services["server"]["environment"]["USE_SIM_TIME"] == "true"   # the lab's /clock
 
 
 @pytest.fixture
@@ -109,8 +111,18 @@ needs_workspace = pytest.mark.skipif(
 def test_server_entrypoint_launches_the_server_on_the_map_named_by_map_name(fake_roslaunch):
     result, calls = fake_roslaunch("entrypoint_server.sh", MAP_NAME="ethz_amod_lab_k31")
     assert result.returncode == 0, result.stderr
-    assert calls == [f"http://localhost:11311 city_rescue rescue_server.launch "
+    assert calls == [f"http://localhost:11311 {REPO}/launch/rescue_server.launch "
                      f"map:={REPO}/maps/ethz_amod_lab_k31.yaml"]
+
+
+@needs_workspace
+def test_server_on_a_simulated_lab_runs_on_sim_time_with_the_given_arguments(fake_roslaunch):
+    result, calls = fake_roslaunch("entrypoint_server.sh", "server", "monitored:=all",
+                                   USE_SIM_TIME="true")
+    assert result.returncode == 0, result.stderr
+    assert calls == [f"http://localhost:11311 {REPO}/launch/rescue_server.launch "
+                     f"{REPO}/docker/sim_time.launch map:={REPO}/maps/ethz_amod_lab_k31.yaml "
+                     "monitored:=all"]
 
 
 @needs_workspace
@@ -154,11 +166,28 @@ def test_bot_entrypoint_without_a_vehicle_name_refuses_to_start(fake_roslaunch):
 
 @needs_workspace
 def test_sim_lab_joins_the_server_master(fake_roslaunch):
-    result, calls = fake_roslaunch("entrypoint_duckiebot.sh", "sim-lab",
+    result, calls = fake_roslaunch("entrypoint_duckiebot.sh", "sim-lab", "bots:=3",
                                    ROS_MASTER_URI="http://server:11311")
     assert result.returncode == 0, result.stderr
-    assert calls == [f"http://server:11311 --wait city_rescue sim_lab.launch "
-                     f"map:={REPO}/maps/ethz_amod_lab_k31.yaml"]
+    assert calls == [f"http://server:11311 --wait {REPO}/docker/simulated_lab.launch "
+                     f"map:={REPO}/maps/ethz_amod_lab_k31.yaml "
+                     f"watchtowers:={REPO}/config/watchtowers/ethz_amod_lab_k31.yaml bots:=3"]
+
+
+@needs_workspace
+@pytest.mark.parametrize("launch,args,nodes", [
+    ("simulated_lab.launch", ["map:=%s" % (REPO / "maps" / "ethz_amod_lab_k31.yaml"),
+                              "watchtowers:=%s" % (REPO / "config" / "watchtowers" /
+                                                   "ethz_amod_lab_k31.yaml")],
+     {"/city_sim", "/sim_watchtowers"}),
+    ("sim_time.launch", [], set()),
+])
+def test_docker_launch_files_load(launch, args, nodes):
+    """roslaunch resolves them (includes, args, config files) without starting anything."""
+    result = subprocess.run(["roslaunch", "--nodes", str(DOCKER / launch)] + args,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert nodes <= set(result.stdout.split())
 
 
 def test_docker_build_context_leaves_out_the_local_workspace():

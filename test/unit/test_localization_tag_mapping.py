@@ -1,4 +1,6 @@
 """Tag -> bot: the Duckietown convention by default, the 2019 file format or YAML on demand."""
+import os
+
 import pytest
 
 from city_rescue.tag_mapping import TagMapping, TagMappingError, load_tag_mapping, parse_tag_mapping
@@ -38,3 +40,10 @@ def test_bad_mapping_is_refused(text):
 def test_missing_mapping_file_is_refused(tmp_path):
     with pytest.raises(TagMappingError, match="cannot read"):
         load_tag_mapping(str(tmp_path / "nope"))
+
+
+def test_shipped_mapping_file_spells_out_the_convention():
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "config", "tag_mapping.yaml")
+    mapping, default = load_tag_mapping(path), TagMapping()
+    assert len(mapping) == 40
+    assert all(mapping.bot_for(tag) == default.bot_for(tag) for tag in range(300, 500))

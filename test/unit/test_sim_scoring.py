@@ -56,6 +56,7 @@ def test_a_successful_rescue_is_scored_from_the_truth():
     drive(board, 17.0, 25.0, fsm_state="LANE_RECOVERY", in_lane=False, speed=0.0)
     board.on_status(25.0, [status()])
     events = drive(board, 25.0, 36.0)
+    assert "rescue_finished" in [e.kind for e in events]
     record, = board.records
     assert record.result == "success", record.reason
     assert record.expected == 5 and record.detected_class == 5 and record.class_correct
@@ -90,7 +91,8 @@ def test_a_rescue_that_leaves_the_bot_out_of_lane_fails_at_the_timeout():
     drive(board, 1.0, 2.0, fault="turn_around", in_lane=False)
     board.on_status(2.0, [status(distress_class=2, in_rescue=True)])
     board.on_status(6.0, [status()])
-    drive(board, 6.0, 30.0, fault="turn_around", in_lane=False)
+    events = drive(board, 6.0, 30.0, fault="turn_around", in_lane=False, fsm_state="LANE_RECOVERY")
+    assert [e.kind for e in events] == ["rescue_failed", "failed"]       # the centre holds it stopped
     record, = board.records
     assert record.result == "failed" and record.rescue_time is None
     # Its later alarms are the same trouble, not false alarms; and it gets no new fault.
@@ -100,31 +102,40 @@ def test_a_rescue_that_leaves_the_bot_out_of_lane_fails_at_the_timeout():
 
 def test_false_alarms_and_secondary_incidents_are_told_apart():
     board = Scoreboard()
-    board.on_truth(1.0, [truth("autobot01"), truth("autobot02", in_collision=True), truth("autobot03", v=0.0)])
-    events = board.on_status(1.0, [status("autobot01", 5, True), status("autobot02", 5, True),
-                                   status("autobot03", 5, True)])
+    for t in range(12):
+        board.on_truth(float(t), [truth("autobot01"), truth("autobot02"), truth("autobot03"), truth("autobot04")])
+    board.on_truth(12.0, [truth("autobot01"), truth("autobot02", in_collision=True), truth("autobot03", v=0.0),
+                          truth("autobot04")])
+    events = board.on_status(12.0, [status("autobot01", 5, True), status("autobot02", 5, True),
+                                    status("autobot03", 5, True)])
     assert [e.kind for e in events] == ["false_alarm", "secondary", "secondary"]
-    assert board.false_alarms == [(1.0, "autobot01", 5)]
+    assert board.false_alarms == [(12.0, "autobot01", 5)]
+    # A bot that was in trouble moments ago flares up again: the same incident, not a false alarm.
+    board.on_status(13.0, [status("autobot04", 0, True)])
+    board.on_truth(14.0, [truth("autobot04", fsm_state="LANE_RECOVERY")])
+    board.on_status(15.0, [status("autobot04")])
+    board.on_truth(16.0, [truth("autobot04")])
+    assert [e.kind for e in board.on_status(17.0, [status("autobot04", 1, True)])] == ["secondary"]
 
 
 def test_armed_faults_start_the_clock_when_they_take_effect_and_hide_expects_no_rescue():
     board = Scoreboard(ScoringParams(hide_watch_s=10.0))
     drive(board, 0.0, 1.0)
     board.fault_injected(1.0, "autobot01", "hold_at_stop_line")
-    drive(board, 1.0, 4.0)
+    drive(board, 1.0, 14.0)
     # An alarm before the fault is in effect is not its detection.
-    assert [e.kind for e in board.on_status(3.0, [status(distress_class=5)])] == ["false_alarm"]
-    board.on_status(3.5, [status()])
-    board.on_truth(4.0, [truth(fault="hold_at_stop_line", fsm_state="INTERSECTION_COORDINATION")])
+    assert [e.kind for e in board.on_status(13.0, [status(distress_class=5)])] == ["false_alarm"]
+    board.on_status(13.5, [status()])
+    board.on_truth(14.0, [truth(fault="hold_at_stop_line", fsm_state="INTERSECTION_COORDINATION")])
     record, = board.records
-    assert record.effective_at == 4.0 and record.expected == 3
-    board.fault_injected(5.0, "autobot02", "hide")
-    board.on_truth(5.0, [truth("autobot02", fault="hide")])
-    board.on_truth(16.0, [truth("autobot02", fault="hide")])
+    assert record.effective_at == 14.0 and record.expected == 3
+    board.fault_injected(15.0, "autobot02", "hide")
+    board.on_truth(15.0, [truth("autobot02", fault="hide")])
+    board.on_truth(26.0, [truth("autobot02", fault="hide")])
     hide = board.records[1]
     assert hide.result == "no_action"
     assert [row["name"] for row in summary_rows(board.records)] == ["STUCK_AT_INTERSECTION", "straight"]
-    board.finish(20.0)
+    board.finish(30.0)
     assert record.result == "not_detected"
 
 

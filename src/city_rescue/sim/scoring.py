@@ -22,6 +22,7 @@ BOT_LENGTH = 0.18
 FAULT_KINDS = ("off_road", "turn_around", "stall", "freeze_in_intersection", "hold_at_stop_line",
                "crash", "hide")
 TELEPORT_STEP_M = 0.1        # a larger jump between two truths is a fault's push, not driving
+END_GRACE_S = 2.0            # s for the FSM to follow the centre's recovery_mode False
 BLOCKED_SPEED = 0.02         # m/s: a lane-following bot this slow is standing (queued behind a bot)
 
 
@@ -59,7 +60,8 @@ def expected_class(kind, tile_kind, fsm_state):
 class Event:
     time: float
     veh: str
-    kind: str           # fault, detected, rescue_started, rescue_ended, success, failed, false_alarm, ...
+    kind: str           # fault, effect, detected, rescue_started, rescue_finished, rescue_failed,
+                        # success, failed, ok, false_alarm, secondary, forced
     text: str
 
 
@@ -91,6 +93,7 @@ class FaultRecord:
     _in_rescue: bool = field(default=False, repr=False)
     _good_start_xy: tuple = field(default=None, repr=False)
     _tile_before: str = field(default="", repr=False)
+    _end_told: bool = field(default=True, repr=False)
 
     @property
     def open(self):
@@ -164,6 +167,7 @@ class Scoreboard:
         self._status = {}              # veh -> (distress_class, in_rescue)
         self._truth = {}               # veh -> latest truth
         self._written_off = set()      # bots whose rescue failed: their later alarms are not false
+        self._healthy_since = {}       # veh -> sim time since when the truth shows it fine
 
     # ---- inputs -------------------------------------------------------------------------
     def fault_injected(self, now, veh, kind, other_bot=""):
@@ -189,6 +193,7 @@ class Scoreboard:
         events = []
         for truth in truths:
             self._truth[truth.veh] = truth
+            self._track_health(now, truth)
             record = self._open_record(truth.veh)
             if record is None:
                 continue
@@ -197,6 +202,7 @@ class Scoreboard:
                     continue
                 events.append(self._take_effect(now, record, truth))
             self._track_motion(record, truth)
+            events.extend(self._tell_rescue_end(now, record, truth))
             events.extend(self._check_outcome(now, record, truth))
         for record in self.records:
             if record.open:
@@ -233,9 +239,7 @@ class Scoreboard:
                 record.lane_following_since = None
             if record._in_rescue and not status.in_rescue:
                 record.rescue_ended_at = now
-                events.append(self._event(now, status.veh, "rescue_ended",
-                                          "rescue finished after %.1f s, %d commands"
-                                          % (now - record.rescue_started_at, record.commands)))
+                record._end_told = False       # finished or failed: the truth's FSM will tell
             record._in_rescue = status.in_rescue
         return events
 
@@ -269,8 +273,8 @@ class Scoreboard:
                 events.append(self._close(now, record, "not_detected", "run ended before detection"))
             else:
                 events.append(self._close(now, record, "failed", "run ended before the bot was back "
-                                                                 "in lane following for %.0f s"
-                                          % self.params.settle_s))
+                                                                 "in lane following for %.0f s (%s)"
+                                          % (self.params.settle_s, self._situation(record))))
         return events
 
     # ---- queries ------------------------------------------------------------------------
@@ -315,6 +319,21 @@ class Scoreboard:
             record.collisions += 1
         record._in_collision = truth.in_collision
 
+    def _tell_rescue_end(self, now, record, truth):
+        """A rescue that ended hands the bot back (FSM LANE_FOLLOWING within END_GRACE_S), or
+        not: the centre gave up and holds it."""
+        if record._end_told or record.rescue_ended_at is None or record._in_rescue:
+            return []
+        took = "after %.1f s, %d commands" % (record.rescue_ended_at - record.rescue_started_at, record.commands)
+        if truth.fsm_state == "LANE_FOLLOWING":
+            record._end_told = True
+            return [self._event(now, record.veh, "rescue_finished", "rescue finished %s" % took)]
+        if now - record.rescue_ended_at >= END_GRACE_S:
+            record._end_told = True
+            return [self._event(now, record.veh, "rescue_failed", "rescue failed %s: the bot stays in %s"
+                                % (took, truth.fsm_state))]
+        return []
+
     def _check_outcome(self, now, record, truth):
         if record.expected is None:
             if record.rescue_started_at is not None:
@@ -350,9 +369,20 @@ class Scoreboard:
         if record.detected_at is None and now - record.effective_at > p.detect_timeout_s:
             return [self._close(now, record, "not_detected", "not detected within %.0f s" % p.detect_timeout_s)]
         if record.detected_at is not None and now - record.detected_at > p.rescue_timeout_s:
-            return [self._close(now, record, "failed", "not back in lane following within %.0f s"
-                                % p.rescue_timeout_s)]
+            return [self._close(now, record, "failed", "not back in lane following within %.0f s (%s)"
+                                % (p.rescue_timeout_s, self._situation(record)))]
         return []
+
+    def _situation(self, record):
+        """What the truth and the centre last said about the bot, for failure reasons."""
+        truth = self._truth.get(record.veh)
+        if truth is None:
+            return "no truth"
+        distress_class, in_rescue = self._status.get(record.veh, (NORMAL_OPERATION, False))
+        return ("truth: %s on %s, on road %s, in lane %s, lane error %.2f m, %.2f m/s; centre: %s%s"
+                % (truth.fsm_state, truth.tile_kind, truth.on_road, truth.in_lane,
+                   getattr(truth, "lane_error", float("nan")), truth.v, _name(distress_class),
+                   ", in rescue" if in_rescue else ""))
 
     def _close(self, now, record, result, reason):
         record.result, record.reason = result, reason
@@ -361,10 +391,27 @@ class Scoreboard:
         kind = {"success": "success", "no_action": "ok"}.get(result, "failed")
         return self._event(now, record.veh, kind, "%s: %s" % (result.replace("_", " "), reason))
 
+    def _track_health(self, now, truth):
+        distress_class, in_rescue = self._status.get(truth.veh, (NORMAL_OPERATION, False))
+        fine = (truth.on_road and truth.in_lane and not truth.in_collision and not truth.fault
+                and truth.fsm_state != "LANE_RECOVERY" and not in_rescue
+                and distress_class == NORMAL_OPERATION)
+        if not fine:
+            self._healthy_since.pop(truth.veh, None)
+        else:
+            self._healthy_since.setdefault(truth.veh, now)
+
     def _unexplained_alarm(self, now, status):
         if status.veh in self._written_off:
             return []
         truth = self._truth.get(status.veh)
+        healthy_since = self._healthy_since.get(status.veh)
+        if truth is not None and (healthy_since is None or now - healthy_since < self.params.settle_s):
+            # Not healthy for long: the same (secondary) incident flaring up again, e.g. a bot
+            # that was hit, or one whose unscripted rescue toggles.
+            return [self._event(now, status.veh, "secondary", "distress again shortly after trouble: %s "
+                                "(truth: %s on %s)" % (_name(status.distress_class), truth.fsm_state,
+                                                       truth.tile_kind))]
         blocked = truth is not None and truth.fsm_state == "LANE_FOLLOWING" and abs(truth.v) < BLOCKED_SPEED
         if truth is not None and (truth.in_collision or not truth.on_road or not truth.in_lane or blocked):
             # A real secondary incident (hit by a faulty bot, or queued behind a stalled one for
