@@ -32,6 +32,8 @@ catkin_install_python(PROGRAMS
   scripts/car_cmd_switch_node
   scripts/kinematics_node
   scripts/topic_relay_node
+  scripts/acquisition_bridge_node
+  scripts/bench_bridge
   scripts/city_map
   scripts/city_sim_node
   scripts/inject_fault

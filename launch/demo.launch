@@ -20,6 +20,7 @@
 
   <include file="$(find city_rescue)/launch/rescue_server.launch">
     <arg name="map" value="$(arg map)"/>
+    <arg name="watchtowers" value="$(arg watchtowers)"/>
     <arg name="monitored" value="$(arg monitored)"/>
     <arg name="localization_mode" value="$(arg localization_mode)"/>
   </include>

@@ -7,6 +7,8 @@
   <arg name="monitored" default="[]"
        doc="bots rescued: all, or a YAML list of numbers; [] (2019) waits for ~add_duckiebot"/>
   <arg name="localization_mode" default="full_chain" doc="simple_localization ~mode (full_chain | legacy)"/>
+  <arg name="watchtowers" default="$(find city_rescue)/config/watchtowers/ethz_amod_lab_k31.yaml"
+       doc="watchtower poses and cameras of the lab (config/watchtowers/MAP.yaml)"/>
   <arg name="with_localization" default="true" doc="false: poses come from elsewhere (tests, bags)"/>
   <arg name="center_config" default="$(find city_rescue)/config/rescue_center.yaml"/>
   <arg name="agent_config" default="$(find city_rescue)/config/rescue_agent.yaml"
@@ -14,6 +16,7 @@
 
   <include if="$(arg with_localization)" file="$(find city_rescue)/launch/simple_localization.launch">
     <arg name="mode" value="$(arg localization_mode)"/>
+    <arg name="watchtowers" value="$(arg watchtowers)"/>
   </include>
 
   <group ns="rescue">

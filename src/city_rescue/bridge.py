@@ -174,7 +174,6 @@ class LinkWatchdog:
 
     def __init__(self):
         self.up = False
-        self.ever_up = False
 
     def on_probe(self, reachable, lab_side_ready):
         """Returns 'lost', 'restored' or None; 'lost' fires once, at the first failed probe."""
@@ -183,7 +182,6 @@ class LinkWatchdog:
             return "lost"
         if not self.up and reachable and lab_side_ready:
             self.up = True
-            self.ever_up = True
             return "restored"
         return None
 

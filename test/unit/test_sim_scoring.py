@@ -195,3 +195,12 @@ def test_fault_plans_are_validated():
     kinds = [p.kind for p in demo_plan(300.0)]
     assert sorted(kinds) == sorted(["off_road", "stall", "turn_around", "hold_at_stop_line",
                                     "freeze_in_intersection", "crash", "hide"])
+
+
+def test_a_failed_fault_with_retries_is_planned_again_at_once():
+    planned = PlannedFault(at=5.0, kind="off_road", tile="straight", retries=1)
+    script = FaultScript([], np.random.default_rng(0))
+    assert script.retry(planned, elapsed=40.0)
+    again, = script.pending
+    assert (again.at, again.kind, again.tile, again.retries) == (40.0, "off_road", "straight", 0)
+    assert not script.retry(again, elapsed=80.0)

@@ -38,6 +38,7 @@ class PlannedFault:
     force_state: str = ""       # FSM state forced (fsm_node/set_state) once the fault is in effect:
                                 # e.g. LANE_FOLLOWING on a bot frozen in an intersection, so the
                                 # centre sees STUCK_IN_INTERSECTION rather than STUCK_AT_INTERSECTION
+    retries: int = 0            # a failed rescue is tried again (another free bot) this many times
 
     def __post_init__(self):
         if self.kind not in FAULT_KINDS:
@@ -57,7 +58,7 @@ class PlannedFault:
         return cls(at=float(values["at"]), kind=str(values["kind"]), tile=str(values.get("tile", "any")),
                    bot=str(values.get("bot", "")), other_bot=str(values.get("other_bot", "")),
                    give_up_s=float(values.get("give_up_s", 60.0)),
-                   force_state=str(values.get("force_state", "")))
+                   force_state=str(values.get("force_state", "")), retries=int(values.get("retries", 0)))
 
 
 MIN_SPEED = 0.05     # m/s: a bot standing still (queued behind another) is not driving normally
@@ -86,6 +87,16 @@ class FaultScript:
     @property
     def done(self):
         return not self.pending
+
+    def retry(self, planned, elapsed):
+        """Plan a failed fault once more, at once; False when it has no retries left."""
+        if planned.retries <= 0:
+            return False
+        self.pending.append(PlannedFault(at=elapsed, kind=planned.kind, tile=planned.tile,
+                                         other_bot=planned.other_bot, give_up_s=planned.give_up_s,
+                                         force_state=planned.force_state, retries=planned.retries - 1))
+        self.pending.sort(key=lambda f: f.at)
+        return True
 
     def due(self, now, truths, is_free):
         """[(planned, veh, other_veh)] to inject now. truths: SimBotTruth-likes; is_free(veh) -> bool."""

@@ -94,6 +94,7 @@ class FaultRecord:
     _good_start_xy: tuple = field(default=None, repr=False)
     _tile_before: str = field(default="", repr=False)
     _end_told: bool = field(default=True, repr=False)
+    _latest_start: float = field(default=None, repr=False)
 
     @property
     def open(self):
@@ -235,6 +236,7 @@ class Scoreboard:
             if status.in_rescue and not record._in_rescue:
                 if record.rescue_started_at is None:
                     record.rescue_started_at = now
+                record._latest_start = now
                 events.append(self._event(now, status.veh, "rescue_started", "rescue started"))
                 record.lane_following_since = None
             if record._in_rescue and not status.in_rescue:
@@ -324,7 +326,7 @@ class Scoreboard:
         not: the centre gave up and holds it."""
         if record._end_told or record.rescue_ended_at is None or record._in_rescue:
             return []
-        took = "after %.1f s, %d commands" % (record.rescue_ended_at - record.rescue_started_at, record.commands)
+        took = "after %.1f s (%d commands so far)" % (record.rescue_ended_at - record._latest_start, record.commands)
         if truth.fsm_state == "LANE_FOLLOWING":
             record._end_told = True
             return [self._event(now, record.veh, "rescue_finished", "rescue finished %s" % took)]
