@@ -1,5 +1,6 @@
 """Helpers shared by the Duckiebot-side rostest scripts: record a topic and wait on a
 condition with a timeout (never a fixed sleep)."""
+import os
 import threading
 import time
 
@@ -78,3 +79,9 @@ class SimClock:
     def stop(self):
         self._stop.set()
         self.thread.join()
+
+
+def package_script(name):
+    """Path of one of our scripts (rosrun is ambiguous once the workspace installs wrappers)."""
+    import rospkg
+    return os.path.join(rospkg.RosPack().get_path("city_rescue"), "scripts", name)
