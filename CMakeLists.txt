@@ -15,34 +15,36 @@ generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime std_msgs)
 
 # Python nodes and tools (catkin_lint fails the tests when one is missing here).
-catkin_install_python(PROGRAMS
-  scripts/sim_watchtowers_node
-  scripts/watchtower_sim_node
-  scripts/apriltag_processor_node
-  scripts/calibrate_towers
-  scripts/simple_localization_node
-  scripts/bench_simple_localization
-  scripts/bench_localization
-  scripts/sim_lab_session
-  scripts/rescue_viz_node
-  scripts/rviz_screenshot
-  scripts/record
-  scripts/replay
-  scripts/fsm_node
-  scripts/car_cmd_switch_node
-  scripts/kinematics_node
-  scripts/topic_relay_node
+# They carry a /usr/bin/python3 shebang, so they install as they are; catkin_install_python
+# would also put relay copies in the devel space, which makes rosrun find each one twice.
+install(PROGRAMS
   scripts/acquisition_bridge_node
+  scripts/apriltag_processor_node
   scripts/bench_bridge
+  scripts/bench_localization
+  scripts/bench_rescue_center
+  scripts/bench_sim
+  scripts/bench_simple_localization
+  scripts/bench_stuck_controller
+  scripts/calibrate_towers
+  scripts/car_cmd_switch_node
   scripts/city_map
   scripts/city_sim_node
+  scripts/fsm_node
   scripts/inject_fault
-  scripts/bench_sim
-  scripts/rescue_center_node
+  scripts/kinematics_node
+  scripts/record
+  scripts/replay
   scripts/rescue_agent_node
+  scripts/rescue_center_node
   scripts/rescue_status
-  scripts/bench_rescue_center
-  scripts/bench_stuck_controller
+  scripts/rescue_viz_node
+  scripts/rviz_screenshot
+  scripts/sim_lab_session
+  scripts/sim_watchtowers_node
+  scripts/simple_localization_node
+  scripts/topic_relay_node
+  scripts/watchtower_sim_node
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # Shell tools.

@@ -266,9 +266,9 @@ def _yes(flag):
 
 def format_comparison(comparison, start_time=0.0):
     """Text table: recorded rescue | replayed rescue | verdict, then the verdict."""
-    lines = ["%-10s %-52s %-52s %s" % ("bot", "recorded rescue", "replayed rescue", "")]
+    lines = ["%-10s %-56s %-56s %s" % ("bot", "recorded rescue", "replayed rescue", "")]
     for veh, mine, theirs, note in comparison.rows:
-        lines.append("%-10s %-52s %-52s %s" % (
+        lines.append("%-10s %-56s %-56s %s" % (
             veh, mine.describe(start_time) if mine else "-",
             theirs.describe(start_time) if theirs else "-", note))
     if comparison.same:
