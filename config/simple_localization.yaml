@@ -32,6 +32,14 @@ tag_mount:                  # the roof tag on the bot (base footprint: x forward
   pitch_deg: 0.0
   yaw_deg: -90.0            # tag x to the bot's right: the mount 2019's "+90 deg" implies
 upright: true               # bots stand on the floor: immune to AprilTag tilt flips
+# Full chain, upright bots: where the tag centre is. ray_plane = where the camera ray
+# through the tag (PnP translation direction) meets z = tag_mount/height: PnP's depth, the
+# weak part for small far tags, no longer counts; the heading still comes from the chain.
+# pnp = the PnP position. upright: false and yaw-only cslam towers always use pnp; legacy
+# mode does not use it.
+tag_position: ray_plane     # ray_plane | pnp
+ray_plane_min_angle_deg: 5.0   # rays flatter than this to the floor fall back to pnp
+ray_plane_max_shift: 0.30   # m: an intersection farther than this from PnP's falls back to pnp
 
 # Quality checks (full chain).
 max_height_error: 0.10      # m: footprint this far off the floor = wrong tower pose / mount
@@ -63,4 +71,6 @@ publish_tf: true
 publish_markers: true            # /simple_loc: bots red arrows, towers cubes
 tower_marker_period: 1.0         # s
 warn_period: 10.0                # s: at most one warning per kind of dropped input
+                                 # (copies of a detection on both inputs are dropped
+                                 # silently, counted as "duplicate" in ~profile_stats)
 profile: false                   # true: per-detection CPU/wall times via ~profile_stats

@@ -8,6 +8,14 @@ offset turned by that heading. That equals the plain chain for a level tag and s
 right when AprilTag flips a roof tag's tilt, which would otherwise move the footprint
 by 0.13 m * sin(tilt).
 
+Tag position `ray_plane` (upright only): PnP's depth is its weakest output (a small far
+tag's scale is a few pixels), while the direction from the camera to the tag centre is
+as good as the corner pixels. Since an upright bot's tag centre is at the mount height,
+the footprint is taken from where that ray meets the plane z = mount height; the
+heading still comes from the chain. The direction is the PnP translation's: it needs no
+camera model (towers posed by TF or cslam have none here) and is the tag centre's
+projection by construction, unlike a `center` pixel computed on distorted corners.
+
 Legacy (2019): the tower's planar pose (x, y, psi = heading of the image-right axis),
 the tag's camera-frame x/y taken as floor offsets (depth ignored), heading = yaw of
 R_tag^T * Rz(psi) * Rz(90 deg). Biased by 8-39 cm toward the tower for towers pitched
@@ -49,6 +57,14 @@ class TagMount:
 
 
 @dataclass(frozen=True)
+class RayPlaneGuard:
+    """When a ray-plane intersection is trusted; otherwise the PnP position is kept."""
+
+    min_angle_deg: float = 5.0    # ray at least this steep to the plane (else ill-conditioned)
+    max_shift: float = 0.30       # m: intersection at most this far from the PnP position
+
+
+@dataclass(frozen=True)
 class FloorPose:
     """A bot footprint pose in the map: x, y (m), heading (rad), and checks on it."""
 
@@ -57,10 +73,37 @@ class FloorPose:
     heading: float
     z: float = 0.0          # footprint height the chain gives (0 when all is consistent)
     tilt: float = 0.0       # angle of the chain's base z axis from vertical, rad
+    ray_plane: bool = False  # position from the ray-plane intersection (else from PnP)
 
 
-def full_chain_pose(map_from_camera, camera_from_tag, mount, upright=True):
-    """Bot footprint pose from the tower's 6-DoF pose and one tag detection."""
+def ray_plane_tag_position(map_from_camera, camera_from_tag, height, guard=RayPlaneGuard()):
+    """Map point where the camera ray through the tag centre meets z = height, or None.
+
+    None (keep the PnP position) when the ray is within guard.min_angle_deg of the
+    plane, the plane lies behind the camera along the ray, or the point is more than
+    guard.max_shift from the PnP tag position.
+    """
+    origin = map_from_camera[:3, 3]
+    ray = map_from_camera[:3, :3] @ camera_from_tag[:3, 3]
+    length = float(np.linalg.norm(ray))
+    if length <= 0.0 or abs(ray[2]) < length * math.sin(math.radians(guard.min_angle_deg)):
+        return None
+    scale = (height - origin[2]) / ray[2]
+    if scale <= 0.0:
+        return None
+    point = origin + scale * ray
+    if np.linalg.norm(point - (origin + ray)) > guard.max_shift:
+        return None
+    return point
+
+
+def full_chain_pose(map_from_camera, camera_from_tag, mount, upright=True, ray_plane=None):
+    """Bot footprint pose from the tower's 6-DoF pose and one tag detection.
+
+    ray_plane: a RayPlaneGuard to take an upright bot's tag position from the ray-plane
+    intersection (module docstring); None keeps the PnP position. z (the height check)
+    always comes from PnP.
+    """
     map_from_tag = map_from_camera @ camera_from_tag
     map_from_base = map_from_tag @ mount.tag_from_base
     rotation = map_from_base[:3, :3]
@@ -70,8 +113,16 @@ def full_chain_pose(map_from_camera, camera_from_tag, mount, upright=True):
         x, y, z = map_from_base[:3, 3]
         return FloorPose(float(x), float(y), heading, float(z), tilt)
     offset = rot_z(heading) @ np.array([mount.x, mount.y, mount.height])
-    x, y, z = map_from_tag[:3, 3] - offset
-    return FloorPose(float(x), float(y), heading, float(z), tilt)
+    z = map_from_tag[2, 3] - offset[2]
+    tag_position = None
+    if ray_plane is not None:
+        tag_position = ray_plane_tag_position(map_from_camera, camera_from_tag, mount.height,
+                                              ray_plane)
+    used_ray_plane = tag_position is not None
+    if not used_ray_plane:
+        tag_position = map_from_tag[:3, 3]
+    x, y = tag_position[:2] - offset[:2]
+    return FloorPose(float(x), float(y), heading, float(z), tilt, used_ray_plane)
 
 
 def legacy_pose(tower_x, tower_y, tower_psi, camera_from_tag, tag_yaw=-math.pi / 2.0):

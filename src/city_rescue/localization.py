@@ -1,22 +1,27 @@
 """simple_localization core: tag detections of watchtowers in, one pose per bot out.
 
 Per detection: tower name from the frame id, bot from the tag, checks (stamp age by
-full stamps, finite transform, non-zero quaternion, tag in front of the camera), the
-bot's floor pose by the full chain or the 2019 recipe (bot_pose), a plausibility check
-(a roof tag tilted far from level is an AprilTag orientation flip or a wrong
-convention), the tower's offset if it was calibrated, then fusion with the other
-towers (fusion). Tower poses come from several sources, best first: TF, the
+full stamps, finite transform, non-zero quaternion, tag in front of the camera), a
+duplicate check (a lab, or our apriltag_processor, may publish one image's detection
+both as AprilTagExtended and in the tower's AprilTagDetectionArray: the copy must not
+cost CPU twice nor weigh twice in the fusion), the bot's floor pose by the full chain
+(tag position from the ray-plane intersection or PnP) or the 2019 recipe (bot_pose),
+a plausibility check (a roof tag tilted far from level is an AprilTag orientation flip
+or a wrong convention), the tower's offset if it was calibrated, then fusion with the
+other towers (fusion). Tower poses come from several sources, best first: TF, the
 watchtower config file, and /cslam_markers (a full camera pose when the marker carries
 one; a yaw-only marker is taken as a camera looking straight down, which is what the
 2019 recipe implicitly assumed).
 """
+import collections
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from city_rescue.bot_pose import (
-    APRILTAG_ROS_TO_LIBRARY, TagMount, full_chain_pose, legacy_pose, straight_down_camera)
+    APRILTAG_ROS_TO_LIBRARY, RayPlaneGuard, TagMount, full_chain_pose, legacy_pose,
+    straight_down_camera)
 from city_rescue.fusion import Fusion, FusionParams, TowerEstimate
 from city_rescue.naming import tower_name
 from city_rescue.offset_calibration import OffsetMeasurement, OffsetStore
@@ -27,6 +32,7 @@ from city_rescue.tag_mapping import TagMapping
 MODES = ("full_chain", "legacy")
 POSE_SOURCES = ("tf", "config", "cslam")
 TAG_FRAMES = ("apriltag", "apriltag_ros")
+TAG_POSITIONS = ("ray_plane", "pnp")
 # Rejections that mean the input itself is wrong: worth a warning. Others are normal
 # operation (an uncalibrated legacy tower, a late frame, an outlier) and only counted.
 MALFORMED = ("unknown_tower", "unknown_tag", "bad_transform", "zero_quaternion",
@@ -58,6 +64,9 @@ class LocalizerParams:
     mount: TagMount = TagMount()
     upright: bool = True              # bots stand on the floor (see bot_pose)
     tag_frame: str = "apriltag"       # tag frame convention of the detections
+    tag_position: str = "ray_plane"   # upright full chain: ray-plane intersection or PnP
+    ray_plane_min_angle_deg: float = 5.0  # rays flatter than this to the floor: PnP
+    ray_plane_max_shift: float = 0.30     # m: intersections farther from PnP's: PnP
     pose_sources: tuple = POSE_SOURCES
     sigma_at_1m: float = 0.01         # m: position sigma of a clean detection 1 m away
     pose_error_gain: float = 10.0     # m^2 of variance per unit of AprilTag pose_error
@@ -72,10 +81,50 @@ class LocalizerParams:
             raise ValueError("mode must be one of %s, got %r" % (MODES, self.mode))
         if self.tag_frame not in TAG_FRAMES:
             raise ValueError("tag_frame must be one of %s, got %r" % (TAG_FRAMES, self.tag_frame))
+        if self.tag_position not in TAG_POSITIONS:
+            raise ValueError("tag_position must be one of %s, got %r"
+                             % (TAG_POSITIONS, self.tag_position))
+        if not (0.0 <= self.ray_plane_min_angle_deg < 90.0 and self.ray_plane_max_shift > 0.0):
+            raise ValueError("ray_plane_min_angle_deg must be in [0, 90) and "
+                             "ray_plane_max_shift > 0, got %r and %r"
+                             % (self.ray_plane_min_angle_deg, self.ray_plane_max_shift))
         unknown = [s for s in self.pose_sources if s not in POSE_SOURCES]
         if unknown or not self.pose_sources:
             raise ValueError("pose_sources must be a non-empty list of %s, got %r"
                              % (POSE_SOURCES, list(self.pose_sources)))
+
+
+class RecentDetections:
+    """The (tower, image stamp, tag) keys seen within `window` seconds, oldest first.
+
+    Bounded memory: keys whose stamp is older than now - window are forgotten (a copy
+    that late is stale anyway), and at most `capacity` keys are kept. A clock that goes
+    back (a looped bag, a restarted simulation) forgets everything: the same stamps
+    are then new images.
+    """
+
+    def __init__(self, window, capacity=100000):
+        self.window = window
+        self.capacity = capacity
+        self._stamps = collections.OrderedDict()   # key -> image stamp, in arrival order
+        self._now = -math.inf
+
+    def __len__(self):
+        return len(self._stamps)
+
+    def seen_before(self, key, stamp, now):
+        """Whether `key` was seen within the window; remembers it if not."""
+        if now < self._now:
+            self._stamps.clear()
+        self._now = now
+        oldest = now - self.window
+        while self._stamps and (len(self._stamps) >= self.capacity
+                                or next(iter(self._stamps.values())) < oldest):
+            self._stamps.popitem(last=False)
+        if key in self._stamps:
+            return True
+        self._stamps[key] = stamp
+        return False
 
 
 @dataclass(frozen=True)
@@ -102,6 +151,9 @@ class Localizer:
         self.offsets = offsets or OffsetStore()
         self.fusion = Fusion(params.fusion)
         self.measurement = None
+        self.recent = RecentDetections(params.tag_ttl)
+        self._ray_plane = RayPlaneGuard(params.ray_plane_min_angle_deg,
+                                        params.ray_plane_max_shift)
         self._poses = {}          # tower -> {source: TowerPose}
         self._tag_from_base = params.mount.tag_from_base
 
@@ -190,6 +242,9 @@ class Localizer:
         if camera_from_tag[2, 3] <= 0.0:
             raise InputRejected("bad_transform", "tag %d from %s is behind the camera (z = %.3f)"
                                 % (tag_id, tower, camera_from_tag[2, 3]))
+        if self.recent.seen_before((tower, stamp, tag_id), stamp, now):
+            raise InputRejected("duplicate", "tag %d from %s at %.3f was already processed"
+                                % (tag_id, tower, stamp))
         if self.params.tag_frame == "apriltag_ros":
             camera_from_tag = camera_from_tag @ APRILTAG_ROS_TO_LIBRARY
         pose = self.tower_pose(tower)
@@ -215,8 +270,11 @@ class Localizer:
     def _floor_pose(self, tower, pose, camera_from_tag):
         if self.params.mode == "legacy":
             return legacy_pose(*pose.planar, camera_from_tag, math.radians(self.params.mount.yaw_deg))
+        # A yaw-only cslam tower's stand-in camera has a guessed height: its rays mean nothing.
+        ray_plane = (self._ray_plane if self.params.tag_position == "ray_plane" and pose.six_dof
+                     else None)
         floor = full_chain_pose(pose.map_from_camera, camera_from_tag, self.params.mount,
-                                self.params.upright)
+                                self.params.upright, ray_plane)
         if floor.tilt > math.radians(self.params.max_tilt_deg):
             raise InputRejected("implausible", "%s sees a bot tag tilted %.0f deg from level: "
                                 "wrong tag frame convention or tower pose?"

@@ -57,15 +57,17 @@ DESIRED_COLOR = (0.95, 0.15, 0.95, 1.0)
 TRAIL_COLOR = (1.00, 0.55, 1.00, 1.0)
 TEXT_COLOR = (1.0, 1.0, 1.0, 1.0)
 
-# Heights (m) that stack the layers in a top-down view.
+# Heights (m) that stack the layers in a top-down view (the desired pose above the bots:
+# it is often right under the bot being rescued).
 Z_TILE_TOP, Z_GRID, Z_LANE, Z_FOOTPRINT, Z_TRAIL, Z_DESIRED, Z_BOT, Z_LABEL = (
-    0.0, 0.002, 0.004, 0.006, 0.010, 0.015, 0.03, 0.30)
+    0.0, 0.002, 0.004, 0.006, 0.010, 0.08, 0.03, 0.30)
 TILE_THICKNESS = 0.01
 BOT_LENGTH, BOT_WIDTH, BOT_HEIGHT = 0.18, 0.15, 0.05   # interfaces.md footprint
 BOT_BOX_BEHIND_AXIS = 0.024                            # box centre behind the wheel axis
 LABEL_HEIGHT = 0.085
 LANE_WIDTH_LINE = 0.012
 ARROWHEAD_LENGTH, ARROWHEAD_WIDTH = 0.07, 0.06
+LEGEND_SWATCH = 0.08
 
 
 @dataclass(frozen=True)
@@ -137,14 +139,19 @@ def lane_markers(city_map):
 
 
 def legend_markers(city_map):
-    """Bot colour legend east of the map, top to bottom."""
+    """Bot colour legend east of the map, top to bottom. The swatches are outlines: a
+    screenshot check counting bot-coloured pixels then counts bots, not the legend."""
     x = city_map.width * city_map.tile_size + 0.08
     top = city_map.height * city_map.tile_size - 0.1
+    half = LEGEND_SWATCH / 2
     markers = []
     for index, state in enumerate(BOT_STATES):
         y = top - 0.16 * index
-        markers.append(MarkerSpec("legend", 2 * index, CUBE, position=(x, y, Z_BOT),
-                                  scale=(0.09, 0.09, BOT_HEIGHT), color=BOT_COLORS[state]))
+        outline = [(x - half, y - half), (x + half, y - half), (x + half, y + half),
+                   (x - half, y + half), (x - half, y - half)]
+        markers.append(MarkerSpec("legend", 2 * index, LINE_STRIP, scale=(0.014, 0.0, 0.0),
+                                  color=BOT_COLORS[state],
+                                  points=tuple((px, py, Z_BOT) for px, py in outline)))
         markers.append(MarkerSpec("legend", 2 * index + 1, TEXT,
                                   position=(x + 0.08 + 0.028 * len(state), y, Z_LABEL),
                                   scale=(0.0, 0.0, LABEL_HEIGHT), color=TEXT_COLOR, text=state))

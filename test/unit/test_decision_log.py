@@ -1,6 +1,7 @@
 """Reading the server's decisions from recorded messages and judging whether a replay
 made the same ones (decision_log, no ROS); and the topic groups of record_topics."""
 import pathlib
+import re
 from types import SimpleNamespace
 
 import pytest
@@ -183,7 +184,6 @@ def test_record_topics_cover_the_server_contract():
     assert topics.select(lab, STAGES["center"]) == ["/autobot26/fsm_mode", "/simple_loc_bots"]
     decisions = topics.select(lab, ["decisions"])
     assert all(dl.topic_kind(t) for t in decisions) and len(decisions) == 5
-    import re
     regex = re.compile(topics.record_regex())
     recorded = [t for t in lab if regex.match(t)]
     assert "/sim/ground_truth" not in recorded and "/rosout" not in recorded

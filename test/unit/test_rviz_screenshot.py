@@ -31,8 +31,9 @@ bots:
   - {veh: autobot27, bot_number: 27, monitored: false, fsm_state: LANE_FOLLOWING, pose_valid: true,
      x: 3.36, y: 0.6, heading_deg: 90.0, distress_class: 0, distress_name: NORMAL_OPERATION}
 """
-# A bot body is 0.18 x 0.15 m, about 900 px at the config's 190 px/m.
-MIN_BOT_PIXELS = 300
+# A bot body is 0.18 x 0.15 m, about 800 px at the config's 190 px/m besides its arrow;
+# the legend's outlined swatches stay well below this.
+MIN_BOT_PIXELS = 400
 MIN_TILE_PIXELS = 5000
 
 pytestmark = pytest.mark.skipif(not (shutil.which("Xvfb") and shutil.which("rviz")
@@ -130,3 +131,19 @@ def test_rviz_shows_the_map_and_every_bot_colour(lab_view):
     bots = screenshot.bot_colour_counts(image)
     for state in viz.BOT_STATES:
         assert bots[state] > MIN_BOT_PIXELS, (state, bots)
+
+
+def test_the_demo_opens_rviz_on_the_lab_and_its_bots(tmp_path):
+    """./scripts/demo --rviz end to end: the demo, on a private X server, opens rviz on
+    its own master; the screenshot shows the map and driving bots; Ctrl-C ends it all."""
+    shot = tmp_path / "demo.png"
+    result = subprocess.run(
+        [str(REPO / "scripts" / "rviz_screenshot"), str(shot), "--timeout", "300",
+         "--wait-for", viz.NORMAL, "--", str(REPO / "scripts" / "demo"), "--rviz",
+         "--bots", "2", "--duration", "300"],
+        capture_output=True, text=True, timeout=420)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    image = cv2.imread(str(shot))[:, :, ::-1]
+    tiles = screenshot.tile_colour_counts(image)
+    assert all(tiles[kind] > MIN_TILE_PIXELS for kind in ("straight", "curve_left", "asphalt"))
+    assert screenshot.bot_colour_counts(image)[viz.NORMAL] > MIN_BOT_PIXELS

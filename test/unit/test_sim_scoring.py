@@ -134,7 +134,8 @@ def test_armed_faults_start_the_clock_when_they_take_effect_and_hide_expects_no_
     board.on_truth(26.0, [truth("autobot02", fault="hide")])
     hide = board.records[1]
     assert hide.result == "no_action"
-    assert [row["name"] for row in summary_rows(board.records)] == ["STUCK_AT_INTERSECTION", "straight"]
+    assert [row["name"] for row in summary_rows(board.records)] == ["STUCK_AT_INTERSECTION", "hold_at_stop_line",
+                                                                    "straight"]
     board.finish(30.0)
     assert record.result == "not_detected"
 
@@ -154,7 +155,8 @@ def test_summary_groups_by_class_and_tile():
     board.fault_injected(1.0, "autobot01", "stall")
     board.on_truth(1.0, [truth(fault="stall", tile_kind="curve_left")])
     rows = summary_rows(board.records)
-    assert {(r["group"], r["name"]) for r in rows} == {("class", "STUCK_GENERAL"), ("tile", "curve")}
+    assert {(r["group"], r["name"]) for r in rows} == {("class", "STUCK_GENERAL"), ("tile", "curve"),
+                                                       ("fault", "stall")}
     assert rows[0]["success_rate"] == 0.0 and rows[0]["median_rescue_time_s"] is None
     assert "STUCK_GENERAL" in summary_table(rows)
 
@@ -204,3 +206,17 @@ def test_a_failed_fault_with_retries_is_planned_again_at_once():
     again, = script.pending
     assert (again.at, again.kind, again.tile, again.retries) == (40.0, "off_road", "straight", 0)
     assert not script.retry(again, elapsed=80.0)
+
+
+def test_a_stop_line_after_the_hand_back_does_not_break_the_good_stretch():
+    board = Scoreboard()
+    drive(board, 0.0, 2.0)
+    board.fault_injected(2.0, "autobot01", "stall")
+    drive(board, 2.0, 14.0, fault="stall", speed=0.0)
+    board.on_status(14.0, [status(distress_class=5, in_rescue=True)])
+    board.on_status(18.0, [status()])
+    drive(board, 18.0, 21.0)
+    drive(board, 21.0, 25.0, fsm_state="INTERSECTION_COORDINATION")
+    drive(board, 25.0, 28.5)
+    record, = board.records
+    assert record.result == "success" and record.rescue_time == pytest.approx(4.0, abs=0.11)

@@ -55,6 +55,13 @@ def test_lane_arrowheads_point_in_the_driving_direction(lab):
         assert abs((pointing - lane_heading + 180.0) % 360.0 - 180.0) < 15.0
 
 
+def test_the_legend_names_every_bot_state_in_its_colour(lab):
+    legend = by_ns(viz.map_markers(lab), "legend")
+    assert [m.text for m in legend if m.kind == viz.TEXT] == list(viz.BOT_STATES)
+    assert [m.color for m in legend if m.kind == viz.LINE_STRIP] == \
+        [viz.BOT_COLORS[state] for state in viz.BOT_STATES]
+
+
 def test_lane_lines_cover_every_lane_centre_line(lab):
     (lanes,) = by_ns(viz.map_markers(lab), "lanes")
     expected = sum(len(line) - 1 for line in lab.lane_centre_lines())

@@ -4,9 +4,11 @@ The simulator's ground truth is the judge. Each injected fault opens a record; t
 rescue centre's /rescue/status tells when it noticed (distress class != 0 or
 in_rescue) and when its rescue ended; the truth tells how far the bot travelled
 before that, whether it collided meanwhile, and whether the rescue worked: success
-means that after the rescue ended the bot is in LANE_FOLLOWING, in its lane (right
-direction), for `settle_s` (10 s) in a row, and drives on (moves at least `min_drive_m`
-meanwhile: a bot standing still in its lane has not been rescued). Shared by scripts/demo and scripts/scenarios.
+means that after the rescue ended the bot is back in LANE_FOLLOWING, in its lane (right
+direction), and stays in normal driving (lane following in its lane, or the stop line and
+crossing of indefinite navigation, without collision) for `settle_s` (10 s) in a row, and
+drives on (moves at least `min_drive_m` meanwhile: a bot standing still in its lane has
+not been rescued). Shared by scripts/demo and scripts/scenarios.
 
 Inputs are duck-typed so nodes pass their messages straight in: truth objects have
 the SimBotTruth fields (veh, x, y, tile_kind, on_road, in_lane, in_collision,
@@ -343,13 +345,16 @@ class Scoreboard:
             return []
         if record.rescue_ended_at is None or record._in_rescue:
             return []
-        good = truth.fsm_state == "LANE_FOLLOWING" and truth.in_lane and truth.on_road
-        if not good:
-            record.lane_following_since = None
-            return []
+        lane_following = truth.fsm_state == "LANE_FOLLOWING" and truth.in_lane and truth.on_road
         if record.lane_following_since is None:
-            record.lane_following_since = now
-            record._good_start_xy = (truth.x, truth.y)
+            if lane_following:
+                record.lane_following_since = now
+                record._good_start_xy = (truth.x, truth.y)
+            return []
+        # Once handed back, normal indefinite navigation (stop line, crossing) keeps the stretch.
+        crossing = truth.fsm_state in INTERSECTION_FSM_STATES and truth.on_road
+        if not (lane_following or crossing) or truth.in_collision:
+            record.lane_following_since = None
             return []
         driven = ((truth.x - record._good_start_xy[0]) ** 2 + (truth.y - record._good_start_xy[1]) ** 2) ** 0.5
         if now - record.lane_following_since >= self.params.settle_s and driven >= self.params.min_drive_m:
@@ -429,8 +434,8 @@ class Scoreboard:
 
 
 def summary_rows(records):
-    """Per distress class and per tile kind: trials, success rate, median rescue time and
-    median detection distance (bot lengths). Records without an expected class (hide,
+    """Per distress class, tile kind and fault kind: trials, success rate, median rescue time
+    and median detection distance (bot lengths). Records without an expected class (hide,
     faults that never took effect) are left out."""
     groups = {}
     for record in records:
@@ -438,6 +443,7 @@ def summary_rows(records):
             continue
         groups.setdefault(("class", _name(record.expected)), []).append(record)
         groups.setdefault(("tile", record.tile), []).append(record)
+        groups.setdefault(("fault", record.kind), []).append(record)
     rows = []
     for (axis, name), members in sorted(groups.items()):
         successes = [r for r in members if r.result == "success"]
