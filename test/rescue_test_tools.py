@@ -12,7 +12,7 @@ import rospy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
 
-from city_rescue.msg import BoolStamped, BotStatusArray, FSMState, Twist2DStamped
+from city_rescue.msg import BoolStamped, BotStatusArray, FSMState, Pose2DStamped, Twist2DStamped
 
 CLOCK_STEP = 0.05          # s of sim time per tick
 POSE_EVERY = 2             # ticks between poses (10 Hz sim)
@@ -30,6 +30,7 @@ class SimBot:
         self.commands = []          # (sim time, v, omega)
         self.classifications = []   # (sim time, class number)
         self.recovery = []          # (sim time, bool)
+        self.desired_poses = []     # (x, y, theta) the agent steered to
         self.fsm_pub = rospy.Publisher("/%s/fsm_mode" % self.veh, FSMState, queue_size=1,
                                        latch=True)
         self.set_fsm_state(fsm_state)
@@ -39,6 +40,8 @@ class SimBot:
                          self._on_classification, queue_size=20)
         rospy.Subscriber("/%s/recovery_mode" % self.veh, BoolStamped, self._on_recovery,
                          queue_size=20)
+        rospy.Subscriber("/rescue/rescue_agents/%s/desired_pose" % self.veh, Pose2DStamped,
+                         self._on_desired_pose, queue_size=20)
 
     def set_fsm_state(self, state):
         self.fsm_pub.publish(FSMState(state=state))
@@ -51,6 +54,10 @@ class SimBot:
         with self.lock:
             self.commands.append((rospy.Time.now().to_sec(), msg.v, msg.omega))
             self.command = (msg.v, msg.omega)
+
+    def _on_desired_pose(self, msg):
+        with self.lock:
+            self.desired_poses.append((msg.x, msg.y, msg.theta))
 
     def _on_classification(self, msg):
         with self.lock:
