@@ -70,6 +70,8 @@ class CarCmdSwitch:
         self.state = None
         self.source = INITIAL_SOURCE
         self._last_recovery_activity = None   # last recovery command or zero emitted, seconds
+        self._recovery_moving = False         # the last recovery command was not a stop
+        self.watchdog_stopped_motion = False  # the last watchdog zero interrupted a moving command
 
     def on_mode(self, state, now):
         """The FSM entered `state` (also re-published): select its source."""
@@ -89,12 +91,13 @@ class CarCmdSwitch:
             zero = zero or self.stop_on_recovery_entry
         return ModeResult(zero)
 
-    def on_command(self, source, now):
-        """A command arrived from `source`; True when it must be forwarded."""
+    def on_command(self, source, now, moving=True):
+        """A command arrived from `source` (`moving`: not a zero command); True when it must be forwarded."""
         if source != self.source:
             return False
         if self.state == RECOVERY_STATE:
             self._last_recovery_activity = now
+            self._recovery_moving = moving
         return True
 
     def watchdog(self, now):
@@ -104,4 +107,6 @@ class CarCmdSwitch:
         if self._last_recovery_activity is None or now - self._last_recovery_activity < self.recovery_timeout:
             return False
         self._last_recovery_activity = now
+        self.watchdog_stopped_motion = self._recovery_moving
+        self._recovery_moving = False
         return True

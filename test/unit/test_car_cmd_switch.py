@@ -89,3 +89,14 @@ def test_bad_config_is_refused_naming_the_problem(mutate, problem):
     mutate(bad)
     with pytest.raises(SwitchConfigError, match=problem):
         parse_config(bad, "car_cmd_switch.yaml")
+
+
+def test_watchdog_tells_whether_its_zero_interrupted_a_moving_command(switch):
+    # The rescue agent's own 1 s pauses follow a stop command: the zero that the watchdog
+    # then sends is routine; only a silence after a moving command is worth a warning.
+    switch.on_mode("LANE_RECOVERY", 0.0)
+    switch.on_command("recovery", 1.0, moving=True)
+    assert switch.watchdog(1.5) and switch.watchdog_stopped_motion
+    assert switch.watchdog(2.0) and not switch.watchdog_stopped_motion
+    switch.on_command("recovery", 2.1, moving=False)
+    assert switch.watchdog(2.6) and not switch.watchdog_stopped_motion
