@@ -84,7 +84,7 @@ def test_detection_distance_counts_driving_but_not_the_push():
     assert record.distance_bot_lengths == pytest.approx(0.2 / BOT_LENGTH)
 
 
-def test_a_rescue_that_leaves_the_bot_out_of_lane_fails_at_the_timeout():
+def test_a_rescue_the_centre_gives_up_fails():
     board = Scoreboard(ScoringParams(rescue_timeout_s=20.0))
     drive(board, 0.0, 1.0)
     board.fault_injected(1.0, "autobot01", "turn_around")
@@ -94,7 +94,7 @@ def test_a_rescue_that_leaves_the_bot_out_of_lane_fails_at_the_timeout():
     events = drive(board, 6.0, 30.0, fault="turn_around", in_lane=False, fsm_state="LANE_RECOVERY")
     assert [e.kind for e in events] == ["rescue_failed", "failed"]       # the centre holds it stopped
     record, = board.records
-    assert record.result == "failed" and record.rescue_time is None
+    assert record.result == "failed" and record.rescue_time is None and "gave up" in record.reason
     # Its later alarms are the same trouble, not false alarms; and it gets no new fault.
     board.on_status(31.0, [status(distress_class=2, in_rescue=True)])
     assert board.false_alarms == [] and board.busy("autobot01")
@@ -103,9 +103,9 @@ def test_a_rescue_that_leaves_the_bot_out_of_lane_fails_at_the_timeout():
 def test_false_alarms_and_secondary_incidents_are_told_apart():
     board = Scoreboard()
     for t in range(12):
-        board.on_truth(float(t), [truth("autobot01"), truth("autobot02"), truth("autobot03"), truth("autobot04")])
-    board.on_truth(12.0, [truth("autobot01"), truth("autobot02", in_collision=True), truth("autobot03", v=0.0),
-                          truth("autobot04")])
+        board.on_truth(float(t), [truth("autobot%02d" % n) for n in range(1, 5)])
+    board.on_truth(12.0, [truth("autobot01"), truth("autobot02", in_collision=True),
+                          truth("autobot03", v=0.0), truth("autobot04")])
     events = board.on_status(12.0, [status("autobot01", 5, True), status("autobot02", 5, True),
                                     status("autobot03", 5, True)])
     assert [e.kind for e in events] == ["false_alarm", "secondary", "secondary"]
@@ -134,8 +134,8 @@ def test_armed_faults_start_the_clock_when_they_take_effect_and_hide_expects_no_
     board.on_truth(26.0, [truth("autobot02", fault="hide")])
     hide = board.records[1]
     assert hide.result == "no_action"
-    assert [row["name"] for row in summary_rows(board.records)] == ["STUCK_AT_INTERSECTION", "hold_at_stop_line",
-                                                                    "straight"]
+    names = [row["name"] for row in summary_rows(board.records)]
+    assert names == ["STUCK_AT_INTERSECTION", "hold_at_stop_line", "straight"]
     board.finish(30.0)
     assert record.result == "not_detected"
 
@@ -220,3 +220,14 @@ def test_a_stop_line_after_the_hand_back_does_not_break_the_good_stretch():
     drive(board, 25.0, 28.5)
     record, = board.records
     assert record.result == "success" and record.rescue_time == pytest.approx(4.0, abs=0.11)
+
+
+def test_a_rescue_that_never_gets_the_bot_back_fails_at_the_timeout():
+    board = Scoreboard(ScoringParams(rescue_timeout_s=20.0))
+    drive(board, 0.0, 1.0)
+    board.fault_injected(1.0, "autobot01", "off_road")
+    drive(board, 1.0, 2.0, fault="off_road", on_road=False, in_lane=False)
+    board.on_status(2.0, [status(distress_class=1, in_rescue=True)])
+    drive(board, 2.0, 23.0, fault="off_road", on_road=False, in_lane=False, fsm_state="LANE_RECOVERY")
+    record, = board.records
+    assert record.result == "failed" and "within 20 s" in record.reason

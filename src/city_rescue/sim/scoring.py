@@ -130,7 +130,8 @@ class FaultRecord:
     def as_dict(self):
         return {
             "index": self.index, "bot": self.veh, "kind": self.kind, "other_bot": self.other_bot,
-            "injected_at": self.injected_at, "effective_at": self.effective_at, "tile_kind": self.tile_kind, "tile": self.tile,
+            "injected_at": self.injected_at, "effective_at": self.effective_at,
+            "tile_kind": self.tile_kind, "tile": self.tile,
             "fsm_state": self.fsm_state,
             "expected_class": self.expected, "expected_name": _name(self.expected),
             "detected": self.detected_at is not None, "detected_class": self.detected_class,
@@ -231,10 +232,10 @@ class Scoreboard:
                 record.detected_at = now
                 record.detected_class = status.distress_class
                 verdict = "as expected" if record.class_correct else "expected %s" % _name(record.expected)
-                events.append(self._event(now, status.veh, "detected", "distress detected: %s (%s) after %.1f s, "
-                                          "%.1f bot lengths" % (_name(status.distress_class), verdict,
-                                                                record.detection_delay,
-                                                                record.distance_bot_lengths)))
+                events.append(self._event(
+                    now, status.veh, "detected", "distress detected: %s (%s) after %.1f s, %.1f bot lengths"
+                    % (_name(status.distress_class), verdict, record.detection_delay,
+                       record.distance_bot_lengths)))
             if status.in_rescue and not record._in_rescue:
                 if record.rescue_started_at is None:
                     record.rescue_started_at = now
@@ -328,14 +329,17 @@ class Scoreboard:
         not: the centre gave up and holds it."""
         if record._end_told or record.rescue_ended_at is None or record._in_rescue:
             return []
-        took = "after %.1f s (%d commands so far)" % (record.rescue_ended_at - record._latest_start, record.commands)
+        took = "after %.1f s (%d commands so far)" % (record.rescue_ended_at - record._latest_start,
+                                                      record.commands)
         if truth.fsm_state == "LANE_FOLLOWING":
             record._end_told = True
             return [self._event(now, record.veh, "rescue_finished", "rescue finished %s" % took)]
         if now - record.rescue_ended_at >= END_GRACE_S:
+            # The centre gave up and holds the bot (rescueStopped): that rescue is over.
             record._end_told = True
             return [self._event(now, record.veh, "rescue_failed", "rescue failed %s: the bot stays in %s"
-                                % (took, truth.fsm_state))]
+                                % (took, truth.fsm_state)),
+                    self._close(now, record, "failed", "the centre gave up; %s" % self._situation(record))]
         return []
 
     def _check_outcome(self, now, record, truth):
@@ -356,7 +360,8 @@ class Scoreboard:
         if not (lane_following or crossing) or truth.in_collision:
             record.lane_following_since = None
             return []
-        driven = ((truth.x - record._good_start_xy[0]) ** 2 + (truth.y - record._good_start_xy[1]) ** 2) ** 0.5
+        start_x, start_y = record._good_start_xy
+        driven = ((truth.x - start_x) ** 2 + (truth.y - start_y) ** 2) ** 0.5
         if now - record.lane_following_since >= self.params.settle_s and driven >= self.params.min_drive_m:
             record.succeeded_at = record.lane_following_since
             return [self._close(now, record, "success", "back in lane following for %.0f s; rescue time "
@@ -374,7 +379,8 @@ class Scoreboard:
                 return [self._close(now, record, "no_action", "no rescue while hidden")]
             return []
         if record.detected_at is None and now - record.effective_at > p.detect_timeout_s:
-            return [self._close(now, record, "not_detected", "not detected within %.0f s" % p.detect_timeout_s)]
+            return [self._close(now, record, "not_detected",
+                                "not detected within %.0f s" % p.detect_timeout_s)]
         if record.detected_at is not None and now - record.detected_at > p.rescue_timeout_s:
             return [self._close(now, record, "failed", "not back in lane following within %.0f s (%s)"
                                 % (p.rescue_timeout_s, self._situation(record)))]
@@ -428,7 +434,8 @@ class Scoreboard:
                                 % (_name(status.distress_class), truth.in_collision, truth.on_road,
                                    truth.in_lane, blocked))]
         self.false_alarms.append((now, status.veh, status.distress_class))
-        seen = "" if truth is None else " (truth: %s on %s, %.2f m/s)" % (truth.fsm_state, truth.tile_kind, truth.v)
+        seen = "" if truth is None else " (truth: %s on %s, %.2f m/s)" % (truth.fsm_state, truth.tile_kind,
+                                                                          truth.v)
         return [self._event(now, status.veh, "false_alarm", "FALSE ALARM: %s on a healthy bot%s"
                             % (_name(status.distress_class), seen))]
 
