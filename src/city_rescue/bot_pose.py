@@ -26,8 +26,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from city_rescue.angles import wrap_angle
 from city_rescue.pose_math import (
-    invert_transform, make_transform, rot_z, rotation_from_rpy, wrap_angle, yaw_of)
+    invert_transform, make_transform, rot_z, rotation_from_rpy, yaw_of)
 
 # apriltag_ros tag frames are the AprilTag library's turned 180 deg about x (watchtowers.md):
 # camera_from_tag (library) = camera_from_tag (apriltag_ros) @ APRILTAG_ROS_TO_LIBRARY.

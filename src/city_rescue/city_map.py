@@ -14,6 +14,9 @@ import os
 import numpy as np
 import yaml
 
+from city_rescue.angles import wrap_degrees
+
+
 ROAD_KINDS = ("straight", "curve_left", "curve_right", "3way_left", "3way_right", "4way")
 NON_ROAD_KINDS = ("asphalt", "floor", "grass", "calibration_tile")
 KINDS = ROAD_KINDS + NON_ROAD_KINDS
@@ -61,15 +64,6 @@ class MapError(ValueError):
         self.source = source
         self.problem = problem
 
-
-def normalize_deg(angle_deg):
-    """Angle in degrees mapped to (-180, 180]."""
-    angle = math.fmod(angle_deg, 360.0)
-    if angle <= -180.0:
-        angle += 360.0
-    elif angle > 180.0:
-        angle -= 360.0
-    return angle + 0.0
 
 
 class _Tile:
@@ -277,7 +271,7 @@ class CityMap:
                 + SEARCH_AFTER_WEIGHT * _angle_between(lane_heading, directions + math.pi))
         best = int(np.argmin(cost))
         return (float(ideal_x[best]), float(ideal_y[best]),
-                normalize_deg(math.degrees(float(lane_heading[best]))))
+                wrap_degrees(math.degrees(float(lane_heading[best]))))
 
     # ------------------------------------------------------------------ drawing support
 
@@ -347,7 +341,7 @@ def _arc_pose(corner, x, y, ts):
     else:
         lane, turn = INNER_LANE * ts, -math.pi / 2
     return (corner[0] + lane * math.cos(angle), corner[1] + lane * math.sin(angle),
-            normalize_deg(math.degrees(angle + turn)))
+            wrap_degrees(math.degrees(angle + turn)))
 
 
 def _arc_lines(tile, corner, ts, segments):
@@ -452,7 +446,7 @@ def _parse_floor_tags(objects, source):
                 "tag_id": int(tag["tag_id"]),
                 "x": float(pose["p"][0]),
                 "y": float(pose["p"][1]),
-                "theta_deg": normalize_deg(float(pose.get("theta_deg", 0.0))),
+                "theta_deg": wrap_degrees(float(pose.get("theta_deg", 0.0))),
                 "size": float(tag["size"]),
             })
         except (KeyError, IndexError, TypeError, ValueError) as error:

@@ -8,6 +8,9 @@ the intersection special cases.
 import math
 from dataclasses import dataclass
 
+from city_rescue.angles import heading_difference_deg
+
+
 NORMAL_OPERATION = 0
 OUT_OF_LANE = 1
 WRONG_HEADING = 2
@@ -87,15 +90,6 @@ class PoseHistory:
     def empty(self):
         return self.latest is None
 
-
-def heading_difference_deg(a, b):
-    """a - b wrapped to (-180, 180]."""
-    diff = math.fmod(a - b, 360.0)
-    if diff > 180.0:
-        diff -= 360.0
-    elif diff <= -180.0:
-        diff += 360.0
-    return diff
 
 
 def classify(history, fsm_state, now, city_map, params, manual_trigger=False):

@@ -11,7 +11,8 @@ no output of its own.
 import math
 from dataclasses import dataclass
 
-from city_rescue.pose_math import wrap_angle
+from city_rescue.angles import wrap_angle
+
 
 
 @dataclass(frozen=True)

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import yaml
 
+from city_rescue.angles import wrap_angle
 from city_rescue.naming import tower_name
-from city_rescue.pose_math import wrap_angle
 
 MODES = ("full_chain", "legacy")
 

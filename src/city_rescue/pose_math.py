@@ -109,15 +109,3 @@ def yaw_quaternion(yaw):
     """(x, y, z, w) quaternion of a pure rotation about z by `yaw` radians."""
     return np.array([0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0)])
 
-
-def wrap_angle(angle):
-    """Angle in radians wrapped to (-pi, pi]."""
-    wrapped = math.fmod(angle + math.pi, 2.0 * math.pi)
-    if wrapped <= 0.0:
-        wrapped += 2.0 * math.pi
-    return wrapped - math.pi
-
-
-def wrap_degrees(angle_deg):
-    """Angle in degrees wrapped to (-180, 180]."""
-    return math.degrees(wrap_angle(math.radians(angle_deg)))

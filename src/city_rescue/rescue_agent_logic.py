@@ -17,8 +17,8 @@ import math
 from dataclasses import dataclass
 from typing import Optional, Tuple
 
+from city_rescue.angles import heading_difference_deg
 from city_rescue import distress
-from city_rescue.distress import heading_difference_deg
 
 DONE = "done"          # ready for lane following: rescueDone
 STOPPED = "stopped"    # monitoring removed or rescue cancelled: rescueStopped

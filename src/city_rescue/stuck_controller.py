@@ -14,6 +14,9 @@ err = c1 * delta_d + c2 * delta_phi. How delta_d gets its sign is selectable:
 import math
 from dataclasses import dataclass
 
+from city_rescue.angles import wrap_angle
+
+
 DISTANCE_SIGN_RULES = ("coordinate_sum", "signed_lateral")
 
 
@@ -47,15 +50,6 @@ class StuckControllerParams:
             merged[name] = number
         return cls(**merged)
 
-
-def wrap_angle(angle):
-    """Radians wrapped to (-pi, pi]."""
-    wrapped = math.fmod(angle, 2.0 * math.pi)
-    if wrapped > math.pi:
-        wrapped -= 2.0 * math.pi
-    elif wrapped <= -math.pi:
-        wrapped += 2.0 * math.pi
-    return wrapped
 
 
 def distance_error(x, y, desired_x, desired_y, desired_heading_deg, rule):

@@ -3,6 +3,7 @@ import os
 
 import pytest
 
+from city_rescue.angles import heading_difference_deg
 from city_rescue import distress
 from city_rescue.city_map import CityMap
 from city_rescue.distress import DistressParams, PoseHistory, classify
@@ -111,9 +112,9 @@ def test_params_from_dict_rejects_unknown_and_negative():
 
 
 def test_heading_difference_wraps():
-    assert distress.heading_difference_deg(179.0, -179.0) == pytest.approx(-2.0)
-    assert distress.heading_difference_deg(-179.0, 179.0) == pytest.approx(2.0)
-    assert distress.heading_difference_deg(0.0, 180.0) == pytest.approx(180.0)
+    assert heading_difference_deg(179.0, -179.0) == pytest.approx(-2.0)
+    assert heading_difference_deg(-179.0, 179.0) == pytest.approx(2.0)
+    assert heading_difference_deg(0.0, 180.0) == pytest.approx(180.0)
 
 
 LAB_MAP_FILE = os.path.join(os.path.dirname(__file__), "..", "..", "maps", "ethz_amod_lab_k31.yaml")

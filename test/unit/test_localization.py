@@ -5,12 +5,13 @@ import math
 import numpy as np
 import pytest
 
+from city_rescue.angles import wrap_angle
 from city_rescue.bot_pose import (
     APRILTAG_ROS_TO_LIBRARY, TagMount, camera_from_tag_for, full_chain_pose, legacy_pose)
 from city_rescue.localization import InputRejected, Localizer, LocalizerParams
 from city_rescue.offset_calibration import Offset, OffsetStore
 from city_rescue.pose_math import (
-    make_transform, matrix_to_quaternion, rot_x, transform_from_translation_quaternion, wrap_angle)
+    make_transform, matrix_to_quaternion, rot_x, transform_from_translation_quaternion)
 from city_rescue.tag_mapping import TagMapping
 from city_rescue.watchtowers import Watchtower
 

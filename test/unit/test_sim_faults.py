@@ -5,9 +5,10 @@ import os
 
 import pytest
 
+from city_rescue.angles import wrap_angle
 from city_rescue.kinematics import inverse
 from city_rescue.sim.intersection import WAITING
-from city_rescue.sim.lane_graph import LaneGraph, wrap_angle
+from city_rescue.sim.lane_graph import LaneGraph
 from city_rescue.sim.world import World, WorldParams
 
 LAB_MAP = os.path.join(os.path.dirname(__file__), "..", "..", "maps", "ethz_amod_lab_k31.yaml")

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from city_rescue.pose_math import wrap_angle
+from city_rescue.angles import wrap_angle
 from city_rescue.sim.cslam_emulator import CslamEmulator, CslamParams
 from city_rescue.sim.tower_observer import ObserverParams, TowerObserver, heading_from_tag_rotation
 from city_rescue.watchtowers import Watchtower
@@ -57,8 +57,8 @@ def test_simple_localization_reads_the_detections_back_with_its_default_mount():
     x, y, _ = look_point(camera)
     for theta in (-2.5, -1.0, 0.0, 0.7, 2.0, 3.1):
         detection = observer.observe(observer._towers[0], 3, x, y + 0.05, theta, stamp=0.0)
-        pose = full_chain_pose(camera.map_from_camera, make_transform(detection.rotation, detection.translation),
-                               TagMount())
+        camera_from_tag = make_transform(detection.rotation, detection.translation)
+        pose = full_chain_pose(camera.map_from_camera, camera_from_tag, TagMount())
         assert math.hypot(pose.x - x, pose.y - y - 0.05) < 0.02
         assert abs(math.degrees(wrap_angle(pose.heading - theta))) < 5.0
 

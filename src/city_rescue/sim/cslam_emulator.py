@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from city_rescue.pose_math import rot_x, rot_y, rot_z, wrap_angle
+from city_rescue.angles import wrap_angle
+from city_rescue.pose_math import rot_x, rot_y, rot_z
 
 
 @dataclass(frozen=True)

@@ -12,18 +12,14 @@ from dataclasses import dataclass, field
 
 import yaml
 
+from city_rescue.angles import wrap_angle
+
+
 DRIVABLE_KINDS = ("straight", "curve_left", "curve_right", "3way_left", "3way_right", "4way")
 INTERSECTION_KINDS = ("3way_left", "3way_right", "4way")
 HEADING_OF_LETTER = {"E": 0, "N": 90, "W": 180, "S": 270}
 PHYSICAL_LANE_OFFSET = 0.165  # m from the road edge to the lane centre (markings of interfaces.md)
 
-
-def wrap_angle(angle):
-    """Angle in radians wrapped to (-pi, pi]."""
-    wrapped = math.fmod(angle + math.pi, 2.0 * math.pi)
-    if wrapped <= 0.0:
-        wrapped += 2.0 * math.pi
-    return wrapped - math.pi
 
 
 def _unit(heading_deg):

@@ -9,14 +9,16 @@ import math
 import random
 from dataclasses import dataclass, field, fields
 
+from city_rescue.angles import wrap_angle
 from city_rescue.kinematics import KinematicsParams, inverse
 from city_rescue.naming import bot_number, veh_name
 from city_rescue.sim import faults
 from city_rescue.sim.bot import BotBody, MotorParams, boxes_overlap, footprint_corners
-from city_rescue.sim.intersection import (AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO, STOPPING,
-                                          WAITING, IntersectionBehaviour, IntersectionParams)
+from city_rescue.sim.intersection import (
+    AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO, STOPPING, WAITING,
+    IntersectionBehaviour, IntersectionParams)
 from city_rescue.sim.lane_follower import LaneFollower, LaneFollowerParams
-from city_rescue.sim.lane_graph import INTERSECTION_KINDS, wrap_angle
+from city_rescue.sim.lane_graph import INTERSECTION_KINDS
 
 LANE_CONTROLLED_STATES = ("LANE_FOLLOWING", "INTERSECTION_CONTROL")
 INTERNAL_FSM = {
