@@ -2,6 +2,8 @@
 # /work/shared/reference/watchtowers.md. The tower poses themselves come from
 # config/watchtowers/<map>.yaml (~watchtowers_file, set by the launch file).
 seed: 0
+publish_detections: true      # false: only /cslam_markers; the rendered cameras detect the tags
+                              # (demo.launch cameras:=true, launch/watchtower_cameras.launch)
 publish_detection_arrays: true
 marker_rate_hz: 10.0          # /cslam_markers, as the 2019 cslam
 delivery_rate_hz: 100.0       # detections leave on time even between ground-truth messages (20 Hz)

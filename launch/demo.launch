@@ -3,7 +3,10 @@
      the simulator with every bot's real Duckiebot-side nodes (sim_lab.launch) and the
      simulated watchtowers + cslam (sim_watchtowers_node). scripts/demo and
      scripts/scenarios start it on a free port and drive the faults; by hand:
-       roslaunch -p 11411 city_rescue demo.launch bots:=3 seed:=1 rtf:=1.0 [rviz:=true] -->
+       roslaunch -p 11411 city_rescue demo.launch bots:=3 seed:=1 rtf:=1.0 [rviz:=true]
+     cameras:=true: the tag detections come from rendered tower images through the AprilTag
+     processor (watchtower_cameras.launch) instead of the fast path; sim_watchtowers then
+     only emulates cslam. Rendering is CPU-heavy: lower camera_fps or rtf on a small machine. -->
 <launch>
   <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml"/>
   <arg name="watchtowers" default="$(find city_rescue)/config/watchtowers/ethz_amod_lab_k31.yaml"
@@ -15,6 +18,8 @@
   <arg name="localization_mode" default="full_chain"/>
   <arg name="rviz" default="false"/>
   <arg name="output" default="log"/>
+  <arg name="cameras" default="false" doc="detections from rendered images (true) or the fast path"/>
+  <arg name="camera_fps" default="5.0" doc="with cameras:=true: rendered frames per sim s per tower"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -38,7 +43,16 @@
     <rosparam command="load" file="$(find city_rescue)/config/sim_watchtowers.yaml"/>
     <param name="watchtowers_file" value="$(arg watchtowers)"/>
     <param name="seed" value="$(arg seed)"/>
+    <param name="publish_detections" value="$(eval not arg('cameras'))"/>
   </node>
+
+  <include if="$(arg cameras)" file="$(find city_rescue)/launch/watchtower_cameras.launch">
+    <arg name="map" value="$(arg map)"/>
+    <arg name="watchtowers_file" value="$(arg watchtowers)"/>
+    <arg name="towers" value="all"/>
+    <arg name="fps" value="$(arg camera_fps)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
 
   <include if="$(arg rviz)" file="$(find city_rescue)/launch/rviz.launch">
     <arg name="map" value="$(arg map)"/>
