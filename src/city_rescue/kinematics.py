@@ -5,6 +5,8 @@ Inverse: car command (v, omega) -> wheel duty cycles, as dt-car-interface did in
 """
 from dataclasses import dataclass, fields
 
+from city_rescue.param_checks import reject_unknown_keys
+
 # Keys of a Duckietown calibration file that carry no kinematics parameter.
 METADATA_KEYS = frozenset({"calibration_time"})
 
@@ -24,10 +26,8 @@ class KinematicsParams:
     def from_dict(cls, values, source="kinematics parameters", base=None):
         """Build from a calibration dict; missing keys keep the values of `base` (default: the
         defaults), unknown keys and values that make the wheels undrivable are refused."""
+        reject_unknown_keys(cls, values, source, also_allowed=METADATA_KEYS)
         known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known - METADATA_KEYS)
-        if unknown:
-            raise ValueError("%s: unknown keys %s (known: %s)" % (source, unknown, sorted(known)))
         merged = {f.name: getattr(base or cls(), f.name) for f in fields(cls)}
         try:
             merged.update({key: float(value) for key, value in values.items() if key in known})

@@ -1,7 +1,6 @@
 """Tower extrinsics from the ground tags in rendered frames: all tags in one PnP must
 land within 2 cm and 1 deg of the tower that rendered them."""
 import math
-import os
 
 import numpy as np
 import pytest
@@ -12,12 +11,7 @@ from city_rescue.apriltag_pipeline import AprilTagPipeline
 from city_rescue.city_map import CityMap
 from city_rescue.tower_calibration import GroundTagAccumulator, calibrated_config, config_yaml
 from city_rescue.watchtowers import Watchtower, WatchtowerConfig, parse_watchtowers
-
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-LAB_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")
-# Towers placed like the lab's (0.6 m, pitched 62-65 deg), each seeing 3-4 ground tags.
-TOWER_A = Watchtower("watchtower104", (1.17, 2.33, 0.59), 65.0, 62.0)
-TOWER_B = Watchtower("watchtower108", (1.5, 1.45, 0.6), 90.0, 65.0)
+from lab_towers import LAB_MAP, TOWER_A, TOWER_B
 
 
 @pytest.fixture(scope="module")

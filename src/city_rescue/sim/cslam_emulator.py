@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from city_rescue.angles import wrap_angle
+from city_rescue.param_checks import reject_unknown_keys, value_range
 from city_rescue.pose_math import rot_x, rot_y, rot_z
 
 
@@ -27,19 +28,9 @@ class CslamParams:
 
     @classmethod
     def from_dict(cls, values, source="cslam parameters"):
-        known = set(cls.__dataclass_fields__)
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ValueError("%s: unknown keys %s (known: %s)" % (source, unknown, sorted(known)))
-        converted = {}
-        for key, value in values.items():
-            if key == "lag_s":
-                low, high = (float(v) for v in value)
-                if not 0.0 <= low <= high:
-                    raise ValueError("%s: lag_s must be [low, high] with 0 <= low <= high" % source)
-                converted[key] = (low, high)
-            else:
-                converted[key] = float(value)
+        reject_unknown_keys(cls, values, source)
+        converted = {key: value_range(value, key, source) if key == "lag_s" else float(value)
+                     for key, value in values.items()}
         if converted.get("refresh_s", 1.0) <= 0.0:
             raise ValueError("%s: refresh_s must be positive" % source)
         return cls(**converted)

@@ -29,6 +29,7 @@ import cv2
 import numpy as np
 
 from city_rescue.naming import tag_for_bot
+from city_rescue.param_checks import reject_unknown_keys, value_range
 from city_rescue.pose_math import matrix_to_quaternion, rot_z, yaw_of
 
 _RX_180 = np.diag([1.0, -1.0, -1.0])
@@ -52,20 +53,10 @@ class ObserverParams:
     @classmethod
     def from_dict(cls, values, source="observer parameters"):
         """Build from a config dict; unknown keys are refused so typos do not pass silently."""
-        known = set(cls.__dataclass_fields__)
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ValueError("%s: unknown keys %s (known: %s)" % (source, unknown, sorted(known)))
-        converted = {}
-        for key, value in values.items():
-            if key in ("rate_hz", "latency_s"):
-                low, high = (float(v) for v in value)
-                if not 0.0 < low <= high:
-                    raise ValueError("%s: %s must be [low, high] with 0 < low <= high" % (source, key))
-                converted[key] = (low, high)
-            else:
-                converted[key] = float(value)
-        return cls(**converted)
+        reject_unknown_keys(cls, values, source)
+        return cls(**{key: value_range(value, key, source, positive=True)
+                      if key in ("rate_hz", "latency_s") else float(value)
+                      for key, value in values.items()})
 
 
 @dataclass

@@ -7,11 +7,12 @@ alone); otherwise the real bot-side nodes close the loop over ROS.
 """
 import math
 import random
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 from city_rescue.angles import wrap_angle
 from city_rescue.kinematics import KinematicsParams, inverse
 from city_rescue.naming import bot_number, veh_name
+from city_rescue.param_checks import reject_unknown_keys
 from city_rescue.sim import faults
 from city_rescue.sim.bot import BotBody, MotorParams, boxes_overlap, footprint_corners
 from city_rescue.sim.intersection import (
@@ -349,10 +350,7 @@ class World:
 
 
 def _dataclass_from(cls, values, source):
-    known = {f.name: f for f in fields(cls)}
-    unknown = sorted(set(values) - set(known))
-    if unknown:
-        raise ValueError("%s: unknown keys %s (known: %s)" % (source, unknown, sorted(known)))
+    reject_unknown_keys(cls, values, source)
     try:
         return cls(**{k: type(getattr(cls(), k))(v) for k, v in values.items()})
     except (TypeError, ValueError) as err:
