@@ -27,12 +27,12 @@ import numpy as np
 
 from city_rescue.camera_render import TAG_BLACK_SIZE, tag_corners
 from city_rescue.pose_math import make_transform
+from city_rescue.tag_pnp import corner_homography, solve_tag_pose
 from city_rescue.watchtowers import CameraModel
 
 # The AprilTag library puts pixel (0, 0)'s centre at (0.5, 0.5); OpenCV at (0, 0).
 DETECTOR_PIXEL_OFFSET = 0.5
 RECTIFY_MODES = ("corners", "image")
-_IDEAL_CORNERS = np.array([[-1.0, 1.0], [1.0, 1.0], [1.0, -1.0], [-1.0, -1.0]], np.float32)
 _UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 40, 1e-12)
 
 
@@ -162,30 +162,14 @@ class AprilTagPipeline:
             normalized = cv2.undistortPointsIter(pixels.reshape(-1, 1, 2), self._k, self._d,
                                                  None, None, _UNDISTORT_CRITERIA).reshape(4, 2)
         object_points = tag_corners(self.tag_sizes.get(int(found["id"]), self.tag_size))
-        count, rvecs, tvecs, errors = cv2.solvePnPGeneric(
-            object_points, normalized.reshape(-1, 1, 2), np.eye(3), None,
-            flags=cv2.SOLVEPNP_IPPE_SQUARE)
-        if not count:
+        solution = solve_tag_pose(object_points, normalized)
+        if solution is None:
             return None
-        rvec, tvec = _front_facing_solution(rvecs, tvecs, errors)
-        reprojected, _ = cv2.projectPoints(object_points, rvec, tvec, np.eye(3), None)
-        pose_error = float(np.mean(np.sum((reprojected.reshape(4, 2) - normalized) ** 2, axis=1)))
-        homography = cv2.getPerspectiveTransform(_IDEAL_CORNERS, corners.astype(np.float32))
-        centre = homography @ np.array([0.0, 0.0, 1.0])
+        rvec, tvec, pose_error = solution
+        homography, centre = corner_homography(corners)
         return TagDetection(
             tag_id=int(found["id"]), family=self.options.family, hamming=int(found["hamming"]),
             decision_margin=float(found["margin"]), homography=homography,
-            center=centre[:2] / centre[2], corners=corners,
+            center=centre, corners=corners,
             camera_from_tag=make_transform(cv2.Rodrigues(rvec)[0], tvec.reshape(3)),
             pose_error=pose_error, normalized_corners=normalized)
-
-
-def _front_facing_solution(rvecs, tvecs, errors):
-    """The IPPE solution with the least reprojection error among those showing the tag's
-    front (tag z pointing away from the camera): near-fronto-parallel tags have two
-    solutions of almost equal error, and the one seen from behind is impossible."""
-    order = np.argsort(np.ravel(errors)) if errors is not None else range(len(rvecs))
-    facing = [k for k in order
-              if cv2.Rodrigues(rvecs[k])[0][:, 2] @ np.ravel(tvecs[k]) > 0.0]
-    best = facing[0] if facing else list(order)[0]
-    return rvecs[best], tvecs[best]

@@ -31,9 +31,9 @@ import numpy as np
 from city_rescue.naming import tag_for_bot
 from city_rescue.param_checks import reject_unknown_keys, value_range
 from city_rescue.pose_math import matrix_to_quaternion, rot_z, yaw_of
+from city_rescue.tag_pnp import corner_homography, solve_tag_pose
 
 _RX_180 = np.diag([1.0, -1.0, -1.0])
-_IDEAL_CORNERS = np.array([[-1.0, 1.0], [1.0, 1.0], [1.0, -1.0], [-1.0, -1.0]])
 _UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 50, 1e-12)
 
 
@@ -242,20 +242,16 @@ class TowerObserver:
         corners = clean + self._rng.normal(size=clean.shape) * sigma[:, None]
         normalized = cv2.undistortPointsIter(corners.reshape(-1, 1, 2), tower.K, tower.D, None, None,
                                              _UNDISTORT_CRITERIA).reshape(-1, 2)
-        ok, rvec, tvec = cv2.solvePnP(self._object_points, normalized, np.eye(3), None,
-                                      flags=cv2.SOLVEPNP_IPPE_SQUARE)
-        if not ok:
+        solution = solve_tag_pose(self._object_points, normalized)
+        if solution is None:
             return None
-        reprojected, _ = cv2.projectPoints(self._object_points, rvec, tvec, np.eye(3), None)
-        pose_error = float(np.mean(np.sum((reprojected.reshape(-1, 2) - normalized) ** 2, axis=1)))
-        homography = cv2.getPerspectiveTransform(_IDEAL_CORNERS.astype(np.float32),
-                                                 corners.astype(np.float32))
-        centre = homography @ np.array([0.0, 0.0, 1.0])
+        rvec, tvec, pose_error = solution
+        homography, centre = corner_homography(corners)
         side_px = float(np.mean(np.linalg.norm(corners - np.roll(corners, 1, axis=0), axis=1)))
         return TagDetection(
             tower=tower.name, tag_id=tag_for_bot(bot_number), bot_number=int(bot_number),
             stamp=stamp, deliver_at=stamp, rotation=cv2.Rodrigues(rvec)[0], translation=tvec.reshape(3),
-            corners=corners, center=centre[:2] / centre[2], homography=homography,
+            corners=corners, center=centre, homography=homography,
             # Margin grows with the tag's size in the image, as the decoder's contrast does.
             decision_margin=float(min(250.0, 4.0 * side_px)), pose_error=pose_error)
 
