@@ -83,6 +83,17 @@ def pipeline_settings(section):
             "tag_sizes": tag_sizes}
 
 
+def camera_for_image(info_camera, width, height):
+    """The calibration for an image of width x height: camera_info's, with K scaled when only
+    the resolution differs (a 640 x 480 calibration for the lab's 1296 x 972 images); None
+    when the aspect ratio differs too, since no scaling makes that calibration valid."""
+    if (width, height) == (info_camera.width, info_camera.height):
+        return info_camera
+    if abs(width * info_camera.height - height * info_camera.width) > 0.01 * width * info_camera.height:
+        return None
+    return info_camera.scaled(width, height)
+
+
 def decode_image(data):
     """Grayscale uint8 image of compressed (jpeg / png) bytes, or None when corrupt."""
     buffer = np.frombuffer(bytes(data), dtype=np.uint8)
