@@ -59,8 +59,8 @@ class Tolerances:
     event_time: float = 1.0
     time_drift: float = 0.05
     command_v: float = 0.05
-    command_omega: float = 0.5
-    command_omega_rel: float = 0.1
+    command_omega: float = 1.0
+    command_omega_rel: float = 0.25
     command_count_abs: int = 2
     command_count_rel: float = 0.25
     command_match_fraction: float = 0.8

@@ -120,13 +120,13 @@ def test_commands_steering_the_other_way_are_a_difference():
                             rescue(10.0, omegas=(-1.0, -1.0, -1.0)))
     assert comparison.problems == [
         "autobot05 rescue at 10.00 s: 0 of 3 driving commands agree with the replayed one of "
-        "the same rank (0.05 m/s, 0.50 rad/s + 10%; need 80%)"]
+        "the same rank (0.05 m/s, 1.00 rad/s + 25%; need 80%)"]
 
 
 def test_omega_tolerance_grows_with_the_command():
     recorded = rescue(10.0, omegas=(-18.0, 5.0, 0.2))
-    assert dl.compare(recorded, rescue(10.0, omegas=(-16.5, 5.8, 0.6))).same
-    assert not dl.compare(recorded, rescue(10.0, omegas=(-15.5, 6.2, 0.8))).same
+    assert dl.compare(recorded, rescue(10.0, omegas=(-13.0, 6.5, 1.0))).same
+    assert not dl.compare(recorded, rescue(10.0, omegas=(-12.0, 7.5, 1.5))).same
 
 
 def test_a_much_longer_rescue_is_a_difference_in_command_counts():
