@@ -1,5 +1,5 @@
 # Simulated watchtowers and cslam (scripts/sim_watchtowers_node), numbers of
-# /work/shared/reference/watchtowers.md. The tower poses themselves come from
+# ../shared/reference/watchtowers.md. The tower poses themselves come from
 # config/watchtowers/<map>.yaml (~watchtowers_file, set by the launch file).
 seed: 0
 publish_detections: true      # false: only /cslam_markers; the rendered cameras detect the tags
