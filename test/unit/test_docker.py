@@ -85,9 +85,15 @@ def fake_roslaunch(tmp_path):
     bin_dir.mkdir()
     log = tmp_path / "calls"
     script = bin_dir / "roslaunch"
+    # Launches an entrypoint runs side by side stay up until FAKE_LAUNCHES of them have
+    # started (5 s at most), as real ones would: the first to end stops the others.
     script.write_text(
         "#!/bin/sh\n"
-        f'echo "$ROS_MASTER_URI $*" >> "{log}"\n')
+        f'echo "$ROS_MASTER_URI $*" >> "{log}"\n'
+        "i=0\n"
+        f'while [ "$(wc -l < "{log}")" -lt "${{FAKE_LAUNCHES:-1}}" ] && [ $i -lt 100 ]; do\n'
+        "  sleep 0.05; i=$((i + 1))\n"
+        "done\n")
     script.chmod(0o755)
 
     def run(entrypoint, *args, **env):
@@ -147,7 +153,7 @@ def test_unknown_map_name_stops_the_container_naming_the_file(fake_roslaunch):
 def test_bot_entrypoint_bridges_its_own_master_to_the_lab(fake_roslaunch):
     result, calls = fake_roslaunch("entrypoint_duckiebot.sh", VEHICLE_NAME="autobot26",
                                    ROS_MASTER_URI="http://localhost:11311",
-                                   LAB_ROS_MASTER_IP="192.168.1.187")
+                                   LAB_ROS_MASTER_IP="192.168.1.187", FAKE_LAUNCHES="2")
     assert result.returncode == 0, result.stderr
     assert calls == [
         "http://localhost:11311 --wait city_rescue bridge.launch veh:=autobot26 "
