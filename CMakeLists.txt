@@ -14,37 +14,37 @@ generate_messages(DEPENDENCIES geometry_msgs std_msgs)
 
 catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime std_msgs)
 
-# Python nodes and tools (catkin_lint fails the tests when one is missing here).
+# Python nodes (nodes/) and tools (scripts/); catkin_lint fails the tests when one is missing here.
 # They carry a /usr/bin/python3 shebang, so they install as they are; catkin_install_python
 # would also put relay copies in the devel space, which makes rosrun find each one twice.
 install(PROGRAMS
-  scripts/acquisition_bridge_node
-  scripts/apriltag_processor_node
-  scripts/bench_bridge
-  scripts/bench_localization
-  scripts/bench_rescue_center
-  scripts/bench_sim
-  scripts/bench_simple_localization
-  scripts/bench_stuck_controller
+  nodes/acquisition_bridge_node
+  nodes/apriltag_processor_node
+  nodes/car_cmd_switch_node
+  nodes/city_sim_node
+  nodes/fsm_node
+  nodes/kinematics_node
+  nodes/rescue_agent_node
+  nodes/rescue_center_node
+  nodes/rescue_viz_node
+  nodes/sim_watchtowers_node
+  nodes/simple_localization_node
+  nodes/topic_relay_node
+  nodes/watchtower_sim_node
+  scripts/bench_bridge_latency
+  scripts/bench_camera_accuracy
+  scripts/bench_center_load
+  scripts/bench_localization_load
+  scripts/bench_sim_speed
+  scripts/bench_stuck_controller_success
   scripts/calibrate_towers
-  scripts/car_cmd_switch_node
   scripts/city_map
-  scripts/city_sim_node
-  scripts/fsm_node
   scripts/inject_fault
-  scripts/kinematics_node
   scripts/record
   scripts/replay
-  scripts/rescue_agent_node
-  scripts/rescue_center_node
   scripts/rescue_status
-  scripts/rescue_viz_node
   scripts/rviz_screenshot
   scripts/sim_lab_session
-  scripts/sim_watchtowers_node
-  scripts/simple_localization_node
-  scripts/topic_relay_node
-  scripts/watchtower_sim_node
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # Shell tools.

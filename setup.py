@@ -1,5 +1,5 @@
-"""Install the ROS-free core library city_rescue (see src/city_rescue)."""
+"""Install the City Rescue Python package (src/city_rescue: ROS-free core, ros/ layer, nodes, tools)."""
 from catkin_pkg.python_setup import generate_distutils_setup
-from setuptools import setup
+from setuptools import find_packages, setup
 
-setup(**generate_distutils_setup(packages=["city_rescue", "city_rescue.sim"], package_dir={"": "src"}))
+setup(**generate_distutils_setup(packages=find_packages("src"), package_dir={"": "src"}))

@@ -1,4 +1,4 @@
-# Acquisition bridge (scripts/acquisition_bridge_node, launch/bridge.launch): the only topics
+# Acquisition bridge (nodes/acquisition_bridge_node, launch/bridge.launch): the only topics
 # that cross between the bot's ROS master and the lab server's. Topic names are relative:
 # both sides resolve them in the bot's namespace (/<veh>/...).
 # Each entry: topic (read here), as (published there, default: same name), msg (a Duckietown

@@ -1,4 +1,4 @@
-# city_sim (scripts/city_sim_node): the simulated lab. Loaded as private parameters by
+# city_sim (nodes/city_sim_node): the simulated lab. Loaded as private parameters by
 # launch/sim_lab.launch; the map, bots, seed and rtf come from the launch arguments.
 physics_rate: 50.0        # Hz of sim time: physics steps and /clock messages
 control_rate: 25.0        # Hz of sim time: simulated lane controller (car_cmd) and FSM events

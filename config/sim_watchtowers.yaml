@@ -1,4 +1,4 @@
-# Simulated watchtowers and cslam (scripts/sim_watchtowers_node), numbers of
+# Simulated watchtowers and cslam (nodes/sim_watchtowers_node), numbers of
 # ../shared/reference/watchtowers.md. The tower poses themselves come from
 # config/watchtowers/<map>.yaml (~watchtowers_file, set by the launch file).
 seed: 0

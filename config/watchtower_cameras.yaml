@@ -1,5 +1,5 @@
-# Watchtower cameras (issue 7): the simulated tower cameras (scripts/watchtower_sim_node),
-# the server-side AprilTag processor (scripts/apriltag_processor_node) and the tower
+# Watchtower cameras (issue 7): the simulated tower cameras (nodes/watchtower_sim_node),
+# the server-side AprilTag processor (nodes/apriltag_processor_node) and the tower
 # calibration from ground tags (scripts/calibrate_towers). launch/watchtower_cameras.launch
 # loads this file into each node's private namespace; each node reads its own section.
 # Tower poses and intrinsics: config/watchtowers/<map>.yaml (~watchtowers_file).

@@ -6,7 +6,7 @@
 # least one (test/unit/test_watchtowers.py checks it).
 # position = optical centre in the map frame (maps.md), m; yaw_deg = horizontal
 # viewing direction, CCW from +x; pitch_deg = below horizontal.
-# Format: team brief; loader: city_rescue.watchtowers.load_watchtowers.
+# Format: team brief; loader: city_rescue.common.watchtowers.load_watchtowers.
 map: ethz_amod_lab_k31
 camera:   # 640 x 480 calibration of a lab watchtower (watchtowers.md)
   width: 640

@@ -2,7 +2,7 @@
 tags of the lab map: the shared scene of the camera rendering and calibration tests."""
 import os
 
-from city_rescue.watchtowers import Watchtower
+from city_rescue.common.watchtowers import Watchtower
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LAB_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")

@@ -1,5 +1,5 @@
 """Agents are started without blocking, noticed when dead and restarted after a delay."""
-from city_rescue.agent_supervisor import (DIED, RESTARTED, SPAWN_FAILED, STARTED,
+from city_rescue.rescue.agent_supervisor import (DIED, RESTARTED, SPAWN_FAILED, STARTED,
                                           AgentSupervisor)
 
 

@@ -7,11 +7,11 @@ import cv2
 import numpy as np
 import pytest
 
-from city_rescue import camera_render
-from city_rescue.apriltag_pipeline import AprilTagPipeline, decode_image
-from city_rescue.bot_pose import TagMount, full_chain_pose
-from city_rescue.city_map import CityMap
-from city_rescue.watchtowers import Watchtower
+from city_rescue.cameras import camera_render
+from city_rescue.cameras.apriltag_pipeline import AprilTagPipeline, decode_image
+from city_rescue.localization.bot_pose import TagMount, full_chain_pose
+from city_rescue.common.city_map import CityMap
+from city_rescue.common.watchtowers import Watchtower
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LAB_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")

@@ -8,12 +8,12 @@ import cv2
 import numpy as np
 import pytest
 
-from city_rescue import camera_render
-from city_rescue.apriltag_pipeline import (AprilTagPipeline, camera_for_image, camera_from_info,
+from city_rescue.cameras import camera_render
+from city_rescue.cameras.apriltag_pipeline import (AprilTagPipeline, camera_for_image, camera_from_info,
                                            decode_image)
-from city_rescue.bot_pose import TagMount, full_chain_pose
-from city_rescue.city_map import CityMap
-from city_rescue.watchtowers import DEFAULT_CAMERA
+from city_rescue.localization.bot_pose import TagMount, full_chain_pose
+from city_rescue.common.city_map import CityMap
+from city_rescue.common.watchtowers import DEFAULT_CAMERA
 from lab_towers import LAB_MAP, TOWER_A
 from test_apriltag_pipeline import BOT, _bot_tag
 

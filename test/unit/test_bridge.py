@@ -5,7 +5,7 @@ import os
 import pytest
 import yaml
 
-from city_rescue.bridge import (DATA, READY, TO_BOT, TO_LAB, BridgeConfigError, FrameDecoder, LinkWatchdog,
+from city_rescue.duckiebot.bridge import (DATA, READY, TO_BOT, TO_LAB, BridgeConfigError, FrameDecoder, LinkWatchdog,
                                 encode_frame, lab_master_uri, parse_config, relabel)
 
 CONFIG = os.path.join(os.path.dirname(__file__), "..", "..", "config", "bridge.yaml")

@@ -7,10 +7,10 @@ import apriltag
 import numpy as np
 import pytest
 
-from city_rescue import camera_render
-from city_rescue.bot_pose import TagMount
-from city_rescue.city_map import CityMap
-from city_rescue.watchtowers import Watchtower
+from city_rescue.cameras import camera_render
+from city_rescue.localization.bot_pose import TagMount
+from city_rescue.common.city_map import CityMap
+from city_rescue.common.watchtowers import Watchtower
 from lab_towers import LAB_MAP, TOWER_A, TOWER_B
 
 

@@ -5,7 +5,7 @@ import os
 import pytest
 import yaml
 
-from city_rescue.car_cmd_switch import CarCmdSwitch, SwitchConfigError, parse_config
+from city_rescue.duckiebot.car_cmd_switch import CarCmdSwitch, SwitchConfigError, parse_config
 
 CONFIG = os.path.join(os.path.dirname(__file__), "..", "..", "config", "car_cmd_switch.yaml")
 

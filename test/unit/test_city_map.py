@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from city_rescue.city_map import CityMap, MapError
+from city_rescue.common.city_map import CityMap, MapError
 
 REPO = Path(__file__).resolve().parents[2]
 MAPS = REPO / "maps"

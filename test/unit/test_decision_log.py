@@ -7,8 +7,8 @@ from types import SimpleNamespace
 import pytest
 import yaml
 
-from city_rescue import decision_log as dl
-from city_rescue.record_topics import STAGES, TopicConfigError, load_topic_config, \
+from city_rescue.monitoring import decision_log as dl
+from city_rescue.monitoring.record_topics import STAGES, TopicConfigError, load_topic_config, \
     parse_topic_config
 
 REPO = pathlib.Path(__file__).resolve().parents[2]

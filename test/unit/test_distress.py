@@ -3,10 +3,10 @@ import os
 
 import pytest
 
-from city_rescue.angles import heading_difference_deg
-from city_rescue import distress
-from city_rescue.city_map import CityMap
-from city_rescue.distress import DistressParams, PoseHistory, classify
+from city_rescue.common.angles import heading_difference_deg
+from city_rescue.rescue import distress
+from city_rescue.common.city_map import CityMap
+from city_rescue.rescue.distress import DistressParams, PoseHistory, classify
 from fake_city_map import TS, FakeCityMap
 
 MAP = FakeCityMap()

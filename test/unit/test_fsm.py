@@ -6,7 +6,7 @@ import os
 import pytest
 import yaml
 
-from city_rescue.fsm import FsmConfigError, StateMachine, parse_config
+from city_rescue.duckiebot.fsm import FsmConfigError, StateMachine, parse_config
 
 CONFIG_DIR = os.path.join(os.path.dirname(__file__), "..", "..", "config", "fsm")
 

@@ -2,7 +2,7 @@
 calibration merge, and forward kinematics undoing inverse kinematics."""
 import pytest
 
-from city_rescue.kinematics import KinematicsParams, forward, inverse
+from city_rescue.duckiebot.kinematics import KinematicsParams, forward, inverse
 
 
 def test_straight_ahead_at_0_3_m_s():

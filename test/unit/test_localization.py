@@ -5,15 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from city_rescue.angles import wrap_angle
-from city_rescue.bot_pose import (
+from city_rescue.common.angles import wrap_angle
+from city_rescue.localization.bot_pose import (
     APRILTAG_ROS_TO_LIBRARY, TagMount, camera_from_tag_for, full_chain_pose, legacy_pose)
-from city_rescue.localization import InputRejected, Localizer, LocalizerParams
-from city_rescue.offset_calibration import Offset, OffsetStore
-from city_rescue.pose_math import (
+from city_rescue.localization.localizer import InputRejected, Localizer, LocalizerParams
+from city_rescue.localization.offset_calibration import Offset, OffsetStore
+from city_rescue.common.pose_math import (
     make_transform, matrix_to_quaternion, rot_x, transform_from_translation_quaternion)
-from city_rescue.tag_mapping import TagMapping
-from city_rescue.watchtowers import Watchtower
+from city_rescue.localization.tag_mapping import TagMapping
+from city_rescue.common.watchtowers import Watchtower
 
 NOW = 1700000000.25
 TOWER = Watchtower("watchtower101", (1.0, 0.5, 0.6), yaw_deg=90.0, pitch_deg=70.0)

@@ -3,11 +3,11 @@
 processed once: one output, one weight in the fusion, the copy dropped silently."""
 import pytest
 
-from city_rescue.bot_pose import camera_from_tag_for
-from city_rescue.localization import (
+from city_rescue.localization.bot_pose import camera_from_tag_for
+from city_rescue.localization.localizer import (
     MALFORMED, InputRejected, Localizer, LocalizerParams, RecentDetections)
-from city_rescue.pose_math import matrix_to_quaternion
-from city_rescue.watchtowers import Watchtower
+from city_rescue.common.pose_math import matrix_to_quaternion
+from city_rescue.common.watchtowers import Watchtower
 
 NOW = 1700000000.25
 TOWER = Watchtower("watchtower101", (1.0, 0.5, 0.6), yaw_deg=90.0, pitch_deg=70.0)

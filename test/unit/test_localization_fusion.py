@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from city_rescue.fusion import Fusion, FusionParams, TowerEstimate
+from city_rescue.localization.fusion import Fusion, FusionParams, TowerEstimate
 
 
 def est(tower, stamp, x, y, heading=0.0, sigma=0.01, bot=26):

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from city_rescue.offset_calibration import (
+from city_rescue.localization.offset_calibration import (
     Offset, OffsetFileError, OffsetMeasurement, OffsetStore, load_offsets, save_offsets)
 
 

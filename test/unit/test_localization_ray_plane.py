@@ -6,13 +6,13 @@ import math
 import numpy as np
 import pytest
 
-from city_rescue.angles import wrap_angle
-from city_rescue.bot_pose import (
+from city_rescue.common.angles import wrap_angle
+from city_rescue.localization.bot_pose import (
     RayPlaneGuard, TagMount, camera_from_tag_for, full_chain_pose, legacy_pose,
     ray_plane_tag_position)
-from city_rescue.localization import Localizer, LocalizerParams
-from city_rescue.pose_math import make_transform, matrix_to_quaternion
-from city_rescue.watchtowers import Watchtower
+from city_rescue.localization.localizer import Localizer, LocalizerParams
+from city_rescue.common.pose_math import make_transform, matrix_to_quaternion
+from city_rescue.common.watchtowers import Watchtower
 
 NOW = 1700000000.25
 TOWERS = [Watchtower("watchtower101", (1.0, 0.5, 0.6), yaw_deg=90.0, pitch_deg=70.0),

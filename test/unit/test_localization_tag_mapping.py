@@ -3,7 +3,7 @@ import os
 
 import pytest
 
-from city_rescue.tag_mapping import TagMapping, TagMappingError, load_tag_mapping, parse_tag_mapping
+from city_rescue.localization.tag_mapping import TagMapping, TagMappingError, load_tag_mapping, parse_tag_mapping
 
 
 def test_default_is_tag_399_plus_n():

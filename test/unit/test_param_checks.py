@@ -3,7 +3,7 @@ from dataclasses import dataclass
 
 import pytest
 
-from city_rescue.param_checks import reject_unknown_keys, value_range
+from city_rescue.common.param_checks import reject_unknown_keys, value_range
 
 
 @dataclass

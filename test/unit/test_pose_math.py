@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from city_rescue.angles import wrap_angle, wrap_degrees
-from city_rescue.pose_math import (
+from city_rescue.common.angles import wrap_angle, wrap_degrees
+from city_rescue.common.pose_math import (
     invert_transform, make_transform, matrix_to_quaternion, quaternion_to_matrix,
     rotation_from_rpy, transform_from_translation_quaternion, yaw_of, yaw_quaternion)
 

@@ -11,7 +11,7 @@ import subprocess
 import pytest
 import rosbag
 
-from city_rescue import decision_log as dl
+from city_rescue.monitoring import decision_log as dl
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 BAGS = REPO / "test" / "bags"

@@ -1,7 +1,7 @@
 """How a bag is played into a fresh server: warm-up, manual triggers, server effects."""
 from types import SimpleNamespace
 
-from city_rescue import replay_plan as rp
+from city_rescue.monitoring import replay_plan as rp
 
 
 def test_warm_up_plays_to_the_last_first_pose_then_in_steps():

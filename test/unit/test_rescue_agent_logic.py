@@ -1,10 +1,10 @@
 """The rescue agent's loop: timing, readiness checks, special cases and safety stops."""
 import pytest
 
-from city_rescue import distress
-from city_rescue.rescue_agent_logic import (DONE, FAILED, STOP, STOPPED, BotView,
+from city_rescue.rescue import distress
+from city_rescue.rescue.rescue_agent_logic import (DONE, FAILED, STOP, STOPPED, BotView,
                                             RescueAgentLogic, RescueAgentParams)
-from city_rescue.stuck_controller import StuckController
+from city_rescue.rescue.stuck_controller import StuckController
 from fake_city_map import TS, FakeCityMap
 
 TICK = 0.05
@@ -164,7 +164,7 @@ def test_desired_heading_on_a_4way_comes_from_the_same_lane_as_the_position():
     # In the lab 4-way the projection of (1.44, 1.44) onto the arc about the NE corner
     # lies nearer another corner; its heading must still be that arc's (135 deg).
     import os
-    from city_rescue.city_map import CityMap
+    from city_rescue.common.city_map import CityMap
     lab = CityMap.load(os.path.join(os.path.dirname(__file__), "..", "..", "maps",
                                     "ethz_amod_lab_k31.yaml"))
     agent = RescueAgentLogic(lab, RescueAgentParams(), StuckController())

@@ -1,9 +1,9 @@
 """Rescue centre bookkeeping: monitoring, rescue start / end, holds after failure."""
 import pytest
 
-from city_rescue import distress
-from city_rescue.distress import DistressParams
-from city_rescue.rescue_monitor import CSLAM, MonitoredSet, RescueMonitor
+from city_rescue.rescue import distress
+from city_rescue.rescue.distress import DistressParams
+from city_rescue.rescue.rescue_monitor import CSLAM, MonitoredSet, RescueMonitor
 from fake_city_map import TS, FakeCityMap
 
 IN_LANE = (0.75 * TS, 0.3, 90.0)

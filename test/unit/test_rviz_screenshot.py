@@ -14,8 +14,8 @@ import cv2
 import pytest
 import rosgraph
 
-from city_rescue import screenshot
-from city_rescue import viz_markers as viz
+from city_rescue.monitoring import screenshot
+from city_rescue.monitoring import viz_markers as viz
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 STATUS = """

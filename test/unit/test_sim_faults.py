@@ -5,8 +5,8 @@ import os
 
 import pytest
 
-from city_rescue.angles import wrap_angle
-from city_rescue.kinematics import inverse
+from city_rescue.common.angles import wrap_angle
+from city_rescue.duckiebot.kinematics import inverse
 from city_rescue.sim.intersection import WAITING
 from city_rescue.sim.lane_graph import LaneGraph
 from city_rescue.sim.world import World, WorldParams

@@ -4,10 +4,10 @@ import math
 import numpy as np
 import pytest
 
-from city_rescue.angles import wrap_angle
+from city_rescue.common.angles import wrap_angle
 from city_rescue.sim.cslam_emulator import CslamEmulator, CslamParams
 from city_rescue.sim.tower_observer import ObserverParams, TowerObserver, heading_from_tag_rotation
-from city_rescue.watchtowers import Watchtower
+from city_rescue.common.watchtowers import Watchtower
 
 
 def tower(name="watchtower101", position=(1.0, 1.0, 0.62), yaw_deg=90.0, pitch_deg=70.0):
@@ -49,9 +49,9 @@ def test_full_chain_gives_back_the_true_pose_within_centimetres():
 
 
 def test_simple_localization_reads_the_detections_back_with_its_default_mount():
-    """The contract with city_rescue.bot_pose: same tag frame, same mount on the bot."""
-    from city_rescue.bot_pose import TagMount, full_chain_pose
-    from city_rescue.pose_math import make_transform
+    """The contract with city_rescue.localization.bot_pose: same tag frame, same mount on the bot."""
+    from city_rescue.localization.bot_pose import TagMount, full_chain_pose
+    from city_rescue.common.pose_math import make_transform
     camera = tower()
     observer = TowerObserver([camera], seed=8)
     x, y, _ = look_point(camera)

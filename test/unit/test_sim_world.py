@@ -5,7 +5,7 @@ import os
 
 import pytest
 
-from city_rescue.kinematics import inverse
+from city_rescue.duckiebot.kinematics import inverse
 from city_rescue.sim.bot import BotBody, MotorParams
 from city_rescue.sim.intersection import AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO
 from city_rescue.sim.lane_graph import LaneGraph

@@ -1,7 +1,7 @@
 """The rescue_status table shows every bot, pose-less ones included."""
 from types import SimpleNamespace
 
-from city_rescue.status_table import format_table
+from city_rescue.monitoring.status_table import format_table
 
 
 def bot(**fields):

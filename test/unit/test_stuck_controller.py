@@ -3,8 +3,8 @@ import math
 
 import pytest
 
-from city_rescue.angles import wrap_angle
-from city_rescue.stuck_controller import StuckController, StuckControllerParams, distance_error
+from city_rescue.common.angles import wrap_angle
+from city_rescue.rescue.stuck_controller import StuckController, StuckControllerParams, distance_error
 
 
 def test_defaults_are_table_1():

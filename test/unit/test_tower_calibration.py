@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import yaml
 
-from city_rescue import camera_render
-from city_rescue.apriltag_pipeline import AprilTagPipeline
-from city_rescue.city_map import CityMap
-from city_rescue.tower_calibration import GroundTagAccumulator, calibrated_config, config_yaml
-from city_rescue.watchtowers import Watchtower, WatchtowerConfig, parse_watchtowers
+from city_rescue.cameras import camera_render
+from city_rescue.cameras.apriltag_pipeline import AprilTagPipeline
+from city_rescue.common.city_map import CityMap
+from city_rescue.cameras.tower_calibration import GroundTagAccumulator, calibrated_config, config_yaml
+from city_rescue.common.watchtowers import Watchtower, WatchtowerConfig, parse_watchtowers
 from lab_towers import LAB_MAP, TOWER_A, TOWER_B
 
 

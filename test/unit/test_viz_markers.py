@@ -6,9 +6,9 @@ import pathlib
 import numpy as np
 import pytest
 
-from city_rescue import viz_markers as viz
-from city_rescue.city_map import CityMap
-from city_rescue.watchtowers import Watchtower, load_watchtowers
+from city_rescue.monitoring import viz_markers as viz
+from city_rescue.common.city_map import CityMap
+from city_rescue.common.watchtowers import Watchtower, load_watchtowers
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 LAB_MAP = REPO / "maps" / "ethz_amod_lab_k31.yaml"

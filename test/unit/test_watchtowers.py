@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import yaml
 
-from city_rescue.city_map import ROAD_KINDS, CityMap
-from city_rescue.watchtowers import (
+from city_rescue.common.city_map import ROAD_KINDS, CityMap
+from city_rescue.common.watchtowers import (
     DEFAULT_CAMERA, Watchtower, WatchtowerConfigError, camera_rotation, camera_transform,
     extrinsics_from_transform, load_watchtowers, parse_watchtowers, save_watchtowers)
 

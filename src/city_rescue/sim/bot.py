@@ -7,7 +7,7 @@ optional first-order motor lag and wheel trim let tests make the plant imperfect
 import math
 from dataclasses import dataclass
 
-from city_rescue.kinematics import KinematicsParams, forward
+from city_rescue.duckiebot.kinematics import KinematicsParams, forward
 
 # Footprint of interfaces.md section 7: the box centre sits behind the wheel axis.
 BOT_LENGTH = 0.18

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from city_rescue.angles import wrap_angle
-from city_rescue.param_checks import reject_unknown_keys, value_range
-from city_rescue.pose_math import rot_x, rot_y, rot_z
+from city_rescue.common.angles import wrap_angle
+from city_rescue.common.param_checks import reject_unknown_keys, value_range
+from city_rescue.common.pose_math import rot_x, rot_y, rot_z
 
 
 @dataclass(frozen=True)
@@ -57,7 +57,7 @@ class CslamEmulator:
     """Tower estimates (fixed per run) and bot estimates (refreshed, stale)."""
 
     def __init__(self, towers, params=CslamParams(), seed=0, start_time=0.0):
-        """towers: city_rescue.watchtowers.Watchtower objects (their true poses)."""
+        """towers: city_rescue.common.watchtowers.Watchtower objects (their true poses)."""
         self.params = params
         self._rng = np.random.default_rng(seed)
         angle_sigma = math.radians(params.tower_angle_error_deg)

@@ -24,8 +24,8 @@ is recorded only when it takes effect.
 import math
 from dataclasses import dataclass
 
-from city_rescue.angles import wrap_angle
-from city_rescue.kinematics import inverse
+from city_rescue.common.angles import wrap_angle
+from city_rescue.duckiebot.kinematics import inverse
 from city_rescue.sim.bot import footprint_corners
 from city_rescue.sim.intersection import CROSSING, WAITING
 from city_rescue.sim.lane_graph import DRIVABLE_KINDS

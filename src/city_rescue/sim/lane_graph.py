@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import yaml
 
-from city_rescue.angles import wrap_angle
+from city_rescue.common.angles import wrap_angle
 
 
 DRIVABLE_KINDS = ("straight", "curve_left", "curve_right", "3way_left", "3way_right", "4way")

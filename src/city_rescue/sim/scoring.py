@@ -16,7 +16,7 @@ fsm_state, fault, v), status objects the BotStatus ones (veh, distress_class, in
 """
 from dataclasses import dataclass, field
 
-from city_rescue.distress import (INTERSECTION_FSM_STATES, NORMAL_OPERATION, OUT_OF_LANE,
+from city_rescue.rescue.distress import (INTERSECTION_FSM_STATES, NORMAL_OPERATION, OUT_OF_LANE,
                                   STUCK_AT_INTERSECTION, STUCK_GENERAL, STUCK_IN_INTERSECTION,
                                   WRONG_HEADING, class_name)
 

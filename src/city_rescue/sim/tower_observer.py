@@ -19,7 +19,7 @@ camera optical frame (x right, y down, z forward).
 A roof tag sits over the wheel axis, 0.13 m up, like a floor tag turned by tag_yaw:
 T_map_tag = Trans(x, y, 0.13) * Rz(theta + tag_yaw) * Rx(180 deg), so its z points
 down; with the default tag_yaw -90 deg its x axis points to the bot's right and its
-top (-y) forward, the mount city_rescue.bot_pose.TagMount assumes by default. Hence
+top (-y) forward, the mount city_rescue.localization.bot_pose.TagMount assumes by default. Hence
 heading = atan2(R_map_tag[1, 0], R_map_tag[0, 0]) - tag_yaw.
 """
 import math
@@ -28,10 +28,10 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from city_rescue.naming import tag_for_bot
-from city_rescue.param_checks import reject_unknown_keys, value_range
-from city_rescue.pose_math import matrix_to_quaternion, rot_z, yaw_of
-from city_rescue.tag_pnp import corner_homography, solve_tag_pose
+from city_rescue.common.naming import tag_for_bot
+from city_rescue.common.param_checks import reject_unknown_keys, value_range
+from city_rescue.common.pose_math import matrix_to_quaternion, rot_z, yaw_of
+from city_rescue.cameras.tag_pnp import corner_homography, solve_tag_pose
 
 _RX_180 = np.diag([1.0, -1.0, -1.0])
 _UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 50, 1e-12)
@@ -149,7 +149,7 @@ class TowerObserver:
     """
 
     def __init__(self, towers, params=ObserverParams(), seed=0, start_time=0.0):
-        """towers: city_rescue.watchtowers.Watchtower objects (true poses and calibrations)."""
+        """towers: city_rescue.common.watchtowers.Watchtower objects (true poses and calibrations)."""
         self.params = params
         self._rng = np.random.default_rng(seed)
         self._towers = []

@@ -9,10 +9,10 @@ import math
 import random
 from dataclasses import dataclass, field
 
-from city_rescue.angles import wrap_angle
-from city_rescue.kinematics import KinematicsParams, inverse
-from city_rescue.naming import bot_number, veh_name
-from city_rescue.param_checks import reject_unknown_keys
+from city_rescue.common.angles import wrap_angle
+from city_rescue.duckiebot.kinematics import KinematicsParams, inverse
+from city_rescue.common.naming import bot_number, veh_name
+from city_rescue.common.param_checks import reject_unknown_keys
 from city_rescue.sim import faults
 from city_rescue.sim.bot import BotBody, MotorParams, boxes_overlap, footprint_corners
 from city_rescue.sim.intersection import (

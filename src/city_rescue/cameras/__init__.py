@@ -1,0 +1,1 @@
+"""Watchtower cameras: rendering, the AprilTag pipeline, tag PnP, ground-tag calibration."""

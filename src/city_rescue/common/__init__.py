@@ -1,0 +1,1 @@
+"""Shared by every part: angles, pose maths, names, parameter checks, watchtowers, the city map."""

@@ -1,0 +1,1 @@
+"""Lab server: bot poses from watchtower tag detections (tag database, mounts, fusion, offsets)."""

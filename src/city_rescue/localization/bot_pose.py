@@ -1,0 +1,158 @@
+"""A bot's floor pose from one tag detection: the full chain and the 2019 planar recipe.
+
+Full chain: T_map_base = T_map_cam * T_cam_tag * T_tag_base, with T_tag_base from the
+tag's mount on the bot (height 0.13 m, tag z pointing down, tag x to the bot's right by
+default). With `upright` (default) the bot is taken to stand on the floor: the heading
+comes from the chain's rotation, the position is the tag's map position minus the mount
+offset turned by that heading. That equals the plain chain for a level tag and stays
+right when AprilTag flips a roof tag's tilt, which would otherwise move the footprint
+by 0.13 m * sin(tilt).
+
+Tag position `ray_plane` (upright only): PnP's depth is its weakest output (a small far
+tag's scale is a few pixels), while the direction from the camera to the tag centre is
+as good as the corner pixels. Since an upright bot's tag centre is at the mount height,
+the footprint is taken from where that ray meets the plane z = mount height; the
+heading still comes from the chain. The direction is the PnP translation's: it needs no
+camera model (towers posed by TF or cslam have none here) and is the tag centre's
+projection by construction, unlike a `center` pixel computed on distorted corners.
+
+Legacy (2019): the tower's planar pose (x, y, psi = heading of the image-right axis),
+the tag's camera-frame x/y taken as floor offsets (depth ignored), heading = yaw of
+R_tag^T * Rz(psi) * Rz(90 deg). Biased by 8-39 cm toward the tower for towers pitched
+80-60 deg; the heading is right for a level tag.
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from city_rescue.common.angles import wrap_angle
+from city_rescue.common.pose_math import (
+    invert_transform, make_transform, rot_z, rotation_from_rpy, yaw_of)
+
+# apriltag_ros tag frames are the AprilTag library's turned 180 deg about x (watchtowers.md):
+# camera_from_tag (library) = camera_from_tag (apriltag_ros) @ APRILTAG_ROS_TO_LIBRARY.
+APRILTAG_ROS_TO_LIBRARY = make_transform(np.diag([1.0, -1.0, -1.0]))
+
+
+@dataclass(frozen=True)
+class TagMount:
+    """Where the roof tag sits on the bot (base footprint frame: x forward, z up)."""
+
+    x: float = 0.0
+    y: float = 0.0
+    height: float = 0.13
+    roll_deg: float = 180.0   # tag z points down, like floor tags (Rz * Rx(180))
+    pitch_deg: float = 0.0
+    yaw_deg: float = -90.0    # tag x points to the bot's right, tag top forward
+
+    @property
+    def base_from_tag(self):
+        rotation = rotation_from_rpy(*(math.radians(a) for a in
+                                       (self.roll_deg, self.pitch_deg, self.yaw_deg)))
+        return make_transform(rotation, (self.x, self.y, self.height))
+
+    @property
+    def tag_from_base(self):
+        return invert_transform(self.base_from_tag)
+
+
+@dataclass(frozen=True)
+class RayPlaneGuard:
+    """When a ray-plane intersection is trusted; otherwise the PnP position is kept."""
+
+    min_angle_deg: float = 5.0    # ray at least this steep to the plane (else ill-conditioned)
+    max_shift: float = 0.30       # m: intersection at most this far from the PnP position
+
+
+@dataclass(frozen=True)
+class FloorPose:
+    """A bot footprint pose in the map: x, y (m), heading (rad), and checks on it."""
+
+    x: float
+    y: float
+    heading: float
+    z: float = 0.0          # footprint height the chain gives (0 when all is consistent)
+    tilt: float = 0.0       # angle of the chain's base z axis from vertical, rad
+    ray_plane: bool = False  # position from the ray-plane intersection (else from PnP)
+
+
+def ray_plane_tag_position(map_from_camera, camera_from_tag, height, guard=RayPlaneGuard()):
+    """Map point where the camera ray through the tag centre meets z = height, or None.
+
+    None (keep the PnP position) when the ray is within guard.min_angle_deg of the
+    plane, the plane lies behind the camera along the ray, or the point is more than
+    guard.max_shift from the PnP tag position.
+    """
+    origin = map_from_camera[:3, 3]
+    ray = map_from_camera[:3, :3] @ camera_from_tag[:3, 3]
+    length = float(np.linalg.norm(ray))
+    if length <= 0.0 or abs(ray[2]) < length * math.sin(math.radians(guard.min_angle_deg)):
+        return None
+    scale = (height - origin[2]) / ray[2]
+    if scale <= 0.0:
+        return None
+    point = origin + scale * ray
+    if np.linalg.norm(point - (origin + ray)) > guard.max_shift:
+        return None
+    return point
+
+
+def full_chain_pose(map_from_camera, camera_from_tag, mount, upright=True, ray_plane=None):
+    """Bot footprint pose from the tower's 6-DoF pose and one tag detection.
+
+    ray_plane: a RayPlaneGuard to take an upright bot's tag position from the ray-plane
+    intersection (module docstring); None keeps the PnP position. z (the height check)
+    always comes from PnP.
+    """
+    map_from_tag = map_from_camera @ camera_from_tag
+    map_from_base = map_from_tag @ mount.tag_from_base
+    rotation = map_from_base[:3, :3]
+    heading = yaw_of(rotation)
+    tilt = math.acos(max(-1.0, min(1.0, rotation[2, 2])))
+    if not upright:
+        x, y, z = map_from_base[:3, 3]
+        return FloorPose(float(x), float(y), heading, float(z), tilt)
+    offset = rot_z(heading) @ np.array([mount.x, mount.y, mount.height])
+    z = map_from_tag[2, 3] - offset[2]
+    tag_position = None
+    if ray_plane is not None:
+        tag_position = ray_plane_tag_position(map_from_camera, camera_from_tag, mount.height,
+                                              ray_plane)
+    used_ray_plane = tag_position is not None
+    if not used_ray_plane:
+        tag_position = map_from_tag[:3, 3]
+    x, y = tag_position[:2] - offset[:2]
+    return FloorPose(float(x), float(y), heading, float(z), tilt, used_ray_plane)
+
+
+def legacy_pose(tower_x, tower_y, tower_psi, camera_from_tag, tag_yaw=-math.pi / 2.0):
+    """The 2019 planar recipe (tower_psi = floor heading of image right, rad).
+
+    2019 added a fixed 90 deg to the heading: that is -tag_yaw for the tag mounted with
+    its x axis to the bot's right (TagMount's default), the mount it implies.
+    """
+    tx, ty = camera_from_tag[0, 3], camera_from_tag[1, 3]
+    c, s = math.cos(tower_psi), math.sin(tower_psi)
+    x = tower_x + c * tx + s * ty
+    y = tower_y + s * tx - c * ty
+    composed = camera_from_tag[:3, :3].T @ rot_z(tower_psi) @ rot_z(-tag_yaw)
+    return FloorPose(float(x), float(y), wrap_angle(yaw_of(composed)))
+
+
+def straight_down_camera(x, y, z, psi):
+    """6-DoF stand-in for a tower known only by its planar pose (yaw-only cslam marker).
+
+    A camera looking straight down with image right at heading `psi`: the full chain
+    then gives the 2019 recipe's floor position, plus the real depth.
+    """
+    return make_transform(rot_z(psi) @ np.diag([1.0, -1.0, -1.0]), (x, y, z))
+
+
+def camera_from_tag_for(map_from_camera, x, y, heading, mount=TagMount()):
+    """The exact tag pose a camera sees for a bot at (x, y, heading): the inverse chain.
+
+    Ground truth for simulators, tests and benchmarks (tag frame: AprilTag library).
+    """
+    map_from_base = make_transform(rot_z(heading), (x, y, 0.0))
+    return invert_transform(map_from_camera) @ map_from_base @ mount.base_from_tag

@@ -1,0 +1,313 @@
+"""simple_localization core: tag detections of watchtowers in, one pose per bot out.
+
+Per detection: tower name from the frame id, bot from the tag, checks (stamp age by
+full stamps, finite transform, non-zero quaternion, tag in front of the camera), a
+duplicate check (a lab, or our apriltag_processor, may publish one image's detection
+both as AprilTagExtended and in the tower's AprilTagDetectionArray: the copy must not
+cost CPU twice nor weigh twice in the fusion), the bot's floor pose by the full chain
+(tag position from the ray-plane intersection or PnP) or the 2019 recipe (bot_pose),
+a plausibility check (a roof tag tilted far from level is an AprilTag orientation flip
+or a wrong convention), the tower's offset if it was calibrated, then fusion with the
+other towers (fusion). Tower poses come from several sources, best first: TF, the
+watchtower config file, and /cslam_markers (a full camera pose when the marker carries
+one; a yaw-only marker is taken as a camera looking straight down, which is what the
+2019 recipe implicitly assumed).
+"""
+import collections
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from city_rescue.localization.bot_pose import (
+    APRILTAG_ROS_TO_LIBRARY, RayPlaneGuard, TagMount, full_chain_pose, legacy_pose,
+    straight_down_camera)
+from city_rescue.localization.fusion import Fusion, FusionParams, TowerEstimate
+from city_rescue.common.naming import tower_name
+from city_rescue.localization.offset_calibration import OffsetMeasurement, OffsetStore
+from city_rescue.common.pose_math import (
+    make_transform, quaternion_to_matrix, transform_from_translation_quaternion, yaw_of)
+from city_rescue.localization.tag_mapping import TagMapping
+
+MODES = ("full_chain", "legacy")
+POSE_SOURCES = ("tf", "config", "cslam")
+TAG_FRAMES = ("apriltag", "apriltag_ros")
+TAG_POSITIONS = ("ray_plane", "pnp")
+# Rejections that mean the input itself is wrong: worth a warning. Others are normal
+# operation (an uncalibrated legacy tower, a late frame, an outlier) and only counted.
+MALFORMED = ("unknown_tower", "unknown_tag", "bad_transform", "zero_quaternion",
+             "no_tower_pose", "stale", "future", "implausible")
+
+
+# A tag corner error of sigma turns a 0.065 m tag by about sigma / (half its edge).
+HEADING_LEVER = 0.0325
+
+
+def heading_sigma(position_sigma):
+    """1-sigma heading uncertainty (rad) that goes with a position sigma (m)."""
+    return position_sigma / HEADING_LEVER
+
+
+class InputRejected(Exception):
+    """A detection that was dropped; `reason` is a short key, the message says why."""
+
+    def __init__(self, reason, detail):
+        super().__init__(detail)
+        self.reason = reason
+
+
+@dataclass(frozen=True)
+class LocalizerParams:
+    mode: str = "full_chain"
+    tag_ttl: float = 2.0              # s: older detections (image stamp vs now) are dropped
+    max_future: float = 0.5           # s: stamps this far ahead of now are dropped
+    mount: TagMount = TagMount()
+    upright: bool = True              # bots stand on the floor (see bot_pose)
+    tag_frame: str = "apriltag"       # tag frame convention of the detections
+    tag_position: str = "ray_plane"   # upright full chain: ray-plane intersection or PnP
+    ray_plane_min_angle_deg: float = 5.0  # rays flatter than this to the floor: PnP
+    ray_plane_max_shift: float = 0.30     # m: intersections farther from PnP's: PnP
+    pose_sources: tuple = POSE_SOURCES
+    sigma_at_1m: float = 0.01         # m: position sigma of a clean detection 1 m away
+    pose_error_gain: float = 10.0     # m^2 of variance per unit of AprilTag pose_error
+    planar_tower_sigma_factor: float = 3.0  # towers known only by a yaw-only cslam pose
+    cslam_tower_height: float = 0.6   # m: optical centre height when a cslam marker has z = 0
+    max_height_error: float = 0.10    # m: |footprint z| beyond this means wrong input
+    max_tilt_deg: float = 45.0        # tag normal this far from vertical means wrong input
+    fusion: FusionParams = FusionParams()
+
+    def __post_init__(self):
+        if self.mode not in MODES:
+            raise ValueError("mode must be one of %s, got %r" % (MODES, self.mode))
+        if self.tag_frame not in TAG_FRAMES:
+            raise ValueError("tag_frame must be one of %s, got %r" % (TAG_FRAMES, self.tag_frame))
+        if self.tag_position not in TAG_POSITIONS:
+            raise ValueError("tag_position must be one of %s, got %r"
+                             % (TAG_POSITIONS, self.tag_position))
+        if not (0.0 <= self.ray_plane_min_angle_deg < 90.0 and self.ray_plane_max_shift > 0.0):
+            raise ValueError("ray_plane_min_angle_deg must be in [0, 90) and "
+                             "ray_plane_max_shift > 0, got %r and %r"
+                             % (self.ray_plane_min_angle_deg, self.ray_plane_max_shift))
+        unknown = [s for s in self.pose_sources if s not in POSE_SOURCES]
+        if unknown or not self.pose_sources:
+            raise ValueError("pose_sources must be a non-empty list of %s, got %r"
+                             % (POSE_SOURCES, list(self.pose_sources)))
+
+
+class RecentDetections:
+    """The (tower, image stamp, tag) keys seen within `window` seconds, oldest first.
+
+    Bounded memory: keys whose stamp is older than now - window are forgotten (a copy
+    that late is stale anyway), and at most `capacity` keys are kept. A clock that goes
+    back (a looped bag, a restarted simulation) forgets everything: the same stamps
+    are then new images.
+    """
+
+    def __init__(self, window, capacity=100000):
+        self.window = window
+        self.capacity = capacity
+        self._stamps = collections.OrderedDict()   # key -> image stamp, in arrival order
+        self._now = -math.inf
+
+    def __len__(self):
+        return len(self._stamps)
+
+    def seen_before(self, key, stamp, now):
+        """Whether `key` was seen within the window; remembers it if not."""
+        if now < self._now:
+            self._stamps.clear()
+        self._now = now
+        oldest = now - self.window
+        while self._stamps and (len(self._stamps) >= self.capacity
+                                or next(iter(self._stamps.values())) < oldest):
+            self._stamps.popitem(last=False)
+        if key in self._stamps:
+            return True
+        self._stamps[key] = stamp
+        return False
+
+
+@dataclass(frozen=True)
+class TowerPose:
+    map_from_camera: np.ndarray = field(compare=False)
+    source: str                       # tf, config or cslam
+    planar: tuple                     # (x, y, psi): the 2019 planar pose, psi = image-right heading
+    six_dof: bool = True              # False: only x, y, psi are known (yaw-only cslam marker)
+
+
+@dataclass(frozen=True)
+class Result:
+    """Outcome of one detection: the tower's own estimate and the fused output (or None)."""
+
+    estimate: TowerEstimate
+    fused: object            # FusedEstimate or None
+    dropped: str = None      # reason when fused is None
+
+
+class Localizer:
+    def __init__(self, params=LocalizerParams(), tag_mapping=None, offsets=None):
+        self.params = params
+        self.tag_mapping = tag_mapping or TagMapping()
+        self.offsets = offsets or OffsetStore()
+        self.fusion = Fusion(params.fusion)
+        self.measurement = None
+        self.recent = RecentDetections(params.tag_ttl)
+        self._ray_plane = RayPlaneGuard(params.ray_plane_min_angle_deg,
+                                        params.ray_plane_max_shift)
+        self._poses = {}          # tower -> {source: TowerPose}
+        self._tag_from_base = params.mount.tag_from_base
+
+    # ------------------------------------------------------------------ tower poses
+
+    def set_tower_pose(self, tower, source, map_from_camera):
+        """A 6-DoF tower pose (source 'tf' or 'config'): map <- camera_optical."""
+        transform = np.asarray(map_from_camera, dtype=float)
+        planar = (transform[0, 3], transform[1, 3], yaw_of(transform[:3, :3]))
+        self._poses.setdefault(tower, {})[source] = TowerPose(transform, source, planar)
+
+    def set_planar_tower_pose(self, tower, x, y, z, psi):
+        """A yaw-only tower pose (psi = heading of image right), as 2019 cslam gave it."""
+        height = z if z > 0.0 else self.params.cslam_tower_height
+        transform = straight_down_camera(x, y, height, psi)
+        self._poses.setdefault(tower, {})["cslam"] = TowerPose(transform, "cslam", (x, y, psi),
+                                                               six_dof=False)
+
+    def set_cslam_tower_pose(self, tower, position, quaternion):
+        """A tower marker of /cslam_markers; raises ValueError on a malformed orientation.
+
+        A marker whose orientation is a camera looking down (optical axis at least 10 deg
+        below the horizon) is a full camera pose; anything else (the 2019 yaw-only
+        markers) gives only the planar pose.
+        """
+        position = np.asarray(position, dtype=float)
+        if position.shape != (3,) or not np.all(np.isfinite(position)):
+            raise ValueError("tower position is not 3 finite numbers")
+        rotation = quaternion_to_matrix(quaternion)
+        if rotation[2, 2] < -math.sin(math.radians(10.0)):
+            self.set_tower_pose(tower, "cslam", make_transform(rotation, position))
+        else:
+            self.set_planar_tower_pose(tower, position[0], position[1], position[2],
+                                       yaw_of(rotation))
+
+    def forget_tower_pose(self, tower, source):
+        self._poses.get(tower, {}).pop(source, None)
+
+    def tower_pose(self, tower):
+        """The best known pose of a tower, or None."""
+        known = self._poses.get(tower, {})
+        for source in self.params.pose_sources:
+            if source in known:
+                return known[source]
+        return None
+
+    def known_towers(self):
+        return sorted(t for t in self._poses if self.tower_pose(t) is not None)
+
+    def is_calibrated(self, tower):
+        return self.offsets.get(self.params.mode, tower) is not None
+
+    def publishes(self, tower):
+        """Legacy mode: only calibrated towers (2019). Full chain: every tower with a pose."""
+        if self.tower_pose(tower) is None:
+            return False
+        return self.params.mode == "full_chain" or self.is_calibrated(tower)
+
+    # ------------------------------------------------------------------ detections
+
+    def process(self, frame_id, tag_id, stamp, translation, quaternion, pose_error, now):
+        """One detection; returns a Result or raises InputRejected."""
+        tower = tower_name(frame_id)
+        if tower is None:
+            raise InputRejected("unknown_tower", "frame id %r names no watchtower" % (frame_id,))
+        bot = self.tag_mapping.bot_for(tag_id)
+        if bot is None:
+            raise InputRejected("unknown_tag", "tag %s from %s is not a bot tag (%s)"
+                                % (tag_id, tower, self.tag_mapping.source))
+        if not math.isfinite(stamp):
+            raise InputRejected("bad_transform", "non-finite stamp from %s" % tower)
+        age = now - stamp
+        if age > self.params.tag_ttl:
+            raise InputRejected("stale", "tag %d from %s is %.2f s old (tag_ttl %.2f s)"
+                                % (tag_id, tower, age, self.params.tag_ttl))
+        if -age > self.params.max_future:
+            raise InputRejected("future", "tag %d from %s is stamped %.2f s in the future"
+                                % (tag_id, tower, -age))
+        if np.all(np.isfinite(quaternion)) and np.linalg.norm(quaternion) < 1e-6:
+            raise InputRejected("zero_quaternion", "tag %d from %s has a zero quaternion"
+                                % (tag_id, tower))
+        try:
+            camera_from_tag = transform_from_translation_quaternion(translation, quaternion)
+        except ValueError as error:
+            raise InputRejected("bad_transform", "tag %d from %s: %s" % (tag_id, tower, error))
+        if camera_from_tag[2, 3] <= 0.0:
+            raise InputRejected("bad_transform", "tag %d from %s is behind the camera (z = %.3f)"
+                                % (tag_id, tower, camera_from_tag[2, 3]))
+        if self.recent.seen_before((tower, stamp, tag_id), stamp, now):
+            raise InputRejected("duplicate", "tag %d from %s at %.3f was already processed"
+                                % (tag_id, tower, stamp))
+        if self.params.tag_frame == "apriltag_ros":
+            camera_from_tag = camera_from_tag @ APRILTAG_ROS_TO_LIBRARY
+        pose = self.tower_pose(tower)
+        if pose is None:
+            raise InputRejected("no_tower_pose", "no pose known for %s (sources: %s)"
+                                % (tower, ", ".join(self.params.pose_sources)))
+        floor = self._floor_pose(tower, pose, camera_from_tag)
+        distance = float(np.linalg.norm(camera_from_tag[:3, 3]))
+        estimate = TowerEstimate(bot, tower, stamp, floor.x, floor.y, floor.heading,
+                                 self._sigma(pose, distance, pose_error))
+        if self.measurement is not None and (tower, bot) == (self.measurement.tower,
+                                                             self.measurement.bot):
+            self.measurement.add_estimate(stamp, estimate.x, estimate.y, estimate.heading)
+        if not self.publishes(tower):
+            return Result(estimate, None, "uncalibrated")
+        offset = self.offsets.get(self.params.mode, tower)
+        if offset is not None:
+            x, y, heading = offset.apply(estimate.x, estimate.y, estimate.heading)
+            estimate = TowerEstimate(bot, tower, stamp, x, y, heading, estimate.sigma)
+        fused, reason = self.fusion.add(estimate)
+        return Result(estimate, fused, reason)
+
+    def _floor_pose(self, tower, pose, camera_from_tag):
+        if self.params.mode == "legacy":
+            return legacy_pose(*pose.planar, camera_from_tag, math.radians(self.params.mount.yaw_deg))
+        # A yaw-only cslam tower's stand-in camera has a guessed height: its rays mean nothing.
+        ray_plane = (self._ray_plane if self.params.tag_position == "ray_plane" and pose.six_dof
+                     else None)
+        floor = full_chain_pose(pose.map_from_camera, camera_from_tag, self.params.mount,
+                                self.params.upright, ray_plane)
+        if floor.tilt > math.radians(self.params.max_tilt_deg):
+            raise InputRejected("implausible", "%s sees a bot tag tilted %.0f deg from level: "
+                                "wrong tag frame convention or tower pose?"
+                                % (tower, math.degrees(floor.tilt)))
+        if pose.six_dof and abs(floor.z) > self.params.max_height_error:
+            raise InputRejected("implausible", "%s puts a bot footprint %.2f m off the floor: "
+                                "wrong tower pose or tag mount?" % (tower, floor.z))
+        return floor
+
+    def _sigma(self, pose, distance, pose_error):
+        variance = (self.params.sigma_at_1m * distance) ** 2
+        if math.isfinite(pose_error) and pose_error > 0.0:
+            variance += self.params.pose_error_gain * pose_error
+        sigma = math.sqrt(variance) if variance > 0.0 else 1e-4
+        return sigma * (1.0 if pose.six_dof else self.params.planar_tower_sigma_factor)
+
+    # ------------------------------------------------------------------ offset calibration
+
+    def start_measurement(self, tower, bot, match_window=0.25):
+        self.measurement = OffsetMeasurement(tower, bot, match_window)
+
+    def add_reference(self, bot, stamp, x, y, heading):
+        """A cslam pose of a bot; feeds the running measurement when it is that bot."""
+        if self.measurement is not None and bot == self.measurement.bot:
+            return self.measurement.add_reference(stamp, x, y, heading)
+        return False
+
+    def commit_measurement(self):
+        """Store the running measurement's offset (None when it had no pair) and stop it."""
+        measurement, self.measurement = self.measurement, None
+        if measurement is None:
+            return None
+        offset = measurement.offset()
+        if offset is not None:
+            self.offsets.set(self.params.mode, measurement.tower, offset)
+        return offset

@@ -1,0 +1,1 @@
+"""Monitoring: rviz markers, map pictures, screenshots, status table, record/replay planning, decision log."""

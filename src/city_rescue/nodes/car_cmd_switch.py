@@ -1,0 +1,77 @@
+"""car_cmd_switch_node: forwards the car command of the source selected by the FSM mode on
+~cmd, with City Rescue's stop-on-recovery-entry, recovery watchdog and unmapped-state stop."""
+import sys
+import threading
+
+import rospy
+
+from city_rescue.duckiebot.car_cmd_switch import CarCmdSwitch, SwitchConfigError, parse_config
+from city_rescue.msg import FSMState, Twist2DStamped
+
+CONFIG_KEYS = ("mode_topic", "source_topics", "mappings")
+WATCHDOG_CHECKS_PER_TIMEOUT = 10   # the zero comes at most timeout * 1.1 after the last command
+
+
+class CarCmdSwitchNode:
+    def __init__(self, switch):
+        self.switch = switch
+        self.lock = threading.Lock()
+        self.cmd_pub = rospy.Publisher("~cmd", Twist2DStamped, queue_size=1)
+        self.subscribers = [rospy.Subscriber(topic, Twist2DStamped, self.on_command, callback_args=name,
+                                             queue_size=1)
+                            for name, topic in switch.config.source_topics.items()]
+        self.subscribers.append(rospy.Subscriber(switch.config.mode_topic, FSMState, self.on_mode, queue_size=1))
+        if switch.recovery_timeout > 0:
+            self.timer = rospy.Timer(rospy.Duration(switch.recovery_timeout / WATCHDOG_CHECKS_PER_TIMEOUT),
+                                     self.on_watchdog)
+
+    def publish_zero(self, why):
+        cmd = Twist2DStamped(v=0.0, omega=0.0)
+        cmd.header.stamp = rospy.Time.now()
+        self.cmd_pub.publish(cmd)
+        rospy.logdebug("car_cmd_switch: zero command (%s)", why)
+
+    def on_mode(self, msg):
+        with self.lock:
+            result = self.switch.on_mode(msg.state, rospy.Time.now().to_sec())
+            if result.warning:
+                rospy.logwarn("car_cmd_switch: %s", result.warning)
+            else:
+                rospy.loginfo("car_cmd_switch: %s -> source %s", msg.state, self.switch.source)
+            if result.publish_zero:
+                self.publish_zero("entered %s" % msg.state)
+
+    def on_command(self, msg, source):
+        with self.lock:
+            moving = msg.v != 0.0 or msg.omega != 0.0
+            if self.switch.on_command(source, rospy.Time.now().to_sec(), moving):
+                self.cmd_pub.publish(msg)
+
+    def on_watchdog(self, _event):
+        with self.lock:
+            if self.switch.watchdog(rospy.Time.now().to_sec()):
+                if self.switch.watchdog_stopped_motion:
+                    rospy.logwarn_throttle(5.0, "car_cmd_switch: no recovery command for %.2f s in "
+                                           "LANE_RECOVERY while moving: stopping the bot"
+                                           % self.switch.recovery_timeout)
+                self.publish_zero("recovery source silent")
+
+
+def main():
+    rospy.init_node("car_cmd_switch_node")
+    source = rospy.get_param("~config_file", "private params of %s" % rospy.get_name())
+    params = {key: rospy.get_param("~" + key) for key in CONFIG_KEYS if rospy.has_param("~" + key)}
+    try:
+        config = parse_config(params, source)
+        recovery_timeout = float(rospy.get_param("~recovery_timeout", 0.5))
+    except (SwitchConfigError, TypeError, ValueError) as err:
+        rospy.logfatal("car_cmd_switch: refusing to start: %s", err)
+        sys.exit(1)
+    switch = CarCmdSwitch(config,
+                          stop_on_recovery_entry=bool(rospy.get_param("~stop_on_recovery_entry", True)),
+                          recovery_timeout=recovery_timeout,
+                          stop_on_unmapped=bool(rospy.get_param("~stop_on_unmapped", True)))
+    CarCmdSwitchNode(switch)
+    rospy.loginfo("car_cmd_switch: started, sources %s, recovery timeout %.2f s",
+                  ", ".join(sorted(config.source_topics)), recovery_timeout)
+    rospy.spin()

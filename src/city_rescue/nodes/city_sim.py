@@ -1,0 +1,297 @@
+"""city_sim: the simulated lab, one process for every bot, and the source of /clock.
+
+It plays each bot's hardware (wheels_driver_node/wheels_cmd in) and perception and
+indefinite-navigation helpers (lane_controller_node/car_cmd and the FSM events out),
+while the real fsm_node, car_cmd_switch_node and kinematics_node close the loop.
+Being the clock, it must pace itself on the WALL clock (time.monotonic, time.sleep):
+its own ROS time is the simulated time it publishes.
+"""
+import math
+import threading
+import time
+
+import rospy
+from geometry_msgs.msg import Point
+from rosgraph_msgs.msg import Clock
+from visualization_msgs.msg import Marker, MarkerArray
+
+from city_rescue.msg import (BoolStamped, FSMState, SimBotTruth, SimGroundTruth, Twist2DStamped,
+                             WheelsCmdStamped)
+from city_rescue.common.naming import bot_number, veh_name
+from city_rescue.sim.bot import BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
+from city_rescue.sim.intersection import AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO
+from city_rescue.sim.lane_graph import LaneGraph, PHYSICAL_LANE_OFFSET
+from city_rescue.sim.world import World, parse_bots, world_params_from_config
+from city_rescue.srv import InjectFault, InjectFaultResponse, SetFSMState
+
+EVENT_TOPICS = {
+    AT_STOP_LINE: "stop_line_filter_node/at_stop_line",
+    INTERSECTION_GO: "coordinator_node/intersection_go",
+    INTERSECTION_DONE: "intersection_navigation_node/intersection_done",
+}
+COLOURS = {"normal": (0.1, 0.8, 0.2), "fault": (1.0, 0.55, 0.0), "collision": (0.9, 0.1, 0.1),
+           "hidden": (0.5, 0.5, 0.5)}
+
+
+class CitySim:
+    def __init__(self):
+        if not rospy.has_param("~map"):
+            raise ValueError("~map is not set (path of a gd1 map file)")
+        map_path = rospy.get_param("~map")
+        self.rtf = float(rospy.get_param("~rtf", 1.0))
+        self.dt = 1.0 / float(rospy.get_param("~physics_rate", 50.0))
+        self.control_every = max(1, int(round(float(rospy.get_param("~physics_rate", 50.0))
+                                              / float(rospy.get_param("~control_rate", 25.0)))))
+        self.truth_every = max(1, int(round(1.0 / (self.dt * float(rospy.get_param("~ground_truth_rate", 20.0))))))
+        self.marker_every = max(1, int(round(1.0 / (self.dt * float(rospy.get_param("~marker_rate", 5.0))))))
+        self.duration = float(rospy.get_param("~duration", 0.0))
+        self.bot_nodes = bool(rospy.get_param("~bot_nodes", True))
+        self.lockstep = bool(rospy.get_param("~lockstep", True))
+        self.lockstep_timeout = float(rospy.get_param("~lockstep_timeout", 0.2))
+        self.wait_for_bots = float(rospy.get_param("~wait_for_bots", 30.0))
+        config = rospy.get_param("~world", {})
+        config["internal_bot_side"] = not self.bot_nodes
+        params = world_params_from_config(config, "~world")
+        graph = LaneGraph.from_yaml(map_path, float(rospy.get_param("~lane_offset", PHYSICAL_LANE_OFFSET)))
+        self.world = World(graph, params, seed=int(rospy.get_param("~seed", 0)),
+                           start_time=float(rospy.get_param("~start_time", 100.0)))
+        numbers = parse_bots(rospy.get_param("~bots", 3))
+        start_poses = rospy.get_param("~start_poses", {}) or {}
+        placed = []
+        for key, pose in start_poses.items():
+            number = int(key) if str(key).isdigit() else bot_number(str(key))
+            if number not in numbers or len(pose) != 3:
+                raise ValueError("~start_poses: %r must be one of ~bots with [x, y, heading_deg]" % key)
+            self.world.add_bot(number, float(pose[0]), float(pose[1]), math.radians(float(pose[2])))
+            placed.append(number)
+        self.world.place_bots([n for n in numbers if n not in placed])
+        self.map_path = map_path
+
+        self.lock = threading.Lock()
+        self.answered = threading.Condition(self.lock)
+        self.wheels_stamp = {n: -1.0 for n in numbers}   # stamp of the last wheels_cmd per bot
+        self.responsive = {n: False for n in numbers}    # has answered a car_cmd (lockstep waits on it)
+        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        self.truth_pub = rospy.Publisher("/sim/ground_truth", SimGroundTruth, queue_size=5)
+        self.marker_pub = rospy.Publisher("/sim/markers", MarkerArray, queue_size=2)
+        self.cmd_pubs, self.event_pubs = {}, {}
+        for n in numbers:
+            veh = veh_name(n)
+            self.cmd_pubs[n] = rospy.Publisher("/%s/lane_controller_node/car_cmd" % veh, Twist2DStamped,
+                                               queue_size=5)
+            self.event_pubs[n] = {e: rospy.Publisher("/%s/%s" % (veh, t), BoolStamped, queue_size=5)
+                                  for e, t in EVENT_TOPICS.items()}
+            if self.bot_nodes:
+                rospy.Subscriber("/%s/wheels_driver_node/wheels_cmd" % veh, WheelsCmdStamped,
+                                 self.on_wheels, callback_args=n, queue_size=5, tcp_nodelay=True)
+                rospy.Subscriber("/%s/fsm_node/mode" % veh, FSMState, self.on_mode, callback_args=n,
+                                 queue_size=5)
+        rospy.Service("/sim/inject_fault", InjectFault, self.on_inject)
+        self._logged_faults = self._logged_collisions = 0
+        if self.bot_nodes and rospy.get_param("~start_lane_following", True):
+            for n in numbers:
+                threading.Thread(target=self.start_lane_following, args=(n,), daemon=True).start()
+        rospy.loginfo("city_sim: %d bots %s on %s, seed %d, rtf %s, %s bot side", len(numbers),
+                      [veh_name(n) for n in numbers], map_path, self.world.seed,
+                      self.rtf if self.rtf > 0 else "max", "ROS" if self.bot_nodes else "internal")
+
+    # ---- inputs ------------------------------------------------------------------------
+    def on_wheels(self, msg, number):
+        if not (math.isfinite(msg.vel_left) and math.isfinite(msg.vel_right)):
+            rospy.logwarn_throttle(5.0, "city_sim: non-finite wheels_cmd for %s dropped" % veh_name(number))
+            return
+        with self.answered:
+            self.world.set_wheels(number, msg.vel_left, msg.vel_right)
+            self.wheels_stamp[number] = max(self.wheels_stamp[number], msg.header.stamp.to_sec())
+            self.responsive[number] = True
+            self.answered.notify_all()
+
+    def on_mode(self, msg, number):
+        with self.lock:
+            self.world.set_fsm_state(number, msg.state)
+
+    def on_inject(self, request):
+        number = int(request.bot) if request.bot.isdigit() else bot_number(request.bot)
+        other = None
+        if request.other_bot:
+            other = int(request.other_bot) if request.other_bot.isdigit() else bot_number(request.other_bot)
+            if other is None:
+                return InjectFaultResponse(False, "other_bot %r is not a bot name" % request.other_bot)
+        if number is None:
+            return InjectFaultResponse(False, "bot %r is not a bot name" % request.bot)
+        with self.lock:
+            success, message = self.world.inject_fault(request.kind, number, other)
+        (rospy.loginfo if success else rospy.logwarn)("city_sim: inject %s: %s", request.kind, message)
+        return InjectFaultResponse(success, message)
+
+    def start_lane_following(self, number):
+        """The FSM starts in NORMAL_JOYSTICK_CONTROL: force LANE_FOLLOWING once through ~set_state."""
+        name = "/%s/fsm_node/set_state" % veh_name(number)
+        while not rospy.is_shutdown():
+            try:
+                rospy.wait_for_service(name, timeout=1.0)
+                rospy.ServiceProxy(name, SetFSMState)("LANE_FOLLOWING")
+                rospy.loginfo("city_sim: %s set to LANE_FOLLOWING", veh_name(number))
+                return
+            except (rospy.ROSException, rospy.ServiceException):
+                continue
+
+    # ---- loop --------------------------------------------------------------------------
+    def hold_clock_until_bots_ready(self):
+        """Keep time still (but ticking out /clock) until every bot's FSM is in LANE_FOLLOWING,
+        so a fast run does not race ahead of bot-side nodes that are still starting."""
+        deadline, waiting = time.monotonic() + self.wait_for_bots, []
+        while not rospy.is_shutdown() and time.monotonic() < deadline:
+            self.publish_clock()
+            with self.lock:
+                waiting = [b.veh for b in self.world.bots.values() if b.fsm_state != "LANE_FOLLOWING"]
+            if not waiting:
+                rospy.loginfo("city_sim: every bot is in LANE_FOLLOWING, time runs")
+                return
+            time.sleep(0.05)
+        rospy.logwarn("city_sim: starting although %s did not reach LANE_FOLLOWING within %.0f s",
+                      waiting, self.wait_for_bots)
+
+    def run(self):
+        if self.bot_nodes and self.wait_for_bots > 0.0:
+            self.hold_clock_until_bots_ready()
+        wall_start, sim_start, steps = time.monotonic(), self.world.now, 0
+        self.publish_clock()
+        while not rospy.is_shutdown():
+            with self.lock:
+                self.world.step(self.dt)
+                steps += 1
+                outputs = self.world.control(self.dt * self.control_every) if steps % self.control_every == 0 else []
+                stamp = rospy.Time.from_sec(self.world.now)
+            self.publish_clock()
+            sent = self.publish_control(outputs, stamp)
+            if steps % self.truth_every == 0:
+                self.publish_truth(stamp)
+            if steps % self.marker_every == 0:
+                self.publish_markers(stamp, with_lanes=steps % (self.marker_every * 10) == self.marker_every)
+            self.log_news()
+            if self.lockstep and sent:
+                self.wait_for_wheels(sent, stamp.to_sec())
+            elapsed = self.world.now - sim_start
+            if self.rtf > 0.0:
+                delay = wall_start + elapsed / self.rtf - time.monotonic()
+                if delay > 0.0:
+                    time.sleep(delay)
+            if self.duration > 0.0 and elapsed >= self.duration - 1e-9:
+                wall = time.monotonic() - wall_start
+                rospy.loginfo("city_sim: %.1f sim s in %.2f wall s: %.2f sim s per wall s with %d bots",
+                              elapsed, wall, elapsed / max(wall, 1e-9), len(self.world.bots))
+                rospy.signal_shutdown("duration reached")
+
+    def wait_for_wheels(self, sent, stamp):
+        """Lockstep: let the bot-side nodes answer this car_cmd before time runs on."""
+        deadline = time.monotonic() + self.lockstep_timeout
+        with self.answered:
+            while True:
+                waiting = [n for n in sent if self.responsive[n] and self.wheels_stamp[n] < stamp - 1e-6]
+                remaining = deadline - time.monotonic()
+                if not waiting:
+                    return
+                if remaining <= 0.0:
+                    for n in waiting:
+                        self.responsive[n] = False   # until its next wheels_cmd
+                    return
+                self.answered.wait(remaining)
+
+    # ---- outputs -----------------------------------------------------------------------
+    def publish_clock(self):
+        self.clock_pub.publish(Clock(clock=rospy.Time.from_sec(self.world.now)))
+
+    def publish_control(self, outputs, stamp):
+        sent = []
+        for out in outputs:
+            for event in out.events:
+                msg = BoolStamped(data=True)
+                msg.header.stamp = stamp
+                self.event_pubs[out.bot_number][event].publish(msg)
+                rospy.logdebug("city_sim: %s %s", veh_name(out.bot_number), event)
+            if out.car_cmd is not None:
+                cmd = Twist2DStamped(v=out.car_cmd[0], omega=out.car_cmd[1])
+                cmd.header.stamp = stamp
+                self.cmd_pubs[out.bot_number].publish(cmd)
+                sent.append(out.bot_number)
+        return sent
+
+    def publish_truth(self, stamp):
+        with self.lock:
+            truths = self.world.truths()
+        msg = SimGroundTruth()
+        msg.header.stamp, msg.header.frame_id = stamp, "map"
+        for t in truths:
+            bot = SimBotTruth(veh=t.veh, bot_number=t.bot_number, x=t.x, y=t.y, theta=t.theta, v=t.v,
+                              omega=t.omega, tile_i=t.tile_i, tile_j=t.tile_j, tile_kind=t.tile_kind,
+                              on_road=t.on_road, lane_error=t.lane_error, in_lane=t.in_lane,
+                              in_collision=t.in_collision, fsm_state=t.fsm_state, fault=t.fault)
+            if t.fault:
+                bot.fault_since = rospy.Time.from_sec(t.fault_since)
+            msg.bots.append(bot)
+        self.truth_pub.publish(msg)
+        self.last_truths = truths
+
+    def publish_markers(self, stamp, with_lanes):
+        truths = getattr(self, "last_truths", None) or self.world.truths()
+        markers = MarkerArray()
+        for t in truths:
+            state = ("hidden" if t.fault == "hide" else "collision" if t.in_collision
+                     else "fault" if t.fault else "normal")
+            r, g, b = COLOURS[state]
+            c, s = math.cos(t.theta), math.sin(t.theta)
+            box = self._marker(stamp, "sim_bots", t.bot_number, Marker.CUBE, (r, g, b, 0.8))
+            box.pose.position.x = t.x - BOX_CENTRE_BEHIND_AXIS * c
+            box.pose.position.y = t.y - BOX_CENTRE_BEHIND_AXIS * s
+            box.pose.position.z = 0.05
+            box.pose.orientation.z, box.pose.orientation.w = math.sin(t.theta / 2.0), math.cos(t.theta / 2.0)
+            box.scale.x, box.scale.y, box.scale.z = BOT_LENGTH, BOT_WIDTH, 0.1
+            arrow = self._marker(stamp, "sim_heading", t.bot_number, Marker.ARROW, (0.1, 0.1, 0.9, 1.0))
+            arrow.points = [Point(t.x, t.y, 0.11), Point(t.x + 0.15 * c, t.y + 0.15 * s, 0.11)]
+            arrow.scale.x, arrow.scale.y, arrow.scale.z = 0.02, 0.04, 0.04
+            label = self._marker(stamp, "sim_labels", t.bot_number, Marker.TEXT_VIEW_FACING, (1, 1, 1, 1))
+            label.pose.position.x, label.pose.position.y, label.pose.position.z = t.x, t.y, 0.2
+            label.pose.orientation.w = 1.0
+            label.scale.z = 0.08
+            label.text = "%s %s" % (t.veh, t.fault)
+            markers.markers += [box, arrow, label]
+        if with_lanes:
+            lanes = self._marker(stamp, "sim_lanes", 0, Marker.LINE_LIST, (0.9, 0.9, 0.2, 0.6))
+            lanes.pose.orientation.w = 1.0
+            lanes.scale.x = 0.01
+            for seg in self.world.graph.segments:
+                pts = [seg.point_at(seg.length * k / 8.0) for k in range(9)]
+                for a, b in zip(pts, pts[1:]):
+                    lanes.points += [Point(a[0], a[1], 0.0), Point(b[0], b[1], 0.0)]
+            markers.markers.append(lanes)
+        self.marker_pub.publish(markers)
+
+    @staticmethod
+    def _marker(stamp, ns, marker_id, kind, rgba):
+        marker = Marker(ns=ns, id=marker_id, type=kind, action=Marker.ADD)
+        marker.header.stamp, marker.header.frame_id = stamp, "map"
+        marker.color.r, marker.color.g, marker.color.b, marker.color.a = rgba
+        marker.lifetime = rospy.Duration(0)
+        return marker
+
+    def log_news(self):
+        with self.lock:
+            faults = self.world.fault_log[self._logged_faults:]
+            collisions = self.world.collisions[self._logged_collisions:]
+            self._logged_faults += len(faults)
+            self._logged_collisions += len(collisions)
+        for when, number, kind, detail in faults:
+            rospy.loginfo("city_sim: t=%.2f %s fault %s %s", when, veh_name(number), kind, detail)
+        for when, a, b in collisions:
+            rospy.loginfo("city_sim: t=%.2f collision %s / %s", when, veh_name(a), veh_name(b))
+
+
+def main():
+    rospy.init_node("city_sim")
+    try:
+        sim = CitySim()
+    except (ValueError, KeyError) as err:
+        rospy.logfatal("city_sim: bad configuration: %s", err)
+        raise SystemExit(1)
+    sim.run()

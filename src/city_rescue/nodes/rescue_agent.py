@@ -1,0 +1,120 @@
+"""rescue_agent_node (/rescue/rescue_agents/rescue_agent_N): drives one distressed bot back
+into its lane (report §III-E) while the rescue centre says it is in rescue.
+
+Input: /<veh>/autobot_info (BotStatus from the centre: pose, distress class, in_rescue).
+Outputs: /<veh>/lane_recovery_node/car_cmd (Twist2DStamped),
+/rescue/rescue_agents/<veh>/rescueDone and rescueStopped (BoolStamped, data True),
+/rescue/rescue_agents/<veh>/desired_pose (Pose2DStamped, map frame, theta rad; for rviz).
+Parameters (config/rescue_agent.yaml): ~bot_number, ~distressed_veh (default autobotNN),
+~map_file, ~tick_rate, ~rescue/* (loop timing, tolerances, safety), ~controller/* (Table I).
+The loop is city_rescue.rescue.rescue_agent_logic; every wait is on ROS time.
+"""
+import math
+import sys
+import threading
+
+import rospy
+from std_msgs.msg import Header
+
+from city_rescue.common import naming
+from city_rescue.common.city_map import CityMap, MapError
+from city_rescue.msg import BoolStamped, BotStatus, Pose2DStamped, Twist2DStamped
+from city_rescue.rescue.rescue_agent_logic import (DONE, BotView, RescueAgentLogic,
+                                            RescueAgentParams)
+from city_rescue.rescue.stuck_controller import StuckController, StuckControllerParams
+
+
+class RescueAgent:
+    def __init__(self, veh, logic, tick_rate):
+        self.veh = veh
+        self.logic = logic
+        self.lock = threading.Lock()
+        self.cmd_pub = rospy.Publisher("/%s/lane_recovery_node/car_cmd" % veh, Twist2DStamped,
+                                       queue_size=5)
+        self.done_pub = rospy.Publisher("%s/rescueDone" % veh, BoolStamped, queue_size=2)
+        self.stopped_pub = rospy.Publisher("%s/rescueStopped" % veh, BoolStamped, queue_size=2)
+        self.desired_pub = rospy.Publisher("%s/desired_pose" % veh, Pose2DStamped, queue_size=2,
+                                           latch=True)
+        self.published_desired = None
+        rospy.Subscriber("/%s/autobot_info" % veh, BotStatus, self.on_status, queue_size=5)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / tick_rate), self.on_tick)
+
+    def on_status(self, msg):
+        if msg.veh and msg.veh != self.veh:
+            rospy.logwarn_throttle(10.0, "rescue_agent %s: ignoring a status record of %s"
+                                   % (self.veh, msg.veh))
+            return
+        view = BotView(monitored=msg.monitored, in_rescue=msg.in_rescue,
+                       distress_class=msg.distress_class, rescue_since=msg.rescue_since.to_sec())
+        if msg.pose_valid:
+            view.pose = (msg.x, msg.y, msg.heading_deg)
+            view.pose_stamp = msg.header.stamp.to_sec()
+        with self.lock:
+            self.logic.update(view)
+
+    def on_tick(self, _event):
+        now = rospy.Time.now()
+        with self.lock:
+            step = self.logic.step(now.to_sec())
+        if step.note:
+            rospy.loginfo("rescue_agent %s: %s", self.veh, step.note)
+        if step.command is not None:
+            self.send(step.command, now)
+        self.publish_desired_pose(now)
+        if step.outcome is not None:
+            self.finish(step.outcome, now)
+
+    def send(self, command, stamp):
+        self.cmd_pub.publish(Twist2DStamped(header=Header(stamp=stamp), v=command[0],
+                                            omega=command[1]))
+
+    def publish_desired_pose(self, stamp):
+        desired = self.logic.desired_pose
+        if desired is None or desired == self.published_desired:
+            return
+        self.published_desired = desired
+        self.desired_pub.publish(Pose2DStamped(header=Header(stamp=stamp, frame_id="map"),
+                                               x=desired[0], y=desired[1],
+                                               theta=math.radians(desired[2])))
+
+    def finish(self, outcome, stamp):
+        """Clear the manual trigger (as 2019) before telling the centre, so it cannot re-fire."""
+        rospy.set_param("~trigger_rescue", False)
+        publisher = self.done_pub if outcome == DONE else self.stopped_pub
+        publisher.publish(BoolStamped(header=Header(stamp=stamp), data=True))
+        rospy.loginfo("rescue_agent %s: rescue %s, reported on %s", self.veh, outcome,
+                      publisher.resolved_name)
+
+    def shutdown(self):
+        if self.logic.active:
+            self.send((0.0, 0.0), rospy.Time.now())
+
+
+def load_config():
+    bot = int(rospy.get_param("~bot_number"))
+    veh = rospy.get_param("~distressed_veh", "") or naming.veh_name(bot)
+    map_file = rospy.get_param("~map_file")
+    city_map = CityMap.load(map_file)
+    params = RescueAgentParams.from_dict(rospy.get_param("~rescue", {}))
+    controller = StuckControllerParams.from_dict(rospy.get_param("~controller", {}))
+    tick_rate = float(rospy.get_param("~tick_rate", 20.0))
+    if not tick_rate > 0:
+        raise ValueError("~tick_rate must be > 0, got %r" % tick_rate)
+    return veh, city_map, map_file, params, controller, tick_rate
+
+
+def main():
+    rospy.init_node("rescue_agent")
+    try:
+        veh, city_map, map_file, params, controller, tick_rate = load_config()
+    except KeyError as err:
+        rospy.logfatal("rescue_agent: refusing to start: parameter %s is not set", err)
+        sys.exit(1)
+    except (ValueError, TypeError, MapError) as err:
+        rospy.logfatal("rescue_agent: refusing to start: %s", err)
+        sys.exit(1)
+    logic = RescueAgentLogic(city_map, params, StuckController(controller))
+    agent = RescueAgent(veh, logic, tick_rate)
+    rospy.on_shutdown(agent.shutdown)
+    rospy.loginfo("rescue_agent: ready for %s (map %s, %s, %s)", veh, map_file, params, controller)
+    rospy.spin()

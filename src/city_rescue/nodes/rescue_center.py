@@ -1,0 +1,348 @@
+"""rescue_center_node (/rescue/rescue_center): classifies every monitored bot on each pose
+and starts / ends rescues; keeps one rescue agent process per monitored bot alive.
+
+Inputs: /simple_loc_bots, /cslam_markers (fallback), /<veh>/fsm_mode,
+/rescue/rescue_agents/<veh>/rescueDone and rescueStopped; rosparams ~add_duckiebot,
+~remove_duckiebot and /rescue/rescue_agents/rescue_agent_N/trigger_rescue.
+Outputs: /<veh>/recovery_mode, /<veh>/distress_classification, /<veh>/autobot_info
+(latched), /rescue/status (latched); /<veh>/lane_recovery_node/car_cmd zero commands while
+a bot in rescue has no live agent. Parameters: config/rescue_center.yaml.
+Agents are started with roslaunch's Python API from the main thread, never from a callback.
+SIGINT/SIGTERM/SIGHUP shut the node down from a helper thread (see shutdown_on_signals).
+"""
+import math
+import signal
+import sys
+import threading
+
+import rospy
+from std_msgs.msg import Float64MultiArray, Header, String
+from visualization_msgs.msg import MarkerArray
+
+from city_rescue.rescue import agent_supervisor
+from city_rescue.common import naming
+from city_rescue.rescue.agent_supervisor import AgentSupervisor
+from city_rescue.common.city_map import CityMap, MapError
+from city_rescue.rescue.distress import DistressParams
+from city_rescue.msg import BoolStamped, BotStatus, BotStatusArray, FSMState, Twist2DStamped
+from city_rescue.rescue.rescue_monitor import CSLAM, SIMPLE_LOC, MonitoredSet, RescueMonitor
+
+AGENTS_NS = "/rescue/rescue_agents"
+NO_BOT = -1
+
+
+def agent_name(bot):
+    return "rescue_agent_%d" % bot
+
+
+def trigger_param(bot):
+    return "%s/%s/trigger_rescue" % (AGENTS_NS, agent_name(bot))
+
+
+class BotTopics:
+    """Per-bot publishers and subscribers, created when a bot is first seen. recovery_mode
+    and distress_classification are latched: a bot first seen in distress gets its rescue
+    published at once, before any subscriber had time to connect."""
+
+    def __init__(self, centre, bot, veh):
+        self.recovery_mode = rospy.Publisher("/%s/recovery_mode" % veh, BoolStamped, queue_size=2,
+                                             latch=True)
+        self.classification = rospy.Publisher("/%s/distress_classification" % veh, String,
+                                              queue_size=2, latch=True)
+        self.info = rospy.Publisher("/%s/autobot_info" % veh, BotStatus, queue_size=2, latch=True)
+        self.car_cmd = rospy.Publisher("/%s/lane_recovery_node/car_cmd" % veh, Twist2DStamped,
+                                       queue_size=2)
+        self.subscribers = [
+            rospy.Subscriber("/%s/fsm_mode" % veh, FSMState,
+                             lambda msg: centre.on_fsm_state(bot, msg), queue_size=5),
+            rospy.Subscriber("%s/%s/rescueDone" % (AGENTS_NS, veh), BoolStamped,
+                             lambda msg: centre.on_agent_report(bot, msg, done=True), queue_size=5),
+            rospy.Subscriber("%s/%s/rescueStopped" % (AGENTS_NS, veh), BoolStamped,
+                             lambda msg: centre.on_agent_report(bot, msg, done=False), queue_size=5),
+        ]
+
+
+class AgentLauncher:
+    """Starts rescue_agent_node processes through roslaunch's Python API."""
+
+    def __init__(self, agent_params, map_file, output):
+        import roslaunch
+        self.roslaunch = roslaunch
+        self.agent_params = agent_params
+        self.map_file = map_file
+        self.output = output
+        self.launch = roslaunch.scriptapi.ROSLaunch()
+        self.launch.start()
+        # roslaunch installs its signal handlers when it creates its first process (the first
+        # agent); install them now so that shutdown_on_signals, called after, replaces them.
+        roslaunch.pmon._init_signal_handlers()
+
+    def spawn(self, bot):
+        base = "%s/%s" % (AGENTS_NS, agent_name(bot))
+        for key, value in self.agent_params.items():
+            rospy.set_param("%s/%s" % (base, key), value)
+        rospy.set_param(base + "/map_file", self.map_file)
+        rospy.set_param(base + "/bot_number", bot)
+        rospy.set_param(base + "/distressed_veh", naming.veh_name(bot))
+        node = self.roslaunch.core.Node("city_rescue", "rescue_agent_node", name=agent_name(bot),
+                                        namespace=AGENTS_NS, output=self.output)
+        return self.launch.launch(node)
+
+    def stop(self):
+        """Stops every agent in parallel (roslaunch's process monitor), then its servers."""
+        self.launch.stop()
+
+
+def shutdown_on_signals():
+    """Replace the handlers of rospy and of roslaunch's process monitor (which chains to
+    rospy's). Both run rospy.signal_shutdown inside the handler, on the main thread: when the
+    signal lands while the main thread is in a parameter-server call (poll_params, 4 Hz), the
+    shutdown's unregistration waits for the master proxy's lock that very thread holds, and
+    the node hangs until SIGKILL. Shutting down from another thread lets that call finish."""
+    def on_signal(signum, _frame):
+        threading.Thread(target=rospy.signal_shutdown, args=("signal-%d" % signum,),
+                         daemon=True).start()
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, on_signal)
+
+
+class RescueCenter:
+    def __init__(self, city_map, monitor, supervisor):
+        self.map = city_map
+        self.monitor = monitor
+        self.supervisor = supervisor
+        self.lock = threading.RLock()
+        self.topics = {}
+        self.new_agents = []
+        self.status_pub = rospy.Publisher("/rescue/status", BotStatusArray, queue_size=2, latch=True)
+        self.status_dirty = True
+        rospy.Subscriber("/simple_loc_bots", Float64MultiArray, self.on_simple_loc, queue_size=200)
+        rospy.Subscriber("/cslam_markers", MarkerArray, self.on_cslam_markers, queue_size=2)
+
+    # ------------------------------------------------------------------ inputs
+
+    def on_simple_loc(self, msg):
+        data = msg.data
+        if len(data) != 6 or not all(math.isfinite(v) for v in data) or data[0] < 0 or \
+                data[0] != int(data[0]) or data[4] < 0 or data[5] < 0:
+            rospy.logwarn_throttle(5.0, "rescue_center: dropping /simple_loc_bots message %r "
+                                   "(expected [bot, x, y, heading_deg, secs, nsecs])" % (data,))
+            return
+        bot = int(data[0])
+        stamp = data[4] + data[5] * 1e-9
+        self.handle_pose(bot, data[1], data[2], data[3], stamp, SIMPLE_LOC)
+
+    def on_cslam_markers(self, msg):
+        for marker in msg.markers:
+            if marker.ns != "duckiebots":
+                continue
+            q = marker.pose.orientation
+            heading = math.degrees(math.atan2(2.0 * (q.w * q.z + q.x * q.y),
+                                              1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
+            stamp = marker.header.stamp.to_sec() or rospy.Time.now().to_sec()
+            if marker.id < 0 or not all(math.isfinite(v) for v in
+                                        (marker.pose.position.x, marker.pose.position.y, heading)):
+                rospy.logwarn_throttle(5.0, "rescue_center: dropping cslam marker id %d" % marker.id)
+                continue
+            self.handle_pose(marker.id, marker.pose.position.x, marker.pose.position.y, heading,
+                             stamp, CSLAM)
+
+    def handle_pose(self, bot, x, y, heading_deg, stamp, source):
+        with self.lock:
+            now = rospy.Time.now().to_sec()
+            self.apply(bot, self.monitor.on_pose(bot, x, y, heading_deg, stamp, now, source))
+
+    def on_fsm_state(self, bot, msg):
+        with self.lock:
+            self.apply(bot, self.monitor.on_fsm_state(bot, msg.state))
+
+    def on_agent_report(self, bot, msg, done):
+        if not msg.data:
+            return
+        with self.lock:
+            now = rospy.Time.now().to_sec()
+            actions = (self.monitor.on_rescue_done(bot, now) if done
+                       else self.monitor.on_rescue_stopped(bot, now))
+            record = self.monitor.record(bot)
+            if actions.status_changed:
+                rospy.loginfo("rescue_center: %s rescue %s", record.veh,
+                              "done" if done else ("failed: bot held stopped" if record.rescue_failed
+                                                   else "stopped: bot held stopped"))
+            self.apply(bot, actions)
+
+    # ------------------------------------------------------------------ outputs
+
+    def apply(self, bot, actions):
+        """Publish what the monitor decided (called with the lock held)."""
+        record = self.monitor.record(bot)
+        if actions.new_bot:
+            self.topics[bot] = BotTopics(self, bot, record.veh)
+            if not rospy.has_param(trigger_param(bot)):
+                rospy.set_param(trigger_param(bot), False)
+            if record.monitored:
+                self.new_agents.append(bot)
+            rospy.loginfo("rescue_center: new bot %s (%s)", record.veh,
+                          "monitored" if record.monitored else "not monitored")
+        topics = self.topics.get(bot)
+        if topics is None:
+            return
+        stamp = rospy.Time.now()
+        if actions.classification is not None:
+            rospy.loginfo("rescue_center: %s in distress: %s at (%.2f, %.2f, %.0f deg): rescue",
+                          record.veh, record.distress_name, record.pose[0], record.pose[1],
+                          record.pose[2])
+            topics.car_cmd.publish(Twist2DStamped(header=_header(stamp), v=0.0, omega=0.0))
+            topics.classification.publish(String(data=str(actions.classification)))
+        if actions.recovery_mode is not None:
+            if actions.recovery_mode is False and actions.classification is None:
+                rospy.loginfo("rescue_center: %s back to lane following", record.veh)
+            topics.recovery_mode.publish(BoolStamped(header=_header(stamp),
+                                                     data=actions.recovery_mode))
+        if actions.pose_updated or actions.status_changed:
+            topics.info.publish(self.status_of(record))
+        if actions.status_changed:
+            self.status_dirty = True
+
+    def status_of(self, record):
+        msg = BotStatus(veh=record.veh, bot_number=record.bot, monitored=record.monitored,
+                        fsm_state=record.fsm_state, on_road=record.on_road,
+                        distress_class=record.distress_class, distress_name=record.distress_name,
+                        in_rescue=record.in_rescue)
+        pose = record.pose
+        if pose is not None:
+            msg.pose_valid = True
+            msg.x, msg.y, msg.heading_deg = pose[0], pose[1], pose[2]
+            msg.header.stamp = rospy.Time.from_sec(pose[3])
+            msg.last_moved = rospy.Time.from_sec(record.history.last_moved)
+        if record.in_rescue:
+            msg.rescue_since = rospy.Time.from_sec(record.rescue_since)
+        return msg
+
+    def publish_status(self):
+        with self.lock:
+            bots = [self.status_of(self.monitor.bots[b]) for b in sorted(self.monitor.bots)]
+            self.status_dirty = False
+        self.status_pub.publish(BotStatusArray(header=_header(rospy.Time.now()), bots=bots))
+
+    # ------------------------------------------------------------------ main thread
+
+    def poll_params(self):
+        """2019 add/remove rosparams (reset to -1 after reading) and the per-bot triggers."""
+        for name, monitored in (("~add_duckiebot", True), ("~remove_duckiebot", False)):
+            value = rospy.get_param(name, NO_BOT)
+            if value == NO_BOT:
+                continue
+            rospy.set_param(name, NO_BOT)
+            try:
+                bot = int(value)
+                if bot < 0 or bot != float(value):
+                    raise ValueError
+            except (TypeError, ValueError):
+                rospy.logwarn("rescue_center: ignoring %s = %r: not a bot number", name, value)
+                continue
+            with self.lock:
+                self.apply(bot, self.monitor.set_monitored(bot, monitored))
+                if monitored and bot in self.topics:
+                    self.new_agents.append(bot)
+            rospy.loginfo("rescue_center: bot %d %s; monitored: %s", bot,
+                          "added" if monitored else "removed", self.monitor.monitored.describe())
+        agents = rospy.get_param(AGENTS_NS, {})
+        with self.lock:
+            for bot in self.monitor.bots:
+                entry = agents.get(agent_name(bot))
+                self.monitor.set_trigger(bot, isinstance(entry, dict) and
+                                         entry.get("trigger_rescue") is True)
+
+    def supervise(self, now):
+        with self.lock:
+            wanted, self.new_agents = self.new_agents, []
+        for bot in wanted:
+            self.supervisor.want(bot)
+        for bot, event, detail in self.supervisor.poll(now):
+            veh = naming.veh_name(bot)
+            if event == agent_supervisor.DIED:
+                rospy.logwarn("rescue_center: rescue agent of %s died; its bot is held stopped "
+                              "until the agent is restarted", veh)
+            elif event == agent_supervisor.SPAWN_FAILED:
+                rospy.logerr("rescue_center: cannot start the rescue agent of %s: %s", veh, detail)
+            else:
+                rospy.loginfo("rescue_center: rescue agent of %s %s (start %d)", veh, event, detail)
+        stamp = rospy.Time.now()
+        with self.lock:
+            for bot in self.supervisor.not_running():
+                record = self.monitor.record(bot)
+                if record is not None and (record.in_rescue or record.held):
+                    self.topics[bot].car_cmd.publish(Twist2DStamped(header=_header(stamp)))
+
+
+def _header(stamp):
+    return Header(stamp=stamp)
+
+
+def load_config():
+    """All parameters checked before anything starts; ValueError/MapError name the problem."""
+    map_file = rospy.get_param("~map_file")
+    city_map = CityMap.load(map_file)
+    distress_params = DistressParams.from_dict(rospy.get_param("~distress", {}))
+    monitored = MonitoredSet.parse(rospy.get_param("~monitored", []))
+    settings = {
+        "cslam_fallback_after": float(rospy.get_param("~cslam_fallback_after", 2.0)),
+        "spawn_agents": bool(rospy.get_param("~spawn_agents", True)),
+        "agent_restart_delay": float(rospy.get_param("~agent_restart_delay", 1.0)),
+        "supervision_rate": float(rospy.get_param("~supervision_rate", 4.0)),
+        "status_rate": float(rospy.get_param("~status_rate", 2.0)),
+        "agent_output": rospy.get_param("~agent_output", "log"),
+        "agent": rospy.get_param("~agent", {}),
+    }
+    for key in ("supervision_rate", "status_rate"):
+        if not settings[key] > 0:
+            raise ValueError("~%s must be > 0, got %r" % (key, settings[key]))
+    if settings["agent_output"] not in ("log", "screen"):
+        raise ValueError("~agent_output must be log or screen, got %r" % settings["agent_output"])
+    if not isinstance(settings["agent"], dict):
+        raise ValueError("~agent must be a mapping (config/rescue_agent.yaml)")
+    return map_file, city_map, distress_params, monitored, settings
+
+
+def main():
+    rospy.init_node("rescue_center")
+    try:
+        map_file, city_map, distress_params, monitored, settings = load_config()
+    except KeyError as err:
+        rospy.logfatal("rescue_center: refusing to start: parameter %s is not set", err)
+        sys.exit(1)
+    except (ValueError, MapError) as err:
+        rospy.logfatal("rescue_center: refusing to start: %s", err)
+        sys.exit(1)
+    monitor = RescueMonitor(city_map, distress_params, monitored, settings["cslam_fallback_after"])
+    launcher = supervisor = None
+    if settings["spawn_agents"]:
+        launcher = AgentLauncher(settings["agent"], map_file, settings["agent_output"])
+        supervisor = AgentSupervisor(launcher.spawn, settings["agent_restart_delay"])
+    shutdown_on_signals()
+    centre = RescueCenter(city_map, monitor, supervisor)
+    rospy.loginfo("rescue_center: map %s, monitored %s, %s, agents %s", map_file,
+                  monitored.describe(), distress_params,
+                  "started and supervised here" if launcher else "not started (spawn_agents false)")
+    rate = rospy.Rate(settings["supervision_rate"])
+    status_period = 1.0 / settings["status_rate"]
+    last_status = -math.inf
+    try:
+        while not rospy.is_shutdown():
+            now = rospy.Time.now().to_sec()
+            centre.poll_params()
+            if supervisor:
+                centre.supervise(now)
+            if centre.status_dirty or now - last_status >= status_period or now < last_status:
+                centre.publish_status()
+                last_status = now
+            try:
+                rate.sleep()
+            except rospy.ROSTimeMovedBackwardsException:
+                last_status = -math.inf
+    except rospy.ROSInterruptException:
+        pass
+    finally:
+        if supervisor:
+            launcher.stop()
+            supervisor.stop_all()

@@ -1,0 +1,166 @@
+"""Simulated watchtowers and cslam: the localization inputs of a lab, made from /sim/ground_truth.
+
+Publishes what a real autolab's server receives (city_rescue.sim.tower_observer and
+cslam_emulator do the maths):
+- /poses_acquisition/poses (AprilTagExtended, one message per tag, frame_id = tower
+  hostname, stamp = image time, transform = T_cam_tag in the AprilTag C library's tag
+  frame: x right, y down, z into the tag; a roof tag's z points down, its x to the
+  bot's right, its top forward: city_rescue.localization.bot_pose.TagMount's default mount),
+  0.15 to 0.25 s after the image time, 15 to 20 Hz per tower;
+- /<tower>/apriltag_detector_node/detections (AprilTagDetectionArray, the same
+  detections per frame, for 2020+ consumers) when ~publish_detection_arrays;
+  neither of these two when ~publish_detections is false (the rendered cameras and the
+  AprilTag processor of watchtower_cameras.launch publish them instead);
+- /cslam_markers (MarkerArray, frame map): ns `watchtowers` id = tower number with the
+  tower's camera optical frame pose as cslam estimated it (a few cm / deg off), ns
+  `duckiebots` id = bot number with the latest optimised, 2 to 4 s stale bot pose.
+Bots whose ground-truth fault is `hide` are seen by no tower and by no cslam.
+"""
+import threading
+
+import rospy
+from geometry_msgs.msg import Quaternion, Vector3
+from visualization_msgs.msg import Marker, MarkerArray
+
+from city_rescue.msg import AprilTagDetection, AprilTagDetectionArray, AprilTagExtended, SimGroundTruth
+from city_rescue.common.pose_math import matrix_to_quaternion, yaw_quaternion
+from city_rescue.sim.cslam_emulator import CslamEmulator, CslamParams
+from city_rescue.sim.tower_observer import ObserverParams, TowerObserver
+from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
+
+HIDDEN_FAULT = "hide"
+
+
+def _fill_detection(msg, detection):
+    msg.transform.translation = Vector3(*detection.translation)
+    msg.transform.rotation = Quaternion(*detection.quaternion())
+    msg.tag_id = detection.tag_id
+    msg.tag_family = detection.family
+    msg.hamming = detection.hamming
+    msg.decision_margin = detection.decision_margin
+    msg.homography = detection.homography.ravel().tolist()
+    msg.center = detection.center.tolist()
+    msg.corners = detection.corners.ravel().tolist()
+    msg.pose_error = detection.pose_error
+    return msg
+
+
+class SimWatchtowersNode:
+    def __init__(self):
+        path = rospy.get_param("~watchtowers_file", "")
+        if not path:
+            rospy.logfatal("sim_watchtowers: ~watchtowers_file is not set (config/watchtowers/<map>.yaml)")
+            raise SystemExit(1)
+        try:
+            self.towers = load_watchtowers(path)
+            self.observer_params = ObserverParams.from_dict(rospy.get_param("~observer", {}), "~observer")
+            self.cslam_params = CslamParams.from_dict(rospy.get_param("~cslam", {}), "~cslam")
+        except (WatchtowerConfigError, ValueError) as error:
+            rospy.logfatal("sim_watchtowers: %s", error)
+            raise SystemExit(1)
+        self.seed = int(rospy.get_param("~seed", 0))
+        self.publish_detections = bool(rospy.get_param("~publish_detections", True))
+        self.publish_arrays = self.publish_detections and bool(rospy.get_param("~publish_detection_arrays", True))
+        self.observer = None
+        self.cslam = None
+        self.lock = threading.Lock()   # truth callback and delivery timer share the observer
+        self.pose_pub = None
+        if self.publish_detections:
+            self.pose_pub = rospy.Publisher("/poses_acquisition/poses", AprilTagExtended, queue_size=200)
+        self.array_pubs = {}
+        if self.publish_arrays:
+            for tower in self.towers:
+                self.array_pubs[tower.name] = rospy.Publisher(
+                    "/%s/apriltag_detector_node/detections" % tower.name, AprilTagDetectionArray,
+                    queue_size=20)
+        self.marker_pub = rospy.Publisher("/cslam_markers", MarkerArray, queue_size=2)
+        rospy.Subscriber("/sim/ground_truth", SimGroundTruth, self.on_truth, queue_size=1)
+        rospy.Timer(rospy.Duration(1.0 / float(rospy.get_param("~marker_rate_hz", 10.0))),
+                    self.publish_markers)
+        if self.publish_detections:
+            # Ground truth comes at ~20 Hz; delivering only then would add up to 50 ms of latency.
+            rospy.Timer(rospy.Duration(1.0 / float(rospy.get_param("~delivery_rate_hz", 100.0))),
+                        self.on_delivery_tick)
+        rospy.loginfo("sim_watchtowers: %d towers from %s, seed %d, %s", len(self.towers), path, self.seed,
+                      "detections and cslam markers" if self.publish_detections else "cslam markers only")
+
+    def on_truth(self, msg):
+        now = msg.header.stamp.to_sec()
+        bots = [(b.bot_number, b.x, b.y, b.theta) for b in msg.bots if b.fault != HIDDEN_FAULT]
+        with self.lock:
+            if self.cslam is None:
+                # Seeds are split so cslam draws never change the tower noise sequence.
+                if self.publish_detections:
+                    self.observer = TowerObserver(self.towers, self.observer_params, seed=self.seed,
+                                                  start_time=now)
+                self.cslam = CslamEmulator(self.towers, self.cslam_params, seed=self.seed + 1, start_time=now)
+            self.cslam.step(now, bots)
+            if self.observer is None:
+                return
+            self.observer.capture(now, bots)
+            delivered = self.observer.deliver(now)
+        self.publish(delivered)
+
+    def on_delivery_tick(self, _event):
+        with self.lock:
+            if self.observer is None:
+                return
+            delivered = self.observer.deliver(rospy.Time.now().to_sec())
+        self.publish(delivered)
+
+    def publish(self, delivered):
+        frames = {}
+        for detection in delivered:
+            tag = _fill_detection(AprilTagExtended(), detection)
+            tag.header.stamp = rospy.Time.from_sec(detection.stamp)
+            tag.header.frame_id = detection.tower
+            self.pose_pub.publish(tag)
+            frames.setdefault((detection.tower, detection.stamp), []).append(detection)
+        for (tower, stamp), detections in frames.items():
+            if tower in self.array_pubs:
+                array = AprilTagDetectionArray(detections=[_fill_detection(AprilTagDetection(), d)
+                                                           for d in detections])
+                array.header.stamp = rospy.Time.from_sec(stamp)
+                array.header.frame_id = tower
+                self.array_pubs[tower].publish(array)
+
+    def publish_markers(self, _event):
+        with self.lock:
+            if self.cslam is None:
+                return
+            towers, bots = list(self.cslam.towers), list(self.cslam.bots)
+        stamp = rospy.Time.now()
+        markers = MarkerArray()
+        for tower in towers:
+            marker = self._marker("watchtowers", tower.number, stamp, Marker.CUBE, (0.06, 0.06, 0.06),
+                                  (0.9, 0.8, 0.1))
+            marker.pose.position.x, marker.pose.position.y, marker.pose.position.z = tower.position
+            marker.pose.orientation = Quaternion(*matrix_to_quaternion(tower.rotation))
+            markers.markers.append(marker)
+        for bot in bots:
+            marker = self._marker("duckiebots", bot.bot_number, rospy.Time.from_sec(bot.stamp), Marker.ARROW,
+                                  (0.18, 0.05, 0.05), (0.2, 0.4, 1.0))
+            marker.pose.position.x, marker.pose.position.y = bot.x, bot.y
+            marker.pose.orientation = Quaternion(*yaw_quaternion(bot.theta))
+            markers.markers.append(marker)
+        self.marker_pub.publish(markers)
+
+    @staticmethod
+    def _marker(namespace, number, stamp, kind, scale, colour):
+        marker = Marker()
+        marker.header.frame_id = "map"
+        marker.header.stamp = stamp
+        marker.ns = namespace
+        marker.id = number
+        marker.type = kind
+        marker.action = Marker.ADD
+        marker.scale = Vector3(*scale)
+        marker.color.r, marker.color.g, marker.color.b = colour
+        marker.color.a = 1.0
+        return marker
+
+
+def main():
+    rospy.init_node("sim_watchtowers")
+    SimWatchtowersNode()
+    rospy.spin()

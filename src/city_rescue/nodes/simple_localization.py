@@ -1,0 +1,464 @@
+"""simple_localization (/simple_localization/loc_node): bot poses from watchtower tag detections.
+
+Inputs: /poses_acquisition/poses (AprilTagExtended, frame_id = tower), per tower
+/<tower>/apriltag_detector_node/detections (AprilTagDetectionArray), /cslam_markers
+(tower poses of last resort, bot poses for the offset calibration), /tf_static (tower
+poses). Outputs per fused estimate, stamped with the image time: /simple_loc_bots
+[bot, x, y, heading_deg, secs, nsecs], /<veh>/simple_loc/pose, /<veh>/simple_loc/pose2d,
+TF map -> <veh>/simple_loc, /simple_loc markers. The maths is city_rescue.localization.localizer;
+a detection that arrives on both tag inputs is processed once there.
+"""
+import collections
+import json
+import math
+import os
+import threading
+import time
+
+import numpy as np
+import rospkg
+import rospy
+import tf2_ros
+from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
+from std_msgs.msg import ColorRGBA, Float64MultiArray, Header
+from std_srvs.srv import Trigger, TriggerResponse
+from tf2_msgs.msg import TFMessage
+from visualization_msgs.msg import Marker, MarkerArray
+
+from city_rescue.common.angles import wrap_degrees
+from city_rescue.localization.bot_pose import TagMount
+from city_rescue.localization.fusion import FusionParams
+from city_rescue.localization.localizer import (
+    MALFORMED, InputRejected, Localizer, LocalizerParams, heading_sigma)
+from city_rescue.msg import AprilTagDetectionArray, AprilTagExtended, Pose2DStamped
+from city_rescue.common.naming import tower_name, veh_name
+from city_rescue.localization.offset_calibration import OffsetFileError, load_offsets, save_offsets
+from city_rescue.common.pose_math import (
+    quaternion_to_matrix, transform_from_translation_quaternion, yaw_of, yaw_quaternion)
+from city_rescue.srv import StartOffsetCalibration, StartOffsetCalibrationResponse
+from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
+from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
+
+CALIBRATING = ColorRGBA(1.0, 1.0, 0.0, 1.0)
+CALIBRATED = ColorRGBA(0.0, 1.0, 0.0, 1.0)
+UNCALIBRATED = ColorRGBA(0.6, 0.6, 0.6, 1.0)
+BOT = ColorRGBA(1.0, 0.0, 0.0, 1.0)
+TOWER_MARKER_ID_OFFSET = 1000  # towers and bots share ns simple_loc: keep ids apart
+
+
+class DropLog:
+    """Counts dropped detections; warns about malformed input at most once per period and kind."""
+
+    def __init__(self, period):
+        self.period = period
+        self.counts = collections.Counter()
+        self._unreported = collections.Counter()
+        self._last_warning = {}
+        self._lock = threading.Lock()
+
+    def drop(self, reason, detail):
+        with self._lock:
+            self.counts[reason] += 1
+            if reason not in MALFORMED:
+                return
+            self._unreported[reason] += 1
+            now = rospy.get_time()
+            last = self._last_warning.get(reason)
+            if last is not None and 0.0 <= now - last < self.period:
+                return
+            count, self._unreported[reason] = self._unreported[reason], 0
+            self._last_warning[reason] = now
+        rospy.logwarn("simple_localization: dropped %d detection(s) [%s] since the last warning; "
+                      "latest: %s", count, reason, detail)
+
+
+class Profile:
+    """Per-detection CPU and wall time of the callbacks (only with ~profile)."""
+
+    def __init__(self):
+        self.cpu = collections.deque(maxlen=200000)
+        self.wall = collections.deque(maxlen=200000)
+        self.lock = threading.Lock()
+
+    def add(self, cpu, wall):
+        with self.lock:
+            self.cpu.append(cpu)
+            self.wall.append(wall)
+
+    def summary(self):
+        with self.lock:
+            cpu, wall = np.array(self.cpu), np.array(self.wall)
+        if not len(cpu):
+            return {"count": 0}
+        return {"count": int(len(cpu)),
+                "cpu_median_ms": float(np.median(cpu) * 1e3),
+                "cpu_p95_ms": float(np.percentile(cpu, 95) * 1e3),
+                "wall_median_ms": float(np.median(wall) * 1e3),
+                "wall_p95_ms": float(np.percentile(wall, 95) * 1e3)}
+
+
+def load_or_stop(what, loader, path):
+    """Load a config file; a bad one stops the node with a message naming it."""
+    try:
+        return loader(path)
+    except (WatchtowerConfigError, TagMappingError, OffsetFileError) as error:
+        rospy.logfatal("simple_localization: bad %s: %s", what, error)
+        raise SystemExit(1)
+
+
+class SimpleLocalizationNode:
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.calibration_lock = threading.Lock()   # param poll vs services
+        self.map_frame = rospy.get_param("~map_frame", "map")
+        self.tower_frame_format = rospy.get_param("~tower_frame_format",
+                                                  "{tower}/camera_optical_frame")
+        self.tf_suffix = rospy.get_param("~tf_child_suffix", "simple_loc")
+        self.publish_tf = rospy.get_param("~publish_tf", True)
+        self.publish_markers = rospy.get_param("~publish_markers", True)
+        self.cslam_latency = float(rospy.get_param("~cslam_latency", 3.0))
+        self.match_window = float(rospy.get_param("~offset_match_window", 0.25))
+        self.drops = DropLog(float(rospy.get_param("~warn_period", 10.0)))
+        self.profile = Profile() if rospy.get_param("~profile", False) else None
+
+        params = self._localizer_params()
+        self.towers_config = None
+        towers_file = rospy.get_param("~watchtowers_file", "")
+        if towers_file:
+            self.towers_config = load_or_stop("watchtower config", load_watchtowers, towers_file)
+        mapping = load_or_stop("tag mapping", load_tag_mapping,
+                               rospy.get_param("~tag_mapping_file", ""))
+        self.offsets_file = rospy.get_param("~offsets_file", "") or os.path.join(
+            rospkg.get_ros_home(), "city_rescue", "simple_localization_offsets.yaml")
+        offsets = load_or_stop("offsets file", load_offsets, self.offsets_file)
+        self.localizer = Localizer(params, mapping, offsets)
+        for tower in self.towers_config or []:
+            self.localizer.set_tower_pose(tower.name, "config", tower.map_from_camera)
+        self.towers = [t.name for t in self.towers_config or []]
+        for name in rospy.get_param("~towers", []):
+            if tower_name(str(name)) != name:
+                rospy.logfatal("simple_localization: ~towers: %r is not a watchtower name", name)
+                raise SystemExit(1)
+            if name not in self.towers:
+                self.towers.append(name)
+        self.unposed_towers = set()
+
+        self.bots_pub = rospy.Publisher("/simple_loc_bots", Float64MultiArray, queue_size=100)
+        self.marker_pub = rospy.Publisher("/simple_loc", Marker, queue_size=100)
+        self.tf_broadcaster = tf2_ros.TransformBroadcaster()
+        self.bot_pubs = {}
+        self.last_tf_stamp = {}
+
+        queue = int(rospy.get_param("~queue_size", 1000))
+        buff = 1 << 22
+        rospy.Subscriber("/poses_acquisition/poses", AprilTagExtended, self.on_tag,
+                         queue_size=queue, buff_size=buff)
+        topic_format = rospy.get_param("~detections_topic_format",
+                                       "/{tower}/apriltag_detector_node/detections")
+        for tower in self.towers:
+            rospy.Subscriber(topic_format.format(tower=tower), AprilTagDetectionArray,
+                             self.on_detections, callback_args=tower, queue_size=queue,
+                             buff_size=buff)
+        # Always: besides tower poses, cslam gives the bot poses the offset calibration needs.
+        rospy.Subscriber("/cslam_markers", MarkerArray, self.on_cslam, queue_size=10)
+        self.tf_buffer = None
+        if "tf" in params.pose_sources:
+            self.tf_buffer = tf2_ros.Buffer()
+            if rospy.get_param("~tf_dynamic", False):
+                self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
+            else:
+                rospy.Subscriber("/tf_static", TFMessage, self.on_tf_static, queue_size=100)
+            rospy.Timer(rospy.Duration(float(rospy.get_param("~tf_refresh_period", 1.0))),
+                        self.refresh_tf_poses)
+
+        rospy.Service("~start_offset_calibration", StartOffsetCalibration, self.srv_start)
+        rospy.Service("~commit_offset_calibration", Trigger, self.srv_commit)
+        if self.profile is not None:
+            rospy.Service("~profile_stats", Trigger, self.srv_profile)
+        rospy.Timer(rospy.Duration(float(rospy.get_param("~calibration_poll_period", 1.0))),
+                    self.poll_calibration_params)
+        if self.publish_markers:
+            rospy.Timer(rospy.Duration(float(rospy.get_param("~tower_marker_period", 1.0))),
+                        self.publish_tower_markers)
+        rospy.loginfo("simple_localization: mode %s (tag position %s), %d towers with a "
+                      "configured pose, tags: %s, offsets: %s (%d calibrated)", params.mode,
+                      self.tag_position_in_use(params), len(self.towers_config or []),
+                      mapping.source, self.offsets_file, len(offsets.calibrated(params.mode)))
+
+    @staticmethod
+    def tag_position_in_use(params):
+        if params.mode == "legacy":
+            return "2019 planar recipe"
+        return params.tag_position if params.upright else "pnp (upright is false)"
+
+    @staticmethod
+    def _localizer_params():
+        mount = rospy.get_param("~tag_mount", {})
+        fusion = rospy.get_param("~fusion", {})
+        try:
+            return LocalizerParams(
+                mode=rospy.get_param("~mode", "full_chain"),
+                tag_ttl=float(rospy.get_param("~tag_ttl", 2.0)),
+                max_future=float(rospy.get_param("~max_future", 0.5)),
+                mount=TagMount(**{k: float(v) for k, v in mount.items()}),
+                upright=bool(rospy.get_param("~upright", True)),
+                tag_frame=rospy.get_param("~tag_frame", "apriltag"),
+                tag_position=rospy.get_param("~tag_position", "ray_plane"),
+                ray_plane_min_angle_deg=float(rospy.get_param("~ray_plane_min_angle_deg", 5.0)),
+                ray_plane_max_shift=float(rospy.get_param("~ray_plane_max_shift", 0.30)),
+                pose_sources=tuple(rospy.get_param("~pose_sources", ["tf", "config", "cslam"])),
+                sigma_at_1m=float(rospy.get_param("~sigma_at_1m", 0.01)),
+                pose_error_gain=float(rospy.get_param("~pose_error_gain", 10.0)),
+                planar_tower_sigma_factor=float(rospy.get_param("~planar_tower_sigma_factor", 3.0)),
+                cslam_tower_height=float(rospy.get_param("~cslam_tower_height", 0.6)),
+                max_height_error=float(rospy.get_param("~max_height_error", 0.10)),
+                max_tilt_deg=float(rospy.get_param("~max_tilt_deg", 45.0)),
+                fusion=FusionParams(**{k: float(v) for k, v in fusion.items()}))
+        except (TypeError, ValueError) as error:
+            rospy.logfatal("simple_localization: bad parameters: %s", error)
+            raise SystemExit(1)
+
+    # ------------------------------------------------------------------ detections
+
+    def on_tag(self, msg):
+        self.handle(msg.header.frame_id, msg.header.stamp, msg)
+
+    def on_detections(self, msg, tower):
+        for detection in msg.detections:
+            self.handle(tower, msg.header.stamp, detection)
+
+    def handle(self, frame_id, stamp, detection):
+        if self.profile is None:
+            self.localize(frame_id, stamp, detection)
+            return
+        cpu_start, wall_start = time.thread_time(), time.perf_counter()
+        self.localize(frame_id, stamp, detection)
+        self.profile.add(time.thread_time() - cpu_start, time.perf_counter() - wall_start)
+
+    def localize(self, frame_id, stamp, detection):
+        t, q = detection.transform.translation, detection.transform.rotation
+        try:
+            with self.lock:
+                result = self.localizer.process(
+                    frame_id, detection.tag_id, stamp.to_sec(), (t.x, t.y, t.z),
+                    (q.x, q.y, q.z, q.w), detection.pose_error, rospy.get_time())
+        except InputRejected as rejection:
+            if rejection.reason == "no_tower_pose":
+                self.unposed_towers.add(tower_name(frame_id))
+            self.drops.drop(rejection.reason, str(rejection))
+            return
+        if result.fused is None:
+            self.drops.drop(result.dropped, "%s: tag %d" % (frame_id, detection.tag_id))
+        else:
+            self.publish(result.fused, stamp)
+
+    def publish(self, fused, stamp):
+        heading_deg = wrap_degrees(math.degrees(fused.heading))
+        self.bots_pub.publish(Float64MultiArray(data=[
+            float(fused.bot), fused.x, fused.y, heading_deg, float(stamp.secs), float(stamp.nsecs)]))
+        veh = veh_name(fused.bot)
+        pose_pub, pose2d_pub = self.publishers_for(veh)
+        header = Header(stamp=stamp, frame_id=self.map_frame)
+        quaternion = yaw_quaternion(fused.heading)
+        pose = PoseWithCovarianceStamped(header=header)
+        pose.pose.pose.position.x, pose.pose.pose.position.y = fused.x, fused.y
+        (pose.pose.pose.orientation.x, pose.pose.pose.orientation.y,
+         pose.pose.pose.orientation.z, pose.pose.pose.orientation.w) = quaternion
+        variance = fused.sigma ** 2
+        covariance = [0.0] * 36
+        covariance[0] = covariance[7] = variance
+        covariance[14] = covariance[21] = covariance[28] = 1e-6   # z, roll, pitch: on the floor
+        covariance[35] = heading_sigma(fused.sigma) ** 2
+        pose.pose.covariance = covariance
+        pose_pub.publish(pose)
+        pose2d_pub.publish(Pose2DStamped(header=header, x=fused.x, y=fused.y, theta=fused.heading))
+        if self.publish_tf and self.last_tf_stamp.get(fused.bot) != stamp:
+            self.last_tf_stamp[fused.bot] = stamp
+            transform = TransformStamped(header=header)
+            transform.child_frame_id = "%s/%s" % (veh, self.tf_suffix)
+            transform.transform.translation.x = fused.x
+            transform.transform.translation.y = fused.y
+            (transform.transform.rotation.x, transform.transform.rotation.y,
+             transform.transform.rotation.z, transform.transform.rotation.w) = quaternion
+            self.tf_broadcaster.sendTransform(transform)
+        if self.publish_markers:
+            marker = self.marker(fused.bot, Marker.ARROW, BOT, (0.15, 0.06, 0.06), stamp)
+            marker.pose.position.x, marker.pose.position.y = fused.x, fused.y
+            (marker.pose.orientation.x, marker.pose.orientation.y,
+             marker.pose.orientation.z, marker.pose.orientation.w) = quaternion
+            self.marker_pub.publish(marker)
+
+    def publishers_for(self, veh):
+        with self.lock:
+            if veh not in self.bot_pubs:
+                # Latched: created on a bot's first pose, before anyone could connect.
+                self.bot_pubs[veh] = (
+                    rospy.Publisher("/%s/simple_loc/pose" % veh, PoseWithCovarianceStamped,
+                                    queue_size=50, latch=True),
+                    rospy.Publisher("/%s/simple_loc/pose2d" % veh, Pose2DStamped, queue_size=50,
+                                    latch=True))
+            return self.bot_pubs[veh]
+
+    def marker(self, marker_id, kind, colour, scale, stamp):
+        marker = Marker(header=Header(stamp=stamp, frame_id=self.map_frame), ns="simple_loc",
+                        id=marker_id, type=kind, action=Marker.ADD, color=colour)
+        marker.scale.x, marker.scale.y, marker.scale.z = scale
+        marker.pose.orientation.w = 1.0
+        return marker
+
+    # ------------------------------------------------------------------ tower poses
+
+    def tower_for_number(self, number):
+        tower = self.towers_config.by_number(number) if self.towers_config else None
+        return tower.name if tower else "watchtower%02d" % int(number)
+
+    def on_cslam(self, msg):
+        now = rospy.get_time()
+        for marker in msg.markers:
+            if marker.action not in (Marker.ADD, Marker.MODIFY):
+                continue
+            p, q = marker.pose.position, marker.pose.orientation
+            try:
+                if marker.ns == "watchtowers":
+                    with self.lock:
+                        self.localizer.set_cslam_tower_pose(self.tower_for_number(marker.id),
+                                                            (p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+                elif marker.ns == "duckiebots":
+                    stamp = (marker.header.stamp.to_sec() if not marker.header.stamp.is_zero()
+                             else now - self.cslam_latency)
+                    heading = yaw_of(quaternion_to_matrix((q.x, q.y, q.z, q.w)))
+                    with self.lock:
+                        self.localizer.add_reference(marker.id, stamp, p.x, p.y, heading)
+            except ValueError as error:
+                self.drops.drop("bad_transform", "/cslam_markers %s %d: %s"
+                                % (marker.ns, marker.id, error))
+
+    def on_tf_static(self, msg):
+        for transform in msg.transforms:
+            self.tf_buffer.set_transform_static(transform, "simple_localization")
+
+    def refresh_tf_poses(self, _event):
+        with self.lock:
+            towers = set(self.towers) | set(self.localizer.known_towers()) | self.unposed_towers
+        for tower in sorted(towers):
+            frame = self.tower_frame_format.format(tower=tower)
+            try:
+                stamped = self.tf_buffer.lookup_transform(self.map_frame, frame, rospy.Time(0))
+                t, q = stamped.transform.translation, stamped.transform.rotation
+                transform = transform_from_translation_quaternion(
+                    (t.x, t.y, t.z), (q.x, q.y, q.z, q.w))
+            except (tf2_ros.LookupException, tf2_ros.ConnectivityException,
+                    tf2_ros.ExtrapolationException):
+                with self.lock:
+                    self.localizer.forget_tower_pose(tower, "tf")
+                continue
+            except ValueError as error:
+                self.drops.drop("bad_transform", "TF %s -> %s: %s" % (self.map_frame, frame, error))
+                continue
+            with self.lock:
+                self.localizer.set_tower_pose(tower, "tf", transform)
+
+    def publish_tower_markers(self, _event):
+        stamp = rospy.Time.now()
+        with self.lock:
+            measuring = self.localizer.measurement.tower if self.localizer.measurement else None
+            towers = [(t, self.localizer.tower_pose(t), self.localizer.is_calibrated(t),
+                       self.localizer.publishes(t)) for t in self.localizer.known_towers()]
+        for tower, pose, calibrated, publishes in towers:
+            number = int(tower[len("watchtower"):])
+            colour = (CALIBRATING if tower == measuring else CALIBRATED if calibrated
+                      else UNCALIBRATED)
+            marker = self.marker(TOWER_MARKER_ID_OFFSET + number, Marker.CUBE, colour,
+                                 (0.1, 0.1, 0.1), stamp)
+            if tower != measuring and not publishes:
+                marker.action = Marker.DELETE   # as 2019: unused towers are not shown
+            marker.pose.position.x, marker.pose.position.y, marker.pose.position.z = \
+                pose.map_from_camera[:3, 3]
+            self.marker_pub.publish(marker)
+
+    # ------------------------------------------------------------------ offset calibration
+
+    def poll_calibration_params(self, _event=None):
+        """The 2019 rosparam procedure: ~measuring_offset, ~offset_tower_id, ~offset_bot_id."""
+        with self.calibration_lock:
+            self._apply_calibration_params()
+
+    def _apply_calibration_params(self):
+        measuring = bool(rospy.get_param("~measuring_offset", False))
+        tower_id = int(rospy.get_param("~offset_tower_id", -1))
+        bot = int(rospy.get_param("~offset_bot_id", 26))
+        with self.lock:
+            current = self.localizer.measurement
+            running = (current.tower, current.bot) if current else None
+        if measuring and tower_id >= 0:
+            wanted = (self.tower_for_number(tower_id), bot)
+            if running != wanted:
+                if running:
+                    self.commit()
+                with self.lock:
+                    self.localizer.start_measurement(wanted[0], bot, self.match_window)
+                rospy.loginfo("simple_localization: measuring the offset of %s with %s",
+                              wanted[0], veh_name(bot))
+        elif running:
+            self.commit()
+            rospy.set_param("~offset_tower_id", -1)
+
+    def commit(self):
+        with self.lock:
+            measurement = self.localizer.measurement
+            offset = self.localizer.commit_measurement()
+        if measurement is None:
+            return False, "no offset measurement running"
+        if offset is None:
+            message = ("no cslam pose of %s was paired with an estimate of %s: nothing stored"
+                       % (veh_name(measurement.bot), measurement.tower))
+            rospy.logwarn("simple_localization: %s", message)
+            return False, message
+        try:
+            save_offsets(self.localizer.offsets, self.offsets_file)
+            saved = "saved to %s" % self.offsets_file
+        except OSError as error:
+            saved = "NOT saved (%s)" % error
+            rospy.logerr("simple_localization: offsets %s", saved)
+        message = ("offset of %s: dx %.3f m, dy %.3f m, dtheta %.1f deg from %d pairs, %s"
+                   % (measurement.tower, offset.dx, offset.dy, math.degrees(offset.dtheta),
+                      offset.samples, saved))
+        rospy.loginfo("simple_localization: %s", message)
+        return True, message
+
+    def srv_start(self, request):
+        text = request.tower.strip()
+        if text.isdigit():
+            tower_id = int(text)
+        elif tower_name(text) == text:
+            tower_id = int(text[len("watchtower"):])
+        else:
+            return StartOffsetCalibrationResponse(False, "%r is not a watchtower" % text)
+        if request.bot > 0:
+            rospy.set_param("~offset_bot_id", int(request.bot))
+        with self.calibration_lock:
+            rospy.set_param("~offset_tower_id", tower_id)
+            rospy.set_param("~measuring_offset", True)
+            self._apply_calibration_params()
+        with self.lock:
+            measurement = self.localizer.measurement
+        return StartOffsetCalibrationResponse(True, "measuring %s with %s" % (
+            measurement.tower, veh_name(measurement.bot)))
+
+    def srv_commit(self, _request):
+        with self.calibration_lock:
+            rospy.set_param("~measuring_offset", False)
+            rospy.set_param("~offset_tower_id", -1)
+            success, message = self.commit()
+        return TriggerResponse(success, message)
+
+    def srv_profile(self, _request):
+        summary = self.profile.summary()
+        summary["dropped"] = dict(self.drops.counts)
+        return TriggerResponse(True, json.dumps(summary))
+
+
+def main():
+    rospy.init_node("loc_node")
+    SimpleLocalizationNode()
+    rospy.spin()

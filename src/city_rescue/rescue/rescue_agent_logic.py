@@ -1,0 +1,207 @@
+"""The rescue agent's loop (report §III-E) as a non-blocking state machine.
+
+The 2019 agent slept inside its loop; here the node calls step(now) on a fast
+timer and the machine keeps its own deadlines, so every wait is on ROS time and
+the node stays responsive (monitoring switched off, stale poses, time limit).
+
+A rescue: stop first; then repeatedly compute a PI command toward the map's
+ideal pose, hold it `command_time`, stop for `stop_time`; after
+`commands_per_check` commands check whether the bot is ready for lane
+following. Special cases as 2019: no desired pose -> reverse straight and
+retry; drove into an intersection -> stop, finish if ready, else treat it as
+STUCK_IN_INTERSECTION. Safety added: a pose older than `pose_timeout` stops the
+bot until poses come back; a rescue longer than `max_rescue_time` stops the bot
+and ends as FAILED.
+"""
+import math
+from dataclasses import dataclass
+from typing import Optional, Tuple
+
+from city_rescue.common.angles import heading_difference_deg
+from city_rescue.rescue import distress
+
+DONE = "done"          # ready for lane following: rescueDone
+STOPPED = "stopped"    # monitoring removed or rescue cancelled: rescueStopped
+FAILED = "failed"      # time limit reached, bot left stopped: rescueStopped
+
+STOP = (0.0, 0.0)
+
+_IDLE, _SETTLE, _COMPUTE, _HOLD, _PAUSE, _WAIT_POSE = (
+    "idle", "settle", "compute", "hold", "pause", "wait_pose")
+
+
+@dataclass
+class RescueAgentParams:
+    command_time: float = 0.3           # s a command is held
+    stop_time: float = 1.0              # s stopped between commands
+    commands_per_check: int = 3
+    position_tolerance_tiles: float = 0.25   # of the tile size (0.14625 m on the lab map)
+    heading_tolerance_deg: float = 30.0
+    initial_stop_time: float = 0.0      # s stopped before the first command (2019 demo: 3)
+    pose_timeout: float = 1.0           # s; older poses stop the bot
+    max_rescue_time: float = 60.0       # s; then stop and report failure
+    everything_ok: bool = False         # debug: always ready for lane following (2019 everythingOK)
+
+    @classmethod
+    def from_dict(cls, values):
+        """Build from a parameter dict; a ValueError names the bad entry."""
+        merged = {}
+        for name, value in values.items():
+            if name not in cls.__dataclass_fields__:
+                raise ValueError("unknown rescue agent parameter: %s" % name)
+            default = getattr(cls, name)
+            if isinstance(default, bool):
+                if not isinstance(value, bool):
+                    raise ValueError("rescue agent parameter %s must be true or false, got %r"
+                                     % (name, value))
+                merged[name] = value
+            elif isinstance(default, int):
+                if int(value) != value or int(value) < 1:
+                    raise ValueError("rescue agent parameter %s must be an integer >= 1, got %r"
+                                     % (name, value))
+                merged[name] = int(value)
+            else:
+                number = float(value)
+                if not math.isfinite(number) or number < 0.0:
+                    raise ValueError("rescue agent parameter %s must be a finite number >= 0, "
+                                     "got %r" % (name, value))
+                merged[name] = number
+        return cls(**merged)
+
+
+@dataclass
+class BotView:
+    """What the agent knows of its bot: the centre's latest status record."""
+    monitored: bool = False
+    in_rescue: bool = False
+    distress_class: int = distress.NORMAL_OPERATION
+    rescue_since: float = 0.0
+    pose: Optional[Tuple[float, float, float]] = None    # x, y, heading_deg
+    pose_stamp: Optional[float] = None                   # s
+
+
+@dataclass
+class Step:
+    command: Optional[Tuple[float, float]] = None   # (v, omega) to publish now
+    outcome: Optional[str] = None                   # DONE, STOPPED or FAILED when a rescue ends
+    note: Optional[str] = None                      # what happened, for the log
+
+
+class RescueAgentLogic:
+    def __init__(self, city_map, params, controller):
+        self.map = city_map
+        self.params = params
+        self.controller = controller
+        self.view = BotView()
+        self.phase = _IDLE
+        self.distress_class = distress.NORMAL_OPERATION
+        self.commands_applied = 0
+        self.started_at = None
+        self._phase_end = 0.0
+        self._last_desired = None
+        self._finished_rescue = None    # rescue_since of the rescue this agent already ended
+
+    @property
+    def active(self):
+        return self.phase != _IDLE
+
+    @property
+    def desired_pose(self):
+        """(x, y, heading_deg) the rescue is steering to, None before the first command."""
+        return self._last_desired
+
+    def update(self, view):
+        self.view = view
+
+    def step(self, now):
+        view = self.view
+        if not self.active:
+            if view.in_rescue and view.monitored and view.rescue_since != self._finished_rescue:
+                return self._start(now)
+            return Step()
+        if not view.monitored or not view.in_rescue:
+            return self._finish(STOPPED, "monitoring or rescue ended by the centre")
+        if now - self.started_at > self.params.max_rescue_time:
+            return self._finish(FAILED, "rescue took more than %.0f s" % self.params.max_rescue_time)
+        if view.pose is None or view.pose_stamp is None or \
+                now - view.pose_stamp > self.params.pose_timeout:
+            if self.phase == _WAIT_POSE:
+                return Step()
+            self.phase = _WAIT_POSE
+            return Step(STOP, note="pose older than %.1f s: stopped, waiting"
+                        % self.params.pose_timeout)
+        if self.phase == _WAIT_POSE:
+            self.phase = _COMPUTE
+        if self.phase in (_SETTLE, _PAUSE) and now >= self._phase_end:
+            self.phase = _COMPUTE
+        if self.phase == _HOLD and now >= self._phase_end:
+            self._enter(_PAUSE, now + self.params.stop_time)
+            return Step(STOP)
+        if self.phase == _COMPUTE:
+            return self._compute(now)
+        return Step()
+
+    def _start(self, now):
+        self.distress_class = self.view.distress_class
+        self.commands_applied = 0
+        self.started_at = now
+        self._last_desired = None
+        self.controller.reset()
+        self._enter(_SETTLE, now + self.params.initial_stop_time)
+        return Step(STOP, note="rescue started for %s: stopped"
+                    % distress.class_name(self.distress_class))
+
+    def _finish(self, outcome, note):
+        self._finished_rescue = self.view.rescue_since
+        self.phase = _IDLE
+        return Step(STOP, outcome, note)
+
+    def _enter(self, phase, until):
+        self.phase = phase
+        self._phase_end = until
+
+    def _hold(self, command, now, note=None):
+        self._enter(_HOLD, now + self.params.command_time)
+        return Step(command, note=note)
+
+    def _compute(self, now):
+        x, y, heading = self.view.pose
+        if self.map.is_intersection(x, y) and \
+                self.distress_class != distress.STUCK_IN_INTERSECTION:
+            if self._last_desired is not None and self._ready(self._last_desired):
+                return self._finish(DONE, "ready for lane following on entering an intersection")
+            self.distress_class = distress.STUCK_IN_INTERSECTION
+        desired = self._desired_pose(x, y, heading)
+        if desired is None:
+            return self._hold((-self.controller.params.v_ref, 0.0), now,
+                              "no desired pose near (%.2f, %.2f): reversing" % (x, y))
+        self._last_desired = desired
+        if self.commands_applied >= self.params.commands_per_check:
+            if self._ready(desired):
+                return self._finish(DONE, "ready for lane following")
+            self.commands_applied = 0
+        self.commands_applied += 1
+        command = self.controller.command(x, y, heading, *desired)
+        return self._hold(command, now)
+
+    def _desired_pose(self, x, y, heading):
+        """Desired position and heading taken from the same lane.
+
+        2019 looked the heading up again at the desired position; on a 4-way the
+        projection can land nearer another corner and flip that heading by 180 deg.
+        """
+        pose = self.map.ideal_pose(x, y, heading)
+        if pose is None or not all(math.isfinite(c) for c in pose):
+            return None
+        return pose
+
+    def _ready(self, desired):
+        if self.params.everything_ok:
+            return True
+        x, y, heading = self.view.pose
+        if self.distress_class == distress.STUCK_IN_INTERSECTION and \
+                self.map.is_intersection(x, y):
+            return False
+        tolerance = self.params.position_tolerance_tiles * self.map.tile_size
+        return math.hypot(x - desired[0], y - desired[1]) < tolerance and \
+            abs(heading_difference_deg(heading, desired[2])) < self.params.heading_tolerance_deg

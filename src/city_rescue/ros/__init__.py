@@ -1,0 +1,1 @@
+"""What every node and tool shares: private masters, processes, waiting, conversions, parameters."""

@@ -1,0 +1,1 @@
+"""Tools and benchmarks run by hand (scripts/): each module has a main()."""

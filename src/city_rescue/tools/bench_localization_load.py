@@ -1,0 +1,271 @@
+"""bench_localization_load: per-detection cost and latency of simple_localization_node.
+
+Starts a private roscore (free port) and simple_localization_node with ~profile on, and
+publishes synthetic AprilTagExtended detections on /poses_acquisition/poses: --towers
+towers (pitched 70 deg, in pairs looking at the same spot from opposite sides) at --rate
+frames per second each, one bot tag per frame, bots driving slow circles, image stamp =
+publish time. Measures, over --duration seconds after a warm-up:
+- per-detection callback time inside the node (thread CPU and wall, callback entry to
+  the end of its publishing = receive to publish), median and p95 (~profile_stats);
+- image stamp to /simple_loc_bots received by this process (median, p95, max);
+- the node's process CPU (/proc/<pid>/stat), detections sent vs processed (queue drops),
+  outputs, and the position error against the truth at the image stamp.
+Prints the figures and writes reports/simple_localization.md.
+"""
+import argparse
+import json
+import math
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import numpy as np
+import yaml
+from city_rescue.common.paths import PACKAGE_ROOT
+
+REPO = PACKAGE_ROOT
+CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
+NODE = "/simple_localization/loc_node"
+
+
+def free_port():
+    with socket.socket() as sock:
+        sock.bind(("localhost", 0))
+        return sock.getsockname()[1]
+
+
+def cpu_seconds(pid):
+    """utime + stime of a process, in seconds."""
+    with open("/proc/%d/stat" % pid) as stream:
+        fields = stream.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
+
+
+def master_is_up():
+    import rosgraph
+    try:
+        rosgraph.Master("/bench_localization_load").getPid()
+        return True
+    except (OSError, rosgraph.MasterException):
+        return False
+
+
+def wait_until(condition, timeout):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def bench_towers(count):
+    """Tower config: pairs of towers 0.9 m apart facing each other across a spot."""
+    towers = {}
+    for index in range(count):
+        pair, side = divmod(index, 2)
+        spot_x, spot_y = 0.6 + 1.2 * (pair % 5), 0.6 + 1.2 * (pair // 5)
+        yaw = 90.0 if side == 0 else -90.0
+        offset = -0.3 if side == 0 else 0.3
+        towers["watchtower%d" % (101 + index)] = {
+            "position": [spot_x, spot_y + offset, 0.6], "yaw_deg": yaw, "pitch_deg": 70.0}
+    return {"map": "bench", "towers": towers}
+
+
+def bot_truth(bot_index, t, spot):
+    """A bot driving a 0.1 m circle at 0.1 m/s around its spot."""
+    angle = 1.0 * t + bot_index
+    x = spot[0] + 0.1 * math.cos(angle)
+    y = spot[1] + 0.1 * math.sin(angle)
+    return x, y, angle + math.pi / 2.0
+
+
+def percentile(values, q):
+    return float(np.percentile(values, q)) if len(values) else float("nan")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--towers", type=int, default=20)
+    parser.add_argument("--rate", type=float, default=20.0, help="frames per second per tower")
+    parser.add_argument("--duration", type=float, default=20.0, help="measured seconds")
+    parser.add_argument("--warmup", type=float, default=3.0)
+    parser.add_argument("--mode", choices=("full_chain", "legacy"), default="full_chain")
+    parser.add_argument("--report", default=os.path.join(REPO, "reports", "simple_localization.md"))
+    args = parser.parse_args()
+    if args.towers < 2 or args.towers % 2:
+        sys.exit("bench_localization_load: --towers must be even (towers work in pairs)")
+
+    import rospy
+    from std_msgs.msg import Float64MultiArray
+    from std_srvs.srv import Trigger
+
+    from city_rescue.localization.bot_pose import camera_from_tag_for
+    from city_rescue.msg import AprilTagExtended
+    from city_rescue.common.naming import tag_for_bot
+    from city_rescue.common.pose_math import matrix_to_quaternion
+    from city_rescue.common.watchtowers import parse_watchtowers
+
+    workdir = tempfile.mkdtemp(prefix="bench_simple_localization_")
+    towers_data = bench_towers(args.towers)
+    towers_file = os.path.join(workdir, "towers.yaml")
+    with open(towers_file, "w") as stream:
+        yaml.safe_dump(towers_data, stream)
+    towers = list(parse_watchtowers(towers_data, towers_file))
+    offsets_file = os.path.join(workdir, "offsets.yaml")
+    if args.mode == "legacy":   # legacy publishes calibrated towers only: calibrate all at zero
+        with open(offsets_file, "w") as stream:
+            yaml.safe_dump({"offsets": {"legacy": {t.name: {"dx": 0.0, "dy": 0.0, "dtheta_deg": 0.0}
+                                                   for t in towers}}}, stream)
+    with open(os.path.join(REPO, "config", "simple_localization.yaml")) as stream:
+        node_params = yaml.safe_load(stream)
+    node_params.update(mode=args.mode, watchtowers_file=towers_file, offsets_file=offsets_file,
+                       profile=True)
+
+    port = free_port()
+    os.environ["ROS_MASTER_URI"] = "http://localhost:%d" % port
+    env = dict(os.environ)
+    processes = []
+    try:
+        processes.append(subprocess.Popen(["roscore", "-p", str(port)], env=env,
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                          start_new_session=True))
+        if not wait_until(master_is_up, 30.0):
+            sys.exit("bench_localization_load: roscore did not start")
+        rospy.init_node("bench_localization_load", disable_signals=True)
+        rospy.set_param(NODE, node_params)
+        node = subprocess.Popen(
+            [sys.executable, os.path.join(REPO, "scripts", "simple_localization_node"),
+             "__name:=loc_node", "__ns:=/simple_localization"],
+            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+        processes.append(node)
+
+        lock = threading.Lock()
+        received = []     # (receive wall time, bot, x, y, stamp)
+        measuring = [False]
+
+        def on_output(msg):
+            now = time.time()   # the tool compares against wall-clock image stamps
+            if measuring[0]:
+                with lock:
+                    received.append((now, int(msg.data[0]), msg.data[1], msg.data[2],
+                                     msg.data[4] + msg.data[5] * 1e-9))
+        rospy.Subscriber("/simple_loc_bots", Float64MultiArray, on_output, queue_size=10000)
+        pub = rospy.Publisher("/poses_acquisition/poses", AprilTagExtended, queue_size=10000)
+        if not wait_until(lambda: pub.get_num_connections() > 0, 30.0):
+            sys.exit("bench_localization_load: the node never subscribed")
+        rospy.wait_for_service(NODE + "/profile_stats", 30.0)
+        profile = rospy.ServiceProxy(NODE + "/profile_stats", Trigger)
+
+        spots = {}
+        for index in range(args.towers // 2):
+            a = towers[2 * index].position
+            spots[index + 1] = (a[0], a[1] + 0.3)
+        truth = {}        # (bot, stamp rounded to us) -> (x, y)
+        frame_period = 1.0 / args.rate
+        slot = frame_period / args.towers   # towers' frames interleave
+        start = time.monotonic()
+        measured_from = start + args.warmup
+        end = measured_from + args.duration
+        sent = sent_measured = 0
+        cpu_start = wall_start = processed_start = None
+        tick = 0
+        while True:
+            now = time.monotonic()
+            if now >= end:
+                break
+            if wall_start is None and now >= measured_from:
+                processed_start = json.loads(profile().message)["count"]
+                cpu_start, wall_start, sent_measured = cpu_seconds(node.pid), now, sent
+                measuring[0] = True
+            tower = towers[tick % args.towers]
+            bot = tick % args.towers // 2 + 1
+            stamp = rospy.Time.from_sec(time.time())
+            x, y, heading = bot_truth(bot, now - start, spots[bot])
+            camera_from_tag = camera_from_tag_for(tower.map_from_camera, x, y, heading)
+            msg = AprilTagExtended()
+            msg.header.stamp, msg.header.frame_id = stamp, tower.name
+            msg.tag_id, msg.tag_family, msg.pose_error = tag_for_bot(bot), "tag36h11", 1e-7
+            t, q = msg.transform.translation, msg.transform.rotation
+            t.x, t.y, t.z = camera_from_tag[:3, 3]
+            q.x, q.y, q.z, q.w = matrix_to_quaternion(camera_from_tag[:3, :3])
+            truth[(bot, round(stamp.to_sec(), 6))] = (x, y)
+            pub.publish(msg)
+            sent += 1
+            tick += 1
+            delay = start + tick * slot - time.monotonic()
+            if delay > 0:
+                time.sleep(delay)
+        wall = time.monotonic() - wall_start
+        cpu_used = cpu_seconds(node.pid) - cpu_start
+        sent_measured = sent - sent_measured
+        time.sleep(1.0)   # let the last outputs arrive
+        measuring[0] = False
+        stats = json.loads(profile().message)
+    finally:
+        for process in reversed(processes):
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGINT)
+        for process in reversed(processes):
+            try:
+                process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.killpg(process.pid, signal.SIGKILL)
+        shutil.rmtree(workdir, ignore_errors=True)
+
+    with lock:
+        outputs = list(received)
+    latencies = np.array([(r[0] - r[4]) * 1e3 for r in outputs])
+    errors = np.array([math.hypot(r[2] - truth[key][0], r[3] - truth[key][1]) * 100.0
+                       for r in outputs for key in [(r[1], round(r[4], 6))] if key in truth])
+    processed = stats["count"] - processed_start
+    rate = sent_measured / wall
+    lines = [
+        "# simple_localization: per-detection cost and latency",
+        "",
+        "Command: `./scripts/ros scripts/bench_localization_load --towers %d --rate %g "
+        "--duration %g --mode %s`" % (args.towers, args.rate, args.duration, args.mode),
+        "",
+        "Load: %d towers x %g Hz = %.0f detections/s offered (%.0f achieved by the publisher), "
+        "one bot tag per frame, %d bots each seen by 2 towers (fused), mode %s, "
+        "measured %.1f s after %.0f s warm-up; %d CPUs, shared with other work (load average "
+        "%s at the end)." % (args.towers, args.rate, args.towers * args.rate, rate,
+                             args.towers // 2, args.mode, wall, args.warmup, os.cpu_count(),
+                             "%.1f / %.1f / %.1f" % os.getloadavg()),
+        "",
+        "| figure | median | p95 | max |",
+        "|---|---|---|---|",
+        "| callback thread CPU per detection (ms) | %.3f | %.3f | |"
+        % (stats["cpu_median_ms"], stats["cpu_p95_ms"]),
+        "| receive to publish: callback entry to its last publish (ms) | %.3f | %.3f | |"
+        % (stats["wall_median_ms"], stats["wall_p95_ms"]),
+        "| image stamp to /simple_loc_bots received (ms) | %.2f | %.2f | %.2f |"
+        % (np.median(latencies), percentile(latencies, 95), latencies.max()),
+        "| position error vs truth at the image stamp (cm) | %.3f | %.3f | %.3f |"
+        % (np.median(errors), percentile(errors, 95), errors.max()),
+        "",
+        "| detections sent | processed by the node | outputs received | node process CPU "
+        "(% of one core) | node CPU per detection (ms, incl. ROS I/O) |",
+        "|---|---|---|---|---|",
+        "| %d | %d | %d | %.1f | %.3f |" % (
+            sent_measured, processed, len(outputs), 100.0 * cpu_used / wall,
+            1e3 * cpu_used / max(processed, 1)),
+        "",
+        "Callback times come from the node's ~profile_stats (time.thread_time / perf_counter "
+        "around each detection, over the whole run including warm-up); the node CPU is "
+        "utime + stime from /proc/<pid>/stat over the measured window; latency uses the wall "
+        "clock of this process against image stamps set at publish time (same host). "
+        "Dropped by the node: %s." % (stats.get("dropped") or "nothing"),
+    ]
+    text = "\n".join(lines) + "\n"
+    print(text)
+    os.makedirs(os.path.dirname(args.report), exist_ok=True)
+    with open(args.report, "w") as stream:
+        stream.write(text)
+    print("written to %s" % args.report)

@@ -1,0 +1,38 @@
+"""Inject a fault into the simulated lab through /sim/inject_fault.
+
+  inject_fault BOT KIND [OTHER]
+    BOT    autobot05 or 5
+    KIND   off_road | turn_around | stall | freeze_in_intersection | hold_at_stop_line |
+           crash | hide | clear
+    OTHER  the second bot of a crash (default: the nearest one)
+Exits 0 when the simulator applied the fault, 1 when it refused, 2 when it is not running.
+"""
+import argparse
+import sys
+
+import rosgraph
+import rospy
+
+from city_rescue.sim.faults import KINDS
+from city_rescue.srv import InjectFault
+
+
+def main():
+    parser = argparse.ArgumentParser(description="Inject a fault into the simulated lab (city_sim).")
+    parser.add_argument("bot", help="autobotNN or a bot number")
+    parser.add_argument("kind", choices=KINDS)
+    parser.add_argument("other", nargs="?", default="", help="second bot of a crash")
+    parser.add_argument("--timeout", type=float, default=5.0, help="s to wait for the service")
+    args = parser.parse_args(rospy.myargv()[1:])
+    if not rosgraph.Master("/inject_fault").is_online():
+        print("inject_fault: no ROS master at %s" % rosgraph.get_master_uri(), file=sys.stderr)
+        return 2
+    rospy.init_node("inject_fault", anonymous=True, disable_signals=True)
+    try:
+        rospy.wait_for_service("/sim/inject_fault", timeout=args.timeout)
+        reply = rospy.ServiceProxy("/sim/inject_fault", InjectFault)(args.bot, args.kind, args.other)
+    except (rospy.ROSException, rospy.ServiceException) as err:
+        print("inject_fault: simulator not reachable: %s" % err, file=sys.stderr)
+        return 2
+    print(("ok: " if reply.success else "refused: ") + reply.message)
+    return 0 if reply.success else 1

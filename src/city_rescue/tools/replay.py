@@ -1,0 +1,324 @@
+"""Replay a recorded lab into a fresh rescue server and compare its decisions.
+
+    replay BAG [--stage full|center] [--map FILE] [--monitored all|"[1, 5]"]
+               [--rate R] [--tolerances FILE] [--keep DIR]
+
+Starts its own roscore on a free port with /use_sim_time, launch/rescue_server.launch
+(with simple_localization for --stage full, without it for --stage center), records
+the new server's decisions, plays the bag's inputs (`rosbag play --clock`: the
+bag's times drive the server's clock), then prints the recorded and the replayed
+rescues side by side. Exit 0 when they agree within the tolerances
+(config/replay_tolerances.yaml, rules in city_rescue/decision_log.py), 1 when they
+differ, 2 on bad input or a stack that did not come up. Every process it starts is
+stopped, Ctrl-C too.
+
+The bots monitored are those the recorded /rescue/status shows as monitored (all when
+the bag has no status). How the bag is played (warm-up until the rescue agents are up,
+manual DEBUG triggers re-applied, the bot's LANE_RECOVERY left out): see
+city_rescue/replay_plan.py.
+"""
+import argparse
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+import rosbag
+import rosgraph
+import rospkg
+import yaml
+
+from city_rescue.monitoring import decision_log, replay_plan
+from city_rescue.rescue import distress
+from city_rescue.common.naming import bot_number, veh_name
+from city_rescue.monitoring.record_topics import STAGES, TopicConfigError, load_topic_config
+
+START_TIMEOUT = 180.0     # wall s for the roscore and the server to come up (a loaded machine is slow)
+SETTLE_TIME = 2.0         # wall s after the play for the last decisions to arrive
+SEEN_TIMEOUT = 5.0        # wall s after a warm-up step for the centre to see the bots
+TRIGGER_PARAM = "/rescue/rescue_agents/rescue_agent_%d/trigger_rescue"
+
+
+class Stack:
+    """The processes of one replay, each in its own process group."""
+
+    def __init__(self, env, log_dir):
+        self.env = env
+        self.log_dir = log_dir
+        self.processes = []
+
+    def start(self, name, command):
+        log = open(os.path.join(self.log_dir, name + ".log"), "w")
+        process = subprocess.Popen(command, env=self.env, stdout=log, stderr=subprocess.STDOUT,
+                                   start_new_session=True)
+        self.processes.append((process, log))
+        return process
+
+    @staticmethod
+    def stop(process, timeout=20.0):
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGINT)
+            try:
+                process.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
+
+    def stop_all(self):
+        for process, log in reversed(self.processes):
+            self.stop(process)
+            log.close()
+
+
+class Recording:
+    """What the replay needs from the recorded bag."""
+
+    def __init__(self, path, topics, stage, monitored):
+        self.path = path
+        with rosbag.Bag(path) as bag:
+            self.topics = list(bag.get_type_and_topic_info().topics)
+            self.start = bag.get_start_time()
+            self.monitored = monitored or _monitored_bots(bag)
+            self.bots = _bots_of(self.monitored, self.topics)
+            self.first_poses = _first_poses(bag, self.bots)
+        self.inputs = topics.select(self.topics, STAGES[stage])
+        self.decisions = read_decisions(path)
+
+    def write_inputs(self, out_path):
+        """The inputs to play, without the server's effects; (start, end) of the new bag."""
+        with rosbag.Bag(self.path) as bag, rosbag.Bag(out_path, "w",
+                                                       compression=rosbag.Compression.LZ4) as out:
+            for topic, message, stamp in bag.read_messages(topics=self.inputs):
+                if not replay_plan.is_server_effect(topic, message):
+                    out.write(topic, message, stamp)
+        with rosbag.Bag(out_path) as played:
+            return played.get_start_time(), played.get_end_time()
+
+    def warmup_plan(self, played_start):
+        return replay_plan.warmup_segments([t - played_start for t in self.first_poses.values()])
+
+    def rest_plan(self, played_start, warmup):
+        triggers = [(d.time - played_start, bot_number(d.veh)) for d in self.decisions
+                    if d.kind == decision_log.DISTRESS and d.value == distress.DEBUG]
+        return replay_plan.segments(warmup, triggers)
+
+
+def _monitored_bots(bag):
+    """YAML list of the bots the recorded centre monitored, or 'all' without a status."""
+    monitored, seen = set(), False
+    for _, message, _ in bag.read_messages(topics=["/rescue/status"]):
+        seen = True
+        monitored |= {bot.bot_number for bot in message.bots if bot.monitored}
+    return "[%s]" % ", ".join(map(str, sorted(monitored))) if seen else "all"
+
+
+def _bots_of(monitored, topics):
+    """Bot numbers the replay waits for: the monitored list, or with 'all' every bot
+    with a topic in the bag."""
+    if monitored != "all":
+        return set(yaml.safe_load(monitored))
+    return {bot_number(t.split("/")[1]) for t in topics} - {None}
+
+
+def _first_poses(bag, bots):
+    """{bot: bag time of its first /simple_loc_bots pose}."""
+    first = {}
+    for _, message, stamp in bag.read_messages(topics=["/simple_loc_bots"]):
+        if message.data and int(message.data[0]) in bots:
+            first.setdefault(int(message.data[0]), stamp.to_sec())
+            if len(first) == len(bots):
+                break
+    return first
+
+
+def read_decisions(bag_path):
+    decisions = []
+    with rosbag.Bag(bag_path) as bag:
+        topics = [t for t in bag.get_type_and_topic_info().topics
+                  if decision_log.topic_kind(t) is not None]
+        for topic, message, stamp in bag.read_messages(topics=topics):
+            decision = decision_log.decision_from_message(topic, stamp.to_sec(), message)
+            if decision is not None:
+                decisions.append(decision)
+    return decisions
+
+
+def free_port():
+    with socket.socket() as sock:
+        sock.bind(("", 0))
+        return sock.getsockname()[1]
+
+
+def wait_until(condition, timeout, what, processes=()):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if condition():
+            return
+        for name, process in processes:
+            if process.poll() is not None:
+                raise RuntimeError("%s exited while waiting for %s" % (name, what))
+        time.sleep(0.2)
+    raise RuntimeError("timed out after %.0f s waiting for %s" % (timeout, what))
+
+
+def master_state(uri):
+    """(publishers, subscribers) as {topic: [node, ...]}, or None while no master answers."""
+    try:
+        publishers, subscribers, _ = rosgraph.Master("/replay", master_uri=uri).getSystemState()
+    except OSError:
+        return None
+    return dict(publishers), dict(subscribers)
+
+
+def node_names(uri):
+    state = master_state(uri)
+    if state is None:
+        return set()
+    return {node for nodes in list(state[0].values()) + list(state[1].values()) for node in nodes}
+
+
+def centre_saw(uri, bots):
+    """The centre creates a bot's publishers when it first sees the bot."""
+    publishers = master_state(uri)[0]
+    return all("/rescue/rescue_center" in publishers.get("/%s/recovery_mode" % veh_name(bot), [])
+               for bot in bots)
+
+
+def agents_ready(uri, bots):
+    """Every bot's lane_recovery_node/car_cmd has a rescue agent among its publishers."""
+    publishers = master_state(uri)[0]
+    return all(any(node.startswith("/rescue/rescue_agents/") for node in
+                   publishers.get("/%s/lane_recovery_node/car_cmd" % veh_name(bot), []))
+               for bot in bots)
+
+
+def play_segment(stack, bag, segment, rate, timeout):
+    """rosbag play --clock of one stretch of the bag, to its end."""
+    window = ["-s", str(segment.start)]
+    if segment.end is not None:
+        window += ["-u", str(segment.end - segment.start)]
+    player = stack.start("play_%.1f" % segment.start, ["rosbag", "play", bag, "--clock", "-q",
+                                                         "-d", "1", "-r", str(rate)] + window)
+    try:
+        player.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        raise RuntimeError("rosbag play did not finish")
+    if player.returncode != 0:
+        raise RuntimeError("rosbag play failed")
+
+
+def run_replay(args, recording, map_path, topics, work):
+    """Fresh roscore + server + recorder, play the inputs; the replayed decisions."""
+    played_bag = os.path.join(work, "inputs.bag")
+    played_start, played_end = recording.write_inputs(played_bag)
+    replayed_bag = os.path.join(work, "replayed.bag")
+    port = free_port()
+    uri = "http://localhost:%d" % port
+    env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOME=os.path.join(work, "ros_home"))
+    stack = Stack(env, work)
+    master = rosgraph.Master("/replay", master_uri=uri)
+    print("replay: %s (%.1f s, %s stage, monitored %s) into a fresh server on %s"
+          % (args.bag, played_end - played_start, args.stage, recording.monitored, uri),
+          flush=True)
+    try:
+        core = stack.start("roscore", ["roscore", "-p", str(port)])
+        wait_until(lambda: master_state(uri) is not None, START_TIMEOUT, "the roscore",
+                   [("roscore", core)])
+        master.setParam("/use_sim_time", True)
+        server = stack.start("server", [
+            "roslaunch", "--wait", "city_rescue", "rescue_server.launch", "map:=" + map_path,
+            "monitored:=" + recording.monitored, "localization_mode:=" + args.localization_mode,
+            "with_localization:=" + ("true" if args.stage == "full" else "false")])
+        wait_until(lambda: "/simple_loc_bots" in master_state(uri)[1], START_TIMEOUT,
+                   "the rescue server", [("server", server)])
+        recorder = stack.start("recorder", [
+            "rosrun", "rosbag", "record", "-O", replayed_bag, "--regex",
+            topics.record_regex(["decisions"]), "__name:=replay_recorder"])
+        wait_until(lambda: "/replay_recorder" in node_names(uri), START_TIMEOUT,
+                   "the recorder", [("recorder", recorder)])
+        timeout = (played_end - played_start) / args.rate + START_TIMEOUT
+        warmed = None
+        for segment in recording.warmup_plan(played_start):
+            play_segment(stack, played_bag, segment, args.rate, timeout)
+            try:
+                wait_until(lambda: centre_saw(uri, recording.bots), SEEN_TIMEOUT, "the bots")
+            except RuntimeError:
+                continue
+            warmed = segment.end
+            break
+        if warmed is None:
+            raise RuntimeError("the centre did not see the bots %s in the first %.1f s of the bag"
+                               % (sorted(recording.bots), segment.end))
+        for segment in recording.rest_plan(played_start, warmed):
+            if segment.wait_for_agents:
+                wait_until(lambda: agents_ready(uri, recording.bots), START_TIMEOUT,
+                           "a rescue agent for each of the bots %s" % sorted(recording.bots),
+                           [("server", server)])
+            for bot in segment.triggers:
+                master.setParam(TRIGGER_PARAM % bot, True)
+            play_segment(stack, played_bag, segment, args.rate, timeout)
+        time.sleep(SETTLE_TIME)
+        stack.stop(recorder)
+    finally:
+        stack.stop_all()
+    if not os.path.exists(replayed_bag):
+        raise RuntimeError("the recorder wrote no bag")
+    return read_decisions(replayed_bag)
+
+
+def _raise_interrupt(_signum, _frame):
+    raise KeyboardInterrupt()
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("bag")
+    parser.add_argument("--stage", choices=sorted(STAGES), default="full",
+                        help="full: tower detections through simple_localization; "
+                             "center: the recorded /simple_loc_bots into the centre")
+    parser.add_argument("--map", help="city map of the lab (default: the AMoD lab)")
+    parser.add_argument("--monitored", help="override the monitored bots (all, or '[1, 5]')")
+    parser.add_argument("--localization-mode", default="full_chain", choices=["full_chain", "legacy"])
+    parser.add_argument("--rate", type=float, default=1.0, help="rosbag play rate")
+    parser.add_argument("--topics", help="topic file (default: config/record_topics.yaml)")
+    parser.add_argument("--tolerances", help="tolerance file (default: config/replay_tolerances.yaml)")
+    parser.add_argument("--keep", help="keep the replayed bag and the logs in this directory")
+    args = parser.parse_args()
+
+    package = rospkg.RosPack().get_path("city_rescue")
+    map_path = args.map or os.path.join(package, "maps", "ethz_amod_lab_k31.yaml")
+    try:
+        topics = load_topic_config(args.topics or os.path.join(package, "config",
+                                                               "record_topics.yaml"))
+        with open(args.tolerances or os.path.join(package, "config",
+                                                  "replay_tolerances.yaml")) as stream:
+            tolerances = decision_log.Tolerances.from_dict(yaml.safe_load(stream))
+        recording = Recording(args.bag, topics, args.stage, args.monitored)
+    except (TopicConfigError, ValueError, OSError, rosbag.ROSBagException) as error:
+        print("replay: %s" % error, file=sys.stderr)
+        return 2
+    if not recording.inputs:
+        print("replay: %s has none of the %s inputs (%s)"
+              % (args.bag, args.stage, ", ".join(STAGES[args.stage])), file=sys.stderr)
+        return 2
+
+    work = args.keep or tempfile.mkdtemp(prefix="replay_")
+    os.makedirs(work, exist_ok=True)
+    signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        replayed = run_replay(args, recording, map_path, topics, work)
+    except RuntimeError as error:
+        print("replay: %s (logs kept in %s)" % (error, work), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("replay: interrupted", file=sys.stderr)
+        return 130
+    if not args.keep:
+        shutil.rmtree(work, ignore_errors=True)
+    comparison = decision_log.compare(recording.decisions, replayed, tolerances)
+    print(decision_log.format_comparison(comparison, recording.start))
+    return 0 if comparison.same else 1

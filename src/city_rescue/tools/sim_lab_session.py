@@ -1,0 +1,543 @@
+"""Run the simulated lab (launch/demo.launch) on a private master and referee it.
+
+    sim_lab_session demo [--map M] [--bots N] [--duration S] [--seed K] [--rviz] [--rtf R] [--cameras]
+    sim_lab_session scenarios [--config config/scenarios/default.yaml] [--out reports/scenarios.json]
+                              [--cameras]
+    sim_lab_session run --spec JSON --out FILE      (one scenario run; used by `scenarios`)
+
+Each run starts roslaunch on a free port (roslaunch brings up its own rosmaster there),
+joins it as the referee node (`sim_referee`): it injects
+a script of faults through /sim/inject_fault when the situation allows, watches
+/sim/ground_truth, /rescue/status and every /<veh>/lane_recovery_node/car_cmd, and
+scores each fault with city_rescue.sim.scoring. At the end, or on Ctrl-C / SIGTERM,
+roslaunch and its whole process tree are stopped (SIGINT, then SIGTERM, then SIGKILL),
+so no rosmaster or node survives. Scripts/demo and scripts/scenarios call this tool.
+With --cameras (demo.launch cameras:=true) the towers' tag detections come from rendered
+images through the AprilTag processor instead of the fast path.
+"""
+import argparse
+import json
+import os
+import queue
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import yaml
+from city_rescue.common.paths import PACKAGE_ROOT
+
+REPO = PACKAGE_ROOT
+DEFAULT_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")
+DEFAULT_SCENARIOS = os.path.join(REPO, "config", "scenarios", "default.yaml")
+MASTER_TIMEOUT_S = 30.0        # wall s for roslaunch to bring the master and the simulator up
+SILENCE_TIMEOUT_S = 60.0       # wall s without ground truth: the lab is broken, give up
+READY_TIMEOUT_S = 60.0         # sim s to wait for the centre to localize every bot
+
+
+class Stop(Exception):
+    """Ctrl-C or SIGTERM: end the run cleanly."""
+
+
+def _raise_stop(_signum, _frame):
+    raise Stop()
+
+
+def free_port():
+    with socket.socket() as sock:
+        sock.bind(("localhost", 0))
+        return sock.getsockname()[1]
+
+
+class LabProcesses:
+    """roslaunch, and with it rosmaster and every node."""
+
+    def __init__(self, launch_args, log_path):
+        self.port = free_port()
+        self.master_uri = "http://localhost:%d" % self.port
+        os.environ["ROS_MASTER_URI"] = self.master_uri
+        self.log_path = log_path
+        self.log = open(log_path, "w")
+        command = ["roslaunch", "-p", str(self.port), "city_rescue", "demo.launch"] + \
+            ["%s:=%s" % item for item in launch_args.items()]
+        self.log.write("$ %s\n" % " ".join(command))
+        self.log.flush()
+        # A session of its own: a terminal's Ctrl-C reaches only this tool, which then shuts
+        # the lab down in order (roslaunch gets SIGINT exactly once).
+        self.process = subprocess.Popen(command, stdout=self.log, stderr=subprocess.STDOUT,
+                                        stdin=subprocess.DEVNULL, start_new_session=True)
+
+    def alive(self):
+        return self.process.poll() is None
+
+    def wait_for_master(self, timeout):
+        import rosgraph
+        deadline = time.monotonic() + timeout
+        master = rosgraph.Master("/sim_referee", master_uri=self.master_uri)
+        while time.monotonic() < deadline:
+            if not self.alive():
+                raise RuntimeError("roslaunch exited (log: %s)" % self.log_path)
+            try:
+                if master.hasParam("/use_sim_time"):
+                    return
+            except (OSError, rosgraph.MasterException):
+                pass
+            time.sleep(0.2)
+        raise RuntimeError("no ROS master on port %d after %.0f s (log: %s)" % (self.port, timeout,
+                                                                                 self.log_path))
+
+    def stop(self):
+        """Stop roslaunch and everything it started. roslaunch puts every node and the master
+        in a session of its own (setsid), so signalling its process group is not enough: the
+        process tree is collected first and signalled as a whole."""
+        tree = {self.process.pid}
+        # Everyone gets SIGINT at once (what roslaunch would send each node, one after the
+        # other, with 15 s of patience for a node that ignores it), then escalation. The tree
+        # is scanned again before every round: a supervisor may restart a child meanwhile.
+        for sig, grace in ((signal.SIGINT, 8.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 5.0),
+                           (signal.SIGKILL, 2.0)):
+            # Only live pids stay: a dead one's number may already belong to someone else.
+            tree = {pid for pid in tree | _descendants(tree) if _alive(pid)}
+            for pid in tree:
+                _signal(pid, sig)
+            deadline = time.monotonic() + grace
+            while time.monotonic() < deadline and any(_alive(pid) for pid in tree):
+                self.process.poll()
+                time.sleep(0.1)
+            if not any(_alive(pid) for pid in tree | _descendants(tree)):
+                break
+        self.process.poll()
+        self.log.close()
+
+
+def _descendants(roots):
+    """Every live process below the `roots` pids (by parent pid), from /proc."""
+    children = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open("/proc/%s/stat" % entry) as stat:
+                fields = stat.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        children.setdefault(int(fields[1]), []).append(int(entry))
+    found, todo = set(), list(roots)
+    while todo:
+        for child in children.get(todo.pop(), []):
+            if child not in found:
+                found.add(child)
+                todo.append(child)
+    return found
+
+
+def _signal(pid, sig):
+    try:
+        os.kill(pid, sig)
+    except ProcessLookupError:
+        pass
+
+
+def _alive(pid):
+    """True while the process exists and is not a zombie."""
+    try:
+        with open("/proc/%d/stat" % pid) as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+class Referee:
+    """The ROS side of a run: inputs into the scoreboard, faults out of the script."""
+
+    def __init__(self, plan, seed, printer):
+        import rospy
+        from city_rescue.msg import BotStatusArray, SimGroundTruth
+        from city_rescue.sim.fault_script import FaultScript
+        from city_rescue.sim.scoring import Scoreboard
+        from city_rescue.srv import InjectFault
+        self.rospy = rospy
+        self.queue = queue.Queue()
+        self.board = Scoreboard()
+        self.script = FaultScript(plan, np.random.default_rng(seed))
+        self.printer = printer
+        self.start = None              # sim time the lab was ready: the script's t = 0
+        self.first_truth = None
+        self.now = None
+        self.vehs = set()
+        self.localized = set()
+        self.cleared = set()
+        self.to_force = {}             # veh -> FSM state to force once its fault is in effect
+        self.planned_of = {}           # record index -> the planned fault that made it
+        self.retried = set()
+        self.command_subs = {}
+        self.inject = rospy.ServiceProxy("/sim/inject_fault", InjectFault)
+        rospy.Subscriber("/sim/ground_truth", SimGroundTruth, self._queue_msg, "truth", queue_size=50)
+        rospy.Subscriber("/rescue/status", BotStatusArray, self._queue_msg, "status", queue_size=50)
+
+    def _queue_msg(self, msg, kind):
+        self.queue.put((kind, self.rospy.Time.now().to_sec(), msg))
+
+    def _watch_commands(self, veh):
+        from city_rescue.msg import Twist2DStamped
+        self.command_subs[veh] = self.rospy.Subscriber(
+            "/%s/lane_recovery_node/car_cmd" % veh, Twist2DStamped,
+            lambda _msg, v=veh: self.queue.put(("command", self.rospy.Time.now().to_sec(), v)),
+            queue_size=100)
+
+    def run(self, duration, linger_s=5.0):
+        """Referee until `duration` sim s passed, or (with faults) every fault is scored and
+        `linger_s` more passed; returns (refereed sim s, real-time factor since the first
+        ground truth)."""
+        first_truth_wall = None
+        last_truth_wall = time.monotonic()
+        finished_at = None
+        while True:
+            try:
+                kind, stamp, msg = self.queue.get(timeout=1.0)
+            except queue.Empty:
+                if time.monotonic() - last_truth_wall > SILENCE_TIMEOUT_S:
+                    raise RuntimeError("no /sim/ground_truth for %.0f s of wall time" % SILENCE_TIMEOUT_S)
+                continue
+            if kind == "truth":
+                last_truth_wall = time.monotonic()
+                first_truth_wall = first_truth_wall or last_truth_wall
+                self.now = msg.header.stamp.to_sec()
+                self.vehs = {truth.veh for truth in msg.bots}
+                for truth in msg.bots:
+                    if truth.veh not in self.command_subs:
+                        self._watch_commands(truth.veh)
+                if self.start is None:
+                    self._wait_until_ready()
+                    continue
+                events = self.board.on_truth(self.now, msg.bots)
+                self._emit(events)
+                self._force_states(events)
+                self._retry_failed()
+                self._inject_due(msg.bots)
+                self._clear_closed()
+                if self.now - self.start >= duration:
+                    break
+                if self.board.records and self.script.done and not any(r.open for r in self.board.records):
+                    finished_at = self.now if finished_at is None else finished_at
+                    if self.now - finished_at >= linger_s:
+                        break
+                else:
+                    finished_at = None
+            elif kind == "status":
+                self.localized = {b.veh for b in msg.bots if b.pose_valid and b.monitored}
+                if self.start is not None:
+                    self._emit(self.board.on_status(stamp, msg.bots))
+            elif kind == "command":
+                self.board.on_command(stamp, msg)
+        self._emit(self.board.finish(self.now))
+        wall = time.monotonic() - first_truth_wall
+        return self.now - self.start, (self.now - self.first_truth) / wall if wall > 0 else None
+
+    def _wait_until_ready(self):
+        """The run starts when the centre has a pose of every bot (nodes start at their own
+        pace while sim time already runs), or after READY_TIMEOUT_S of sim time anyway."""
+        if self.first_truth is None:
+            self.first_truth = self.now
+        missing = sorted(self.vehs - self.localized)
+        if missing and self.now - self.first_truth < READY_TIMEOUT_S:
+            return
+        self.start = self.script.start_time = self.now
+        self.printer(0.0, "lab", "ready after %.1f sim s%s" % (
+            self.now - self.first_truth, "; never localized: %s" % ", ".join(missing) if missing else
+            ": every bot localized and monitored"))
+
+    def _inject_due(self, truths):
+        for planned, veh, other in self.script.due(self.now, truths, self.board.healthy):
+            try:
+                response = self.inject(bot=veh, kind=planned.kind, other_bot=other)
+            except self.rospy.ServiceException as error:
+                self.printer(self.now - self.start, veh, "inject_fault %s failed: %s" % (planned.kind, error))
+                self.script.skipped.append(planned)
+                continue
+            if not response.success:
+                self.printer(self.now - self.start, veh, "inject_fault %s refused: %s"
+                             % (planned.kind, response.message))
+                self.script.skipped.append(planned)
+                continue
+            events = self.board.fault_injected(self.now, veh, planned.kind, other)
+            for record in self.board.records[-len(events):]:
+                self.planned_of[record.index] = planned
+            self._emit(events)
+            self.printer(self.now - self.start, veh, "  (%s)" % response.message)
+            if planned.force_state:
+                self.to_force[veh] = planned.force_state
+
+    def _force_states(self, events):
+        from city_rescue.srv import SetFSMState
+        for event in events:
+            state = self.to_force.pop(event.veh, None) if event.kind == "effect" else None
+            if state is None:
+                continue
+            try:
+                self.rospy.ServiceProxy("/%s/fsm_node/set_state" % event.veh, SetFSMState)(state)
+            except (self.rospy.ServiceException, self.rospy.ROSException) as error:
+                self.printer(self.now - self.start, event.veh, "set_state %s failed: %s" % (state, error))
+                continue
+            self._emit(self.board.state_forced(self.now, event.veh, state))
+
+    def _retry_failed(self):
+        for record in self.board.records:
+            planned = self.planned_of.get(record.index)
+            if record.result in ("failed", "not_detected", "not_in_effect") and planned is not None \
+                    and id(planned) not in self.retried:
+                self.retried.add(id(planned))     # a crash fails two records: one retry
+                if self.script.retry(planned, self.now - self.start):
+                    self.printer(self.now - self.start, record.veh, "%s failed: trying it once more on "
+                                 "another bot" % record.kind)
+
+    def _clear_closed(self):
+        """Faults the simulator still holds although their record is closed are cleared: a
+        hidden bot is shown again after its watch period, an armed fault that never took
+        effect is disarmed."""
+        for record in self.board.records:
+            if record.result in ("no_action", "not_in_effect") and record.index not in self.cleared:
+                self.cleared.add(record.index)
+                try:
+                    self.inject(bot=record.veh, kind="clear", other_bot="")
+                except self.rospy.ServiceException as error:
+                    self.printer(self.now - self.start, record.veh, "clearing its fault failed: %s" % error)
+
+    def _emit(self, events):
+        for event in events:
+            self.printer(event.time - self.start, event.veh, event.text)
+
+
+def run_lab(spec, printer, log_path):
+    """One run of the lab for a spec dict; returns the result dict (JSON-ready)."""
+    from city_rescue.sim.fault_script import PlannedFault, demo_plan
+    map_path = os.path.join(REPO, spec.get("map", DEFAULT_MAP))     # relative paths: to the repo
+    map_name = os.path.splitext(os.path.basename(map_path))[0]
+    watchtowers = spec.get("watchtowers") or os.path.join(REPO, "config", "watchtowers", map_name + ".yaml")
+    if not os.path.exists(watchtowers):
+        raise RuntimeError("no watchtower file %s for map %s" % (watchtowers, map_path))
+    duration = float(spec.get("duration", 300.0))
+    seed = int(spec.get("seed", 0))
+    faults = spec.get("faults")
+    plan = demo_plan(duration) if faults is None else \
+        [PlannedFault.from_dict(f, "fault %d" % k) for k, f in enumerate(faults)]
+    launch_args = {"map": map_path, "watchtowers": watchtowers, "bots": str(spec.get("bots", 3)),
+                   "seed": seed, "rtf": float(spec.get("rtf", 1.0)),
+                   "rviz": "true" if spec.get("rviz") else "false",
+                   "cameras": "true" if spec.get("cameras") else "false"}
+    wall_start = time.monotonic()
+    lab = LabProcesses(launch_args, log_path)
+    try:
+        lab.wait_for_master(MASTER_TIMEOUT_S)
+        import rospy
+        rospy.init_node("sim_referee", disable_signals=True)
+        referee = Referee(plan, seed, printer)
+        rospy.wait_for_service("/sim/inject_fault", timeout=MASTER_TIMEOUT_S)
+        sim_s, rtf = referee.run(duration)
+        board = referee.board
+        return {
+            "name": spec.get("name", "demo"), "map": map_name, "bots": spec.get("bots", 3), "seed": seed,
+            "rtf_requested": float(spec.get("rtf", 1.0)), "start_time": referee.start,
+            "sim_time_s": sim_s, "wall_time_s": time.monotonic() - wall_start, "rtf_reached": rtf,
+            "false_alarms": len(board.false_alarms),
+            "false_alarm_list": [{"t": t - referee.start, "bot": veh, "class": c}
+                                 for t, veh, c in board.false_alarms],
+            "secondary_incidents": sum(e.kind == "secondary" for e in board.events),
+            "faults": [r.as_dict() for r in board.records],
+            "skipped_faults": [{"kind": p.kind, "at": p.at, "tile": p.tile}
+                               for p in referee.script.skipped + referee.script.pending],
+        }
+    finally:
+        lab.stop()
+
+
+def print_event(elapsed, veh, text):
+    print("[%7.1f s] %-10s %s" % (elapsed, veh, text), flush=True)
+
+
+def records_from(result):
+    """FaultRecord-likes from JSON records, for the shared table and summary code."""
+    from city_rescue.sim.scoring import FaultRecord
+    records = []
+    for f in result["faults"]:
+        record = FaultRecord(f["index"], f["bot"], f["kind"], f["injected_at"], other_bot=f["other_bot"],
+                             effective_at=f["effective_at"], tile_kind=f["tile_kind"],
+                             fsm_state=f["fsm_state"],
+                             expected=f["expected_class"], detected_class=f["detected_class"],
+                             result=f["result"], reason=f["reason"], commands=f["commands"],
+                             collisions=f["collisions_during_rescue"])
+        if f["detected"]:
+            origin = record.effective_at if record.effective_at is not None else record.injected_at
+            record.detected_at = origin + f["detection_delay_s"]
+            record.distance_m = f["detection_distance_m"]
+        if f["time_to_lane_following_s"] is not None:
+            record.succeeded_at = record.detected_at + f["time_to_lane_following_s"]
+        records.append(record)
+    return records
+
+
+def cmd_demo(args):
+    from city_rescue.sim.scoring import fault_table
+    spec = {"name": "demo", "map": args.map, "bots": args.bots, "duration": args.duration, "seed": args.seed,
+            "rtf": args.rtf, "rviz": args.rviz, "cameras": args.cameras}
+    log_dir = os.path.join(REPO, ".ws", "ros_home")
+    os.makedirs(log_dir, exist_ok=True)
+    log_path = os.path.join(log_dir, "demo.log")
+    print("demo: %s bots on %s, %.0f s, seed %d, rtf %s, %s (roslaunch log: %s)"
+          % (args.bots, os.path.basename(args.map), args.duration, args.seed, args.rtf,
+             "rendered cameras" if args.cameras else "fast-path detections", log_path), flush=True)
+    result = run_lab(spec, print_event, log_path)
+    print()
+    print(fault_table(records_from(result), start=result["start_time"]))
+    print()
+    print("false alarms on healthy bots: %d; secondary incidents: %d; %.0f sim s refereed, %.0f s wall "
+          "with start-up, real-time factor %.2f" % (result["false_alarms"], result["secondary_incidents"],
+                                                    result["sim_time_s"], result["wall_time_s"],
+                                                    result["rtf_reached"]))
+    for skipped in result["skipped_faults"]:
+        print("not injected (no free bot in the situation it needs, in time): %s" % skipped["kind"])
+    return 0
+
+
+def expand_runs(config, source, repeat=0):
+    """Scenario YAML -> list of run specs (one per seed); repeat > 0 overrides every `repeat`."""
+    if not isinstance(config, dict) or not isinstance(config.get("runs"), list):
+        raise ValueError("%s: needs a list 'runs' (and optional 'defaults')" % source)
+    defaults = config.get("defaults", {}) or {}
+    specs = []
+    for k, run in enumerate(config["runs"]):
+        merged = dict(defaults, **run)
+        if "name" not in merged or "faults" not in merged:
+            raise ValueError("%s: run %d needs 'name' and 'faults'" % (source, k))
+        seeds = merged.pop("seeds", None)
+        count = repeat or int(merged.pop("repeat", 1))
+        merged.pop("repeat", None)
+        if seeds is None or repeat:
+            first = int(merged.get("seed", 0))
+            seeds = list(range(first, first + count))
+        for seed in seeds:
+            specs.append(dict(merged, seed=int(seed)))
+    return specs
+
+
+def cmd_scenarios(args):
+    from city_rescue.sim.scoring import summary_table
+    with open(args.config) as stream:
+        config = yaml.safe_load(stream)
+    specs = expand_runs(config, args.config, args.repeat)
+    if args.only:
+        specs = [s for s in specs if args.only in s["name"]]
+    if args.cameras:
+        specs = [dict(s, cameras=True) for s in specs]
+    log_dir = os.path.join(REPO, ".ws", "ros_home", "scenarios")
+    os.makedirs(log_dir, exist_ok=True)
+    results = []
+    started = time.monotonic()
+    for k, spec in enumerate(specs):
+        with tempfile.NamedTemporaryFile("w+", suffix=".json") as out:
+            log_path = os.path.join(log_dir, "%s-%d.log" % (spec["name"], spec["seed"]))
+            command = [sys.executable, "-m", "city_rescue.tools.sim_lab_session", "run", "--spec", json.dumps(spec),
+                       "--out", out.name, "--log", log_path]
+            child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+            try:
+                output, _ = child.communicate()
+            except Stop:
+                child.wait()     # the child got the same signal and is shutting its lab down
+                raise
+            out.seek(0)
+            text = out.read()
+        if child.returncode != 0 or not text:
+            print("[%d/%d] %s seed %d: FAILED to run (%s)" % (k + 1, len(specs), spec["name"], spec["seed"],
+                                                               output.strip().splitlines()[-1:]))
+            results.append({"name": spec["name"], "seed": spec["seed"], "error": output[-2000:]})
+            continue
+        result = json.loads(text)
+        results.append(result)
+        write_report(args, results, started)     # after every run: an interrupted series keeps its data
+        outcome = ", ".join("%s %s" % (f["kind"], f["result"]) for f in result["faults"])
+        print("[%d/%d] %s seed %d: %s; false alarms %d; %.0f sim s, %.0f s wall, rtf %.1f"
+              % (k + 1, len(specs), spec["name"], spec["seed"], outcome, result["false_alarms"],
+                 result["sim_time_s"], result["wall_time_s"], result["rtf_reached"]), flush=True)
+    report = write_report(args, results, started)
+    records = [r for result in results if "faults" in result for r in records_from(result)]
+    print()
+    print(summary_table(report["summary"]))
+    print()
+    print("%d runs, %d faults, %d false alarms, %.0f s wall; JSON: %s"
+          % (len(results), len(records), report["false_alarms"], report["wall_time_s"], args.out))
+    return 0 if all("faults" in r for r in results) else 1
+
+
+def write_report(args, results, started):
+    """The scenarios JSON: every run, and the summary per distress class and tile kind."""
+    from city_rescue.sim.scoring import summary_rows
+    records = [r for result in results if "faults" in result for r in records_from(result)]
+    report = {"config": os.path.relpath(os.path.abspath(args.config), REPO), "runs": results,
+              "summary": summary_rows(records), "wall_time_s": time.monotonic() - started,
+              "sim_time_s": sum(r.get("sim_time_s", 0.0) for r in results),
+              "false_alarms": sum(r.get("false_alarms", 0) for r in results)}
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, "w") as stream:
+        json.dump(report, stream, indent=1)
+    return report
+
+
+def cmd_run(args):
+    spec = json.loads(args.spec)
+    lines = []
+
+    def remember(elapsed, veh, text):
+        lines.append("[%7.1f s] %-10s %s" % (elapsed, veh, text))
+
+    try:
+        result = run_lab(spec, remember, args.log)
+    finally:
+        with open(args.log, "a") as log:
+            log.write("\n".join(["", "=== referee events ==="] + lines) + "\n")
+    with open(args.out, "w") as stream:
+        json.dump(result, stream)
+    return 0
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    demo = sub.add_parser("demo", help="the City Rescue demo: faults of every kind, one line per event")
+    demo.add_argument("--map", default=DEFAULT_MAP, help="gd1 map YAML (default: the AMoD lab)")
+    demo.add_argument("--bots", default="4", help="number of bots, or a list like '2,5,7' (default 4)")
+    demo.add_argument("--duration", type=float, default=300.0, help="sim seconds at most (default 300)")
+    demo.add_argument("--seed", type=int, default=1)
+    demo.add_argument("--rviz", action="store_true", help="open rviz on the lab")
+    demo.add_argument("--rtf", type=float, default=1.0, help="real-time factor; 0: as fast as possible")
+    cameras_help = ("detect the tags in rendered watchtower images (watchtower_sim + apriltag_processor, "
+                    "5 fps per tower) instead of the fast path; CPU-heavy: lower --rtf")
+    demo.add_argument("--cameras", action="store_true", help=cameras_help)
+    scenarios = sub.add_parser("scenarios", help="seeded scenarios, headless, faster than real time")
+    scenarios.add_argument("--config", default=DEFAULT_SCENARIOS)
+    scenarios.add_argument("--out", default=os.path.join(REPO, "reports", "scenarios.json"))
+    scenarios.add_argument("--only", default="", help="only runs whose name contains this")
+    scenarios.add_argument("--repeat", type=int, default=0,
+                           help="seeds per run, overriding the file's `repeat` (seed, seed+1, ...)")
+    scenarios.add_argument("--cameras", action="store_true", help=cameras_help)
+    run = sub.add_parser("run", help="one scenario run (internal)")
+    run.add_argument("--spec", required=True)
+    run.add_argument("--out", required=True)
+    run.add_argument("--log", required=True)
+    args = parser.parse_args()
+    signal.signal(signal.SIGTERM, _raise_stop)
+    signal.signal(signal.SIGINT, _raise_stop)
+    try:
+        return {"demo": cmd_demo, "scenarios": cmd_scenarios, "run": cmd_run}[args.command](args)
+    except Stop:
+        print("\ninterrupted: the lab has been shut down", file=sys.stderr)
+        return 130
+    except (RuntimeError, ValueError, OSError) as error:
+        print("%s: %s" % (args.command, error), file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
