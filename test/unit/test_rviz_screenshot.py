@@ -1,7 +1,8 @@
-"""The rviz view, end to end: a roscore on a free port, launch/rviz.launch's viz node
-fed with a /rescue/status of four bots (one per colour state), rviz under Xvfb
-(scripts/rviz_screenshot), and a screenshot that must show the map tiles and
-every bot colour. Takes about half a minute; every process is stopped at the end."""
+"""The rviz view, end to end: a roscore on a free port with a /rescue/status of four bots
+(one per colour state) and no viz node, as a running lab without rviz.launch;
+scripts/rviz_screenshot starts rviz and the viz node under Xvfb, and its screenshot must
+show the map tiles and every bot colour. Takes about half a minute; every process is
+stopped at the end."""
 import os
 import pathlib
 import shutil
@@ -91,9 +92,9 @@ def master_up(uri):
         return False
 
 
-def viz_topics_published(uri):
+def status_published(uri):
     published = {name for name, _ in rosgraph.Master("/test", master_uri=uri).getPublishedTopics("")}
-    return {"/rescue/viz/map", "/rescue/viz/bots", "/rescue/status"} <= published
+    return "/rescue/status" in published
 
 
 @pytest.fixture
@@ -107,10 +108,9 @@ def lab_view(tmp_path):
     try:
         processes.start("roscore", ["roscore", "-p", str(port)])
         wait_until(lambda: master_up(uri), 30, "the roscore")
-        processes.start("viz", ["roslaunch", "city_rescue", "rviz.launch", "rviz:=false"])
         processes.start("status", ["rostopic", "pub", "-l", "-f", str(status_file),
                                    "/rescue/status", "city_rescue/BotStatusArray"])
-        wait_until(lambda: viz_topics_published(uri), 60, "the viz node and the status")
+        wait_until(lambda: status_published(uri), 60, "the status")
         yield env, tmp_path
     finally:
         processes.stop_all()
@@ -131,6 +131,17 @@ def test_rviz_shows_the_map_and_every_bot_colour(lab_view):
     bots = screenshot.bot_colour_counts(image)
     for state in viz.BOT_STATES:
         assert bots[state] > MIN_BOT_PIXELS, (state, bots)
+
+
+def test_without_a_master_it_stops_at_once_naming_it(tmp_path):
+    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % free_port())
+    started = time.monotonic()
+    result = subprocess.run([str(REPO / "scripts" / "rviz_screenshot"), str(tmp_path / "x.png"),
+                             "--timeout", "3"], env=env, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 2
+    assert "no ROS master answers at %s" % env["ROS_MASTER_URI"] in result.stderr
+    assert time.monotonic() - started < 30
+    assert not (tmp_path / "x.png").exists()
 
 
 def test_the_demo_opens_rviz_on_the_lab_and_its_bots(tmp_path):

@@ -10,23 +10,23 @@ Exits 0 when the simulator applied the fault, 1 when it refused, 2 when it is no
 import argparse
 import sys
 
-import rosgraph
 import rospy
 
+from city_rescue.ros.master import interruptible, require_master
 from city_rescue.sim.faults import KINDS
 from city_rescue.srv import InjectFault
 
 
+@interruptible("inject_fault")
 def main():
     parser = argparse.ArgumentParser(description="Inject a fault into the simulated lab (city_sim).")
     parser.add_argument("bot", help="autobotNN or a bot number")
     parser.add_argument("kind", choices=KINDS)
     parser.add_argument("other", nargs="?", default="", help="second bot of a crash")
-    parser.add_argument("--timeout", type=float, default=5.0, help="s to wait for the service")
+    parser.add_argument("--timeout", type=float, default=5.0,
+                        help="seconds to wait for the master and the service (default 5)")
     args = parser.parse_args(rospy.myargv()[1:])
-    if not rosgraph.Master("/inject_fault").is_online():
-        print("inject_fault: no ROS master at %s" % rosgraph.get_master_uri(), file=sys.stderr)
-        return 2
+    require_master("inject_fault", args.timeout)
     rospy.init_node("inject_fault", anonymous=True, disable_signals=True)
     try:
         rospy.wait_for_service("/sim/inject_fault", timeout=args.timeout)

@@ -311,8 +311,9 @@ class Referee:
             self.printer(event.time - self.start, event.veh, event.text)
 
 
-def run_lab(spec, printer, log_path):
-    """One run of the lab for a spec dict; returns the result dict (JSON-ready)."""
+def run_lab(spec, printer, log_path, on_master=None):
+    """One run of the lab for a spec dict; returns the result dict (JSON-ready).
+    on_master(uri) is called once the lab's master answers."""
     from city_rescue.sim.fault_script import PlannedFault, demo_plan
     map_path = os.path.join(REPO, spec.get("map", DEFAULT_MAP))     # relative paths: to the repo
     map_name = os.path.splitext(os.path.basename(map_path))[0]
@@ -332,6 +333,8 @@ def run_lab(spec, printer, log_path):
     lab = LabProcesses(launch_args, log_path)
     try:
         lab.wait_for_master(MASTER_TIMEOUT_S)
+        if on_master is not None:
+            on_master(lab.master_uri)
         import rospy
         rospy.init_node("sim_referee", disable_signals=True)
         referee = Referee(plan, seed, printer)
@@ -354,8 +357,19 @@ def run_lab(spec, printer, log_path):
         lab.stop()
 
 
+def ros_home():
+    """Where the logs go: ROS_HOME (scripts/ros sets the workspace's), as for roslaunch."""
+    return os.environ.get("ROS_HOME") or os.path.join(os.path.expanduser("~"), ".ros")
+
+
 def print_event(elapsed, veh, text):
     print("[%7.1f s] %-10s %s" % (elapsed, veh, text), flush=True)
+
+
+def print_attach_hint(uri):
+    """How to reach the demo's private master from a second terminal."""
+    print("demo: ROS master %s; to attach from another terminal (rescue_status, record, "
+          "inject_fault, rviz):\n  export ROS_MASTER_URI=%s" % (uri, uri), flush=True)
 
 
 def records_from(result):
@@ -383,13 +397,13 @@ def cmd_demo(args):
     from city_rescue.sim.scoring import fault_table
     spec = {"name": "demo", "map": args.map, "bots": args.bots, "duration": args.duration, "seed": args.seed,
             "rtf": args.rtf, "rviz": args.rviz, "cameras": args.cameras}
-    log_dir = os.path.join(REPO, ".ws", "ros_home")
+    log_dir = ros_home()
     os.makedirs(log_dir, exist_ok=True)
     log_path = os.path.join(log_dir, "demo.log")
     print("demo: %s bots on %s, %.0f s, seed %d, rtf %s, %s (roslaunch log: %s)"
           % (args.bots, os.path.basename(args.map), args.duration, args.seed, args.rtf,
              "rendered cameras" if args.cameras else "fast-path detections", log_path), flush=True)
-    result = run_lab(spec, print_event, log_path)
+    result = run_lab(spec, print_event, log_path, on_master=print_attach_hint)
     print()
     print(fault_table(records_from(result), start=result["start_time"]))
     print()
@@ -432,7 +446,7 @@ def cmd_scenarios(args):
         specs = [s for s in specs if args.only in s["name"]]
     if args.cameras:
         specs = [dict(s, cameras=True) for s in specs]
-    log_dir = os.path.join(REPO, ".ws", "ros_home", "scenarios")
+    log_dir = os.path.join(ros_home(), "scenarios")
     os.makedirs(log_dir, exist_ok=True)
     results = []
     started = time.monotonic()

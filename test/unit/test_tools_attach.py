@@ -1,0 +1,90 @@
+"""Tools that attach to a running lab (rescue_status, record, inject_fault): with no master
+at ROS_MASTER_URI they stop at once with exit 2 and a message naming the URI instead of
+hanging; Ctrl-C while they wait ends them without a traceback."""
+import os
+import pathlib
+import signal
+import socket
+import subprocess
+import time
+
+import pytest
+
+from city_rescue.ros.master import master_answers, wait_for_master
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+ATTACH_LIMIT_S = 30.0     # wall s a tool may take to give up (its --timeout is 2 s)
+
+
+def unused_uri():
+    with socket.socket() as sock:
+        sock.bind(("localhost", 0))
+        return "http://localhost:%d" % sock.getsockname()[1]
+
+
+@pytest.mark.parametrize("command", [
+    ["rescue_status", "--timeout", "2"],
+    ["rescue_status", "--watch", "--timeout", "2"],
+    ["record", "OUT.bag", "--timeout", "2"],
+    ["inject_fault", "1", "off_road", "--timeout", "2"],
+])
+def test_without_a_master_the_tool_stops_at_once_naming_the_uri(command, tmp_path):
+    uri = unused_uri()
+    env = dict(os.environ, ROS_MASTER_URI=uri)
+    started = time.monotonic()
+    result = subprocess.run([str(REPO / "scripts" / command[0])] + command[1:], env=env, cwd=tmp_path,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert "no ROS master answers at %s" % uri in result.stderr
+    assert "export ROS_MASTER_URI" in result.stderr
+    assert time.monotonic() - started < ATTACH_LIMIT_S
+    assert not list(tmp_path.iterdir())          # record wrote no bag
+
+
+def test_an_unroutable_master_does_not_hang_the_probe():
+    started = time.monotonic()
+    assert not master_answers("http://10.255.255.1:11311", timeout=0.5)   # no route: silent drop
+    assert time.monotonic() - started < 5.0
+
+
+@pytest.fixture
+def roscore(tmp_path):
+    uri = unused_uri()
+    env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOME=str(tmp_path))
+    core = subprocess.Popen(["roscore", "-p", uri.rsplit(":", 1)[1]], env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        assert wait_for_master(60.0, uri), "roscore did not come up"
+        yield env
+    finally:
+        os.killpg(core.pid, signal.SIGINT)
+        try:
+            core.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            os.killpg(core.pid, signal.SIGKILL)
+            core.wait()
+
+
+def test_ctrl_c_while_waiting_for_the_centre_ends_without_a_traceback(roscore):
+    tool = subprocess.Popen([str(REPO / "scripts" / "rescue_status"), "--timeout", "120"], env=roscore,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        # The tool is waiting once it has registered its subscription with the master.
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and not _subscribed(roscore["ROS_MASTER_URI"], "/rescue/status"):
+            time.sleep(0.2)
+        tool.send_signal(signal.SIGINT)
+        _, err = tool.communicate(timeout=30)
+    finally:
+        if tool.poll() is None:
+            tool.kill()
+            tool.wait()
+    assert tool.returncode == 130, err
+    assert "Traceback" not in err
+    assert "rescue_status: interrupted" in err
+
+
+def _subscribed(uri, topic):
+    import rosgraph
+    _, subscribers, _ = rosgraph.Master("/test", master_uri=uri).getSystemState()
+    return any(name == topic for name, _ in subscribers)
