@@ -45,6 +45,7 @@ install(PROGRAMS
   scripts/rescue_status
   scripts/rviz_screenshot
   scripts/sim_lab_session
+  scripts/tower_layout
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # Shell tools.

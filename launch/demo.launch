@@ -11,6 +11,8 @@
   <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml"/>
   <arg name="watchtowers" default="$(find city_rescue)/config/watchtowers/ethz_amod_lab_k31.yaml"
        doc="the watchtower file of the map: config/watchtowers/MAP_NAME.yaml"/>
+  <arg name="localization_watchtowers" default="$(arg watchtowers)"
+       doc="the tower poses the lab server localizes with (scripts/demo: the true ones plus a calibration error)"/>
   <arg name="bots" default="3" doc="a count N (bots 1..N) or a list of bot numbers, e.g. '2,5'"/>
   <arg name="seed" default="0"/>
   <arg name="rtf" default="1.0" doc="sim s per wall s; 0: as fast as the CPU allows"/>
@@ -25,7 +27,7 @@
 
   <include file="$(find city_rescue)/launch/rescue_server.launch">
     <arg name="map" value="$(arg map)"/>
-    <arg name="watchtowers" value="$(arg watchtowers)"/>
+    <arg name="watchtowers" value="$(arg localization_watchtowers)"/>
     <arg name="monitored" value="$(arg monitored)"/>
     <arg name="localization_mode" value="$(arg localization_mode)"/>
   </include>

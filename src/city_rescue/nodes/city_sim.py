@@ -64,7 +64,7 @@ class CitySim:
                 raise ValueError("~start_poses: %r must be one of ~bots with [x, y, heading_deg]" % key)
             self.world.add_bot(number, float(pose[0]), float(pose[1]), math.radians(float(pose[2])))
             placed.append(number)
-        self.world.place_bots([n for n in numbers if n not in placed])
+        self.world.place_bots([n for n in numbers if n not in placed], source=map_path)
         self.map_path = map_path
 
         self.lock = threading.Lock()

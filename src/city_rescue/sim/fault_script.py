@@ -78,7 +78,16 @@ def suits(kind, tile, truth):
 class FaultScript:
     """Hands out planned faults as the situation allows; deterministic for a seed."""
 
-    def __init__(self, plan, rng, start_time=0.0):
+    def __init__(self, plan, rng, start_time=0.0, applicability=None, bots=2):
+        """applicability: a sim.applicability.FaultApplicability of the run's map (None: every
+        fault is taken as possible); faults the map cannot have go to `not_applicable`
+        [(planned, reason)] at once."""
+        self.not_applicable = []
+        self._applicability = applicability
+        if applicability is not None:
+            reasons = [(f, applicability.map_reason(f.kind, f.tile, bots)) for f in plan]
+            self.not_applicable = [(f, reason) for f, reason in reasons if reason]
+            plan = [f for f, reason in reasons if not reason]
         self.pending = sorted(plan, key=lambda f: f.at)
         self.start_time = start_time
         self.skipped = []
@@ -107,7 +116,7 @@ class FaultScript:
                 break
             free = [t for t in truths if is_free(t.veh) and t.veh not in taken]
             candidates = [t for t in free if suits(planned.kind, planned.tile, t)
-                          and (not planned.bot or t.veh == planned.bot)]
+                          and (not planned.bot or t.veh == planned.bot) and self._possible(planned.kind, t, truths)]
             other = ""
             if planned.kind == "crash":
                 candidates, partner_of = self._with_partner(candidates, free, planned)
@@ -123,6 +132,14 @@ class FaultScript:
                 self.skipped.append(planned)
                 self.pending.remove(planned)
         return chosen
+
+    def _possible(self, kind, truth, truths):
+        return self._applicability is None or self._applicability.possible_now(kind, truth, truths)
+
+    def put_back(self, planned):
+        """A fault the simulator refused (the situation changed meanwhile): it waits again."""
+        self.pending.append(planned)
+        self.pending.sort(key=lambda f: f.at)
 
     @staticmethod
     def _with_partner(candidates, free, planned):

@@ -1,8 +1,9 @@
 """Faults the simulated lab can inject, one per distress the rescue must handle.
 
 - off_road: the bot is pushed sideways off the road, onto the asphalt/floor tile
-  beside its lane (right side first; where the road has no such side, the nearest
-  non-road spot), its whole footprint off the road, heading kept, wheels stopped.
+  beside its lane or beyond a curve's outer edge (right side first; where the road has
+  no such side, the nearest non-road spot), its whole footprint off the road, heading
+  kept, wheels stopped.
 - turn_around: the bot is turned 180 deg in place, in its lane.
 - stall: the motors deliver nothing, whatever is commanded.
 - freeze_in_intersection: the motors stop 40 % into the bot's turn through the
@@ -28,7 +29,6 @@ from city_rescue.common.angles import wrap_angle
 from city_rescue.duckiebot.kinematics import inverse
 from city_rescue.sim.bot import footprint_corners
 from city_rescue.sim.intersection import CROSSING, WAITING
-from city_rescue.sim.lane_graph import DRIVABLE_KINDS
 
 KINDS = ("off_road", "turn_around", "stall", "freeze_in_intersection", "hold_at_stop_line",
          "crash", "hide", "clear")
@@ -70,15 +70,26 @@ def inject(world, kind, number, other=None):
 def _off_road(world, bot, _other):
     body, p = bot.body, world.params.fault
     heading = bot.projection.heading if bot.projection is not None else body.theta
-    for dx, dy, how in _off_road_candidates(heading, p):
-        x, y = body.x + dx, body.y + dy
-        if _off_road_spot_free(world, bot, x, y, body.theta):
-            body.place(x, y, body.theta)
-            body.command(0.0, 0.0)
-            detail = "pushed %.2f m %s" % (math.hypot(dx, dy), how)
-            _record(world, bot, "off_road", detail)
-            return True, "%s %s off the road to (%.2f, %.2f)" % (bot.veh, detail, x, y)
-    return False, "%s: no asphalt or floor within %.1f m" % (bot.veh, p.off_road_max_push)
+    others = [(o.body.x, o.body.y) for o in world.bots.values() if o is not bot]
+    push = off_road_push(world.graph, body.x, body.y, body.theta, heading, p, others)
+    if push is None:
+        return False, "%s: no asphalt or floor within %.1f m" % (bot.veh, p.off_road_max_push)
+    dx, dy, how = push
+    x, y = body.x + dx, body.y + dy
+    body.place(x, y, body.theta)
+    body.command(0.0, 0.0)
+    detail = "pushed %.2f m %s" % (math.hypot(dx, dy), how)
+    _record(world, bot, "off_road", detail)
+    return True, "%s %s off the road to (%.2f, %.2f)" % (bot.veh, detail, x, y)
+
+
+def off_road_push(graph, x, y, theta, heading, params, others=()):
+    """(dx, dy, how) of the nearest push that puts a bot at (x, y, theta) wholly off the
+    road (no other bot at `others` within 0.3 m), or None when there is no such spot."""
+    for dx, dy, how in _off_road_candidates(heading, params):
+        if _off_road_spot_free(graph, x + dx, y + dy, theta, others):
+            return dx, dy, how
+    return None
 
 
 def _off_road_candidates(heading, p):
@@ -96,14 +107,13 @@ def _off_road_candidates(heading, p):
             yield push * math.cos(angle), push * math.sin(angle), "at %.0f deg" % math.degrees(angle)
 
 
-def _off_road_spot_free(world, bot, x, y, theta):
-    graph = world.graph
-    corners = footprint_corners(x, y, theta)
-    for cx, cy in corners + [(x, y)]:
-        tile = graph.tile_at(cx, cy)
-        if tile is None or graph.tile_kind(tile) in DRIVABLE_KINDS or graph.on_road(cx, cy):
+def _off_road_spot_free(graph, x, y, theta, others):
+    """Every corner and the axis off the road surface (asphalt, floor, grass, or beyond a
+    curve's outer edge) and inside the map; no other bot near."""
+    for cx, cy in footprint_corners(x, y, theta) + [(x, y)]:
+        if graph.tile_at(cx, cy) is None or graph.on_road(cx, cy):
             return False
-    return all(math.hypot(o.body.x - x, o.body.y - y) > 0.3 for o in world.bots.values() if o is not bot)
+    return all(math.hypot(ox - x, oy - y) > 0.3 for ox, oy in others)
 
 
 def _turn_around(world, bot, _other):

@@ -86,7 +86,9 @@ class FaultRecord:
     lane_following_since: float = None  # start of the current good stretch after detection
     succeeded_at: float = None          # time the bot was back in lane following for good
     result: str = "pending"             # pending, success, failed, not_detected, not_in_effect,
-                                        # no_action (hide: right), rescued_hidden (hide: wrong)
+                                        # no_action (hide: right), rescued_hidden (hide: wrong),
+                                        # not_applicable (the map or the sim cannot have it here),
+                                        # not_injected (no free bot in its situation in time)
     reason: str = ""
     commands: int = 0
     collisions: int = 0
@@ -104,7 +106,8 @@ class FaultRecord:
 
     @property
     def tile(self):
-        return tile_class(self.tile_kind)
+        """The tile class where the fault took effect; "-" when it never did."""
+        return tile_class(self.tile_kind) if self.tile_kind else "-"
 
     @property
     def detection_delay(self):
@@ -191,6 +194,15 @@ class Scoreboard:
             with_other = " with %s" % partner if partner else ""
             events.append(self._event(now, hit, "fault", "fault %s%s injected" % (kind, with_other)))
         return events
+
+    def not_played(self, now, kind, result, reason, tile=""):
+        """A planned fault that was never injected (result not_applicable or not_injected),
+        recorded with its reason ("not applicable here: ...", "not injected: ...") so that no
+        planned fault goes missing from a run."""
+        record = FaultRecord(len(self.records) + 1, "-", kind, now, result=result, reason=reason)
+        record._tile_before = tile
+        self.records.append(record)
+        return [self._event(now, "-", "failed" if result == "not_injected" else "ok", "%s %s" % (kind, reason))]
 
     def on_truth(self, now, truths):
         """truths: iterable of SimBotTruth-like objects at sim time `now`."""
@@ -485,7 +497,7 @@ def fault_table(records, start=0.0):
               "classified", "rescue", "rescue s", "cmds", "coll")
     rows = [header]
     for r in records:
-        rows.append((str(r.index), "%.0f" % (r.injected_at - start), r.veh, r.kind, r.tile_kind or "?",
+        rows.append((str(r.index), "%.0f" % (r.injected_at - start), r.veh, r.kind, r.tile_kind or "-",
                      "yes" if r.detected_at is not None else "no", _fmt(r.detection_delay, "%.1f"),
                      _fmt(r.distance_bot_lengths, "%.1f"), _name(r.expected), _name(r.detected_class),
                      r.result, _fmt(r.rescue_time, "%.1f"), str(r.commands), str(r.collisions)))

@@ -13,7 +13,7 @@ from city_rescue.common.angles import wrap_angle
 from city_rescue.duckiebot.kinematics import KinematicsParams, inverse
 from city_rescue.common.naming import bot_number, veh_name
 from city_rescue.common.param_checks import reject_unknown_keys
-from city_rescue.sim import faults
+from city_rescue.sim import faults, placement
 from city_rescue.sim.bot import BotBody, MotorParams, boxes_overlap, footprint_corners
 from city_rescue.sim.intersection import (
     AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO, STOPPING, WAITING,
@@ -131,18 +131,12 @@ class World:
         bot.projection = self.graph.segments[segment_index].project(x, y)
         return bot
 
-    def place_bots(self, numbers):
-        """Spread bots over the middles of straight lanes: one per tile first, seeded."""
-        straights = [s for s in self.graph.segments if s.tile_kind == "straight"]
-        if len(numbers) > len(straights):
-            raise ValueError("%d bots but only %d straight lanes on the map" % (len(numbers), len(straights)))
-        self.rng.shuffle(straights)
-        seen, first, second = set(), [], []
-        for seg in straights:
-            (second if seg.tile in seen else first).append(seg)
-            seen.add(seg.tile)
-        for number, seg in zip(numbers, first + second):
-            self.add_bot_on_lane(number, seg.index, seg.length / 2.0)
+    def place_bots(self, numbers, source="the map"):
+        """Start bots on lane middles of any kind (sim.placement), seeded; MapTooSmall
+        (a ValueError naming `source` and the limit) when the map cannot hold them."""
+        for number, (segment, s) in zip(numbers, placement.start_spots(self.graph, len(numbers), self.rng,
+                                                                       source)):
+            self.add_bot_on_lane(number, segment, s)
 
     # ---- inputs ------------------------------------------------------------------------
     def set_wheels(self, number, duty_left, duty_right):

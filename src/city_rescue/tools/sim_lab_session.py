@@ -89,6 +89,13 @@ class LabProcesses:
         raise RuntimeError("no ROS master on port %d after %.0f s (log: %s)" % (self.port, timeout,
                                                                                  self.log_path))
 
+    def fatal_lines(self):
+        """': ' + the fatal errors the nodes logged, or '' (for a lab that did not come up)."""
+        self.log.flush()
+        with open(self.log_path) as log:
+            lines = [line.strip() for line in log if "bad configuration" in line or "[FATAL]" in line]
+        return ": " + "; ".join(lines[-3:]) if lines else ""
+
     def stop(self):
         """Stop roslaunch and everything it started. roslaunch puts every node and the master
         in a session of its own (setsid), so signalling its process group is not enough: the
@@ -153,7 +160,7 @@ def _alive(pid):
 class Referee:
     """The ROS side of a run: inputs into the scoreboard, faults out of the script."""
 
-    def __init__(self, plan, seed, printer):
+    def __init__(self, plan, seed, printer, applicability=None, bots=2):
         import rospy
         from city_rescue.msg import BotStatusArray, SimGroundTruth
         from city_rescue.sim.fault_script import FaultScript
@@ -162,7 +169,9 @@ class Referee:
         self.rospy = rospy
         self.queue = queue.Queue()
         self.board = Scoreboard()
-        self.script = FaultScript(plan, np.random.default_rng(seed))
+        self.script = FaultScript(plan, np.random.default_rng(seed), applicability=applicability, bots=bots)
+        self._skipped_told = 0
+        self.refusals = {}             # id(planned) -> the simulator's last refusal
         self.printer = printer
         self.start = None              # sim time the lab was ready: the script's t = 0
         self.first_truth = None
@@ -218,6 +227,7 @@ class Referee:
                 self._force_states(events)
                 self._retry_failed()
                 self._inject_due(msg.bots)
+                self._tell_skipped()
                 self._clear_closed()
                 if self.now - self.start >= duration:
                     break
@@ -233,6 +243,10 @@ class Referee:
                     self._emit(self.board.on_status(stamp, msg.bots))
             elif kind == "command":
                 self.board.on_command(stamp, msg)
+        self._tell_skipped()
+        for planned in self.script.pending:
+            self._emit(self.board.not_played(self.now, planned.kind, "not_injected",
+                                             "not injected: the run ended before its time (t = %.0f s)" % planned.at))
         self._emit(self.board.finish(self.now))
         wall = time.monotonic() - first_truth_wall
         return self.now - self.start, (self.now - self.first_truth) / wall if wall > 0 else None
@@ -249,19 +263,23 @@ class Referee:
         self.printer(0.0, "lab", "ready after %.1f sim s%s" % (
             self.now - self.first_truth, "; never localized: %s" % ", ".join(missing) if missing else
             ": every bot localized and monitored"))
+        for planned, reason in self.script.not_applicable:
+            self._emit(self.board.not_played(self.now, planned.kind, "not_applicable", "not applicable here: "
+                                             + reason, planned.tile))
 
     def _inject_due(self, truths):
         for planned, veh, other in self.script.due(self.now, truths, self.board.healthy):
             try:
                 response = self.inject(bot=veh, kind=planned.kind, other_bot=other)
             except self.rospy.ServiceException as error:
-                self.printer(self.now - self.start, veh, "inject_fault %s failed: %s" % (planned.kind, error))
-                self.script.skipped.append(planned)
+                self._emit(self.board.not_played(self.now, planned.kind, "not_injected",
+                                                 "not injected: inject_fault failed: %s" % error, planned.tile))
                 continue
             if not response.success:
-                self.printer(self.now - self.start, veh, "inject_fault %s refused: %s"
-                             % (planned.kind, response.message))
-                self.script.skipped.append(planned)
+                self.printer(self.now - self.start, veh, "inject_fault %s refused: %s; it waits for another "
+                             "chance" % (planned.kind, response.message))
+                self.refusals[id(planned)] = response.message
+                self.script.put_back(planned)
                 continue
             events = self.board.fault_injected(self.now, veh, planned.kind, other)
             for record in self.board.records[-len(events):]:
@@ -270,6 +288,17 @@ class Referee:
             self.printer(self.now - self.start, veh, "  (%s)" % response.message)
             if planned.force_state:
                 self.to_force[veh] = planned.force_state
+
+    def _tell_skipped(self):
+        """Faults the script gave up on (no free bot in their situation in time) become records."""
+        for planned in self.script.skipped[self._skipped_told:]:
+            where = "" if planned.tile == "any" else " on a %s tile" % planned.tile
+            refused = self.refusals.get(id(planned))
+            self._emit(self.board.not_played(
+                self.now, planned.kind, "not_injected", "not injected: no free bot in the situation it needs%s within "
+                "%.0f s%s" % (where, planned.give_up_s, " (last refusal: %s)" % refused if refused else ""),
+                planned.tile))
+        self._skipped_told = len(self.script.skipped)
 
     def _force_states(self, events):
         from city_rescue.srv import SetFSMState
@@ -311,21 +340,72 @@ class Referee:
             self.printer(event.time - self.start, event.veh, event.text)
 
 
+def generated_watchtowers(map_path, directory, printer):
+    """A lab-like tower layout for a map without config/watchtowers/<map>.yaml (written to
+    directory/<map>.watchtowers.yaml); its coverage is printed."""
+    from city_rescue.cameras.tower_layout import generate_file
+    map_name = os.path.splitext(os.path.basename(map_path))[0]
+    path = os.path.join(directory, map_name + ".watchtowers.yaml")
+    cover = generate_file(map_path, path)
+    printer(0.0, "lab", "no config/watchtowers/%s.yaml: generated layout %s (%s)" % (map_name, path,
+                                                                                   cover.summary()))
+    return path
+
+
+def calibrated_watchtowers(watchtowers, seed, directory):
+    """The tower file the lab server localizes with: the true poses plus the seeded calibration
+    error of config/sim_watchtowers.yaml (calibration_error), written to directory."""
+    from city_rescue.common.watchtowers import load_watchtowers, save_watchtowers
+    from city_rescue.sim.calibration_error import CalibrationError, miscalibrated
+    config_path = os.path.join(REPO, "config", "sim_watchtowers.yaml")
+    with open(config_path) as stream:
+        section = (yaml.safe_load(stream) or {}).get("calibration_error", {})
+    params = CalibrationError.from_dict(section, "%s: calibration_error" % config_path)
+    towers = load_watchtowers(watchtowers)
+    name = os.path.splitext(os.path.basename(watchtowers))[0]
+    path = os.path.join(directory, "%s.calibrated-seed%d.yaml" % (name, seed))
+    save_watchtowers(miscalibrated(towers, params, seed), path)
+    return path
+
+
+def check_map_holds_bots(map_path, bots):
+    """(lane graph, bot numbers); RuntimeError naming the map and its limit when the map cannot
+    hold the bots (before anything starts: city_sim would die with it in its log only)."""
+    from city_rescue.sim.lane_graph import LaneGraph
+    from city_rescue.sim.placement import capacity
+    from city_rescue.sim.world import parse_bots
+    graph = LaneGraph.from_yaml(map_path)
+    numbers = parse_bots(str(bots))
+    limit = capacity(graph)
+    if len(numbers) > limit:
+        raise RuntimeError("%d bots do not fit on map %s: it holds at most %d (one per lane middle, none in "
+                           "another's way)" % (len(numbers), os.path.relpath(map_path, REPO) if
+                                               map_path.startswith(REPO) else map_path, limit))
+    return graph, numbers
+
+
 def run_lab(spec, printer, log_path, on_master=None):
     """One run of the lab for a spec dict; returns the result dict (JSON-ready).
     on_master(uri) is called once the lab's master answers."""
+    from city_rescue.sim.applicability import FaultApplicability
     from city_rescue.sim.fault_script import PlannedFault, demo_plan
     map_path = os.path.join(REPO, spec.get("map", DEFAULT_MAP))     # relative paths: to the repo
     map_name = os.path.splitext(os.path.basename(map_path))[0]
     watchtowers = spec.get("watchtowers") or os.path.join(REPO, "config", "watchtowers", map_name + ".yaml")
     if not os.path.exists(watchtowers):
-        raise RuntimeError("no watchtower file %s for map %s" % (watchtowers, map_path))
+        if spec.get("watchtowers"):
+            raise RuntimeError("no watchtower file %s for map %s" % (watchtowers, map_path))
+        watchtowers = generated_watchtowers(map_path, os.path.dirname(os.path.abspath(log_path)), printer)
     duration = float(spec.get("duration", 300.0))
     seed = int(spec.get("seed", 0))
     faults = spec.get("faults")
     plan = demo_plan(duration) if faults is None else \
         [PlannedFault.from_dict(f, "fault %d" % k) for k, f in enumerate(faults)]
-    launch_args = {"map": map_path, "watchtowers": watchtowers, "bots": str(spec.get("bots", 3)),
+    graph, bots = check_map_holds_bots(map_path, spec.get("bots", 3))
+    localization_watchtowers = watchtowers if spec.get("exact_towers") else \
+        calibrated_watchtowers(watchtowers, seed, os.path.dirname(os.path.abspath(log_path)))
+    launch_args = {"map": map_path, "watchtowers": watchtowers, "localization_watchtowers": localization_watchtowers,
+                   "bots": str(spec.get("bots", 3)),
                    "seed": seed, "rtf": float(spec.get("rtf", 1.0)),
                    "rviz": "true" if spec.get("rviz") else "false",
                    "cameras": "true" if spec.get("cameras") else "false"}
@@ -337,8 +417,12 @@ def run_lab(spec, printer, log_path, on_master=None):
             on_master(lab.master_uri)
         import rospy
         rospy.init_node("sim_referee", disable_signals=True)
-        referee = Referee(plan, seed, printer)
-        rospy.wait_for_service("/sim/inject_fault", timeout=MASTER_TIMEOUT_S)
+        referee = Referee(plan, seed, printer, FaultApplicability(graph), len(bots))
+        try:
+            rospy.wait_for_service("/sim/inject_fault", timeout=MASTER_TIMEOUT_S)
+        except rospy.ROSException:
+            raise RuntimeError("the simulator did not come up within %.0f s%s (log: %s)"
+                               % (MASTER_TIMEOUT_S, lab.fatal_lines(), log_path))
         sim_s, rtf = referee.run(duration)
         board = referee.board
         return {
@@ -396,7 +480,7 @@ def records_from(result):
 def cmd_demo(args):
     from city_rescue.sim.scoring import fault_table
     spec = {"name": "demo", "map": args.map, "bots": args.bots, "duration": args.duration, "seed": args.seed,
-            "rtf": args.rtf, "rviz": args.rviz, "cameras": args.cameras}
+            "rtf": args.rtf, "rviz": args.rviz, "cameras": args.cameras, "exact_towers": args.exact_towers}
     log_dir = ros_home()
     os.makedirs(log_dir, exist_ok=True)
     log_path = os.path.join(log_dir, "demo.log")
@@ -411,8 +495,9 @@ def cmd_demo(args):
           "with start-up, real-time factor %.2f" % (result["false_alarms"], result["secondary_incidents"],
                                                     result["sim_time_s"], result["wall_time_s"],
                                                     result["rtf_reached"]))
-    for skipped in result["skipped_faults"]:
-        print("not injected (no free bot in the situation it needs, in time): %s" % skipped["kind"])
+    for fault in result["faults"]:
+        if fault["result"] in ("not_applicable", "not_injected"):
+            print("#%d %s: %s" % (fault["index"], fault["kind"], fault["reason"]))
     return 0
 
 
@@ -529,6 +614,9 @@ def main():
     cameras_help = ("detect the tags in rendered watchtower images (watchtower_sim + apriltag_processor, "
                     "5 fps per tower) instead of the fast path; CPU-heavy: lower --rtf")
     demo.add_argument("--cameras", action="store_true", help=cameras_help)
+    demo.add_argument("--exact-towers", action="store_true",
+                      help="localize with the exact tower poses used to render (default: the true poses plus "
+                           "the calibration error of config/sim_watchtowers.yaml)")
     scenarios = sub.add_parser("scenarios", help="seeded scenarios, headless, faster than real time")
     scenarios.add_argument("--config", default=DEFAULT_SCENARIOS)
     scenarios.add_argument("--out", default=os.path.join(REPO, "reports", "scenarios.json"))

@@ -1,0 +1,93 @@
+"""Whether a planned fault can happen on a map, and whether it can happen to a bot now.
+
+Every planned fault of a run ends up accounted for: it takes effect, or the run reports it
+"not applicable here" with the reason. Two levels:
+
+- the map (`map_reason`): hold_at_stop_line and freeze_in_intersection need a 3-way or
+  4-way tile (stop lines); a fault planned for a tile kind needs that kind; off_road needs
+  ground off the road next to a lane of that kind; crash needs two bots;
+- the bot (`possible_now`): an intersection fault goes to a bot whose lane leads into an
+  intersection within a few tiles (on a dead-end arm it never would), off_road to a bot
+  that has off-road ground beside it.
+"""
+from city_rescue.sim.faults import FaultParams, off_road_push
+from city_rescue.sim.lane_graph import INTERSECTION_KINDS
+
+INTERSECTION_FAULTS = ("hold_at_stop_line", "freeze_in_intersection")
+LOOKAHEAD_SEGMENTS = 6          # tiles: an intersection fault must take effect soon (< 60 s)
+_TILE_KINDS = {"straight": ("straight",), "curve": ("curve_left", "curve_right"),
+               "intersection": INTERSECTION_KINDS}
+
+
+def _tile_group(kind):
+    for group, kinds in _TILE_KINDS.items():
+        if kind in kinds:
+            return group
+    return ""
+
+
+class FaultApplicability:
+    def __init__(self, graph, fault_params=None):
+        self.graph = graph
+        self.params = fault_params or FaultParams()
+        self._off_road_tiles = None
+
+    # ---- the map --------------------------------------------------------------------------
+    def map_reason(self, kind, tile="any", bots=2):
+        """Why the map cannot have this fault at all, or None when it can."""
+        groups = {_tile_group(seg.tile_kind) for seg in self.graph.segments}
+        if not self.graph.segments:
+            return "the map has no lanes"
+        if kind in INTERSECTION_FAULTS and "intersection" not in groups:
+            return "the map has no 3-way or 4-way intersection (no stop lines)"
+        if kind == "hold_at_stop_line" and tile == "intersection":
+            return "a bot held at a stop line waits before the intersection tile, not on it"
+        if tile != "any" and tile not in groups:
+            return "the map has no %s tile" % tile
+        if kind == "crash" and bots < 2:
+            return "a crash needs two bots (the run has %d)" % bots
+        if kind == "off_road":
+            wanted = [t for t in self.off_road_tiles() if tile == "any" or _tile_group(self.graph.tile_kind(t)) == tile]
+            if not wanted:
+                where = "any lane" if tile == "any" else "a %s lane" % tile
+                return "no asphalt, floor or ground beyond a curve within %.1f m of %s" % (
+                    self.params.off_road_max_push, where)
+        return None
+
+    def off_road_tiles(self):
+        """Road tiles with a lane point from which off_road finds a spot (cached)."""
+        if self._off_road_tiles is None:
+            tiles = set()
+            for seg in self.graph.segments:
+                if seg.tile in tiles:
+                    continue
+                for fraction in (0.25, 0.5, 0.75):
+                    x, y, heading = seg.point_at(fraction * seg.length)
+                    if off_road_push(self.graph, x, y, heading, heading, self.params) is not None:
+                        tiles.add(seg.tile)
+                        break
+            self._off_road_tiles = tiles
+        return self._off_road_tiles
+
+    # ---- one bot now ----------------------------------------------------------------------
+    def possible_now(self, kind, truth, others=()):
+        """Whether the fault can take effect on the bot whose ground truth this is (others:
+        the truths of the other bots, which an off_road push must not land on)."""
+        if kind in INTERSECTION_FAULTS:
+            return self._intersection_ahead(truth)
+        if kind == "off_road":
+            seg, proj = self.graph.nearest_lane(truth.x, truth.y, truth.theta)
+            heading = proj.heading if seg is not None else truth.theta
+            near = [(o.x, o.y) for o in others if o.veh != truth.veh]
+            return off_road_push(self.graph, truth.x, truth.y, truth.theta, heading, self.params, near) is not None
+        return True
+
+    def _intersection_ahead(self, truth):
+        seg, _ = self.graph.nearest_lane(truth.x, truth.y, truth.theta)
+        for _ in range(LOOKAHEAD_SEGMENTS):
+            if seg is None or not seg.successors:
+                return False
+            if seg.in_intersection:
+                return True
+            seg = self.graph.segments[seg.successors[0]]
+        return seg.in_intersection

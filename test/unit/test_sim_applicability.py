@@ -1,0 +1,82 @@
+"""Every planned fault is accounted for: a map that cannot have it says why, and a fault
+goes only to a bot on which it can take effect."""
+import os
+import random
+from types import SimpleNamespace
+
+import numpy as np
+
+from city_rescue.sim.applicability import FaultApplicability
+from city_rescue.sim.fault_script import FaultScript, PlannedFault
+from city_rescue.sim.lane_graph import LaneGraph
+from city_rescue.sim.scoring import Scoreboard, fault_table
+from city_rescue.sim.world import World, WorldParams
+
+MAPS = os.path.join(os.path.dirname(__file__), "..", "..", "maps")
+
+
+def applicability(name):
+    return FaultApplicability(LaneGraph.from_yaml(os.path.join(MAPS, name + ".yaml")))
+
+
+def truth_on(graph, segment_index, veh="autobot01"):
+    seg = graph.segments[segment_index]
+    x, y, heading = seg.point_at(seg.length / 2.0)
+    return SimpleNamespace(veh=veh, x=x, y=y, theta=heading, tile_kind=seg.tile_kind, on_road=True,
+                           in_lane=True, in_collision=False, v=0.2, fsm_state="LANE_FOLLOWING", fault="")
+
+
+def test_a_map_without_intersections_cannot_hold_a_bot_at_a_stop_line():
+    loop = applicability("l_loop")
+    for kind in ("hold_at_stop_line", "freeze_in_intersection"):
+        assert "no 3-way or 4-way intersection" in loop.map_reason(kind)
+    assert loop.map_reason("stall", "straight") is None
+    assert "no curve tile" in applicability("cross_4way").map_reason("stall", "curve")
+    assert "two bots" in loop.map_reason("crash", bots=1)
+
+
+def test_off_road_on_a_curve_of_a_map_without_asphalt_lands_beyond_the_curve():
+    loop = applicability("l_loop")
+    assert loop.map_reason("off_road", "curve") is None
+    graph = loop.graph
+    curves = [s.index for s in graph.segments if s.tile_kind.startswith("curve")]
+    assert any(loop.possible_now("off_road", truth_on(graph, k)) for k in curves)
+    world = World(graph, WorldParams(), seed=0)
+    possible = next(k for k in curves if loop.possible_now("off_road", truth_on(graph, k)))
+    world.add_bot_on_lane(1, possible, graph.segments[possible].length / 2.0)
+    ok, message = world.inject_fault("off_road", 1)
+    assert ok, message
+    truth = world.truth(1)
+    assert not truth.on_road and truth.fault == "off_road"
+
+
+def test_an_intersection_fault_goes_only_to_a_bot_driving_towards_the_crossing():
+    cross = applicability("cross_4way")        # four dead-end arms around a 4-way tile
+    graph = cross.graph
+    arms = [s for s in graph.segments if s.tile_kind == "straight"]
+    towards = [s for s in arms if s.successors]
+    away = [s for s in arms if not s.successors]
+    assert len(towards) == len(away) == 4
+    for seg in towards:
+        assert cross.possible_now("hold_at_stop_line", truth_on(graph, seg.index))
+    for seg in away:
+        assert not cross.possible_now("hold_at_stop_line", truth_on(graph, seg.index))
+    script = FaultScript([PlannedFault(at=0.0, kind="hold_at_stop_line")], np.random.default_rng(0),
+                         applicability=cross)
+    truths = [truth_on(graph, s.index, "autobot%02d" % k) for k, s in enumerate(away + towards[:1])]
+    chosen = script.due(0.0, truths, lambda veh: True)
+    assert [veh for _, veh, _ in chosen] == [truths[-1].veh]
+
+
+def test_faults_a_map_cannot_have_are_recorded_not_applicable_with_the_reason():
+    plan = [PlannedFault(at=0.0, kind="hold_at_stop_line"), PlannedFault(at=0.0, kind="turn_around")]
+    script = FaultScript(plan, np.random.default_rng(random.Random(1).randrange(9)),
+                         applicability=applicability("l_loop"), bots=3)
+    assert [p.kind for p in script.pending] == ["turn_around"]
+    (planned, reason), = script.not_applicable
+    board = Scoreboard()
+    board.not_played(0.0, planned.kind, "not_applicable", "not applicable here: " + reason)
+    record = board.records[0]
+    assert record.as_dict()["result"] == "not_applicable" and record.tile == "-"
+    assert "no 3-way or 4-way intersection" in record.as_dict()["reason"]
+    assert "not_applicable" in fault_table(board.records)
