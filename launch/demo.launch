@@ -9,10 +9,10 @@
      only emulates cslam. Rendering is CPU-heavy: lower camera_fps or rtf on a small machine. -->
 <launch>
   <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml"/>
-  <arg name="watchtowers" default="$(find city_rescue)/config/watchtowers/ethz_amod_lab_k31.yaml"
-       doc="the watchtower file of the map: config/watchtowers/MAP_NAME.yaml"/>
-  <arg name="localization_watchtowers" default="$(arg watchtowers)"
-       doc="the tower poses the lab server localizes with (scripts/demo: the true ones plus a calibration error)"/>
+  <arg name="watchtowers" default=""
+       doc="the watchtower file; empty: config/watchtowers/MAP_NAME.yaml of the map"/>
+  <arg name="localization_watchtowers" default=""
+       doc="the tower poses the lab server localizes with; empty: the watchtower file (scripts/demo: the true ones plus a calibration error)"/>
   <arg name="bots" default="3" doc="a count N (bots 1..N) or a list of bot numbers, e.g. '2,5'"/>
   <arg name="seed" default="0"/>
   <arg name="rtf" default="1.0" doc="sim s per wall s; 0: as fast as the CPU allows"/>
@@ -22,18 +22,21 @@
   <arg name="output" default="log"/>
   <arg name="cameras" default="false" doc="detections from rendered images (true) or the fast path"/>
   <arg name="camera_fps" default="5.0" doc="with cameras:=true: rendered frames per sim s per tower"/>
+  <!-- roslaunch starts nodes in ROS_HOME: relative paths are resolved here, against $PWD. -->
+  <arg name="map_path" value="$(eval arg('map') if arg('map').startswith('/') else optenv('PWD', '.') + '/' + arg('map'))"/>
+  <arg name="watchtowers_path" value="$(eval (arg('watchtowers') if arg('watchtowers').startswith('/') else optenv('PWD', '.') + '/' + arg('watchtowers')) if arg('watchtowers') else find('city_rescue') + '/config/watchtowers/' + arg('map').split('/')[-1].rsplit('.', 1)[0] + '.yaml')"/>
 
   <param name="/use_sim_time" value="true"/>
 
   <include file="$(find city_rescue)/launch/rescue_server.launch">
-    <arg name="map" value="$(arg map)"/>
-    <arg name="watchtowers" value="$(arg localization_watchtowers)"/>
+    <arg name="map" value="$(arg map_path)"/>
+    <arg name="watchtowers" value="$(eval arg('localization_watchtowers') or arg('watchtowers_path'))"/>
     <arg name="monitored" value="$(arg monitored)"/>
     <arg name="localization_mode" value="$(arg localization_mode)"/>
   </include>
 
   <include file="$(find city_rescue)/launch/sim_lab.launch">
-    <arg name="map" value="$(arg map)"/>
+    <arg name="map" value="$(arg map_path)"/>
     <arg name="bots" value="$(arg bots)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rtf" value="$(arg rtf)"/>
@@ -43,21 +46,21 @@
   <node pkg="city_rescue" type="sim_watchtowers_node" name="sim_watchtowers" output="$(arg output)"
         required="true">
     <rosparam command="load" file="$(find city_rescue)/config/sim_watchtowers.yaml"/>
-    <param name="watchtowers_file" value="$(arg watchtowers)"/>
+    <param name="watchtowers_file" value="$(arg watchtowers_path)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="publish_detections" value="$(eval not arg('cameras'))"/>
   </node>
 
   <include if="$(arg cameras)" file="$(find city_rescue)/launch/watchtower_cameras.launch">
-    <arg name="map" value="$(arg map)"/>
-    <arg name="watchtowers_file" value="$(arg watchtowers)"/>
+    <arg name="map" value="$(arg map_path)"/>
+    <arg name="watchtowers_file" value="$(arg watchtowers_path)"/>
     <arg name="towers" value="all"/>
     <arg name="fps" value="$(arg camera_fps)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
 
   <include if="$(arg rviz)" file="$(find city_rescue)/launch/rviz.launch">
-    <arg name="map" value="$(arg map)"/>
-    <arg name="watchtowers" value="$(arg watchtowers)"/>
+    <arg name="map" value="$(arg map_path)"/>
+    <arg name="watchtowers" value="$(arg watchtowers_path)"/>
   </include>
 </launch>

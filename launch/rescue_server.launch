@@ -3,12 +3,16 @@
        per monitored bot itself, under /rescue/rescue_agents).
        Usage: roslaunch city_rescue rescue_server.launch monitored:=all
               roslaunch city_rescue rescue_server.launch monitored:="[26, 27]" localization_mode:=legacy -->
-  <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml" doc="city map (gd1 YAML)"/>
+  <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml"
+       doc="city map (gd1 YAML); a relative path is taken from the directory roslaunch runs in"/>
+  <!-- roslaunch starts nodes in ROS_HOME: relative paths are resolved here, against $PWD. -->
+  <arg name="map_path" value="$(eval arg('map') if arg('map').startswith('/') else optenv('PWD', '.') + '/' + arg('map'))"/>
   <arg name="monitored" default="[]"
        doc="bots rescued: all, or a YAML list of numbers; [] (2019) waits for ~add_duckiebot"/>
   <arg name="localization_mode" default="full_chain" doc="simple_localization ~mode (full_chain | legacy)"/>
-  <arg name="watchtowers" default="$(find city_rescue)/config/watchtowers/ethz_amod_lab_k31.yaml"
-       doc="watchtower poses and cameras of the lab (config/watchtowers/MAP.yaml)"/>
+  <arg name="watchtowers" default=""
+       doc="watchtower poses and cameras of the lab; empty: config/watchtowers/MAP_NAME.yaml of the map"/>
+  <arg name="watchtowers_path" value="$(eval (arg('watchtowers') if arg('watchtowers').startswith('/') else optenv('PWD', '.') + '/' + arg('watchtowers')) if arg('watchtowers') else find('city_rescue') + '/config/watchtowers/' + arg('map').split('/')[-1].rsplit('.', 1)[0] + '.yaml')"/>
   <arg name="with_localization" default="true" doc="false: poses come from elsewhere (tests, bags)"/>
   <arg name="center_config" default="$(find city_rescue)/config/rescue_center.yaml"/>
   <arg name="agent_config" default="$(find city_rescue)/config/rescue_agent.yaml"
@@ -16,14 +20,14 @@
 
   <include if="$(arg with_localization)" file="$(find city_rescue)/launch/simple_localization.launch">
     <arg name="mode" value="$(arg localization_mode)"/>
-    <arg name="watchtowers" value="$(arg watchtowers)"/>
+    <arg name="watchtowers" value="$(arg watchtowers_path)"/>
   </include>
 
   <group ns="rescue">
     <node pkg="city_rescue" type="rescue_center_node" name="rescue_center" required="true" output="screen">
       <rosparam command="load" file="$(arg center_config)"/>
       <rosparam command="load" file="$(arg agent_config)" ns="agent"/>
-      <param name="map_file" value="$(arg map)"/>
+      <param name="map_file" value="$(arg map_path)"/>
       <rosparam param="monitored" subst_value="true">$(arg monitored)</rosparam>
     </node>
   </group>

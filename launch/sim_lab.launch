@@ -5,6 +5,8 @@
        bot_nodes:=false: city_sim plays FSM and kinematics itself (the node alone, benchmarks). -->
 <launch>
   <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml"/>
+  <!-- roslaunch starts nodes in ROS_HOME: relative paths are resolved here, against $PWD. -->
+  <arg name="map_path" value="$(eval arg('map') if arg('map').startswith('/') else optenv('PWD', '.') + '/' + arg('map'))"/>
   <arg name="bots" default="3" doc="a count N (bots 1..N) or a list of bot numbers, e.g. '2,5'"/>
   <arg name="seed" default="0"/>
   <arg name="rtf" default="1.0" doc="sim s per wall s; 0 or negative: as fast as possible"/>
@@ -17,7 +19,7 @@
 
   <node pkg="city_rescue" type="city_sim_node" name="city_sim" output="$(arg output)" required="true">
     <rosparam command="load" file="$(find city_rescue)/config/sim.yaml"/>
-    <param name="map" value="$(arg map)"/>
+    <param name="map" value="$(arg map_path)"/>
     <param name="bots" value="$(arg bots)" type="str"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="rtf" value="$(arg rtf)"/>

@@ -15,29 +15,33 @@
   <arg name="calibrate" default="false"/>
   <arg name="calibration_output" default="" doc="required with calibrate:=true"/>
   <arg name="output" default="log"/>
+  <!-- roslaunch starts nodes in ROS_HOME: relative paths are resolved here, against $PWD. -->
+  <arg name="map_path" value="$(eval arg('map') if arg('map').startswith('/') else optenv('PWD', '.') + '/' + arg('map'))"/>
+  <arg name="watchtowers_path" value="$(eval arg('watchtowers_file') if not arg('watchtowers_file') or arg('watchtowers_file').startswith('/') else optenv('PWD', '.') + '/' + arg('watchtowers_file'))"/>
+  <arg name="calibration_output_path" value="$(eval arg('calibration_output') if not arg('calibration_output') or arg('calibration_output').startswith('/') else optenv('PWD', '.') + '/' + arg('calibration_output'))"/>
 
   <node if="$(arg sim)" pkg="city_rescue" type="watchtower_sim_node" name="watchtower_sim"
         output="$(arg output)" required="true">
     <rosparam command="load" file="$(arg config)"/>
     <param name="sim/fps" value="$(arg fps)"/>
-    <param name="map" value="$(arg map)"/>
-    <param name="watchtowers_file" value="$(arg watchtowers_file)"/>
+    <param name="map" value="$(arg map_path)"/>
+    <param name="watchtowers_file" value="$(arg watchtowers_path)"/>
     <param name="towers" value="$(arg towers)" type="str"/>
   </node>
 
   <node pkg="city_rescue" type="apriltag_processor_node" name="apriltag_processor"
         output="$(arg output)" required="true">
     <rosparam command="load" file="$(arg config)"/>
-    <param name="watchtowers_file" value="$(arg watchtowers_file)"/>
+    <param name="watchtowers_file" value="$(arg watchtowers_path)"/>
     <param name="towers" value="$(arg towers)" type="str"/>
   </node>
 
   <node if="$(arg calibrate)" pkg="city_rescue" type="calibrate_towers" name="calibrate_towers"
         output="screen">
     <rosparam command="load" file="$(arg config)"/>
-    <param name="map" value="$(arg map)"/>
-    <param name="watchtowers_file" value="$(arg watchtowers_file)"/>
+    <param name="map" value="$(arg map_path)"/>
+    <param name="watchtowers_file" value="$(arg watchtowers_path)"/>
     <param name="towers" value="$(arg towers)" type="str"/>
-    <param name="output" value="$(arg calibration_output)"/>
+    <param name="output" value="$(arg calibration_output_path)"/>
   </node>
 </launch>

@@ -1,8 +1,13 @@
 """The scripts' own usage: `./scripts/test --help` prints its usage and runs nothing (it
-used to start the ten-minute suite); a wrong option is refused with exit 2."""
+used to start the ten-minute suite); the demo and the scenarios refuse what they cannot do
+(no bots, bots without nodes, rviz without a display, an --only that matches nothing,
+--repeat 0) with exit 2 and a message, before starting anything or overwriting a report."""
+import os
 import pathlib
 import subprocess
 import time
+
+import pytest
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 
@@ -23,3 +28,37 @@ def test_test_refuses_an_unknown_option():
                             timeout=60)
     assert result.returncode == 2
     assert "unknown option --bogus" in result.stderr
+
+
+def session(*args, env=None, cwd=None):
+    return subprocess.run([str(REPO / "scripts" / "sim_lab_session"), *args], capture_output=True, text=True,
+                          timeout=60, env=env, cwd=cwd)
+
+
+@pytest.mark.parametrize("bots, says", [("0", "at least one bot"), ("13", "bots 1 to 12 only"),
+                                        ("2,13", "not 13")])
+def test_demo_refuses_bots_it_cannot_simulate(bots, says):
+    result = session("demo", "--bots", bots)
+    assert result.returncode == 2 and says in result.stderr, result.stderr
+    assert "ROS master" not in result.stdout          # refused before anything started
+
+
+def test_demo_rviz_without_a_display_is_refused_on_its_own_output():
+    env = {k: v for k, v in os.environ.items() if k != "DISPLAY"}
+    result = session("demo", "--rviz", env=env)
+    assert result.returncode == 2
+    assert "--rviz needs a display" in result.stderr and "rviz_screenshot" in result.stderr
+
+
+def test_scenarios_only_with_no_match_is_refused_and_keeps_the_report(tmp_path):
+    report = tmp_path / "scenarios.json"
+    report.write_text("{}")
+    result = session("scenarios", "--only", "no_such_run", "--out", str(report))
+    assert result.returncode == 2
+    assert "--only no_such_run matches no run" in result.stderr and "curves" in result.stderr
+    assert report.read_text() == "{}"
+
+
+def test_scenarios_repeat_zero_is_refused():
+    result = session("scenarios", "--repeat", "0")
+    assert result.returncode == 2 and "--repeat 0" in result.stderr

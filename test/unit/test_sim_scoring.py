@@ -137,7 +137,29 @@ def test_armed_faults_start_the_clock_when_they_take_effect_and_hide_expects_no_
     names = [row["name"] for row in summary_rows(board.records)]
     assert names == ["STUCK_AT_INTERSECTION", "hold_at_stop_line", "straight"]
     board.finish(30.0)
-    assert record.result == "not_detected"
+    # The run ended 16 s after the effect, well within the 60 s detection timeout: not a failure.
+    assert record.result == "out_of_time"
+    assert record.reason.startswith("not scored: ran out of time")
+
+
+def test_a_rescue_the_run_ends_on_is_not_scored_but_one_past_its_timeout_fails():
+    board = Scoreboard(ScoringParams(rescue_timeout_s=20.0))
+    drive(board, 0.0, 1.0)
+    board.fault_injected(1.0, "autobot01", "stall")
+    drive(board, 1.0, 12.0, fault="stall", speed=0.0)
+    board.on_status(12.0, [status(distress_class=5, in_rescue=True)])
+    drive(board, 12.0, 20.0, fsm_state="LANE_RECOVERY", in_lane=False, speed=0.0)
+    events = board.finish(20.0)
+    record, = board.records
+    assert record.result == "out_of_time" and [e.kind for e in events] == ["ok"]
+    assert summary_rows(board.records) == []          # no trial: neither a success nor a failure
+    late = Scoreboard(ScoringParams(rescue_timeout_s=20.0))
+    drive(late, 0.0, 1.0)
+    late.fault_injected(1.0, "autobot01", "stall")
+    drive(late, 1.0, 12.0, fault="stall", speed=0.0)
+    late.on_status(12.0, [status(distress_class=5, in_rescue=True)])
+    drive(late, 12.0, 40.0, fsm_state="LANE_RECOVERY", in_lane=False, speed=0.0)
+    assert late.records[0].result == "failed"
 
 
 def test_crash_opens_a_record_for_each_bot():

@@ -29,6 +29,7 @@ EVENT_TOPICS = {
     INTERSECTION_GO: "coordinator_node/intersection_go",
     INTERSECTION_DONE: "intersection_navigation_node/intersection_done",
 }
+INJECT_WAIT_S = 30.0     # wall s an injection scheduled in the future may wait for its sim time
 COLOURS = {"normal": (0.1, 0.8, 0.2), "fault": (1.0, 0.55, 0.0), "collision": (0.9, 0.1, 0.1),
            "hidden": (0.5, 0.5, 0.5)}
 
@@ -71,6 +72,7 @@ class CitySim:
         self.answered = threading.Condition(self.lock)
         self.wheels_stamp = {n: -1.0 for n in numbers}   # stamp of the last wheels_cmd per bot
         self.responsive = {n: False for n in numbers}    # has answered a car_cmd (lockstep waits on it)
+        self.scheduled = []                              # injections waiting for their sim time
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
         self.truth_pub = rospy.Publisher("/sim/ground_truth", SimGroundTruth, queue_size=5)
         self.marker_pub = rospy.Publisher("/sim/markers", MarkerArray, queue_size=2)
@@ -119,10 +121,34 @@ class CitySim:
                 return InjectFaultResponse(False, "other_bot %r is not a bot name" % request.other_bot)
         if number is None:
             return InjectFaultResponse(False, "bot %r is not a bot name" % request.bot)
-        with self.lock:
-            success, message = self.world.inject_fault(request.kind, number, other)
+        at = request.at.to_sec()
+        with self.answered:
+            if at > self.world.now:
+                # Applied by the physics loop at exactly that sim time, however long this call
+                # took in wall time: a seeded run stays the same at any rtf.
+                order = {"kind": request.kind, "number": number, "other": other, "at": at}
+                self.scheduled.append(order)
+                deadline = time.monotonic() + INJECT_WAIT_S
+                while "result" not in order and not rospy.is_shutdown() and time.monotonic() < deadline:
+                    self.answered.wait(0.1)
+                if "result" not in order:
+                    self.scheduled.remove(order)
+                    return InjectFaultResponse(False, "sim time did not reach %.2f s" % at)
+                success, message = order["result"]
+            else:
+                if request.at.to_sec() > 0.0:
+                    rospy.logwarn("city_sim: inject %s asked for t=%.2f arrived at t=%.2f: applied late",
+                                  request.kind, at, self.world.now)
+                success, message = self.world.inject_fault(request.kind, number, other)
         (rospy.loginfo if success else rospy.logwarn)("city_sim: inject %s: %s", request.kind, message)
         return InjectFaultResponse(success, message)
+
+    def apply_scheduled(self):
+        """Faults whose sim time has come (caller holds the lock)."""
+        for order in [o for o in self.scheduled if o["at"] <= self.world.now + 1e-9]:
+            order["result"] = self.world.inject_fault(order["kind"], order["number"], order["other"])
+            self.scheduled.remove(order)
+            self.answered.notify_all()
 
     def start_lane_following(self, number):
         """The FSM starts in NORMAL_JOYSTICK_CONTROL: force LANE_FOLLOWING once through ~set_state."""
@@ -159,6 +185,7 @@ class CitySim:
         self.publish_clock()
         while not rospy.is_shutdown():
             with self.lock:
+                self.apply_scheduled()
                 self.world.step(self.dt)
                 steps += 1
                 outputs = self.world.control(self.dt * self.control_every) if steps % self.control_every == 0 else []

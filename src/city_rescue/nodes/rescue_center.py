@@ -39,6 +39,13 @@ def trigger_param(bot):
     return "%s/%s/trigger_rescue" % (AGENTS_NS, agent_name(bot))
 
 
+def trigger_bot(name):
+    """rescue_agent_N -> N; None for any other name."""
+    prefix = agent_name(0)[:-1]
+    number = name[len(prefix):]
+    return int(number) if name.startswith(prefix) and number.isdigit() else None
+
+
 class BotTopics:
     """Per-bot publishers and subscribers, created when a bot is first seen. recovery_mode
     and distress_classification are latched: a bot first seen in distress gets its rescue
@@ -114,6 +121,7 @@ class RescueCenter:
         self.lock = threading.RLock()
         self.topics = {}
         self.new_agents = []
+        self.warned_triggers = set()     # trigger_rescue params already warned about
         self.status_pub = rospy.Publisher("/rescue/status", BotStatusArray, queue_size=2, latch=True)
         self.status_dirty = True
         rospy.Subscriber("/simple_loc_bots", Float64MultiArray, self.on_simple_loc, queue_size=200)
@@ -252,6 +260,28 @@ class RescueCenter:
                 entry = agents.get(agent_name(bot))
                 self.monitor.set_trigger(bot, isinstance(entry, dict) and
                                          entry.get("trigger_rescue") is True)
+            self.warn_triggers_without_agent(agents)
+
+    def warn_triggers_without_agent(self, agents):
+        """A trigger_rescue for an agent that does not exist would do nothing, silently:
+        say so once per trigger (again after it was reset)."""
+        for name, entry in agents.items():
+            if not (isinstance(entry, dict) and entry.get("trigger_rescue") is True):
+                self.warned_triggers.discard(name)
+                continue
+            bot = trigger_bot(name)
+            record = self.monitor.record(bot) if bot is not None else None
+            if (record is not None and record.monitored) or name in self.warned_triggers:
+                continue
+            self.warned_triggers.add(name)
+            if bot is None:
+                why = "%s is not a rescue agent (they are named %s)" % (name, agent_name(26))
+            elif record is None:
+                why = "no bot %d has been seen yet" % bot
+            else:
+                why = "bot %d is not monitored (rosparam set ~add_duckiebot %d)" % (bot, bot)
+            rospy.logwarn("rescue_center: %s/%s/trigger_rescue is true but %s: nothing happens",
+                          AGENTS_NS, name, why)
 
     def supervise(self, now):
         with self.lock:

@@ -74,7 +74,9 @@ class SimWatchtowersNode:
                     "/%s/apriltag_detector_node/detections" % tower.name, AprilTagDetectionArray,
                     queue_size=20)
         self.marker_pub = rospy.Publisher("/cslam_markers", MarkerArray, queue_size=2)
-        rospy.Subscriber("/sim/ground_truth", SimGroundTruth, self.on_truth, queue_size=1)
+        # Every snapshot, in order (a queue of one would drop them by wall-clock luck and change
+        # the seeded noise sequence with the machine's load); 20 = 1 s of truth at 20 Hz.
+        rospy.Subscriber("/sim/ground_truth", SimGroundTruth, self.on_truth, queue_size=20)
         rospy.Timer(rospy.Duration(1.0 / float(rospy.get_param("~marker_rate_hz", 10.0))),
                     self.publish_markers)
         if self.publish_detections:

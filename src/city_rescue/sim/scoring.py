@@ -58,6 +58,9 @@ def expected_class(kind, tile_kind, fsm_state):
     return STUCK_GENERAL
 
 
+OUT_OF_TIME = "out_of_time"     # result of a fault the run ended on before any of its timeouts
+
+
 @dataclass
 class Event:
     time: float
@@ -89,6 +92,7 @@ class FaultRecord:
                                         # no_action (hide: right), rescued_hidden (hide: wrong),
                                         # not_applicable (the map or the sim cannot have it here),
                                         # not_injected (no free bot in its situation in time)
+                                        # out_of_time (the run ended within the fault's timeouts)
     reason: str = ""
     commands: int = 0
     collisions: int = 0
@@ -287,11 +291,15 @@ class Scoreboard:
             elif record.expected is None:
                 events.append(self._close(now, record, "no_action", "no rescue while hidden"))
             elif record.detected_at is None:
-                events.append(self._close(now, record, "not_detected", "run ended before detection"))
+                events.append(self._close(now, record, OUT_OF_TIME, "not scored: ran out of time, the "
+                                          "run ended %.0f s after the fault took effect, before its "
+                                          "detection timeout" % (now - record.effective_at)))
             else:
-                events.append(self._close(now, record, "failed", "run ended before the bot was back "
-                                                                 "in lane following for %.0f s (%s)"
-                                          % (self.params.settle_s, self._situation(record))))
+                events.append(self._close(now, record, OUT_OF_TIME, "not scored: ran out of time, the run "
+                                          "ended %.0f s after detection, before the bot was back in lane "
+                                          "following for %.0f s (%s)" % (now - record.detected_at,
+                                                                         self.params.settle_s,
+                                                                         self._situation(record))))
         return events
 
     # ---- queries ------------------------------------------------------------------------
@@ -413,7 +421,7 @@ class Scoreboard:
         record.result, record.reason = result, reason
         if result in ("failed", "not_detected", "rescued_hidden"):
             self._written_off.add(record.veh)
-        kind = {"success": "success", "no_action": "ok"}.get(result, "failed")
+        kind = {"success": "success", "no_action": "ok", OUT_OF_TIME: "ok"}.get(result, "failed")
         return self._event(now, record.veh, kind, "%s: %s" % (result.replace("_", " "), reason))
 
     def _track_health(self, now, truth):
@@ -455,10 +463,10 @@ class Scoreboard:
 def summary_rows(records):
     """Per distress class, tile kind and fault kind: trials, success rate, median rescue time
     and median detection distance (bot lengths). Records without an expected class (hide,
-    faults that never took effect) are left out."""
+    faults that never took effect) and faults the run ended on (out of time) are left out."""
     groups = {}
     for record in records:
-        if record.expected is None:
+        if record.expected is None or record.result == OUT_OF_TIME:
             continue
         groups.setdefault(("class", _name(record.expected)), []).append(record)
         groups.setdefault(("tile", record.tile), []).append(record)

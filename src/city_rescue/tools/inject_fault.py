@@ -30,7 +30,8 @@ def main():
     rospy.init_node("inject_fault", anonymous=True, disable_signals=True)
     try:
         rospy.wait_for_service("/sim/inject_fault", timeout=args.timeout)
-        reply = rospy.ServiceProxy("/sim/inject_fault", InjectFault)(args.bot, args.kind, args.other)
+        reply = rospy.ServiceProxy("/sim/inject_fault", InjectFault)(bot=args.bot, kind=args.kind,
+                                                                     other_bot=args.other)
     except (rospy.ROSException, rospy.ServiceException) as err:
         print("inject_fault: simulator not reachable: %s" % err, file=sys.stderr)
         return 2

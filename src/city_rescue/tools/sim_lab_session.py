@@ -19,6 +19,7 @@ import argparse
 import json
 import os
 import queue
+import re
 import signal
 import socket
 import subprocess
@@ -36,6 +37,10 @@ DEFAULT_SCENARIOS = os.path.join(REPO, "config", "scenarios", "default.yaml")
 MASTER_TIMEOUT_S = 30.0        # wall s for roslaunch to bring the master and the simulator up
 SILENCE_TIMEOUT_S = 60.0       # wall s without ground truth: the lab is broken, give up
 READY_TIMEOUT_S = 60.0         # sim s to wait for the centre to localize every bot
+READY_AFTER_S = 10.0           # sim s after the first ground truth the script starts when every
+                               # bot is localized by then (a fixed start: same seed, same run)
+INJECT_LEAD_S = 0.5            # sim s between deciding on a fault and its effect in the simulator,
+                               # which applies it at that sim time however long the call takes
 
 
 class Stop(Exception):
@@ -257,7 +262,8 @@ class Referee:
         if self.first_truth is None:
             self.first_truth = self.now
         missing = sorted(self.vehs - self.localized)
-        if missing and self.now - self.first_truth < READY_TIMEOUT_S:
+        waited = self.now - self.first_truth
+        if waited < READY_AFTER_S or (missing and waited < READY_TIMEOUT_S):
             return
         self.start = self.script.start_time = self.now
         self.printer(0.0, "lab", "ready after %.1f sim s%s" % (
@@ -269,8 +275,10 @@ class Referee:
 
     def _inject_due(self, truths):
         for planned, veh, other in self.script.due(self.now, truths, self.board.healthy):
+            at = self.now + INJECT_LEAD_S
             try:
-                response = self.inject(bot=veh, kind=planned.kind, other_bot=other)
+                response = self.inject(bot=veh, kind=planned.kind, other_bot=other,
+                                       at=self.rospy.Time.from_sec(at))
             except self.rospy.ServiceException as error:
                 self._emit(self.board.not_played(self.now, planned.kind, "not_injected",
                                                  "not injected: inject_fault failed: %s" % error, planned.tile))
@@ -281,11 +289,11 @@ class Referee:
                 self.refusals[id(planned)] = response.message
                 self.script.put_back(planned)
                 continue
-            events = self.board.fault_injected(self.now, veh, planned.kind, other)
+            events = self.board.fault_injected(at, veh, planned.kind, other)
             for record in self.board.records[-len(events):]:
                 self.planned_of[record.index] = planned
             self._emit(events)
-            self.printer(self.now - self.start, veh, "  (%s)" % response.message)
+            self.printer(at - self.start, veh, "  (%s)" % response.message)
             if planned.force_state:
                 self.to_force[veh] = planned.force_state
 
@@ -331,7 +339,8 @@ class Referee:
             if record.result in ("no_action", "not_in_effect") and record.index not in self.cleared:
                 self.cleared.add(record.index)
                 try:
-                    self.inject(bot=record.veh, kind="clear", other_bot="")
+                    self.inject(bot=record.veh, kind="clear", other_bot="",
+                                at=self.rospy.Time.from_sec(self.now + INJECT_LEAD_S))
                 except self.rospy.ServiceException as error:
                     self.printer(self.now - self.start, record.veh, "clearing its fault failed: %s" % error)
 
@@ -384,14 +393,49 @@ def check_map_holds_bots(map_path, bots):
     return graph, numbers
 
 
+def simulated_bot_slots():
+    """Bot numbers that have Duckiebot-side nodes in launch/sim_lab.launch (one slot each)."""
+    with open(os.path.join(REPO, "launch", "sim_lab.launch")) as stream:
+        return {int(n) for n in re.findall(r'<arg name="n" value="(\d+)"', stream.read())}
+
+
+def check_bots(value):
+    """The bots of a run as numbers; ValueError naming the problem for none, or one without
+    nodes in the simulated lab."""
+    from city_rescue.sim.world import parse_bots
+    numbers = parse_bots(value)
+    slots = simulated_bot_slots()
+    if not numbers:
+        raise ValueError("--bots %s: a run needs at least one bot" % value)
+    beyond = sorted(set(numbers) - slots)
+    if beyond:
+        raise ValueError("--bots %s: the simulated lab has Duckiebot nodes for bots %d to %d only "
+                         "(launch/sim_lab.launch), not %s" % (value, min(slots), max(slots),
+                                                              ", ".join(map(str, beyond))))
+    return numbers
+
+
+def user_path(path):
+    """A path as the user meant it: relative to the current directory, else (the scenario
+    files' maps/...) to the package."""
+    in_package = os.path.join(REPO, path)
+    if os.path.isabs(path) or os.path.exists(path) or not os.path.exists(in_package):
+        return os.path.abspath(path)
+    return in_package
+
+
 def run_lab(spec, printer, log_path, on_master=None):
     """One run of the lab for a spec dict; returns the result dict (JSON-ready).
     on_master(uri) is called once the lab's master answers."""
     from city_rescue.sim.applicability import FaultApplicability
     from city_rescue.sim.fault_script import PlannedFault, demo_plan
-    map_path = os.path.join(REPO, spec.get("map", DEFAULT_MAP))     # relative paths: to the repo
+    map_path = user_path(spec.get("map", DEFAULT_MAP))
+    if not os.path.isfile(map_path):
+        raise RuntimeError("no map file %s" % map_path)
+    check_bots(spec.get("bots", 3))
     map_name = os.path.splitext(os.path.basename(map_path))[0]
-    watchtowers = spec.get("watchtowers") or os.path.join(REPO, "config", "watchtowers", map_name + ".yaml")
+    watchtowers = user_path(spec.get("watchtowers") or os.path.join(REPO, "config", "watchtowers",
+                                                                    map_name + ".yaml"))
     if not os.path.exists(watchtowers):
         if spec.get("watchtowers"):
             raise RuntimeError("no watchtower file %s for map %s" % (watchtowers, map_path))
@@ -526,9 +570,14 @@ def cmd_scenarios(args):
     from city_rescue.sim.scoring import summary_table
     with open(args.config) as stream:
         config = yaml.safe_load(stream)
-    specs = expand_runs(config, args.config, args.repeat)
+    specs = expand_runs(config, args.config, args.repeat or 0)
     if args.only:
+        names = sorted({s["name"] for s in specs})
         specs = [s for s in specs if args.only in s["name"]]
+        if not specs:      # refused before the report is touched
+            print("scenarios: --only %s matches no run of %s (runs: %s)"
+                  % (args.only, args.config, ", ".join(names)), file=sys.stderr)
+            return 2
     if args.cameras:
         specs = [dict(s, cameras=True) for s in specs]
     log_dir = os.path.join(ros_home(), "scenarios")
@@ -621,14 +670,24 @@ def main():
     scenarios.add_argument("--config", default=DEFAULT_SCENARIOS)
     scenarios.add_argument("--out", default=os.path.join(REPO, "reports", "scenarios.json"))
     scenarios.add_argument("--only", default="", help="only runs whose name contains this")
-    scenarios.add_argument("--repeat", type=int, default=0,
-                           help="seeds per run, overriding the file's `repeat` (seed, seed+1, ...)")
+    scenarios.add_argument("--repeat", type=int,
+                           help="seeds per run (1 or more), overriding the file's `repeat` (seed, seed+1, ...)")
     scenarios.add_argument("--cameras", action="store_true", help=cameras_help)
     run = sub.add_parser("run", help="one scenario run (internal)")
     run.add_argument("--spec", required=True)
     run.add_argument("--out", required=True)
     run.add_argument("--log", required=True)
     args = parser.parse_args()
+    if args.command == "scenarios" and args.repeat is not None and args.repeat < 1:
+        parser.error("--repeat %d: give 1 or more seeds per run (without --repeat: the file's)" % args.repeat)
+    if args.command == "demo":
+        try:
+            check_bots(args.bots)
+        except ValueError as error:
+            parser.error(str(error))
+        if args.rviz and not os.environ.get("DISPLAY"):
+            parser.error("--rviz needs a display and $DISPLAY is not set; headless, take a picture "
+                         "instead: scripts/rviz_screenshot OUT.png -- ./scripts/demo --rviz")
     signal.signal(signal.SIGTERM, _raise_stop)
     signal.signal(signal.SIGINT, _raise_stop)
     try:
