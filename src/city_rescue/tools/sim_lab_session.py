@@ -37,7 +37,7 @@ DEFAULT_SCENARIOS = os.path.join(REPO, "config", "scenarios", "default.yaml")
 MASTER_TIMEOUT_S = 30.0        # wall s for roslaunch to bring the master and the simulator up
 SILENCE_TIMEOUT_S = 60.0       # wall s without ground truth: the lab is broken, give up
 READY_TIMEOUT_S = 60.0         # sim s to wait for the centre to localize every bot
-READY_AFTER_S = 10.0           # sim s after the first ground truth the script starts when every
+READY_AFTER_S = 20.0           # sim s after the first ground truth the script starts when every
                                # bot is localized by then (a fixed start: same seed, same run)
 INJECT_LEAD_S = 0.5            # sim s between deciding on a fault and its effect in the simulator,
                                # which applies it at that sim time however long the call takes
