@@ -65,13 +65,23 @@ def test_compose_file_passes_the_compose_schema():
     assert result.returncode == 0, result.stderr
 
 
+def test_compose_file_tells_how_to_watch_the_lab_from_the_host():
+    text = (DOCKER / "compose.yaml").read_text()
+    assert "docker-compose -f docker/compose.yaml up" in text and "docker compose" not in text
+    assert "export ROS_MASTER_URI=http://localhost:11311" in text
+    assert "rviz.launch" in text
+
+
 def test_compose_runs_server_and_simulated_lab_on_the_server_master():
     services = yaml.safe_load((DOCKER / "compose.yaml").read_text())["services"]
     assert set(services) == {"server", "lab"}
     for service in services.values():
         assert (DOCKER / service["build"]["context"]).resolve() == REPO
         assert (REPO / service["build"]["dockerfile"]).is_file()
-        assert service["environment"]["ROS_MASTER_URI"] == "http://server:11311"
+        # Host networking: the host's own ROS tools and rviz reach the lab's master and nodes.
+        assert service["network_mode"] == "host"
+        assert service["environment"]["ROS_MASTER_URI"] == "http://localhost:${ROS_MASTER_PORT:-11311}"
+        assert service["environment"]["ROS_HOSTNAME"] == "localhost"
     assert services["lab"]["command"][0] == "sim-lab"
     assert services["server"]["command"] == ["server", "monitored:=all"]
     assert services["server"]["environment"]["USE_SIM_TIME"] == "true"   # the lab's /clock

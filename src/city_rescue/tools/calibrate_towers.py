@@ -13,6 +13,7 @@ A tower with fewer than ~calibration/min_tags ground tags keeps its configured p
 """
 import os
 import threading
+import time
 
 import rospy
 import tf2_ros
@@ -111,6 +112,10 @@ def main():
     min_tags = int(section.get("min_tags", 2))
     collectors = [TowerCollector(tower, city, settings, frames) for tower in towers]
     rospy.loginfo("calibrate_towers: %d towers, %d frames each", len(collectors), frames)
+    # Under /use_sim_time the clock reads zero until /clock arrives: a deadline taken then
+    # would be long past at the first tick.
+    while not rospy.is_shutdown() and rospy.Time.now().is_zero():
+        time.sleep(0.05)
     deadline = rospy.Time.now() + rospy.Duration(float(section.get("timeout", 30.0)))
     rate = rospy.Rate(10.0)
     while not rospy.is_shutdown() and rospy.Time.now() < deadline:
