@@ -13,6 +13,14 @@ distress:
   max_heading_error_deg: 70.0   # WRONG_HEADING on straights (2019 code: 70; report text: 90)
   movement_threshold: 0.5       # m; 2019 launch dist_thres 0.5, compared against metres
 
+input:                          # malformed input is dropped with a warning naming topic and reason
+  max_pose_age: 5.0             # s: older /simple_loc_bots stamps (centre's clock) are dropped; < stuck_time
+  max_pose_future: 1.0          # s: stamps further in the future are dropped
+  cslam_max_age: 10.0           # s: the same for /cslam_markers bot markers (seconds old by design)
+  cslam_latency: 3.0            # s: age assumed for a cslam marker with a zero stamp
+  map_margin: 0.3               # m: poses further outside the map are dropped
+  warn_period: 5.0              # s: at most one warning per topic and reason
+
 cslam_fallback_after: 2.0       # s without a /simple_loc_bots pose before /cslam_markers is used
 spawn_agents: true              # start and supervise one rescue_agent_node per monitored bot
 agent_restart_delay: 1.0        # s between noticing a dead agent and restarting it

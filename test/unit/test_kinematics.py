@@ -46,7 +46,9 @@ def test_calibration_keeps_defaults_for_missing_keys_and_ignores_metadata():
 
 
 @pytest.mark.parametrize("values,problem", [
-    ({"gian": 1.0}, "unknown keys"), ({"radius": "big"}, "non-numeric"), ({"radius": 0.0}, "radius must be > 0"),
+    ({"gian": 1.0}, "unknown keys"), ({"radius": "big"}, "radius must be a number"),
+    ({"gain": float("inf")}, "gain must be finite"), ({"baseline": float("inf")}, "baseline must be finite"),
+    ({"radius": 0.0}, "radius must be > 0"),
     ({"gain": 0.5, "trim": 0.6}, "need gain > |trim|")])
 def test_bad_calibration_is_refused_naming_the_file(values, problem):
     with pytest.raises(ValueError, match=problem) as err:

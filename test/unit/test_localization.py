@@ -107,6 +107,8 @@ def test_output_carries_bot_number_tower_and_image_stamp():
     ("watchtower101", 301, [0, 0, 0.5], [0, 0, 0, 1], "unknown_tag"),
     ("watchtower101", 425, [0, float("nan"), 0.5], [0, 0, 0, 1], "bad_transform"),
     ("watchtower101", 425, [0, 0, 0.5], [0, 0, 0, 0], "zero_quaternion"),
+    ("watchtower101", 425, [0, 0, 0.5], [1, 2, 3, 4], "bad_quaternion"),
+    ("watchtower101", 425, [0, 0, 0.5], [0, 0, 0.5, 0.5], "bad_quaternion"),
     ("watchtower101", 425, [0, 0, 0.5], [float("nan"), 0, 0, 1], "bad_transform"),
     ("watchtower101", 425, [0, 0, -0.5], [0, 0, 0, 1], "bad_transform"),
     ("watchtower102", 425, [0, 0, 0.5], [0, 0, 0, 1], "no_tower_pose"),

@@ -3,7 +3,7 @@ from dataclasses import dataclass
 
 import pytest
 
-from city_rescue.common.param_checks import reject_unknown_keys, value_range
+from city_rescue.common.param_checks import finite_number, reject_unknown_keys, value_range
 
 
 @dataclass
@@ -28,3 +28,12 @@ def test_ranges_may_start_at_zero_unless_positive():
     assert value_range([0, 2], "lag_s", "x") == (0.0, 2.0)
     with pytest.raises(ValueError, match="0 < low"):
         value_range([0, 2], "rate_hz", "x", positive=True)
+
+
+@pytest.mark.parametrize("value, problem", [(float("inf"), "must be finite"), (float("nan"), "must be finite"),
+                                            ("1.0", "must be a number"), (True, "must be a number"),
+                                            (-1.0, "must be >= 0")])
+def test_numbers_must_be_finite_real_numbers_in_range(value, problem):
+    with pytest.raises(ValueError, match="kinematics.yaml: gain " + problem):
+        finite_number(value, "gain", "kinematics.yaml", low=0.0)
+    assert finite_number(2, "gain", "kinematics.yaml", low=0.0) == 2.0

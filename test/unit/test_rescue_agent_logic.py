@@ -2,7 +2,7 @@
 import pytest
 
 from city_rescue.rescue import distress
-from city_rescue.rescue.rescue_agent_logic import (DONE, FAILED, STOP, STOPPED, BotView,
+from city_rescue.rescue.rescue_agent_logic import (DONE, FAILED, check_agent_config, STOP, STOPPED, BotView,
                                             RescueAgentLogic, RescueAgentParams)
 from city_rescue.rescue.stuck_controller import StuckController
 from fake_city_map import TS, FakeCityMap
@@ -176,3 +176,15 @@ def test_desired_heading_on_a_4way_comes_from_the_same_lane_as_the_position():
         now += TICK
     assert agent.desired_pose[2] == pytest.approx(lab.ideal_pose(1.44, 1.44)[2])
     assert agent.desired_pose[2] == pytest.approx(135.0, abs=1.0)
+
+
+@pytest.mark.parametrize("config, problem", [
+    ({"rescue": {"pose_timeout": "soon"}}, "rescue: pose_timeout must be a number"),
+    ({"rescue": {"stop_time": float("inf")}}, "rescue: stop_time must be finite"),
+    ({"controller": {"k_p": float("nan")}}, "controller: k_p must be finite"),
+    ({"tick_rate": 0}, "tick_rate must be > 0"), ({"rescue": "fast"}, "rescue must be a mapping"),
+    ({"tickrate": 20}, "unknown keys"), ("agent", "must be a mapping")])
+def test_a_bad_agent_config_is_refused_naming_the_key(config, problem):
+    with pytest.raises(ValueError, match=problem) as error:
+        check_agent_config(config, "rescue_agent.yaml")
+    assert str(error.value).startswith("rescue_agent.yaml")

@@ -27,7 +27,7 @@ def test_monitored_set_parsing(spec, inside, outside):
     assert not any(b in monitored for b in outside)
 
 
-@pytest.mark.parametrize("bad", ["some", [1.5], ["x"], 7.5, True, [-1]])
+@pytest.mark.parametrize("bad", ["some", [1.5], ["x"], 7.5, True, [-1], [float("inf")], [1e10], [True]])
 def test_monitored_set_rejects_garbage(bad):
     with pytest.raises(ValueError, match="monitored"):
         MonitoredSet.parse(bad)

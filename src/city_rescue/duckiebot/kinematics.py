@@ -5,7 +5,7 @@ Inverse: car command (v, omega) -> wheel duty cycles, as dt-car-interface did in
 """
 from dataclasses import dataclass, fields
 
-from city_rescue.common.param_checks import reject_unknown_keys
+from city_rescue.common.param_checks import finite_number, reject_unknown_keys
 
 # Keys of a Duckietown calibration file that carry no kinematics parameter.
 METADATA_KEYS = frozenset({"calibration_time"})
@@ -29,10 +29,8 @@ class KinematicsParams:
         reject_unknown_keys(cls, values, source, also_allowed=METADATA_KEYS)
         known = {f.name for f in fields(cls)}
         merged = {f.name: getattr(base or cls(), f.name) for f in fields(cls)}
-        try:
-            merged.update({key: float(value) for key, value in values.items() if key in known})
-        except (TypeError, ValueError) as err:
-            raise ValueError("%s: non-numeric value (%s)" % (source, err))
+        merged.update({key: finite_number(value, key, source)
+                       for key, value in values.items() if key in known})
         params = cls(**merged)
         params.check(source)
         return params

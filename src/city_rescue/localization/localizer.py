@@ -23,6 +23,7 @@ from city_rescue.localization.bot_pose import (
     APRILTAG_ROS_TO_LIBRARY, RayPlaneGuard, TagMount, full_chain_pose, legacy_pose,
     straight_down_camera)
 from city_rescue.localization.fusion import Fusion, FusionParams, TowerEstimate
+from city_rescue.common import validate
 from city_rescue.common.naming import tower_name
 from city_rescue.localization.offset_calibration import OffsetMeasurement, OffsetStore
 from city_rescue.common.pose_math import (
@@ -36,6 +37,7 @@ TAG_POSITIONS = ("ray_plane", "pnp")
 # Rejections that mean the input itself is wrong: worth a warning. Others are normal
 # operation (an uncalibrated legacy tower, a late frame, an outlier) and only counted.
 MALFORMED = ("unknown_tower", "unknown_tag", "bad_transform", "zero_quaternion",
+             "bad_quaternion",
              "no_tower_pose", "stale", "future", "implausible")
 
 
@@ -235,6 +237,12 @@ class Localizer:
         if np.all(np.isfinite(quaternion)) and np.linalg.norm(quaternion) < 1e-6:
             raise InputRejected("zero_quaternion", "tag %d from %s has a zero quaternion"
                                 % (tag_id, tower))
+        if np.all(np.isfinite(quaternion)):
+            try:
+                validate.unit_quaternion(*quaternion)
+            except validate.Rejected as rejection:
+                raise InputRejected(rejection.reason, "tag %d from %s: %s"
+                                    % (tag_id, tower, rejection))
         try:
             camera_from_tag = transform_from_translation_quaternion(translation, quaternion)
         except ValueError as error:

@@ -16,12 +16,12 @@ import threading
 import rospy
 from std_msgs.msg import Header
 
-from city_rescue.common import naming
+from city_rescue.common import naming, validate
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.msg import BoolStamped, BotStatus, Pose2DStamped, Twist2DStamped
-from city_rescue.rescue.rescue_agent_logic import (DONE, BotView, RescueAgentLogic,
-                                            RescueAgentParams)
-from city_rescue.rescue.stuck_controller import StuckController, StuckControllerParams
+from city_rescue.rescue.rescue_agent_logic import (AGENT_CONFIG_KEYS, DONE, BotView,
+                                                   RescueAgentLogic, check_agent_config)
+from city_rescue.rescue.stuck_controller import StuckController
 
 
 class RescueAgent:
@@ -91,15 +91,14 @@ class RescueAgent:
 
 
 def load_config():
-    bot = int(rospy.get_param("~bot_number"))
+    bot = validate.bot_number(rospy.get_param("~bot_number"), "~bot_number")
     veh = rospy.get_param("~distressed_veh", "") or naming.veh_name(bot)
     map_file = rospy.get_param("~map_file")
     city_map = CityMap.load(map_file)
-    params = RescueAgentParams.from_dict(rospy.get_param("~rescue", {}))
-    controller = StuckControllerParams.from_dict(rospy.get_param("~controller", {}))
-    tick_rate = float(rospy.get_param("~tick_rate", 20.0))
-    if not tick_rate > 0:
-        raise ValueError("~tick_rate must be > 0, got %r" % tick_rate)
+    config = {key: rospy.get_param("~" + key) for key in AGENT_CONFIG_KEYS
+              if rospy.has_param("~" + key)}
+    params, controller, tick_rate = check_agent_config(config, "private params of %s"
+                                                       % rospy.get_name())
     return veh, city_map, map_file, params, controller, tick_rate
 
 
@@ -110,7 +109,7 @@ def main():
     except KeyError as err:
         rospy.logfatal("rescue_agent: refusing to start: parameter %s is not set", err)
         sys.exit(1)
-    except (ValueError, TypeError, MapError) as err:
+    except (ValueError, TypeError, MapError, validate.Rejected) as err:
         rospy.logfatal("rescue_agent: refusing to start: %s", err)
         sys.exit(1)
     logic = RescueAgentLogic(city_map, params, StuckController(controller))

@@ -14,18 +14,21 @@ import math
 import signal
 import sys
 import threading
+import traceback
 
 import rospy
 from std_msgs.msg import Float64MultiArray, Header, String
 from visualization_msgs.msg import MarkerArray
 
 from city_rescue.rescue import agent_supervisor
-from city_rescue.common import naming
+from city_rescue.common import naming, validate
 from city_rescue.rescue.agent_supervisor import AgentSupervisor
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.rescue.distress import DistressParams
 from city_rescue.msg import BoolStamped, BotStatus, BotStatusArray, FSMState, Twist2DStamped
-from city_rescue.rescue.rescue_monitor import CSLAM, SIMPLE_LOC, MonitoredSet, RescueMonitor
+from city_rescue.rescue.rescue_agent_logic import check_agent_config
+from city_rescue.rescue.rescue_monitor import (CSLAM, SIMPLE_LOC, InputParams, MonitoredSet,
+                                               RescueMonitor)
 
 AGENTS_NS = "/rescue/rescue_agents"
 NO_BOT = -1
@@ -114,8 +117,12 @@ def shutdown_on_signals():
 
 
 class RescueCenter:
-    def __init__(self, city_map, monitor, supervisor):
+    def __init__(self, city_map, monitor, supervisor, inputs):
         self.map = city_map
+        self.inputs = inputs
+        self.bounds = validate.MapBounds.of(city_map, inputs.map_margin)
+        self.rejections = validate.WarningLimiter(
+            lambda text: rospy.logwarn("rescue_center: %s", text), inputs.warn_period)
         self.monitor = monitor
         self.supervisor = supervisor
         self.lock = threading.RLock()
@@ -130,35 +137,34 @@ class RescueCenter:
     # ------------------------------------------------------------------ inputs
 
     def on_simple_loc(self, msg):
-        data = msg.data
-        if len(data) != 6 or not all(math.isfinite(v) for v in data) or data[0] < 0 or \
-                data[0] != int(data[0]) or data[4] < 0 or data[5] < 0:
-            rospy.logwarn_throttle(5.0, "rescue_center: dropping /simple_loc_bots message %r "
-                                   "(expected [bot, x, y, heading_deg, secs, nsecs])" % (data,))
+        now = rospy.Time.now().to_sec()
+        try:
+            pose = validate.simple_loc_pose(msg.data, now, self.inputs.simple_loc, self.bounds)
+        except validate.Rejected as rejection:
+            self.rejections.reject("/simple_loc_bots", rejection, rospy.get_time())
             return
-        bot = int(data[0])
-        stamp = data[4] + data[5] * 1e-9
-        self.handle_pose(bot, data[1], data[2], data[3], stamp, SIMPLE_LOC)
+        self.handle_pose(pose, SIMPLE_LOC)
 
     def on_cslam_markers(self, msg):
+        now = rospy.Time.now().to_sec()
         for marker in msg.markers:
             if marker.ns != "duckiebots":
                 continue
-            q = marker.pose.orientation
-            heading = math.degrees(math.atan2(2.0 * (q.w * q.z + q.x * q.y),
-                                              1.0 - 2.0 * (q.y * q.y + q.z * q.z)))
-            stamp = marker.header.stamp.to_sec() or rospy.Time.now().to_sec()
-            if marker.id < 0 or not all(math.isfinite(v) for v in
-                                        (marker.pose.position.x, marker.pose.position.y, heading)):
-                rospy.logwarn_throttle(5.0, "rescue_center: dropping cslam marker id %d" % marker.id)
+            p, q = marker.pose.position, marker.pose.orientation
+            stamp = marker.header.stamp.to_sec() or now - self.inputs.cslam_latency
+            try:
+                pose = validate.cslam_bot_pose(marker.id, p.x, p.y, (q.x, q.y, q.z, q.w), stamp,
+                                               now, self.inputs.cslam, self.bounds)
+            except validate.Rejected as rejection:
+                self.rejections.reject("/cslam_markers", rejection, rospy.get_time())
                 continue
-            self.handle_pose(marker.id, marker.pose.position.x, marker.pose.position.y, heading,
-                             stamp, CSLAM)
+            self.handle_pose(pose, CSLAM)
 
-    def handle_pose(self, bot, x, y, heading_deg, stamp, source):
+    def handle_pose(self, pose, source):
         with self.lock:
             now = rospy.Time.now().to_sec()
-            self.apply(bot, self.monitor.on_pose(bot, x, y, heading_deg, stamp, now, source))
+            self.apply(pose.bot, self.monitor.on_pose(pose.bot, pose.x, pose.y, pose.heading_deg,
+                                                      pose.stamp, now, source))
 
     def on_fsm_state(self, bot, msg):
         with self.lock:
@@ -242,11 +248,9 @@ class RescueCenter:
                 continue
             rospy.set_param(name, NO_BOT)
             try:
-                bot = int(value)
-                if bot < 0 or bot != float(value):
-                    raise ValueError
-            except (TypeError, ValueError):
-                rospy.logwarn("rescue_center: ignoring %s = %r: not a bot number", name, value)
+                bot = validate.bot_number(value, name)
+            except validate.Rejected as rejection:
+                self.rejections.reject(rospy.resolve_name(name), rejection, rospy.get_time())
                 continue
             with self.lock:
                 self.apply(bot, self.monitor.set_monitored(bot, monitored))
@@ -255,6 +259,11 @@ class RescueCenter:
             rospy.loginfo("rescue_center: bot %d %s; monitored: %s", bot,
                           "added" if monitored else "removed", self.monitor.monitored.describe())
         agents = rospy.get_param(AGENTS_NS, {})
+        if not isinstance(agents, dict):
+            self.rejections.reject(AGENTS_NS, validate.Rejected(
+                "not_a_namespace", "%s is %r, not a namespace of agents" % (AGENTS_NS, agents)),
+                rospy.get_time())
+            agents = {}
         with self.lock:
             for bot in self.monitor.bots:
                 entry = agents.get(agent_name(bot))
@@ -313,7 +322,9 @@ def load_config():
     """All parameters checked before anything starts; ValueError/MapError name the problem."""
     map_file = rospy.get_param("~map_file")
     city_map = CityMap.load(map_file)
-    distress_params = DistressParams.from_dict(rospy.get_param("~distress", {}))
+    distress_params = DistressParams.from_dict(rospy.get_param("~distress", {}),
+                                               "rescue centre ~distress")
+    inputs = InputParams.from_dict(rospy.get_param("~input", {}), "rescue centre ~input")
     monitored = MonitoredSet.parse(rospy.get_param("~monitored", []))
     settings = {
         "cslam_fallback_after": float(rospy.get_param("~cslam_fallback_after", 2.0)),
@@ -329,15 +340,14 @@ def load_config():
             raise ValueError("~%s must be > 0, got %r" % (key, settings[key]))
     if settings["agent_output"] not in ("log", "screen"):
         raise ValueError("~agent_output must be log or screen, got %r" % settings["agent_output"])
-    if not isinstance(settings["agent"], dict):
-        raise ValueError("~agent must be a mapping (config/rescue_agent.yaml)")
-    return map_file, city_map, distress_params, monitored, settings
+    check_agent_config(settings["agent"], "rescue centre ~agent (the agents' config)")
+    return map_file, city_map, distress_params, inputs, monitored, settings
 
 
 def main():
     rospy.init_node("rescue_center")
     try:
-        map_file, city_map, distress_params, monitored, settings = load_config()
+        map_file, city_map, distress_params, inputs, monitored, settings = load_config()
     except KeyError as err:
         rospy.logfatal("rescue_center: refusing to start: parameter %s is not set", err)
         sys.exit(1)
@@ -350,7 +360,7 @@ def main():
         launcher = AgentLauncher(settings["agent"], map_file, settings["agent_output"])
         supervisor = AgentSupervisor(launcher.spawn, settings["agent_restart_delay"])
     shutdown_on_signals()
-    centre = RescueCenter(city_map, monitor, supervisor)
+    centre = RescueCenter(city_map, monitor, supervisor, inputs)
     rospy.loginfo("rescue_center: map %s, monitored %s, %s, agents %s", map_file,
                   monitored.describe(), distress_params,
                   "started and supervised here" if launcher else "not started (spawn_agents false)")
@@ -360,12 +370,16 @@ def main():
     try:
         while not rospy.is_shutdown():
             now = rospy.Time.now().to_sec()
-            centre.poll_params()
-            if supervisor:
-                centre.supervise(now)
-            if centre.status_dirty or now - last_status >= status_period or now < last_status:
-                centre.publish_status()
-                last_status = now
+            try:
+                centre.poll_params()
+                if supervisor:
+                    centre.supervise(now)
+                if centre.status_dirty or now - last_status >= status_period or now < last_status:
+                    centre.publish_status()
+                    last_status = now
+            except Exception:   # last line of defence: one bad input must not end every rescue
+                rospy.logerr_throttle(5.0, "rescue_center: supervision step failed:\n%s"
+                                      % traceback.format_exc())
             try:
                 rate.sleep()
             except rospy.ROSTimeMovedBackwardsException:

@@ -9,6 +9,7 @@ import math
 from dataclasses import dataclass
 
 from city_rescue.common.angles import heading_difference_deg
+from city_rescue.common.param_checks import finite_number, reject_unknown_keys
 
 
 NORMAL_OPERATION = 0
@@ -47,20 +48,13 @@ class DistressParams:
     movement_threshold: float = 0.5        # m
 
     @classmethod
-    def from_dict(cls, values):
+    def from_dict(cls, values, source="rescue centre ~distress"):
         """Build from a parameter dict, rejecting unknown keys and bad numbers."""
-        known = {name: float(getattr(cls, name)) for name in cls.__dataclass_fields__}
-        unknown = set(values) - set(known)
-        if unknown:
-            raise ValueError("unknown distress parameter(s): %s" % ", ".join(sorted(unknown)))
-        merged = dict(known)
-        for name, value in values.items():
-            number = float(value)
-            if not math.isfinite(number) or number < 0.0:
-                raise ValueError("distress parameter %s must be a finite number >= 0, got %r"
-                                 % (name, value))
-            merged[name] = number
-        return cls(**merged)
+        if not isinstance(values, dict):
+            raise ValueError("%s must be a mapping, got %r" % (source, values))
+        reject_unknown_keys(cls, values, source)
+        return cls(**{name: finite_number(value, name, source, low=0.0)
+                      for name, value in values.items()})
 
 
 class PoseHistory:

@@ -18,13 +18,16 @@ from dataclasses import dataclass
 from typing import Optional, Tuple
 
 from city_rescue.common.angles import heading_difference_deg
+from city_rescue.common.param_checks import finite_number, reject_unknown_keys
 from city_rescue.rescue import distress
+from city_rescue.rescue.stuck_controller import StuckControllerParams
 
 DONE = "done"          # ready for lane following: rescueDone
 STOPPED = "stopped"    # monitoring removed or rescue cancelled: rescueStopped
 FAILED = "failed"      # time limit reached, bot left stopped: rescueStopped
 
 STOP = (0.0, 0.0)
+POSITIVE_TIMES = ("command_time", "pose_timeout", "max_rescue_time")
 
 _IDLE, _SETTLE, _COMPUTE, _HOLD, _PAUSE, _WAIT_POSE = (
     "idle", "settle", "compute", "hold", "pause", "wait_pose")
@@ -43,29 +46,26 @@ class RescueAgentParams:
     everything_ok: bool = False         # debug: always ready for lane following (2019 everythingOK)
 
     @classmethod
-    def from_dict(cls, values):
-        """Build from a parameter dict; a ValueError names the bad entry."""
+    def from_dict(cls, values, source="rescue agent ~rescue"):
+        """Build from a parameter dict; a ValueError names the source and the bad entry."""
+        if not isinstance(values, dict):
+            raise ValueError("%s must be a mapping, got %r" % (source, values))
+        reject_unknown_keys(cls, values, source)
         merged = {}
         for name, value in values.items():
-            if name not in cls.__dataclass_fields__:
-                raise ValueError("unknown rescue agent parameter: %s" % name)
             default = getattr(cls, name)
             if isinstance(default, bool):
                 if not isinstance(value, bool):
-                    raise ValueError("rescue agent parameter %s must be true or false, got %r"
-                                     % (name, value))
+                    raise ValueError("%s: %s must be true or false, got %r" % (source, name, value))
                 merged[name] = value
             elif isinstance(default, int):
-                if int(value) != value or int(value) < 1:
-                    raise ValueError("rescue agent parameter %s must be an integer >= 1, got %r"
-                                     % (name, value))
-                merged[name] = int(value)
+                number = finite_number(value, name, source, low=1)
+                if number != int(number):
+                    raise ValueError("%s: %s must be an integer, got %r" % (source, name, value))
+                merged[name] = int(number)
             else:
-                number = float(value)
-                if not math.isfinite(number) or number < 0.0:
-                    raise ValueError("rescue agent parameter %s must be a finite number >= 0, "
-                                     "got %r" % (name, value))
-                merged[name] = number
+                merged[name] = finite_number(value, name, source, low=0.0,
+                                             low_open=name in POSITIVE_TIMES)
         return cls(**merged)
 
 
@@ -205,3 +205,21 @@ class RescueAgentLogic:
         tolerance = self.params.position_tolerance_tiles * self.map.tile_size
         return math.hypot(x - desired[0], y - desired[1]) < tolerance and \
             abs(heading_difference_deg(heading, desired[2])) < self.params.heading_tolerance_deg
+
+
+AGENT_CONFIG_KEYS = ("tick_rate", "rescue", "controller")
+
+
+def check_agent_config(values, source="rescue agent config"):
+    """The agent's config (config/rescue_agent.yaml): (RescueAgentParams,
+    StuckControllerParams, tick_rate). The centre checks it before starting any agent, so a
+    bad file stops the centre once, naming the key, instead of agents dying one by one."""
+    if not isinstance(values, dict):
+        raise ValueError("%s must be a mapping, got %r" % (source, values))
+    unknown = sorted(set(values) - set(AGENT_CONFIG_KEYS))
+    if unknown:
+        raise ValueError("%s: unknown keys %s (known: %s)" % (source, unknown, list(AGENT_CONFIG_KEYS)))
+    params = RescueAgentParams.from_dict(values.get("rescue", {}), source + " rescue")
+    controller = StuckControllerParams.from_dict(values.get("controller", {}), source + " controller")
+    tick_rate = finite_number(values.get("tick_rate", 20.0), "tick_rate", source, low=0.0, low_open=True)
+    return params, controller, tick_rate

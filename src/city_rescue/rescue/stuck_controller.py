@@ -15,6 +15,7 @@ import math
 from dataclasses import dataclass
 
 from city_rescue.common.angles import wrap_angle
+from city_rescue.common.param_checks import finite_number, reject_unknown_keys
 
 
 DISTANCE_SIGN_RULES = ("coordinate_sum", "signed_lateral")
@@ -31,25 +32,22 @@ class StuckControllerParams:
     distance_sign: str = "coordinate_sum"
 
     @classmethod
-    def from_dict(cls, values):
-        """Build from a parameter dict; a ValueError names the bad entry."""
+    def from_dict(cls, values, source="rescue agent ~controller"):
+        """Build from a parameter dict; a ValueError names the source and the bad entry."""
+        if not isinstance(values, dict):
+            raise ValueError("%s must be a mapping, got %r" % (source, values))
+        reject_unknown_keys(cls, values, source)
         merged = {}
         for name, value in values.items():
-            if name not in cls.__dataclass_fields__:
-                raise ValueError("unknown stuck controller parameter: %s" % name)
             if name == "distance_sign":
                 if value not in DISTANCE_SIGN_RULES:
-                    raise ValueError("distance_sign must be one of %s, got %r"
-                                     % (", ".join(DISTANCE_SIGN_RULES), value))
+                    raise ValueError("%s: distance_sign must be one of %s, got %r"
+                                     % (source, ", ".join(DISTANCE_SIGN_RULES), value))
                 merged[name] = value
                 continue
-            number = float(value)
-            if not math.isfinite(number):
-                raise ValueError("stuck controller parameter %s must be finite, got %r"
-                                 % (name, value))
-            merged[name] = number
+            low = 0.0 if name in ("v_ref", "dt", "k_p", "k_i") else None
+            merged[name] = finite_number(value, name, source, low=low, low_open=name == "dt")
         return cls(**merged)
-
 
 
 def distance_error(x, y, desired_x, desired_y, desired_heading_deg, rule):
