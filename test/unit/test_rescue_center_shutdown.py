@@ -84,7 +84,7 @@ def test_sigint_ends_centre_and_agents_within_10_s(tmp_path):
         for bot in BOTS:   # a pose off the road: the centre starts a rescue agent per bot
             subprocess.run([ROS, "rostopic", "pub", "-1", "/simple_loc_bots",
                             "std_msgs/Float64MultiArray",
-                            "{data: [%d, 0.3, 0.3, 0.0, %d, 0]}" % (bot, int(time.time()))],
+                            "{data: [%d, 0.3, 0.3, 0.0, %d, 0]}" % (bot, int(time.time()) + 1)],
                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                            timeout=20)
         assert wait_until(agents_running, 20.0), "the centre did not start both agents"

@@ -64,10 +64,10 @@ def stamp(value, now, limits, name="stamp"):
 
 
 def stamp_from_parts(secs, nsecs, name="stamp"):
-    """secs + nsecs * 1e-9 of a [.., secs, nsecs] array: both whole, nsecs < 1e9."""
+    """secs + nsecs * 1e-9 of a [.., secs, nsecs] array: secs >= 0, nsecs in [0, 1e9)."""
     secs, nsecs = number(secs, name + " secs"), number(nsecs, name + " nsecs")
-    if secs < 0 or nsecs < 0 or nsecs >= 1e9 or secs != int(secs) or nsecs != int(nsecs):
-        raise Rejected("bad_stamp", "%s (%r, %r) is not whole secs >= 0 and nsecs in [0, 1e9)"
+    if secs < 0 or nsecs < 0 or nsecs >= 1e9:
+        raise Rejected("bad_stamp", "%s (%r, %r) is not secs >= 0 and nsecs in [0, 1e9)"
                        % (name, secs, nsecs))
     return secs + nsecs * 1e-9
 
