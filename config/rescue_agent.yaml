@@ -1,17 +1,21 @@
-# rescue_agent_node (/rescue/rescue_agents/rescue_agent_N). Defaults reproduce 2019 (Table I).
+# rescue_agent_node (/rescue/rescue_agents/rescue_agent_N). rescue/mode selects the loop:
+# faithful_2019 reproduces 2019 (Table I); closed_loop plans a path onto the lane and sends a
+# command every tick from the latency-compensated pose (README "Rescue agent").
 # bot_number, distressed_veh and map_file come from the launch file or the rescue centre.
 # Manual rescue: rosparam set /rescue/rescue_agents/rescue_agent_N/trigger_rescue true
 # (default false: the rescue centre creates it for every bot it sees; cleared after a rescue).
-tick_rate: 20.0                 # Hz of the loop's clock checks (2019 loop ran at 4 Hz, sleeping)
+tick_rate: 20.0                 # Hz of the loop's clock checks; closed_loop: commands per s
 
 rescue:
+  mode: faithful_2019           # faithful_2019 | closed_loop
+  no_pose_fallback: nearest_lane  # faithful_2019 without a desired pose: nearest_lane | reverse (2019)
   command_time: 0.3             # s each command is held
   stop_time: 1.0                # s stopped between commands
   commands_per_check: 3         # commands before checking readiness for lane following
   position_tolerance_tiles: 0.25   # ready within a quarter tile (0.14625 m at 0.585 m tiles)
   heading_tolerance_deg: 30.0   # and within 30 deg of the lane heading
   initial_stop_time: 0.0        # s held stopped before the first command (2019 demo mode: 3)
-  pose_timeout: 1.0             # s; an older pose stops the bot until poses return
+  pose_timeout: 1.0             # s; an older pose stops the bot until poses return (faithful)
   max_rescue_time: 60.0         # s; then stop the bot and report rescueStopped (failure)
   everything_ok: false          # debug (2019 everythingOK): always ready for lane following
 
@@ -23,3 +27,33 @@ controller:                     # PI stuck controller, report Table I
   k_i: 0.1
   dt: 0.3                       # s, integration step = command hold
   distance_sign: coordinate_sum # 2019 rule; signed_lateral = left/right of the lane line
+
+closed_loop:                    # rescue/mode closed_loop (city_rescue.rescue.closed_loop)
+  ready_distance: 0.05          # m from the lane centre for the hand-over to lane following ...
+  ready_heading_deg: 15.0       # ... and this close to the lane direction, on a straight or curve
+  lookahead: 0.12               # m, pure-pursuit carrot distance along the path
+  approach_speed: 0.25          # m/s toward the lane
+  lane_speed: 0.2               # m/s along the lane
+  slow_speed: 0.08              # m/s within slow_near_bot of another bot or slow_near_edge of the edge
+  slow_near_bot: 0.45           # m between wheel axes
+  slow_near_edge: 0.2           # m
+  turn_in_place_deg: 45.0       # carrot farther off the driving direction: turn in place first
+  turn_gain: 4.0                # rad/s per rad when turning in place ...
+  max_turn_rate: 4.0            # ... at most
+  max_merge: 0.35               # m along the lane past the nearest lane point where the path joins
+  lane_leg: 0.6                 # m of lane in the path after the join
+  min_lane_ahead: 0.25          # m of lane needed before an intersection, else join behind
+  replan_distance: 0.10         # m off the path: plan again
+  replan_period: 2.0            # s: plan again anyway (other bots move)
+  retry_period: 0.5             # s between attempts while no path exists (bot stopped)
+  pose_timeout: 0.3             # s without a new pose: stop (wheels zero within the 0.5 s budget)
+  max_pose_age: 0.8             # s from a pose's image time: older stops the bot (prediction horizon)
+  planner:                      # grid A* (city_rescue.rescue.path_planner)
+    cell: 0.04                  # m
+    edge_forbidden: 0.14        # m from the map edge: no path
+    edge_costly: 0.22           # m: costlier up to here
+    bot_forbidden: 0.26         # m between wheel axes: no path
+    bot_costly: 0.40            # m: costlier up to here
+    costly_factor: 4.0
+    off_road_factor: 2.0        # non-road tiles cost this much more per metre
+    start_free_radius: 0.10     # m around the start never forbidden

@@ -19,6 +19,7 @@
   <arg name="monitored" default="all"/>
   <arg name="localization_mode" default="full_chain"/>
   <arg name="rviz" default="false"/>
+  <arg name="rescue_mode" default="" doc="faithful_2019 | closed_loop; empty: config/rescue_agent.yaml"/>
   <arg name="output" default="log"/>
   <arg name="cameras" default="false" doc="detections from rendered images (true) or the fast path"/>
   <arg name="camera_fps" default="5.0" doc="with cameras:=true: rendered frames per sim s per tower"/>
@@ -33,6 +34,7 @@
     <arg name="watchtowers" value="$(eval arg('localization_watchtowers') or arg('watchtowers_path'))"/>
     <arg name="monitored" value="$(arg monitored)"/>
     <arg name="localization_mode" value="$(arg localization_mode)"/>
+    <arg name="rescue_mode" value="$(arg rescue_mode)"/>
   </include>
 
   <include file="$(find city_rescue)/launch/sim_lab.launch">

@@ -5,10 +5,12 @@
   <arg name="botID" doc="bot number N: drives autobotNN, node /rescue/rescue_agents/rescue_agent_N"/>
   <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml"/>
   <arg name="agent_config" default="$(find city_rescue)/config/rescue_agent.yaml"/>
+  <arg name="rescue_mode" default="" doc="faithful_2019 | closed_loop; empty: agent_config's rescue/mode"/>
 
   <group ns="rescue/rescue_agents">
     <node pkg="city_rescue" type="rescue_agent_node" name="rescue_agent_$(arg botID)" output="screen">
       <rosparam command="load" file="$(arg agent_config)"/>
+      <param if="$(eval rescue_mode != '')" name="rescue/mode" value="$(arg rescue_mode)"/>
       <param name="bot_number" value="$(arg botID)"/>
       <param name="map_file" value="$(arg map)"/>
     </node>

@@ -17,6 +17,7 @@
   <arg name="center_config" default="$(find city_rescue)/config/rescue_center.yaml"/>
   <arg name="agent_config" default="$(find city_rescue)/config/rescue_agent.yaml"
        doc="parameters the centre gives every rescue agent it starts"/>
+  <arg name="rescue_mode" default="" doc="faithful_2019 | closed_loop; empty: agent_config's rescue/mode"/>
 
   <include if="$(arg with_localization)" file="$(find city_rescue)/launch/simple_localization.launch">
     <arg name="mode" value="$(arg localization_mode)"/>
@@ -27,6 +28,7 @@
     <node pkg="city_rescue" type="rescue_center_node" name="rescue_center" required="true" output="screen">
       <rosparam command="load" file="$(arg center_config)"/>
       <rosparam command="load" file="$(arg agent_config)" ns="agent"/>
+      <param if="$(eval rescue_mode != '')" name="agent/rescue/mode" value="$(arg rescue_mode)"/>
       <param name="map_file" value="$(arg map_path)"/>
       <rosparam param="monitored" subst_value="true">$(arg monitored)</rosparam>
     </node>

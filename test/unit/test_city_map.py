@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from city_rescue.common.angles import heading_difference_deg
 from city_rescue.common.city_map import CityMap, MapError
 
 REPO = Path(__file__).resolve().parents[2]
@@ -472,3 +473,23 @@ def test_cli_render_writes_a_png(tmp_path):
     assert result.returncode == 0, result.stderr
     data = out.read_bytes()
     assert data.startswith(b"\x89PNG\r\n\x1a\n") and len(data) > 10000
+
+
+def test_nearest_lane_pose_finds_the_road_from_anywhere_off_it(lab):
+    size = lab.width * lab.tile_size
+    for x, y, heading in [(0.1, 0.1, 0.0), (size - 0.1, size / 2, 90.0), (1.0, 1.3, -90.0)]:
+        px, py, lane_heading = lab.nearest_lane_pose(x, y, heading)
+        assert lab.is_on_road(px, py) and not lab.is_intersection(px, py)
+        assert lab.ideal_pose(px, py)[:2] == pytest.approx((px, py), abs=0.02)
+        assert abs(heading_difference_deg(lab.ideal_pose(px, py)[2], lane_heading)) < 15.0
+
+
+def test_nearest_lane_pose_prefers_the_lane_of_the_bots_direction_and_skips_blocked_points(lab):
+    x, y, _ = lab.nearest_lane_pose(0.3, 0.3)
+    east = lab.nearest_lane_pose(0.3, 0.3, 0.0)
+    west = lab.nearest_lane_pose(0.3, 0.3, 180.0)
+    assert abs(heading_difference_deg(east[2], 0.0)) < abs(heading_difference_deg(west[2], 0.0)) \
+        or east == west
+    blocked = lab.nearest_lane_pose(0.3, 0.3, blocked=lambda px, py: math.hypot(px - x, py - y) < 0.3)
+    assert math.hypot(blocked[0] - x, blocked[1] - y) >= 0.3
+    assert lab.nearest_lane_pose(float("nan"), 0.3) is None

@@ -123,10 +123,18 @@ def test_time_limit_stops_the_bot_and_reports_failure():
     assert not h.agent.active
 
 
-def test_no_desired_pose_reverses_straight():
-    h = Harness((1.8 * TS, 0.3, 0.0))            # far on asphalt: the fake map has no answer
+def test_no_desired_pose_reverses_straight_with_the_2019_fallback():
+    h = Harness((1.8 * TS, 0.3, 0.0), no_pose_fallback="reverse")   # far on asphalt: no answer
     h.run(1.0)
     assert h.moves()[0][1] == (-0.3, 0.0)
+
+
+def test_no_desired_pose_steers_to_the_nearest_lane_by_default():
+    h = Harness((1.8 * TS, 0.3, 0.0))
+    h.agent.map.nearest_lane_pose = lambda x, y, heading: (LANE_X, y, 90.0)
+    h.run(1.0)
+    assert h.agent.desired_pose == (LANE_X, 0.3, 90.0)
+    assert h.moves()[0][1][1] != 0.0             # a PI command toward it, not a straight reverse
 
 
 def test_entering_an_intersection_relabels_and_never_finishes_there():
@@ -158,6 +166,16 @@ def test_params_validation():
         RescueAgentParams.from_dict({"everything_ok": "yes"})
     with pytest.raises(ValueError, match="commands_per_check"):
         RescueAgentParams.from_dict({"commands_per_check": 0})
+    assert RescueAgentParams.from_dict({"mode": "closed_loop"}).mode == "closed_loop"
+    with pytest.raises(ValueError, match="mode must be one of faithful_2019, closed_loop"):
+        RescueAgentParams.from_dict({"mode": "closed-loop"})
+    with pytest.raises(ValueError, match="no_pose_fallback"):
+        RescueAgentParams.from_dict({"no_pose_fallback": "straight"})
+
+
+def test_closed_loop_mode_needs_its_controller():
+    with pytest.raises(ValueError, match="closed-loop controller"):
+        RescueAgentLogic(FakeCityMap(), RescueAgentParams(mode="closed_loop"), StuckController())
 
 
 def test_desired_heading_on_a_4way_comes_from_the_same_lane_as_the_position():
@@ -183,7 +201,10 @@ def test_desired_heading_on_a_4way_comes_from_the_same_lane_as_the_position():
     ({"rescue": {"stop_time": float("inf")}}, "rescue: stop_time must be finite"),
     ({"controller": {"k_p": float("nan")}}, "controller: k_p must be finite"),
     ({"tick_rate": 0}, "tick_rate must be > 0"), ({"rescue": "fast"}, "rescue must be a mapping"),
-    ({"tickrate": 20}, "unknown keys"), ("agent", "must be a mapping")])
+    ({"tickrate": 20}, "unknown keys"), ("agent", "must be a mapping"),
+    ({"rescue": {"mode": "closed"}}, "rescue: mode must be one of"),
+    ({"closed_loop": {"lookahead": -1}}, "closed_loop/lookahead must be a finite number > 0"),
+    ({"closed_loop": "fast"}, "closed_loop must be a mapping")])
 def test_a_bad_agent_config_is_refused_naming_the_key(config, problem):
     with pytest.raises(ValueError, match=problem) as error:
         check_agent_config(config, "rescue_agent.yaml")

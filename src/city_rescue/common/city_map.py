@@ -52,6 +52,11 @@ SEARCH_AFTER_WEIGHT = 0.5          # per radian turned to the lane heading after
 
 _NO_STRAIGHT, _HORIZONTAL, _VERTICAL = 0, 1, 2
 
+# Nearest-lane fallback: lane centre lines sampled this finely (m); a lane point costs
+# its distance plus this many metres per radian between the bot's and the lane's heading.
+LANE_SAMPLE_SPACING = 0.02
+NEAREST_LANE_HEADING_WEIGHT = 0.05
+
 # libyaml's safe loader when available: same result as yaml.safe_load, several times faster.
 _SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
@@ -91,6 +96,7 @@ class CityMap:
         self._grid = grid   # grid[i][j] -> _Tile
         self._straight_axis = np.array(
             [[tile.axis for tile in column] for column in grid], dtype=np.int8)
+        self._lane_samples = None   # built on the first nearest_lane_pose call
 
     # ------------------------------------------------------------------ loading
 
@@ -272,6 +278,50 @@ class CityMap:
         best = int(np.argmin(cost))
         return (float(ideal_x[best]), float(ideal_y[best]),
                 wrap_degrees(math.degrees(float(lane_heading[best]))))
+
+    def nearest_lane_pose(self, x, y, heading_deg=None, avoid_intersections=True,
+                          blocked=None):
+        """(x, y, heading_deg) of the cheapest lane centre point anywhere on the map, or None.
+
+        The fallback when the backwards search finds nothing (a bot far out on a non-road
+        tile): cost = distance + NEAREST_LANE_HEADING_WEIGHT per radian of heading change
+        (when heading_deg is given). Intersection lanes are only taken when no other lane
+        exists (avoid_intersections); `blocked(x, y)` -> True rejects a point (other bots).
+        """
+        if not (math.isfinite(x) and math.isfinite(y)):
+            return None
+        samples = self._lane_sample_array()
+        if samples.shape[0] == 0:
+            return None
+        cost = np.hypot(samples[:, 0] - x, samples[:, 1] - y)
+        if heading_deg is not None and math.isfinite(heading_deg):
+            cost = cost + NEAREST_LANE_HEADING_WEIGHT * _angle_between(
+                samples[:, 2], math.radians(heading_deg))
+        if avoid_intersections and not samples[:, 3].all():
+            cost = np.where(samples[:, 3] > 0, cost, np.inf)
+        for index in np.argsort(cost):
+            if not math.isfinite(cost[index]):
+                break
+            px, py, lane_heading = (float(v) for v in samples[index, :3])
+            if blocked is None or not blocked(px, py):
+                return px, py, wrap_degrees(math.degrees(lane_heading))
+        return None
+
+    def _lane_sample_array(self):
+        """Rows (x, y, heading rad, 1 off intersections / 0 on them) along every lane line."""
+        if self._lane_samples is None:
+            rows = []
+            for line in self.lane_centre_lines():
+                for (x0, y0), (x1, y1) in zip(line[:-1], line[1:]):
+                    length = math.hypot(x1 - x0, y1 - y0)
+                    heading = math.atan2(y1 - y0, x1 - x0)
+                    count = max(1, int(math.ceil(length / LANE_SAMPLE_SPACING)))
+                    for k in range(count):
+                        px, py = x0 + (x1 - x0) * k / count, y0 + (y1 - y0) * k / count
+                        rows.append((px, py, heading,
+                                     0.0 if self.is_intersection(px, py) else 1.0))
+            self._lane_samples = np.array(rows, dtype=float).reshape(-1, 4)
+        return self._lane_samples
 
     # ------------------------------------------------------------------ drawing support
 

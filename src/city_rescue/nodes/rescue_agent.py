@@ -1,13 +1,16 @@
 """rescue_agent_node (/rescue/rescue_agents/rescue_agent_N): drives one distressed bot back
 into its lane (report §III-E) while the rescue centre says it is in rescue.
 
-Input: /<veh>/autobot_info (BotStatus from the centre: pose, distress class, in_rescue).
+Input: /<veh>/autobot_info (BotStatus from the centre: pose, distress class, in_rescue);
+/rescue/status (BotStatusArray: where the other bots are, obstacles of the closed loop).
 Outputs: /<veh>/lane_recovery_node/car_cmd (Twist2DStamped),
 /rescue/rescue_agents/<veh>/rescueDone and rescueStopped (BoolStamped, data True),
 /rescue/rescue_agents/<veh>/desired_pose (Pose2DStamped, map frame, theta rad; for rviz).
 Parameters (config/rescue_agent.yaml): ~bot_number, ~distressed_veh (default autobotNN),
-~map_file, ~tick_rate, ~rescue/* (loop timing, tolerances, safety), ~controller/* (Table I).
-The loop is city_rescue.rescue.rescue_agent_logic; every wait is on ROS time.
+~map_file, ~tick_rate, ~rescue/* (mode, loop timing, tolerances, safety), ~controller/*
+(Table I, faithful_2019 mode), ~closed_loop/* (closed_loop mode: hand-over, speeds, planner).
+The loop is city_rescue.rescue.rescue_agent_logic; every wait is on ROS time. In closed_loop
+mode every tick sends a command (the timer rate is the command rate).
 """
 import math
 import sys
@@ -18,7 +21,8 @@ from std_msgs.msg import Header
 
 from city_rescue.common import naming, validate
 from city_rescue.common.city_map import CityMap, MapError
-from city_rescue.msg import BoolStamped, BotStatus, Pose2DStamped, Twist2DStamped
+from city_rescue.msg import BoolStamped, BotStatus, BotStatusArray, Pose2DStamped, Twist2DStamped
+from city_rescue.rescue import closed_loop
 from city_rescue.rescue.rescue_agent_logic import (AGENT_CONFIG_KEYS, DONE, BotView,
                                                    RescueAgentLogic, check_agent_config)
 from city_rescue.rescue.stuck_controller import StuckController
@@ -36,7 +40,9 @@ class RescueAgent:
         self.desired_pub = rospy.Publisher("%s/desired_pose" % veh, Pose2DStamped, queue_size=2,
                                            latch=True)
         self.published_desired = None
+        self.others = ()
         rospy.Subscriber("/%s/autobot_info" % veh, BotStatus, self.on_status, queue_size=5)
+        rospy.Subscriber("/rescue/status", BotStatusArray, self.on_all_status, queue_size=2)
         self.timer = rospy.Timer(rospy.Duration(1.0 / tick_rate), self.on_tick)
 
     def on_status(self, msg):
@@ -50,7 +56,19 @@ class RescueAgent:
             view.pose = (msg.x, msg.y, msg.heading_deg)
             view.pose_stamp = msg.header.stamp.to_sec()
         with self.lock:
+            previous = self.logic.view
+            view.pose_received = previous.pose_received \
+                if view.pose_stamp is not None and view.pose_stamp == previous.pose_stamp \
+                else rospy.Time.now().to_sec()
+            view.others = self.others
             self.logic.update(view)
+
+    def on_all_status(self, msg):
+        others = tuple((b.x, b.y) for b in msg.bots if b.veh != self.veh and b.pose_valid and
+                       math.isfinite(b.x) and math.isfinite(b.y))
+        with self.lock:
+            self.others = others
+            self.logic.view.others = others
 
     def on_tick(self, _event):
         now = rospy.Time.now()
@@ -97,23 +115,26 @@ def load_config():
     city_map = CityMap.load(map_file)
     config = {key: rospy.get_param("~" + key) for key in AGENT_CONFIG_KEYS
               if rospy.has_param("~" + key)}
-    params, controller, tick_rate = check_agent_config(config, "private params of %s"
-                                                       % rospy.get_name())
-    return veh, city_map, map_file, params, controller, tick_rate
+    params, controller, closed_loop_params, tick_rate = check_agent_config(
+        config, "private params of %s" % rospy.get_name())
+    return veh, city_map, map_file, params, controller, closed_loop_params, tick_rate
 
 
 def main():
     rospy.init_node("rescue_agent")
     try:
-        veh, city_map, map_file, params, controller, tick_rate = load_config()
+        veh, city_map, map_file, params, controller, closed_loop_params, tick_rate = load_config()
     except KeyError as err:
         rospy.logfatal("rescue_agent: refusing to start: parameter %s is not set", err)
         sys.exit(1)
     except (ValueError, TypeError, MapError, validate.Rejected) as err:
         rospy.logfatal("rescue_agent: refusing to start: %s", err)
         sys.exit(1)
-    logic = RescueAgentLogic(city_map, params, StuckController(controller))
+    closed = closed_loop.ClosedLoopController(city_map, closed_loop_params) \
+        if params.mode == "closed_loop" else None
+    logic = RescueAgentLogic(city_map, params, StuckController(controller), closed)
     agent = RescueAgent(veh, logic, tick_rate)
     rospy.on_shutdown(agent.shutdown)
-    rospy.loginfo("rescue_agent: ready for %s (map %s, %s, %s)", veh, map_file, params, controller)
+    rospy.loginfo("rescue_agent: ready for %s (map %s, %s, %s)", veh, map_file, params,
+                  closed_loop_params if closed else controller)
     rospy.spin()

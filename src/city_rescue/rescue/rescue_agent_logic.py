@@ -4,14 +4,24 @@ The 2019 agent slept inside its loop; here the node calls step(now) on a fast
 timer and the machine keeps its own deadlines, so every wait is on ROS time and
 the node stays responsive (monitoring switched off, stale poses, time limit).
 
-A rescue: stop first; then repeatedly compute a PI command toward the map's
-ideal pose, hold it `command_time`, stop for `stop_time`; after
-`commands_per_check` commands check whether the bot is ready for lane
-following. Special cases as 2019: no desired pose -> reverse straight and
-retry; drove into an intersection -> stop, finish if ready, else treat it as
-STUCK_IN_INTERSECTION. Safety added: a pose older than `pose_timeout` stops the
-bot until poses come back; a rescue longer than `max_rescue_time` stops the bot
-and ends as FAILED.
+Two modes (`mode`):
+
+- `faithful_2019`: stop first; then repeatedly compute a PI command toward the map's
+  ideal pose, hold it `command_time`, stop for `stop_time`; after
+  `commands_per_check` commands check whether the bot is ready for lane
+  following. Special cases as 2019: no desired pose -> `no_pose_fallback`
+  (`reverse`: 2019, reverse straight and retry; `nearest_lane`: steer to the
+  nearest lane point anywhere on the map); drove into an intersection -> stop,
+  finish if ready, else treat it as STUCK_IN_INTERSECTION.
+- `closed_loop`: a command on every tick from the latest pose predicted to now
+  with the commands already sent (pose_prediction), toward a planned path onto
+  the lane (closed_loop.ClosedLoopController); done when the measured and the
+  predicted pose are both in lane and aligned.
+
+Safety in both: a stale pose stops the bot until poses come back (faithful: older
+than `pose_timeout` since its image; closed loop: no new pose for closed_loop
+`pose_timeout`, or older than its `max_pose_age`); a rescue longer than
+`max_rescue_time` stops the bot and ends as FAILED.
 """
 import math
 from dataclasses import dataclass
@@ -20,6 +30,8 @@ from typing import Optional, Tuple
 from city_rescue.common.angles import heading_difference_deg
 from city_rescue.common.param_checks import finite_number, reject_unknown_keys
 from city_rescue.rescue import distress
+from city_rescue.rescue import closed_loop
+from city_rescue.rescue.pose_prediction import CommandHistory
 from city_rescue.rescue.stuck_controller import StuckControllerParams
 
 DONE = "done"          # ready for lane following: rescueDone
@@ -29,8 +41,11 @@ FAILED = "failed"      # time limit reached, bot left stopped: rescueStopped
 STOP = (0.0, 0.0)
 POSITIVE_TIMES = ("command_time", "pose_timeout", "max_rescue_time")
 
-_IDLE, _SETTLE, _COMPUTE, _HOLD, _PAUSE, _WAIT_POSE = (
-    "idle", "settle", "compute", "hold", "pause", "wait_pose")
+_IDLE, _SETTLE, _COMPUTE, _HOLD, _PAUSE, _WAIT_POSE, _DRIVE = (
+    "idle", "settle", "compute", "hold", "pause", "wait_pose", "drive")
+
+MODES = ("faithful_2019", "closed_loop")
+FALLBACKS = ("nearest_lane", "reverse")
 
 
 @dataclass
@@ -44,6 +59,8 @@ class RescueAgentParams:
     pose_timeout: float = 1.0           # s; older poses stop the bot
     max_rescue_time: float = 60.0       # s; then stop and report failure
     everything_ok: bool = False         # debug: always ready for lane following (2019 everythingOK)
+    mode: str = "faithful_2019"         # faithful_2019 | closed_loop
+    no_pose_fallback: str = "nearest_lane"   # faithful loop without a desired pose: or reverse (2019)
 
     @classmethod
     def from_dict(cls, values, source="rescue agent ~rescue"):
@@ -54,7 +71,13 @@ class RescueAgentParams:
         merged = {}
         for name, value in values.items():
             default = getattr(cls, name)
-            if isinstance(default, bool):
+            choices = {"mode": MODES, "no_pose_fallback": FALLBACKS}.get(name)
+            if choices is not None:
+                if value not in choices:
+                    raise ValueError("%s: %s must be one of %s, got %r"
+                                     % (source, name, ", ".join(choices), value))
+                merged[name] = value
+            elif isinstance(default, bool):
                 if not isinstance(value, bool):
                     raise ValueError("%s: %s must be true or false, got %r" % (source, name, value))
                 merged[name] = value
@@ -77,7 +100,9 @@ class BotView:
     distress_class: int = distress.NORMAL_OPERATION
     rescue_since: float = 0.0
     pose: Optional[Tuple[float, float, float]] = None    # x, y, heading_deg
-    pose_stamp: Optional[float] = None                   # s
+    pose_stamp: Optional[float] = None                   # s, image time
+    pose_received: Optional[float] = None                # s, arrival of that pose (None: stamp)
+    others: Tuple[Tuple[float, float], ...] = ()         # (x, y) of every other bot seen
 
 
 @dataclass
@@ -88,10 +113,16 @@ class Step:
 
 
 class RescueAgentLogic:
-    def __init__(self, city_map, params, controller):
+    def __init__(self, city_map, params, controller, closed_loop=None):
+        """controller: the 2019 StuckController; closed_loop: a ClosedLoopController
+        (required in closed_loop mode)."""
+        if params.mode == "closed_loop" and closed_loop is None:
+            raise ValueError("closed_loop mode needs a closed-loop controller")
         self.map = city_map
         self.params = params
         self.controller = controller
+        self.closed_loop = closed_loop
+        self.history = CommandHistory()
         self.view = BotView()
         self.phase = _IDLE
         self.distress_class = distress.NORMAL_OPERATION
@@ -123,13 +154,15 @@ class RescueAgentLogic:
             return self._finish(STOPPED, "monitoring or rescue ended by the centre")
         if now - self.started_at > self.params.max_rescue_time:
             return self._finish(FAILED, "rescue took more than %.0f s" % self.params.max_rescue_time)
-        if view.pose is None or view.pose_stamp is None or \
-                now - view.pose_stamp > self.params.pose_timeout:
+        stale = self._stale_pose(now)
+        if stale:
             if self.phase == _WAIT_POSE:
                 return Step()
             self.phase = _WAIT_POSE
-            return Step(STOP, note="pose older than %.1f s: stopped, waiting"
-                        % self.params.pose_timeout)
+            self.history.add(now, *STOP)
+            return Step(STOP, note="%s: stopped, waiting" % stale)
+        if self._closed:
+            return self._drive(now)
         if self.phase == _WAIT_POSE:
             self.phase = _COMPUTE
         if self.phase in (_SETTLE, _PAUSE) and now >= self._phase_end:
@@ -141,12 +174,39 @@ class RescueAgentLogic:
             return self._compute(now)
         return Step()
 
+    def _stale_pose(self, now):
+        """Why the pose cannot be driven on, or None. Closed loop: no new pose arrived for
+        closed_loop `pose_timeout`, or the pose is older than `max_pose_age` since its image
+        (the prediction horizon); faithful: older than `pose_timeout` since its image."""
+        view = self.view
+        if view.pose is None or view.pose_stamp is None:
+            return "no pose"
+        age = now - view.pose_stamp
+        if not self._closed:
+            limit = self.params.pose_timeout
+            return "pose %.2f s old (limit %.2f s)" % (age, limit) if age > limit else None
+        closed = self.closed_loop.params
+        received = view.pose_received if view.pose_received is not None else view.pose_stamp
+        if now - received > closed.pose_timeout:
+            return "no new pose for %.2f s (limit %.2f s)" % (now - received, closed.pose_timeout)
+        if age > closed.max_pose_age:
+            return "pose %.2f s old (limit %.2f s)" % (age, closed.max_pose_age)
+        return None
+
+    @property
+    def _closed(self):
+        return self.params.mode == "closed_loop"
+
     def _start(self, now):
         self.distress_class = self.view.distress_class
         self.commands_applied = 0
         self.started_at = now
         self._last_desired = None
         self.controller.reset()
+        self.history.clear()
+        self.history.add(now, *STOP)
+        if self._closed:
+            self.closed_loop.reset()
         self._enter(_SETTLE, now + self.params.initial_stop_time)
         return Step(STOP, note="rescue started for %s: stopped"
                     % distress.class_name(self.distress_class))
@@ -164,6 +224,29 @@ class RescueAgentLogic:
         self._enter(_HOLD, now + self.params.command_time)
         return Step(command, note=note)
 
+    def _drive(self, now):
+        """Closed loop: one command from the pose predicted to now."""
+        if self.phase == _SETTLE and now < self._phase_end:
+            return Step()
+        self.phase = _DRIVE
+        measured = self.view.pose
+        predicted = self.history.predict(measured, self.view.pose_stamp, now)
+        if self.params.everything_ok or (self.closed_loop.ready(*measured) and
+                                         self.closed_loop.ready(*predicted)):
+            return self._finish(DONE, "in lane and aligned: ready for lane following")
+        replans = self.closed_loop.replans
+        command = self.closed_loop.command(predicted, now, self.view.others)
+        plan = self.closed_loop.plan
+        self._last_desired = plan.target if plan is not None else None
+        self.history.add(now, *command)
+        note = None
+        if self.closed_loop.replans != replans:
+            note = ("no path to a lane from (%.2f, %.2f): stopped" % predicted[:2] if plan is None
+                    else "path of %d points to the lane at (%.2f, %.2f, %.0f deg)%s"
+                    % ((len(plan.points),) + tuple(plan.target) +
+                       (", approach backward" if plan.backward else "",)))
+        return Step(command, note=note)
+
     def _compute(self, now):
         x, y, heading = self.view.pose
         if self.map.is_intersection(x, y) and \
@@ -172,6 +255,8 @@ class RescueAgentLogic:
                 return self._finish(DONE, "ready for lane following on entering an intersection")
             self.distress_class = distress.STUCK_IN_INTERSECTION
         desired = self._desired_pose(x, y, heading)
+        if desired is None and self.params.no_pose_fallback == "nearest_lane":
+            desired = self.map.nearest_lane_pose(x, y, heading)
         if desired is None:
             return self._hold((-self.controller.params.v_ref, 0.0), now,
                               "no desired pose near (%.2f, %.2f): reversing" % (x, y))
@@ -207,13 +292,14 @@ class RescueAgentLogic:
             abs(heading_difference_deg(heading, desired[2])) < self.params.heading_tolerance_deg
 
 
-AGENT_CONFIG_KEYS = ("tick_rate", "rescue", "controller")
+AGENT_CONFIG_KEYS = ("tick_rate", "rescue", "controller", "closed_loop")
 
 
 def check_agent_config(values, source="rescue agent config"):
     """The agent's config (config/rescue_agent.yaml): (RescueAgentParams,
-    StuckControllerParams, tick_rate). The centre checks it before starting any agent, so a
-    bad file stops the centre once, naming the key, instead of agents dying one by one."""
+    StuckControllerParams, ClosedLoopParams, tick_rate). The centre checks it before starting
+    any agent, so a bad file stops the centre once, naming the key, instead of agents dying
+    one by one."""
     if not isinstance(values, dict):
         raise ValueError("%s must be a mapping, got %r" % (source, values))
     unknown = sorted(set(values) - set(AGENT_CONFIG_KEYS))
@@ -221,5 +307,6 @@ def check_agent_config(values, source="rescue agent config"):
         raise ValueError("%s: unknown keys %s (known: %s)" % (source, unknown, list(AGENT_CONFIG_KEYS)))
     params = RescueAgentParams.from_dict(values.get("rescue", {}), source + " rescue")
     controller = StuckControllerParams.from_dict(values.get("controller", {}), source + " controller")
+    closed = closed_loop.params_from_dict(values.get("closed_loop", {}), source + " closed_loop")
     tick_rate = finite_number(values.get("tick_rate", 20.0), "tick_rate", source, low=0.0, low_open=True)
-    return params, controller, tick_rate
+    return params, controller, closed, tick_rate

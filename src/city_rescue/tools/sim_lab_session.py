@@ -1,8 +1,9 @@
 """Run the simulated lab (launch/demo.launch) on a private master and referee it.
 
     sim_lab_session demo [--map M] [--bots N] [--duration S] [--seed K] [--rviz] [--rtf R] [--cameras]
+                         [--mode faithful_2019|closed_loop]
     sim_lab_session scenarios [--config config/scenarios/default.yaml] [--out reports/scenarios.json]
-                              [--cameras]
+                              [--cameras] [--mode faithful_2019,closed_loop]
     sim_lab_session run --spec JSON --out FILE      (one scenario run; used by `scenarios`)
 
 Each run starts roslaunch on a free port (roslaunch brings up its own rosmaster there),
@@ -13,7 +14,10 @@ scores each fault with city_rescue.sim.scoring. At the end, or on Ctrl-C / SIGTE
 roslaunch and its whole process tree are stopped (SIGINT, then SIGTERM, then SIGKILL),
 so no rosmaster or node survives. Scripts/demo and scripts/scenarios call this tool.
 With --cameras (demo.launch cameras:=true) the towers' tag detections come from rendered
-images through the AprilTag processor instead of the fast path.
+images through the AprilTag processor instead of the fast path. --mode selects the rescue
+agents' loop (config/rescue_agent.yaml rescue/mode when not given); scenarios with several
+modes run every seed once per mode and write, beside the JSON, a markdown report with
+PNG plots comparing them (city_rescue.monitoring.rescue_report).
 """
 import argparse
 import json
@@ -30,6 +34,7 @@ import time
 import numpy as np
 import yaml
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.rescue.rescue_agent_logic import MODES
 
 REPO = PACKAGE_ROOT
 DEFAULT_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")
@@ -452,7 +457,8 @@ def run_lab(spec, printer, log_path, on_master=None):
                    "bots": str(spec.get("bots", 3)),
                    "seed": seed, "rtf": float(spec.get("rtf", 1.0)),
                    "rviz": "true" if spec.get("rviz") else "false",
-                   "cameras": "true" if spec.get("cameras") else "false"}
+                   "cameras": "true" if spec.get("cameras") else "false",
+                   "rescue_mode": spec.get("mode", "")}
     wall_start = time.monotonic()
     lab = LabProcesses(launch_args, log_path)
     try:
@@ -471,6 +477,7 @@ def run_lab(spec, printer, log_path, on_master=None):
         board = referee.board
         return {
             "name": spec.get("name", "demo"), "map": map_name, "bots": spec.get("bots", 3), "seed": seed,
+            "mode": spec.get("mode") or "default",
             "rtf_requested": float(spec.get("rtf", 1.0)), "start_time": referee.start,
             "sim_time_s": sim_s, "wall_time_s": time.monotonic() - wall_start, "rtf_reached": rtf,
             "false_alarms": len(board.false_alarms),
@@ -524,13 +531,15 @@ def records_from(result):
 def cmd_demo(args):
     from city_rescue.sim.scoring import fault_table
     spec = {"name": "demo", "map": args.map, "bots": args.bots, "duration": args.duration, "seed": args.seed,
-            "rtf": args.rtf, "rviz": args.rviz, "cameras": args.cameras, "exact_towers": args.exact_towers}
+            "rtf": args.rtf, "rviz": args.rviz, "cameras": args.cameras, "exact_towers": args.exact_towers,
+            "mode": args.mode}
     log_dir = ros_home()
     os.makedirs(log_dir, exist_ok=True)
     log_path = os.path.join(log_dir, "demo.log")
-    print("demo: %s bots on %s, %.0f s, seed %d, rtf %s, %s (roslaunch log: %s)"
+    print("demo: %s bots on %s, %.0f s, seed %d, rtf %s, %s, rescue mode %s (roslaunch log: %s)"
           % (args.bots, os.path.basename(args.map), args.duration, args.seed, args.rtf,
-             "rendered cameras" if args.cameras else "fast-path detections", log_path), flush=True)
+             "rendered cameras" if args.cameras else "fast-path detections",
+             args.mode or "of config/rescue_agent.yaml", log_path), flush=True)
     result = run_lab(spec, print_event, log_path, on_master=print_attach_hint)
     print()
     print(fault_table(records_from(result), start=result["start_time"]))
@@ -580,13 +589,20 @@ def cmd_scenarios(args):
             return 2
     if args.cameras:
         specs = [dict(s, cameras=True) for s in specs]
+    modes = [m for m in args.mode.split(",") if m] if args.mode else []
+    unknown = [m for m in modes if m not in MODES]
+    if unknown:
+        raise ValueError("--mode: unknown %s (known: %s)" % (", ".join(unknown), ", ".join(MODES)))
+    if modes:
+        specs = [dict(s, mode=m) for s in specs for m in modes]
     log_dir = os.path.join(ros_home(), "scenarios")
     os.makedirs(log_dir, exist_ok=True)
     results = []
     started = time.monotonic()
     for k, spec in enumerate(specs):
         with tempfile.NamedTemporaryFile("w+", suffix=".json") as out:
-            log_path = os.path.join(log_dir, "%s-%d.log" % (spec["name"], spec["seed"]))
+            log_path = os.path.join(log_dir, "%s-%d%s.log" % (spec["name"], spec["seed"],
+                                                               "-" + spec["mode"] if spec.get("mode") else ""))
             command = [sys.executable, "-m", "city_rescue.tools.sim_lab_session", "run", "--spec", json.dumps(spec),
                        "--out", out.name, "--log", log_path]
             child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
@@ -598,24 +614,26 @@ def cmd_scenarios(args):
             out.seek(0)
             text = out.read()
         if child.returncode != 0 or not text:
-            print("[%d/%d] %s seed %d: FAILED to run (%s)" % (k + 1, len(specs), spec["name"], spec["seed"],
-                                                               output.strip().splitlines()[-1:]))
+            print("[%d/%d] %s seed %d %s: FAILED to run (%s)" % (k + 1, len(specs), spec["name"], spec["seed"],
+                                                                  spec.get("mode", ""),
+                                                                  output.strip().splitlines()[-1:]))
             results.append({"name": spec["name"], "seed": spec["seed"], "error": output[-2000:]})
             continue
         result = json.loads(text)
         results.append(result)
         write_report(args, results, started)     # after every run: an interrupted series keeps its data
         outcome = ", ".join("%s %s" % (f["kind"], f["result"]) for f in result["faults"])
-        print("[%d/%d] %s seed %d: %s; false alarms %d; %.0f sim s, %.0f s wall, rtf %.1f"
-              % (k + 1, len(specs), spec["name"], spec["seed"], outcome, result["false_alarms"],
+        print("[%d/%d] %s seed %d %s: %s; false alarms %d; %.0f sim s, %.0f s wall, rtf %.1f"
+              % (k + 1, len(specs), spec["name"], spec["seed"], result["mode"], outcome, result["false_alarms"],
                  result["sim_time_s"], result["wall_time_s"], result["rtf_reached"]), flush=True)
     report = write_report(args, results, started)
     records = [r for result in results if "faults" in result for r in records_from(result)]
     print()
     print(summary_table(report["summary"]))
     print()
-    print("%d runs, %d faults, %d false alarms, %.0f s wall; JSON: %s"
-          % (len(results), len(records), report["false_alarms"], report["wall_time_s"], args.out))
+    print("%d runs, %d faults, %d false alarms, %.0f s wall; JSON: %s; report: %s"
+          % (len(results), len(records), report["false_alarms"], report["wall_time_s"], args.out,
+             markdown_path(args.out)))
     return 0 if all("faults" in r for r in results) else 1
 
 
@@ -630,7 +648,41 @@ def write_report(args, results, started):
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     with open(args.out, "w") as stream:
         json.dump(report, stream, indent=1)
+    write_markdown(results, args, report)
     return report
+
+
+def markdown_path(json_path):
+    return os.path.splitext(json_path)[0] + ".md"
+
+
+def trial_rows(results):
+    """One flat trial per scored fault that expected a rescue (rescue_report's format)."""
+    rows = []
+    for result in results:
+        for f in result.get("faults", []):
+            if f["expected_class"] is None or f["result"] in ("not_in_effect",):
+                continue
+            rows.append({"mode": result.get("mode", "default"), "map": result["map"],
+                         "class": f["expected_name"], "tile": f["tile"], "success": f["success"],
+                         "time_s": f["time_to_lane_following_s"],
+                         "collisions": f["collisions_during_rescue"]})
+    return rows
+
+
+def write_markdown(results, args, report):
+    from city_rescue.monitoring.rescue_report import write_report as write_rescue_report
+    notes = ["Scenario config `%s`, %d runs, %.0f sim s, %.0f s wall, %d false alarms on healthy "
+             "bots (all modes). Success: back in lane following in its lane for 10 s; rescue time: "
+             "detection to lane following." % (report["config"], len(results), report["sim_time_s"],
+                                               report["wall_time_s"], report["false_alarms"])]
+    for mode in sorted({r.get("mode", "default") for r in results if "faults" in r}):
+        notes.append("- false alarms, %s: %d" % (mode, sum(r["false_alarms"] for r in results
+                                                            if r.get("mode", "default") == mode)))
+    errors = [r for r in results if "error" in r]
+    if errors:
+        notes.append("- runs that failed to run: %d" % len(errors))
+    write_rescue_report(trial_rows(results), markdown_path(args.out), "Rescue scenarios", notes)
 
 
 def cmd_run(args):
@@ -666,6 +718,8 @@ def main():
     demo.add_argument("--exact-towers", action="store_true",
                       help="localize with the exact tower poses used to render (default: the true poses plus "
                            "the calibration error of config/sim_watchtowers.yaml)")
+    mode_help = "rescue agents' loop: faithful_2019 or closed_loop (default: config/rescue_agent.yaml)"
+    demo.add_argument("--mode", default="", choices=("",) + MODES, help=mode_help)
     scenarios = sub.add_parser("scenarios", help="seeded scenarios, headless, faster than real time")
     scenarios.add_argument("--config", default=DEFAULT_SCENARIOS)
     scenarios.add_argument("--out", default=os.path.join(REPO, "reports", "scenarios.json"))
@@ -673,6 +727,8 @@ def main():
     scenarios.add_argument("--repeat", type=int,
                            help="seeds per run (1 or more), overriding the file's `repeat` (seed, seed+1, ...)")
     scenarios.add_argument("--cameras", action="store_true", help=cameras_help)
+    scenarios.add_argument("--mode", default="", help="comma-separated rescue modes, every seed run once "
+                           "per mode (e.g. faithful_2019,closed_loop; default: config/rescue_agent.yaml)")
     run = sub.add_parser("run", help="one scenario run (internal)")
     run.add_argument("--spec", required=True)
     run.add_argument("--out", required=True)

@@ -1,0 +1,327 @@
+"""Closed-loop rescue: plan a path onto a lane and follow it, one command per tick.
+
+Target: the bot's own lane (the lane of the road half it stands on) when it is on a
+straight or curve; otherwise the cheapest lane point anywhere on the map
+(CityMap.nearest_lane_pose, intersections only as a last resort). The path joins the
+lane a little ahead of that point (a merge at about 45 deg instead of a right angle)
+and then runs along the lane; where the lane ahead is too short before an
+intersection, the join point lies behind instead. The approach leg is an A* path on
+the map grid clear of other bots and the map edge (path_planner), driven forward or
+backward, whichever needs less turning; the lane leg is always driven forward.
+
+Following: pure pursuit on a carrot `lookahead` along the path; a carrot more than
+`turn_in_place_deg` off the driving direction makes the bot turn in place first.
+The path is planned again when the bot is farther than `replan_distance` from it,
+every `replan_period`, and when it has been driven to its end. Speeds are capped
+near other bots and near the map edge. The bot is handed back to lane following
+when it stands on a straight or curve within `ready_distance` of its lane centre
+and `ready_heading_deg` of its direction.
+"""
+import math
+from dataclasses import dataclass, field
+
+from city_rescue.common.angles import wrap_angle
+from city_rescue.common.param_checks import reject_unknown_keys
+from city_rescue.rescue.path_planner import PathPlanner, PlannerParams
+
+
+@dataclass
+class ClosedLoopParams:
+    ready_distance: float = 0.05       # m from the lane centre line for the hand-over
+    ready_heading_deg: float = 15.0    # deg from the lane direction for the hand-over
+    lookahead: float = 0.12            # m, pure-pursuit carrot distance
+    approach_speed: float = 0.25       # m/s on the approach leg
+    lane_speed: float = 0.2            # m/s on the lane leg
+    slow_speed: float = 0.08           # m/s near other bots or the map edge
+    slow_near_bot: float = 0.45        # m between wheel axes
+    slow_near_edge: float = 0.2        # m from the map edge
+    turn_in_place_deg: float = 45.0    # carrot farther off the driving direction: turn in place
+    turn_gain: float = 4.0             # rad/s per rad of heading error when turning in place
+    max_turn_rate: float = 4.0         # rad/s
+    max_merge: float = 0.35            # m along the lane beyond the nearest point to join it
+    lane_leg: float = 0.6              # m of lane followed after joining
+    min_lane_ahead: float = 0.25       # m of lane needed ahead before an intersection
+    replan_distance: float = 0.10      # m off the path: plan again
+    replan_period: float = 2.0         # s: plan again anyway (other bots move)
+    retry_period: float = 0.5          # s between attempts while no path exists
+    pose_timeout: float = 0.3          # s without a new pose: the bot is stopped
+    max_pose_age: float = 0.8          # s from a pose's image time: older stops the bot
+    planner: PlannerParams = field(default_factory=PlannerParams)
+
+
+@dataclass
+class Plan:
+    points: list          # [(x, y), ...] from the bot's pose then along the lane
+    lane_start: int       # index of the first point of the lane leg
+    backward: bool        # approach leg driven backward
+    made_at: float
+    target: tuple         # (x, y, heading_deg) where the path joins the lane
+
+
+class ClosedLoopController:
+    """One instance per agent; reset() at the start of each rescue."""
+
+    def __init__(self, city_map, params=None):
+        self.map = city_map
+        self.params = params or ClosedLoopParams()
+        self.planner = PathPlanner(city_map, self.params.planner)
+        self.plan = None
+        self._planned_at = None
+        self._progress = 0
+        self._turn_sign = 0.0
+        self.replans = 0
+
+    def reset(self):
+        self.plan = None
+        self._planned_at = None
+        self._progress = 0
+        self._turn_sign = 0.0
+        self.replans = 0
+
+    # ------------------------------------------------------------------ hand-over
+
+    def lane_error(self, x, y, heading_deg):
+        """(distance m, heading error deg) to the own lane, or None off straights and curves."""
+        kind = self.map.kind_at(x, y)
+        if kind not in ("straight", "curve_left", "curve_right"):
+            return None
+        lane = self.map.ideal_pose(x, y, heading_deg)
+        if lane is None:
+            return None
+        return (math.hypot(x - lane[0], y - lane[1]),
+                abs(math.degrees(wrap_angle(math.radians(heading_deg - lane[2])))))
+
+    def ready(self, x, y, heading_deg):
+        error = self.lane_error(x, y, heading_deg)
+        return error is not None and error[0] < self.params.ready_distance and \
+            error[1] < self.params.ready_heading_deg
+
+    # ------------------------------------------------------------------ control
+
+    def command(self, pose, now, others=()):
+        """(v, omega) toward the lane from pose = (x, y, heading_deg) at `now`; others = [(x, y)]."""
+        x, y, heading_deg = pose
+        if self._needs_plan(x, y, now):
+            self.plan = self._make_plan(x, y, heading_deg, now, others)
+            self._planned_at = now
+            self._progress = 0
+            self._turn_sign = 0.0
+            self.replans += 1
+        if self.plan is None:
+            return 0.0, 0.0
+        carrot, forward = self._carrot(x, y)
+        theta = math.radians(heading_deg)
+        facing = theta if forward else theta + math.pi
+        alpha = wrap_angle(math.atan2(carrot[1] - y, carrot[0] - x) - facing)
+        p = self.params
+        if abs(alpha) > math.radians(p.turn_in_place_deg if self._turn_sign == 0.0 else 10.0):
+            if self._turn_sign == 0.0 or abs(alpha) < math.pi / 2:
+                self._turn_sign = 1.0 if alpha >= 0 else -1.0
+            rate = min(p.max_turn_rate, p.turn_gain * abs(alpha))
+            return 0.0, self._turn_sign * max(rate, 1.0)
+        self._turn_sign = 0.0
+        speed = self._speed_limit(x, y, others, p.lane_speed if self._on_lane_leg() else
+                                  p.approach_speed)
+        distance = math.hypot(carrot[0] - x, carrot[1] - y)
+        omega = 2.0 * speed * math.sin(alpha) / max(distance, 0.05)
+        return (speed if forward else -speed), omega
+
+    def _needs_plan(self, x, y, now):
+        plan = self.plan
+        if plan is None:
+            return self._planned_at is None or now - self._planned_at >= self.params.retry_period
+        if now - plan.made_at > self.params.replan_period:
+            return True
+        if self._progress >= len(plan.points) - 1:
+            return True
+        return _distance_to_polyline(x, y, plan.points[self._progress:]) > \
+            self.params.replan_distance
+
+    def _on_lane_leg(self):
+        return self.plan is not None and self._progress >= self.plan.lane_start
+
+    def _carrot(self, x, y):
+        """The point `lookahead` ahead along the current leg, and whether to drive forward.
+
+        The approach leg ends at the join point; the lane leg starts there (the two may
+        overlap, e.g. when the join lies behind the bot), so progress only passes to the
+        lane leg once the bot has reached the join point.
+        """
+        plan, points = self.plan, self.plan.points
+        on_approach = self._progress < plan.lane_start
+        last = plan.lane_start if on_approach else len(points) - 1
+        best, best_distance = self._progress, math.inf
+        for k in range(self._progress, min(last, self._progress + 12) + 1):
+            d = math.hypot(points[k][0] - x, points[k][1] - y)
+            if d < best_distance:
+                best, best_distance = k, d
+        self._progress = best
+        if on_approach and math.hypot(points[last][0] - x, points[last][1] - y) < \
+                self.params.lookahead / 2.0:
+            self._progress, on_approach, last = plan.lane_start, False, len(points) - 1
+        carrot_index = self._progress
+        while carrot_index < last and math.hypot(points[carrot_index][0] - x,
+                                                 points[carrot_index][1] - y) < self.params.lookahead:
+            carrot_index += 1
+        if not on_approach and carrot_index == last and \
+                math.hypot(points[last][0] - x, points[last][1] - y) < self.params.lookahead / 2.0:
+            self._progress = last
+        return points[carrot_index], not (on_approach and plan.backward)
+
+    def _speed_limit(self, x, y, others, speed):
+        p = self.params
+        near_bot = any(math.hypot(x - ox, y - oy) < p.slow_near_bot for ox, oy in others)
+        edge = min(x, y, self.planner.width_m - x, self.planner.height_m - y)
+        if near_bot or edge < p.slow_near_edge:
+            return min(speed, p.slow_speed)
+        return speed
+
+    # ------------------------------------------------------------------ planning
+
+    def lane_target(self, x, y, heading_deg, others=()):
+        """(x, y, heading_deg) of the lane point the rescue heads for, or None."""
+        lane = None
+        if self.map.kind_at(x, y) in ("straight", "curve_left", "curve_right"):
+            lane = self.map.ideal_pose(x, y, heading_deg)
+        if lane is None or self.planner.blocked(lane[0], lane[1], others):
+            lane = self.map.nearest_lane_pose(
+                x, y, heading_deg, blocked=lambda px, py: self.planner.blocked(px, py, others))
+        return lane
+
+    def _make_plan(self, x, y, heading_deg, now, others):
+        p = self.params
+        lane = self.lane_target(x, y, heading_deg, others)
+        if lane is None:
+            return None
+        for join in self._join_candidates(x, y, lane):
+            if self.planner.blocked(join[0], join[1], others):
+                continue
+            approach = self.planner.plan((x, y), (join[0], join[1]), others)
+            if approach is None:
+                continue
+            lane_leg = self.lane_walk(join, p.lane_leg)
+            points = _resample(approach, 0.03)
+            lane_start = len(points) - 1
+            points += _resample([(q[0], q[1]) for q in lane_leg], 0.03)[1:]
+            backward = self._backward_is_better(x, y, heading_deg, points, lane_start, join[2])
+            return Plan(points, lane_start, backward, now, join)
+        return None
+
+    def _join_candidates(self, x, y, lane):
+        """Where to join the lane, best first: ahead at a merge angle of about 45 deg when
+        the lane ahead leaves room to align, else behind, else as far ahead as it goes."""
+        p = self.params
+        merge = min(p.max_merge, math.hypot(lane[0] - x, lane[1] - y))
+        ahead = self.lane_walk(lane, merge + p.min_lane_ahead)
+        candidates = []
+        if _length(ahead) >= merge + p.min_lane_ahead - 1e-6:
+            candidates.append(_pose_along(ahead, merge))
+        behind = self.lane_walk(lane, merge + p.min_lane_ahead, backward=True)
+        candidates.append(behind[-1])
+        candidates.extend(_pose_along(ahead, d) for d in (merge, 0.0))
+        return candidates
+
+    def _backward_is_better(self, x, y, heading_deg, points, lane_start, lane_heading_deg):
+        """Compare the turning the approach leg needs driven forward and backward."""
+        if lane_start < 2:
+            return False
+        probe = points[min(lane_start, _index_at_distance(points, 0.15))]
+        leg = math.atan2(probe[1] - y, probe[0] - x)
+        theta = math.radians(heading_deg)
+        lane = math.radians(lane_heading_deg)
+        forward = abs(wrap_angle(leg - theta)) + abs(wrap_angle(lane - leg))
+        backward = abs(wrap_angle(leg + math.pi - theta)) + abs(wrap_angle(lane - leg - math.pi))
+        return backward + math.radians(20.0) < forward
+
+    def lane_walk(self, start, length, backward=False, step=0.03):
+        """Lane poses from start = (x, y, heading_deg) along (or against) the driving direction,
+        stopping before an intersection tile, at a sudden turn, or off the road."""
+        poses = [start]
+        sign = -1.0 if backward else 1.0
+        travelled = 0.0
+        while travelled < length:
+            px, py, ph = poses[-1]
+            nx = px + sign * step * math.cos(math.radians(ph))
+            ny = py + sign * step * math.sin(math.radians(ph))
+            if self.map.kind_at(nx, ny) not in ("straight", "curve_left", "curve_right"):
+                break
+            nxt = self.map.ideal_pose(nx, ny, ph)
+            if nxt is None or abs(math.degrees(wrap_angle(math.radians(nxt[2] - ph)))) > 30.0:
+                break
+            poses.append(nxt)
+            travelled += step
+        return poses
+
+
+def _length(poses):
+    return sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(poses[:-1], poses[1:]))
+
+
+def _pose_along(poses, distance):
+    travelled = 0.0
+    for a, b in zip(poses[:-1], poses[1:]):
+        travelled += math.hypot(b[0] - a[0], b[1] - a[1])
+        if travelled >= distance:
+            return b
+    return poses[-1]
+
+
+def _resample(points, spacing):
+    """Points at most `spacing` apart, the originals kept."""
+    out = [points[0]]
+    for a, b in zip(points[:-1], points[1:]):
+        length = math.hypot(b[0] - a[0], b[1] - a[1])
+        count = max(1, int(math.ceil(length / spacing)))
+        for k in range(1, count + 1):
+            out.append((a[0] + (b[0] - a[0]) * k / count, a[1] + (b[1] - a[1]) * k / count))
+    return out
+
+
+def _index_at_distance(points, distance):
+    travelled = 0.0
+    for k in range(1, len(points)):
+        travelled += math.hypot(points[k][0] - points[k - 1][0], points[k][1] - points[k - 1][1])
+        if travelled >= distance:
+            return k
+    return len(points) - 1
+
+
+def _distance_to_polyline(x, y, points):
+    if len(points) == 1:
+        return math.hypot(points[0][0] - x, points[0][1] - y)
+    best = math.inf
+    for (ax, ay), (bx, by) in zip(points[:-1], points[1:]):
+        dx, dy = bx - ax, by - ay
+        length2 = dx * dx + dy * dy
+        t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((x - ax) * dx + (y - ay) * dy) / length2))
+        best = min(best, math.hypot(ax + t * dx - x, ay + t * dy - y))
+    return best
+
+
+def params_from_dict(values, source="closed_loop"):
+    """ClosedLoopParams from a parameter dict (planner: nested); ValueError names the key."""
+    if not isinstance(values, dict):
+        raise ValueError("%s must be a mapping, got %r" % (source, values))
+    values = dict(values)
+    planner = values.pop("planner", {}) or {}
+    if not isinstance(planner, dict):
+        raise ValueError("%s/planner must be a mapping, got %r" % (source, planner))
+    reject_unknown_keys(ClosedLoopParams, dict(values, planner=None), source)
+    reject_unknown_keys(PlannerParams, planner, source + "/planner")
+    return ClosedLoopParams(planner=PlannerParams(**_positive_numbers(planner, source + "/planner")),
+                            **_positive_numbers(values, source))
+
+
+def _positive_numbers(values, source):
+    out = {}
+    for name, value in values.items():
+        if isinstance(value, bool):
+            raise ValueError("%s/%s must be a number, got %r" % (source, name, value))
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            raise ValueError("%s/%s must be a number, got %r" % (source, name, value)) from None
+        if not (math.isfinite(number) and number > 0.0):
+            raise ValueError("%s/%s must be a finite number > 0, got %r" % (source, name, value))
+        out[name] = number
+    return out

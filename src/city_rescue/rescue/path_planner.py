@@ -1,0 +1,141 @@
+"""Grid A* from a bot's pose to a lane point: inside the map, clear of other bots.
+
+The map is cut into square cells. A cell is forbidden when its centre is too close
+to the map edge (the footprint would leave the map, where the lab's walls are) or to
+another bot; cells a little farther out, and non-road tiles, cost more, so paths keep
+to the road and give the edge and the other bots room. The bot's own start cell and
+its neighbourhood are never forbidden (a bot that starts next to the edge or another
+bot must be able to leave). Paths are 8-connected and then shortened by dropping
+points a straight segment can skip.
+"""
+import heapq
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class PlannerParams:
+    cell: float = 0.04                 # m, grid resolution
+    edge_forbidden: float = 0.14       # m from the map edge: no path (footprint half-diagonal)
+    edge_costly: float = 0.22          # m: costly up to here
+    bot_forbidden: float = 0.26        # m between wheel axes: no path (two footprints touch)
+    bot_costly: float = 0.40           # m: costly up to here
+    costly_factor: float = 4.0         # cost per metre in costly cells
+    off_road_factor: float = 2.0       # cost per metre on non-road tiles
+    start_free_radius: float = 0.10    # m around the start never forbidden
+
+
+_NEIGHBOURS = [(di, dj, math.hypot(di, dj)) for di in (-1, 0, 1) for dj in (-1, 0, 1)
+               if (di, dj) != (0, 0)]
+
+
+class PathPlanner:
+    def __init__(self, city_map, params=None):
+        self.map = city_map
+        self.params = params or PlannerParams()
+        p = self.params
+        self.width_m = city_map.width * city_map.tile_size
+        self.height_m = city_map.height * city_map.tile_size
+        self.nx = max(1, int(math.ceil(self.width_m / p.cell)))
+        self.ny = max(1, int(math.ceil(self.height_m / p.cell)))
+        xs = (np.arange(self.nx) + 0.5) * p.cell
+        ys = (np.arange(self.ny) + 0.5) * p.cell
+        self._cx, self._cy = np.meshgrid(xs, ys, indexing="ij")
+        edge = np.minimum.reduce([self._cx, self._cy, self.width_m - self._cx,
+                                  self.height_m - self._cy])
+        road = np.array([[city_map.is_on_road(x, y) for y in ys] for x in xs])
+        self._base = np.where(road, 1.0, p.off_road_factor)
+        self._base = np.where(edge < p.edge_costly, self._base * p.costly_factor, self._base)
+        self._base_forbidden = edge < p.edge_forbidden
+
+    def cell_of(self, x, y):
+        p = self.params
+        return (min(self.nx - 1, max(0, int(x / p.cell))),
+                min(self.ny - 1, max(0, int(y / p.cell))))
+
+    def centre_of(self, cell):
+        return ((cell[0] + 0.5) * self.params.cell, (cell[1] + 0.5) * self.params.cell)
+
+    def blocked(self, x, y, others):
+        """A point the planner will not go to: off the map, at its edge, or at another bot."""
+        if not (0.0 <= x < self.width_m and 0.0 <= y < self.height_m):
+            return True
+        if self._base_forbidden[self.cell_of(x, y)]:
+            return True
+        return any(math.hypot(x - ox, y - oy) < self.params.bot_forbidden for ox, oy in others)
+
+    def plan(self, start, goal, others=()):
+        """[(x, y), ...] from start to goal (both (x, y)), or None when no path exists."""
+        p = self.params
+        cost = self._base.copy()
+        forbidden = self._base_forbidden.copy()
+        for ox, oy in others:
+            distance = np.hypot(self._cx - ox, self._cy - oy)
+            cost = np.where(distance < p.bot_costly, cost * p.costly_factor, cost)
+            forbidden |= distance < p.bot_forbidden
+        forbidden &= np.hypot(self._cx - start[0], self._cy - start[1]) > p.start_free_radius
+        start_cell, goal_cell = self.cell_of(*start), self.cell_of(*goal)
+        if forbidden[goal_cell]:
+            return None
+        cells = self._astar(start_cell, goal_cell, cost, forbidden)
+        if cells is None:
+            return None
+        points = [tuple(start)] + [self.centre_of(c) for c in cells[1:-1]] + [tuple(goal)]
+        return self._shorten(points, forbidden)
+
+    def _astar(self, start, goal, cost, forbidden):
+        step = self.params.cell
+        gx, gy = goal
+
+        def heuristic(cell):
+            return step * math.hypot(cell[0] - gx, cell[1] - gy)
+
+        best = {start: 0.0}
+        came_from = {}
+        frontier = [(heuristic(start), 0.0, start)]
+        while frontier:
+            _, so_far, cell = heapq.heappop(frontier)
+            if cell == goal:
+                path = [cell]
+                while cell in came_from:
+                    cell = came_from[cell]
+                    path.append(cell)
+                return path[::-1]
+            if so_far > best.get(cell, math.inf):
+                continue
+            for di, dj, length in _NEIGHBOURS:
+                nxt = (cell[0] + di, cell[1] + dj)
+                if not (0 <= nxt[0] < self.nx and 0 <= nxt[1] < self.ny) or forbidden[nxt]:
+                    continue
+                total = so_far + step * length * 0.5 * (cost[cell] + cost[nxt])
+                if total < best.get(nxt, math.inf):
+                    best[nxt] = total
+                    came_from[nxt] = cell
+                    heapq.heappush(frontier, (total + heuristic(nxt), total, nxt))
+        return None
+
+    def _shorten(self, points, forbidden):
+        """Drop points a straight, unforbidden segment of uniform cost can skip."""
+        if len(points) <= 2:
+            return points
+        kept = [points[0]]
+        anchor = 0
+        for k in range(2, len(points)):
+            if not self._segment_clear(points[anchor], points[k], forbidden):
+                kept.append(points[k - 1])
+                anchor = k - 1
+        kept.append(points[-1])
+        return kept
+
+    def _segment_clear(self, a, b, forbidden):
+        length = math.hypot(b[0] - a[0], b[1] - a[1])
+        samples = max(2, int(length / (0.5 * self.params.cell)) + 1)
+        start_cost = self._base[self.cell_of(*a)]
+        for k in range(samples + 1):
+            t = k / samples
+            cell = self.cell_of(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
+            if forbidden[cell] or self._base[cell] != start_cost:
+                return False
+        return True

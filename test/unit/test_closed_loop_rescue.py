@@ -1,0 +1,193 @@
+"""Closed-loop rescue: latency compensation, planning around bots and edges, hand-over,
+safety stops, and whole rescues against the simulator's plant and lane graph."""
+import math
+import os
+import random
+
+import pytest
+
+from city_rescue.common.city_map import CityMap
+from city_rescue.rescue import distress
+from city_rescue.rescue.closed_loop import ClosedLoopController, ClosedLoopParams, params_from_dict
+from city_rescue.rescue.path_planner import PathPlanner
+from city_rescue.rescue.pose_prediction import CommandHistory
+from city_rescue.rescue.rescue_agent_logic import (DONE, STOP, BotView, RescueAgentLogic,
+                                                   RescueAgentParams)
+from city_rescue.rescue.stuck_controller import StuckController
+from city_rescue.sim.lane_graph import LaneGraph
+from city_rescue.sim.rescue_trial import TrialParams, run_trial
+from city_rescue.sim.world import World
+
+MAPS = os.path.join(os.path.dirname(__file__), "..", "..", "maps")
+LAB = os.path.join(MAPS, "ethz_amod_lab_k31.yaml")
+
+
+@pytest.fixture(scope="module")
+def lab():
+    return CityMap.load(LAB), LaneGraph.from_yaml(LAB)
+
+
+def closed_logic(city_map, **params):
+    return RescueAgentLogic(city_map, RescueAgentParams(mode="closed_loop", **params),
+                            StuckController(), ClosedLoopController(city_map))
+
+
+def distress_starts(path, kind, count, seed, tiles=("straight", "curve_left", "curve_right")):
+    """Poses of bots the simulator's own fault put in distress, from random lane points."""
+    graph = LaneGraph.from_yaml(path)
+    rng = random.Random(seed)
+    segments = [s for s in graph.segments if s.tile_kind in tiles]
+    starts = []
+    while len(starts) < count:
+        world = World(graph, seed=len(starts))
+        seg = rng.choice(segments)
+        try:
+            bot = world.add_bot_on_lane(1, seg.index, rng.uniform(0.1, 0.9) * seg.length)
+        except ValueError:
+            continue
+        if world.inject_fault(kind, 1)[0]:
+            starts.append((bot.body.x, bot.body.y, math.degrees(bot.body.theta)))
+    return starts
+
+
+def test_prediction_integrates_the_commands_sent_since_the_image():
+    history = CommandHistory()
+    history.add(0.0, 0.0, 0.0)
+    history.add(1.0, 0.2, 0.0)                   # straight at 0.2 m/s from t = 1
+    x, y, heading = history.predict((0.0, 0.0, 90.0), 1.0, 1.5)
+    assert (x, y, heading) == pytest.approx((0.0, 0.1, 90.0), abs=1e-9)
+    history.add(1.5, 0.0, math.pi)               # then half a turn per second in place
+    x, y, heading = history.predict((0.0, 0.0, 90.0), 1.2, 2.0)
+    assert (x, y) == pytest.approx((0.0, 0.06), abs=1e-9)
+    assert heading == pytest.approx(-180.0 + 0.0, abs=1e-6) or heading == pytest.approx(180.0)
+
+
+def test_prediction_of_an_arc():
+    history = CommandHistory()
+    history.add(0.0, 0.1, 0.5)
+    x, y, heading = history.predict((0.0, 0.0, 0.0), 0.0, math.pi)     # quarter circle, r = 0.2
+    assert (x, y, heading) == pytest.approx((0.2, 0.2, 90.0), abs=1e-6)
+
+
+def test_planner_keeps_clear_of_another_bot_and_of_the_map_edge(lab):
+    city_map, _ = lab
+    planner = PathPlanner(city_map)
+    start, goal = (1.61, 0.6), (1.61, 1.8)
+    blocker = (1.61, 1.2)
+    path = planner.plan(start, goal, [blocker])
+    assert path[0] == start and path[-1] == goal
+    samples = [(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
+               for a, b in zip(path[:-1], path[1:]) for t in [k / 20.0 for k in range(21)]]
+    assert min(math.hypot(x - blocker[0], y - blocker[1]) for x, y in samples) >= \
+        planner.params.bot_forbidden - 0.03
+    size = city_map.width * city_map.tile_size
+    assert all(min(x, y, size - x, size - y) > planner.params.edge_forbidden - 0.03
+               for x, y in samples[5:])
+    assert planner.plan(start, (0.05, 0.05)) is None          # a goal at the edge: no path
+
+
+def test_hand_over_needs_lane_position_and_heading(lab):
+    city_map, _ = lab
+    controller = ClosedLoopController(city_map)
+    x, y, heading = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
+    while not city_map.is_straight(x, y):
+        x, y, heading = city_map.nearest_lane_pose(x + 0.3, y, heading)
+    assert controller.ready(x, y, heading)
+    normal = math.radians(heading + 90.0)
+    assert controller.ready(x + 0.04 * math.cos(normal), y + 0.04 * math.sin(normal), heading + 10)
+    assert not controller.ready(x + 0.07 * math.cos(normal), y + 0.07 * math.sin(normal), heading)
+    assert not controller.ready(x, y, heading + 20.0)
+
+
+@pytest.mark.parametrize("tiles", [("straight",), ("curve_left", "curve_right")])
+def test_off_road_bots_are_rescued_into_their_lane_quickly(lab, tiles):
+    city_map, graph = lab
+    results = [run_trial(closed_logic(city_map), graph, start, seed=k)
+               for k, start in enumerate(distress_starts(LAB, "off_road", 12, seed=len(tiles),
+                                                         tiles=tiles))]
+    assert all(r.success for r in results), [(r.outcome, r.final_pose) for r in results]
+    assert all(r.collisions == 0 and not r.left_map for r in results)
+    assert sorted(r.time_s for r in results)[len(results) // 2] < 4.0
+
+
+def test_wrong_heading_turns_in_place_and_hands_over_aligned(lab):
+    city_map, graph = lab
+    for k, start in enumerate(distress_starts(LAB, "turn_around", 6, seed=3)):
+        result = run_trial(closed_logic(city_map), graph, start, seed=k,
+                           distress_class=distress.WRONG_HEADING)
+        assert result.success, (start, result)
+        assert math.hypot(result.final_pose[0] - start[0], result.final_pose[1] - start[1]) < 0.6
+        assert result.lane_error[1] < 15.0
+
+
+def test_rescue_drives_around_a_bot_standing_in_the_way(lab):
+    city_map, graph = lab
+    start = distress_starts(LAB, "off_road", 1, seed=11, tiles=("straight",))[0]
+    target = ClosedLoopController(city_map).lane_target(*start)
+    blocker = (target[0], target[1], target[2])      # a bot right where the lane is nearest
+    result = run_trial(closed_logic(city_map), graph, start, others=[blocker], seed=1)
+    assert result.success and result.collisions == 0
+
+
+def test_far_off_road_bots_need_the_nearest_lane_fallback(lab):
+    """Bots beyond the backwards search's quarter tile: the 2019 loop reversing straight
+    brings fewer back than the same loop steering to the nearest lane point; the closed
+    loop brings every one back."""
+    city_map, graph = lab
+    far = [s for s in distress_starts(LAB, "off_road", 60, seed=5)
+           if city_map.ideal_pose(*s) is None]
+    assert len(far) >= 8, "too few off-road starts beyond the backwards search"
+    params = TrialParams(max_time=45.0, physics_dt=0.02)
+
+    def successes(make_logic):
+        return sum(run_trial(make_logic(), graph, start, seed=k, params=params).success
+                   for k, start in enumerate(far))
+
+    reverse = successes(lambda: RescueAgentLogic(
+        city_map, RescueAgentParams(no_pose_fallback="reverse"), StuckController()))
+    nearest = successes(lambda: RescueAgentLogic(city_map, RescueAgentParams(), StuckController()))
+    assert nearest > reverse
+    assert successes(lambda: closed_logic(city_map)) == len(far)
+
+
+def test_no_fresh_pose_no_motion(lab):
+    city_map, _ = lab
+    logic = closed_logic(city_map)
+    start = distress_starts(LAB, "off_road", 1, seed=2)[0]
+    view = BotView(monitored=True, in_rescue=True, distress_class=distress.OUT_OF_LANE,
+                   rescue_since=0.0, pose=start, pose_stamp=0.0)
+    logic.update(view)
+    commands = [logic.step(t * 0.05).command for t in range(6)]     # the pose ages to 0.25 s
+    assert any(c not in (None, STOP) for c in commands)
+    late = [logic.step(0.45 + 0.05 * k) for k in range(1, 20)]       # older than pose_timeout
+    assert late[0].command == STOP and all(s.command in (None, STOP) for s in late)
+    view.pose_stamp = 1.5
+    assert logic.step(1.55).command not in (None, STOP)
+
+
+def test_no_pose_at_all_is_never_driven(lab):
+    city_map, _ = lab
+    logic = closed_logic(city_map)
+    logic.update(BotView(monitored=True, in_rescue=True, distress_class=distress.OUT_OF_LANE,
+                         rescue_since=0.0))
+    assert all(logic.step(0.05 * k).command in (None, STOP) for k in range(40))
+
+
+def test_a_bot_in_lane_and_aligned_is_handed_over_at_once(lab):
+    city_map, graph = lab
+    start = distress_starts(LAB, "stall", 1, seed=4)[0]
+    result = run_trial(closed_logic(city_map), graph, start, seed=0,
+                       distress_class=distress.STUCK_GENERAL)
+    assert result.outcome == DONE and result.success and result.time_s < 0.5
+
+
+def test_params_from_config_dict():
+    params = params_from_dict({"ready_distance": 0.04, "planner": {"cell": 0.05}})
+    assert params.ready_distance == 0.04 and params.planner.cell == 0.05
+    assert params_from_dict({}) == ClosedLoopParams()
+    with pytest.raises(ValueError, match="lookahaed"):
+        params_from_dict({"lookahaed": 0.1})
+    with pytest.raises(ValueError, match="planner/cell"):
+        params_from_dict({"planner": {"cell": -1}})
+    with pytest.raises(ValueError, match="lookahead"):
+        params_from_dict({"lookahead": "far"})
