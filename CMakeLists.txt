@@ -36,6 +36,7 @@ install(PROGRAMS
   scripts/bench_center_load
   scripts/bench_localization_load
   scripts/bench_sim_speed
+  scripts/bench_rescue
   scripts/bench_stuck_controller_success
   scripts/calibrate_towers
   scripts/city_map
