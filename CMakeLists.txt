@@ -35,8 +35,8 @@ install(PROGRAMS
   scripts/bench_camera_accuracy
   scripts/bench_center_load
   scripts/bench_localization_load
-  scripts/bench_sim_speed
   scripts/bench_rescue
+  scripts/bench_sim_speed
   scripts/bench_stuck_controller_success
   scripts/calibrate_towers
   scripts/city_map
