@@ -18,7 +18,12 @@ lab_msg_package: city_rescue
 
 # Lost link: the lab master is probed every link_check_period s and counts as unreachable
 # when it does not answer within link_probe_timeout s; the bot side then publishes a zero
-# command on stop_topic at once, and every period while the bot is in LANE_RECOVERY.
+# command on stop_topic at once, and every period while the bot is in LANE_RECOVERY, and
+# drops its lab side (nothing relayed by it any more) until the master answers again.
 stop_topic: lane_recovery_node/car_cmd
 link_check_period: 0.1
-link_probe_timeout: 0.5
+link_probe_timeout: 0.3
+# Stalled commands: a moving stop_topic command not followed by another within
+# command_timeout s gets a zero (checked every command_check_period s).
+command_timeout: 0.4
+command_check_period: 0.025

@@ -15,5 +15,8 @@ mappings:
 
 # City Rescue safety rules (false / 0 restores upstream behaviour):
 stop_on_recovery_entry: true   # one zero command when LANE_RECOVERY is entered
-recovery_timeout: 0.5          # s without a recovery command in LANE_RECOVERY -> zero command (0: off)
+recovery_timeout: 0.4          # s without a recovery command in LANE_RECOVERY -> zero command (0: off);
+                               # > the agent's command_time + tick (0.35 s), so it never cuts a rescue command
+watchdog_period: 0.025         # s between watchdog checks: the zero comes <= 0.425 s + jitter after the
+                               # last command (stop budget 0.5 s, README "Stop budgets")
 stop_on_unmapped: true         # an unmapped state is warned about and stops the bot once

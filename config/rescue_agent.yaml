@@ -15,7 +15,9 @@ rescue:
   position_tolerance_tiles: 0.25   # ready within a quarter tile (0.14625 m at 0.585 m tiles)
   heading_tolerance_deg: 30.0   # and within 30 deg of the lane heading
   initial_stop_time: 0.0        # s held stopped before the first command (2019 demo mode: 3)
-  pose_timeout: 1.0             # s; an older pose stops the bot until poses return (faithful)
+  pose_timeout: 0.4             # s without a new pose: stop the bot until poses return (stop
+                                # budget 0.5 s: timeout + one tick, README "Stop budgets")
+  max_pose_age: 1.0             # s from a pose's image time: an older pose also stops it
   max_rescue_time: 60.0         # s; then stop the bot and report rescueStopped (failure)
   everything_ok: false          # debug (2019 everythingOK): always ready for lane following
 

@@ -12,11 +12,13 @@ class Recorder:
 
     def __init__(self, topic, msg_class, **subscriber_args):
         self.messages = []
+        self.received = []      # ROS time of arrival of each message
         self.condition = threading.Condition()
         self.subscriber = rospy.Subscriber(topic, msg_class, self._on_message, **subscriber_args)
 
     def _on_message(self, msg):
         with self.condition:
+            self.received.append(rospy.get_time())
             self.messages.append(msg)
             self.condition.notify_all()
 
@@ -82,6 +84,9 @@ class SimClock:
 
 
 def package_script(name):
-    """Path of one of our scripts (rosrun is ambiguous once the workspace installs wrappers)."""
+    """Path of one of our node entry points (nodes/) or tools (scripts/); rosrun is ambiguous
+    once the workspace installs wrappers."""
     import rospkg
-    return os.path.join(rospkg.RosPack().get_path("city_rescue"), "scripts", name)
+    package = rospkg.RosPack().get_path("city_rescue")
+    nodes = os.path.join(package, "nodes", name)
+    return nodes if os.path.exists(nodes) else os.path.join(package, "scripts", name)

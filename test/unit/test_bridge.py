@@ -83,3 +83,13 @@ def test_lost_link_fires_once_and_holds_a_rescued_bot_stopped():
     assert link.on_probe(False, False) is None
     assert link.hold_stop("LANE_RECOVERY") and not link.hold_stop("LANE_FOLLOWING")
     assert link.on_probe(True, True) == "restored"
+
+
+def test_a_moving_command_nobody_follows_asks_for_one_zero():
+    link = LinkWatchdog(command_timeout=0.4)
+    link.on_command(10.0, moving=True)
+    assert not link.command_stale(10.39)
+    assert link.command_stale(10.4)
+    assert not link.command_stale(11.0)              # one zero per silence
+    link.on_command(12.0, moving=False)              # a stop needs no follow-up
+    assert not link.command_stale(13.0)

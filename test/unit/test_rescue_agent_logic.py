@@ -25,7 +25,7 @@ class Harness:
     def run(self, seconds):
         for _ in range(int(round(seconds / TICK))):
             if self.fresh_poses:
-                self.view.pose_stamp = self.now
+                self.view.pose_stamp = self.view.pose_received = self.now
             self.agent.update(self.view)
             step = self.agent.step(self.now)
             if step.command is not None or step.outcome is not None:
@@ -106,13 +106,40 @@ def test_stale_pose_stops_the_bot_and_waits():
     h.fresh_poses = False
     h.run(3.0)
     stale_at = h.view.pose_stamp
-    after = [(t, c) for t, c, _ in h.log if t >= stale_at + 1.0]
+    after = [(t, c) for t, c, _ in h.log if t > stale_at + 0.4]
     assert after and after[0][1] == STOP
     assert all(c == STOP for _, c in after)
     h.fresh_poses = True
     before = len(h.moves())
     h.run(0.2)
     assert len(h.moves()) == before + 1          # resumes with a new command
+
+
+@pytest.mark.parametrize("poses_end_after", [k * TICK for k in range(1, 30)])
+def test_the_bot_is_stopped_within_the_budget_of_the_last_pose(poses_end_after):
+    """Wherever in the command / pause cycle the poses stop, the last motion ends (a STOP
+    is sent) at most pose_timeout + one tick after the last pose's stamp (budget 0.5 s)."""
+    h = Harness((LANE_X + 0.2, 0.3, 90.0))
+    h.run(poses_end_after)
+    h.fresh_poses = False
+    last_pose = h.view.pose_stamp
+    h.run(3.0)
+    timeout = RescueAgentParams().pose_timeout
+    moving = [t for t, c, _ in h.log if c is not None and c != STOP]
+    assert all(t <= last_pose + timeout for t in moving)
+    if moving:
+        stop = min(t for t, c, _ in h.log if c == STOP and t > moving[-1])
+        assert stop <= last_pose + timeout + TICK + 1e-9 <= last_pose + 0.5
+
+
+def test_poses_that_keep_coming_but_are_too_old_stop_the_bot():
+    h = Harness((LANE_X + 0.2, 0.3, 90.0))
+    h.run(0.1)
+    h.fresh_poses = False
+    for _ in range(40):                          # new poses every tick, 1.2 s after their image
+        h.view.pose_stamp, h.view.pose_received = h.now - 1.2, h.now
+        h.run(TICK)
+    assert h.log[-1][1] == STOP and h.agent.phase == "wait_pose"
 
 
 def test_time_limit_stops_the_bot_and_reports_failure():

@@ -6,8 +6,9 @@ that carries serialized messages as frames. This module holds what does not need
 the allow-list (which topics cross, in which direction, under which name), the type-name
 re-labelling between duckietown_msgs and our md5-identical city_rescue copies, the frame
 format, the lab master address, and the link watchdog that keeps a bot stopped in
-LANE_RECOVERY while the lab is unreachable.
+LANE_RECOVERY while the lab is unreachable or its rescue commands stop coming.
 """
+import math
 import struct
 from dataclasses import dataclass
 
@@ -45,6 +46,8 @@ class BridgeConfig:
     stop_topic: str            # bot-side topic that gets zero commands while the link is down
     link_check_period: float   # s between lab-master probes
     link_probe_timeout: float  # s before a silent lab master counts as unreachable
+    command_timeout: float     # s after the last moving stop_topic command before a zero
+    command_check_period: float  # s between command freshness checks
 
     def rules_from(self, direction):
         return [(index, rule) for index, rule in enumerate(self.rules) if rule.direction == direction]
@@ -104,16 +107,16 @@ def parse_config(params, source="bridge config"):
             raise BridgeConfigError("%s: %s must be one of %s, got %r"
                                     % (source, side, ", ".join(RELABEL_PACKAGES), packages[side]))
     periods = {}
-    for key, default in (("link_check_period", 0.1), ("link_probe_timeout", 0.5)):
-        try:
-            periods[key] = float(params.get(key, default))
-        except (TypeError, ValueError):
-            periods[key] = 0.0
-        if not periods[key] > 0:
+    for key, default in (("link_check_period", 0.1), ("link_probe_timeout", 0.3),
+                         ("command_timeout", 0.4), ("command_check_period", 0.025)):
+        value = params.get(key, default)
+        periods[key] = float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else 0.0
+        if not 0 < periods[key] < math.inf:
             raise BridgeConfigError("%s: %s must be a positive number of seconds" % (source, key))
     config = BridgeConfig(tuple(rules), packages["bot_msg_package"], packages["lab_msg_package"],
                           params.get("stop_topic", "lane_recovery_node/car_cmd"),
-                          periods["link_check_period"], periods["link_probe_timeout"])
+                          periods["link_check_period"], periods["link_probe_timeout"],
+                          periods["command_timeout"], periods["command_check_period"])
     stop = config.stop_rule()
     if stop is None or stop[1].msg != "Twist2DStamped":
         raise BridgeConfigError("%s: stop_topic %r must be a to_bot Twist2DStamped topic of the allow-list"
@@ -170,10 +173,14 @@ class FrameDecoder:
 
 
 class LinkWatchdog:
-    """Link state from lab-master probes: says when to stop the bot and when to reconnect."""
+    """Link state from lab-master probes and the freshness of the rescue commands: says when
+    to stop the bot and when to reconnect."""
 
-    def __init__(self):
+    def __init__(self, command_timeout=0.4):
         self.up = False
+        self.command_timeout = command_timeout
+        self._last_command = None
+        self._moving = False
 
     def on_probe(self, reachable, lab_side_ready):
         """Returns 'lost', 'restored' or None; 'lost' fires once, at the first failed probe."""
@@ -188,3 +195,16 @@ class LinkWatchdog:
     def hold_stop(self, fsm_state):
         """While the link is down, a bot in LANE_RECOVERY is kept stopped."""
         return not self.up and fsm_state == "LANE_RECOVERY"
+
+    def on_command(self, now, moving):
+        """A rescue command crossed to the bot (`moving`: not a zero command)."""
+        self._last_command = now
+        self._moving = moving
+
+    def command_stale(self, now):
+        """True once when the last crossing command was a moving one and nothing followed it
+        for command_timeout s (lab link or server stalled): the bot must get a zero."""
+        if not self._moving or now - self._last_command < self.command_timeout:
+            return False
+        self._moving = False
+        return True

@@ -62,7 +62,7 @@ class ModeResult:
 
 
 class CarCmdSwitch:
-    def __init__(self, config, stop_on_recovery_entry=True, recovery_timeout=0.5, stop_on_unmapped=True):
+    def __init__(self, config, stop_on_recovery_entry=True, recovery_timeout=0.4, stop_on_unmapped=True):
         self.config = config
         self.stop_on_recovery_entry = stop_on_recovery_entry
         self.recovery_timeout = recovery_timeout   # <= 0 disables the watchdog

@@ -6,12 +6,15 @@ starts a copy of itself with --lab-side on the lab master (~lab_master_uri, else
 LAB_ROS_MASTER_IP), and the two exchange serialized messages over a local socket pair:
 every message is forwarded the moment it arrives (2019 polled every 50 ms and forwarded
 only the latest). The bot side probes the lab master every ~link_check_period; when it
-stops answering, the bot side publishes a zero command on ~stop_topic at once and keeps
-the bot stopped while it is in LANE_RECOVERY, kills the lab side and restarts it (a fresh
-registration) when the lab master answers again.
+stops answering, the bot side publishes a zero command on ~stop_topic at once, kills the lab
+side (whose connections to the lab's nodes may outlive their master: nothing it still relays
+may reach the wheels) and keeps the bot stopped while it is in LANE_RECOVERY until a new lab
+side (a fresh registration) relays fresh commands. A moving ~stop_topic command not followed
+by another within ~command_timeout also gets a zero (stalled server or link).
 """
 import io
 import json
+import math
 import os
 import socket
 import subprocess
@@ -28,7 +31,7 @@ from city_rescue.duckiebot.bridge import (DATA, READY, TO_BOT, TO_LAB, BridgeCon
 from city_rescue.msg import FSMState, Twist2DStamped
 
 CONFIG_KEYS = ("to_bot", "to_lab", "bot_msg_package", "lab_msg_package", "stop_topic",
-               "link_check_period", "link_probe_timeout")
+               "link_check_period", "link_probe_timeout", "command_timeout", "command_check_period")
 LAB_SIDE_READY_TIMEOUT = 30.0   # s a starting lab side may take before it is restarted
 LAB_SIDE_EXIT_TIMEOUT = 2.0     # s a lab side gets to unregister on shutdown
 
@@ -153,7 +156,8 @@ class BotSide(Side):
     def __init__(self, config, params, uri, fsm_topic):
         super().__init__(config, TO_BOT, config.bot_msg_package)
         self.params, self.uri = params, uri
-        self.watchdog = LinkWatchdog()
+        self.watchdog = LinkWatchdog(config.command_timeout)
+        self.command_lock = threading.Lock()
         self.fsm_state = None
         self.latched = {}   # channel -> last payload of a latched to_lab topic, re-sent to a new lab side
         self.link = None
@@ -167,6 +171,7 @@ class BotSide(Side):
         if not self.fsm_channels:
             self.subscribers.append(rospy.Subscriber(fsm_topic, FSMState, self.on_fsm_state, queue_size=1))
         self.timer = rospy.Timer(rospy.Duration(config.link_check_period), self.check_link)
+        self.command_timer = rospy.Timer(rospy.Duration(config.command_check_period), self.check_commands)
         rospy.on_shutdown(self.shutdown)
 
     def on_fsm_state(self, msg):
@@ -183,12 +188,39 @@ class BotSide(Side):
             link.send(DATA, channel, payload)
 
     def on_frame(self, link, kind, channel, payload):
+        if link is not self.link:
+            return      # a lab side declared lost: what it still relays is stale
         if kind == DATA:
+            if channel == self.stop_channel and not self.on_rescue_command(payload):
+                return
             self.publish_frame(channel, payload)
         elif kind == READY:
             for latched_channel, latched in list(self.latched.items()):
                 link.send(DATA, latched_channel, latched)
             link.ready.set()
+
+    def on_rescue_command(self, payload):
+        """Account a rescue command for the freshness check; False drops it (malformed)."""
+        try:
+            cmd = Twist2DStamped().deserialize(payload)
+        except Exception as error:      # genpy raises several kinds on truncated input
+            rospy.logwarn_throttle(5.0, "bridge: dropping an undecodable rescue command: %s" % error)
+            return False
+        if not (math.isfinite(cmd.v) and math.isfinite(cmd.omega)):
+            rospy.logwarn_throttle(5.0, "bridge: dropping a non-finite rescue command v=%r omega=%r"
+                                   % (cmd.v, cmd.omega))
+            return False
+        with self.command_lock:
+            self.watchdog.on_command(rospy.get_time(), cmd.v != 0.0 or cmd.omega != 0.0)
+        return True
+
+    def check_commands(self, _event):
+        with self.command_lock:
+            stale = self.watchdog.command_stale(rospy.get_time())
+        if stale:
+            rospy.logwarn_throttle(5.0, "bridge: no rescue command for %.2f s after a moving one: "
+                                   "stopping the bot" % self.config.command_timeout)
+            self.publish_stop()
 
     def publish_stop(self):
         cmd = Twist2DStamped(v=0.0, omega=0.0)
@@ -201,7 +233,7 @@ class BotSide(Side):
         with self.lock:
             pid = probe_master(self.uri, self.config.link_probe_timeout)
             link = self.link
-            if link is not None and (not link.alive() or (pid is not None and pid != link.master_pid)
+            if link is not None and (not link.alive() or pid is None or pid != link.master_pid
                                      or (not link.ready.is_set()
                                          and rospy.get_time() - self.link_started > LAB_SIDE_READY_TIMEOUT)):
                 # the lab side died or hangs, or the lab master restarted and forgot its registrations
@@ -222,6 +254,7 @@ class BotSide(Side):
 
     def shutdown(self):
         self.timer.shutdown()
+        self.command_timer.shutdown()
         with self.lock:
             if self.link is not None:
                 self.link.close(wait=LAB_SIDE_EXIT_TIMEOUT)
@@ -261,7 +294,8 @@ def lab_side_main(fd, params):
     rospy.signal_shutdown("bot side of the bridge closed the link")
 
 
-def main():
+def bot_side_main():
+    """The bot half, on the bot's master; it starts the lab half itself."""
     rospy.init_node("acquisition_bridge_node")
     source = rospy.get_param("~config_file", "private params of %s" % rospy.get_name())
     params = {key: rospy.get_param("~" + key) for key in CONFIG_KEYS if rospy.has_param("~" + key)}
@@ -285,7 +319,7 @@ def main():
     if len(sys.argv) >= 4 and sys.argv[1] == "--lab-side":
         lab_side_main(int(sys.argv[2]), json.loads(sys.argv[3]))
     else:
-        main()
+        bot_side_main()
 
 
 if __name__ == "__main__":

@@ -1,19 +1,20 @@
 """car_cmd_switch_node: forwards the car command of the source selected by the FSM mode on
 ~cmd, with City Rescue's stop-on-recovery-entry, recovery watchdog and unmapped-state stop."""
+import math
 import sys
 import threading
 
 import rospy
 
+from city_rescue.common.param_checks import finite_number
 from city_rescue.duckiebot.car_cmd_switch import CarCmdSwitch, SwitchConfigError, parse_config
 from city_rescue.msg import FSMState, Twist2DStamped
 
 CONFIG_KEYS = ("mode_topic", "source_topics", "mappings")
-WATCHDOG_CHECKS_PER_TIMEOUT = 10   # the zero comes at most timeout * 1.1 after the last command
 
 
 class CarCmdSwitchNode:
-    def __init__(self, switch):
+    def __init__(self, switch, watchdog_period):
         self.switch = switch
         self.lock = threading.Lock()
         self.cmd_pub = rospy.Publisher("~cmd", Twist2DStamped, queue_size=1)
@@ -22,8 +23,7 @@ class CarCmdSwitchNode:
                             for name, topic in switch.config.source_topics.items()]
         self.subscribers.append(rospy.Subscriber(switch.config.mode_topic, FSMState, self.on_mode, queue_size=1))
         if switch.recovery_timeout > 0:
-            self.timer = rospy.Timer(rospy.Duration(switch.recovery_timeout / WATCHDOG_CHECKS_PER_TIMEOUT),
-                                     self.on_watchdog)
+            self.timer = rospy.Timer(rospy.Duration(watchdog_period), self.on_watchdog)
 
     def publish_zero(self, why):
         cmd = Twist2DStamped(v=0.0, omega=0.0)
@@ -42,6 +42,11 @@ class CarCmdSwitchNode:
                 self.publish_zero("entered %s" % msg.state)
 
     def on_command(self, msg, source):
+        if not (math.isfinite(msg.v) and math.isfinite(msg.omega)):
+            # dropped, and not counted as activity: the watchdog stops the bot if nothing valid follows
+            rospy.logwarn_throttle(5.0, "car_cmd_switch: dropping a non-finite command on %s: v=%r omega=%r"
+                                   % (self.switch.config.source_topics[source], msg.v, msg.omega))
+            return
         with self.lock:
             moving = msg.v != 0.0 or msg.omega != 0.0
             if self.switch.on_command(source, rospy.Time.now().to_sec(), moving):
@@ -63,7 +68,10 @@ def main():
     params = {key: rospy.get_param("~" + key) for key in CONFIG_KEYS if rospy.has_param("~" + key)}
     try:
         config = parse_config(params, source)
-        recovery_timeout = float(rospy.get_param("~recovery_timeout", 0.5))
+        recovery_timeout = finite_number(rospy.get_param("~recovery_timeout", 0.4), "recovery_timeout",
+                                         source, low=0.0)
+        watchdog_period = finite_number(rospy.get_param("~watchdog_period", 0.025), "watchdog_period",
+                                        source, low=0.0, low_open=True)
     except (SwitchConfigError, TypeError, ValueError) as err:
         rospy.logfatal("car_cmd_switch: refusing to start: %s", err)
         sys.exit(1)
@@ -71,7 +79,7 @@ def main():
                           stop_on_recovery_entry=bool(rospy.get_param("~stop_on_recovery_entry", True)),
                           recovery_timeout=recovery_timeout,
                           stop_on_unmapped=bool(rospy.get_param("~stop_on_unmapped", True)))
-    CarCmdSwitchNode(switch)
-    rospy.loginfo("car_cmd_switch: started, sources %s, recovery timeout %.2f s",
-                  ", ".join(sorted(config.source_topics)), recovery_timeout)
+    CarCmdSwitchNode(switch, watchdog_period)
+    rospy.loginfo("car_cmd_switch: started, sources %s, recovery timeout %.2f s checked every %.3f s",
+                  ", ".join(sorted(config.source_topics)), recovery_timeout, watchdog_period)
     rospy.spin()

@@ -18,10 +18,10 @@ Two modes (`mode`):
   the lane (closed_loop.ClosedLoopController); done when the measured and the
   predicted pose are both in lane and aligned.
 
-Safety in both: a stale pose stops the bot until poses come back (faithful: older
-than `pose_timeout` since its image; closed loop: no new pose for closed_loop
-`pose_timeout`, or older than its `max_pose_age`); a rescue longer than
-`max_rescue_time` stops the bot and ends as FAILED.
+Safety in both: a stale pose stops the bot until poses come back (no new pose for
+`pose_timeout`, or a pose older than `max_pose_age` since its image; each mode
+has its own pair); a rescue longer than `max_rescue_time` stops the bot and ends
+as FAILED.
 """
 import math
 from dataclasses import dataclass
@@ -39,7 +39,7 @@ STOPPED = "stopped"    # monitoring removed or rescue cancelled: rescueStopped
 FAILED = "failed"      # time limit reached, bot left stopped: rescueStopped
 
 STOP = (0.0, 0.0)
-POSITIVE_TIMES = ("command_time", "pose_timeout", "max_rescue_time")
+POSITIVE_TIMES = ("command_time", "pose_timeout", "max_pose_age", "max_rescue_time")
 
 _IDLE, _SETTLE, _COMPUTE, _HOLD, _PAUSE, _WAIT_POSE, _DRIVE = (
     "idle", "settle", "compute", "hold", "pause", "wait_pose", "drive")
@@ -56,7 +56,8 @@ class RescueAgentParams:
     position_tolerance_tiles: float = 0.25   # of the tile size (0.14625 m on the lab map)
     heading_tolerance_deg: float = 30.0
     initial_stop_time: float = 0.0      # s stopped before the first command (2019 demo: 3)
-    pose_timeout: float = 1.0           # s; older poses stop the bot
+    pose_timeout: float = 0.4           # s without a new pose: stop the bot (stop budget 0.5 s)
+    max_pose_age: float = 1.0           # s since its image stamp: an older pose stops the bot
     max_rescue_time: float = 60.0       # s; then stop and report failure
     everything_ok: bool = False         # debug: always ready for lane following (2019 everythingOK)
     mode: str = "faithful_2019"         # faithful_2019 | closed_loop
@@ -175,22 +176,19 @@ class RescueAgentLogic:
         return Step()
 
     def _stale_pose(self, now):
-        """Why the pose cannot be driven on, or None. Closed loop: no new pose arrived for
-        closed_loop `pose_timeout`, or the pose is older than `max_pose_age` since its image
-        (the prediction horizon); faithful: older than `pose_timeout` since its image."""
+        """Why the pose cannot be driven on, or None: no new pose arrived for `pose_timeout`
+        (the stop budget), or the pose is older than `max_pose_age` since its image (closed
+        loop: the prediction horizon). Each mode has its own pair of limits."""
         view = self.view
         if view.pose is None or view.pose_stamp is None:
             return "no pose"
+        limits = self.closed_loop.params if self._closed else self.params
         age = now - view.pose_stamp
-        if not self._closed:
-            limit = self.params.pose_timeout
-            return "pose %.2f s old (limit %.2f s)" % (age, limit) if age > limit else None
-        closed = self.closed_loop.params
         received = view.pose_received if view.pose_received is not None else view.pose_stamp
-        if now - received > closed.pose_timeout:
-            return "no new pose for %.2f s (limit %.2f s)" % (now - received, closed.pose_timeout)
-        if age > closed.max_pose_age:
-            return "pose %.2f s old (limit %.2f s)" % (age, closed.max_pose_age)
+        if now - received > limits.pose_timeout:
+            return "no new pose for %.2f s (limit %.2f s)" % (now - received, limits.pose_timeout)
+        if age > limits.max_pose_age:
+            return "pose %.2f s old (limit %.2f s)" % (age, limits.max_pose_age)
         return None
 
     @property
