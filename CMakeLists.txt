@@ -33,6 +33,7 @@ install(PROGRAMS
   nodes/watchtower_sim_node
   scripts/bench_bridge_latency
   scripts/bench_camera_accuracy
+  scripts/bench_lab_profile
   scripts/bench_center_load
   scripts/bench_localization_load
   scripts/bench_rescue

@@ -7,7 +7,10 @@ marker_rate: 5.0          # Hz of sim time: /sim/markers
 lane_offset: 0.165        # m from the road edge to the lane centre (physical markings)
 start_time: 100.0         # s: first /clock value (0 would read as "no time yet" to rospy)
 duration: 0.0             # sim s after which the node exits (0: run until shut down)
-bot_nodes: true           # true: the real fsm/car_cmd_switch/kinematics nodes close the loop
+bot_side: nodes           # nodes: the real fsm/car_cmd_switch/kinematics nodes close the loop;
+                          # in_process: their cores inside city_sim (~fsm_config_file,
+                          # ~car_cmd_switch_file, ~kinematics_file; same topics for the lab);
+                          # internal: the world's simplified FSM, no rescue interface
 start_lane_following: true  # call /<veh>/fsm_node/set_state LANE_FOLLOWING once per bot
 lockstep: true            # wait (wall time) for each car_cmd's wheels_cmd before time runs on
 lockstep_timeout: 0.2     # s of wall time (a bot that misses it is not waited for until it answers again)

@@ -21,6 +21,8 @@
   <arg name="rviz" default="false"/>
   <arg name="rescue_mode" default="" doc="faithful_2019 | closed_loop; empty: config/rescue_agent.yaml"/>
   <arg name="output" default="log"/>
+  <arg name="bot_side" default="nodes"
+       doc="nodes: every bot's real fsm/car_cmd_switch/kinematics nodes; in_process: their cores inside city_sim (fast)"/>
   <arg name="cameras" default="false" doc="detections from rendered images (true) or the fast path"/>
   <arg name="camera_fps" default="5.0" doc="with cameras:=true: rendered frames per sim s per tower"/>
   <!-- roslaunch starts nodes in ROS_HOME: relative paths are resolved here, against $PWD. -->
@@ -42,6 +44,7 @@
     <arg name="bots" value="$(arg bots)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="rtf" value="$(arg rtf)"/>
+    <arg name="bot_side" value="$(arg bot_side)"/>
     <arg name="output" value="$(arg output)"/>
   </include>
 

@@ -11,6 +11,7 @@ import threading
 import time
 
 import rospy
+import yaml
 from geometry_msgs.msg import Point
 from rosgraph_msgs.msg import Clock
 from visualization_msgs.msg import Marker, MarkerArray
@@ -22,7 +23,8 @@ from city_rescue.sim.bot import BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
 from city_rescue.sim.intersection import AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO
 from city_rescue.sim.lane_graph import LaneGraph, PHYSICAL_LANE_OFFSET
 from city_rescue.sim.world import World, parse_bots, world_params_from_config
-from city_rescue.srv import InjectFault, InjectFaultResponse, SetFSMState
+from city_rescue.sim.bot_side import InProcessBotSide
+from city_rescue.srv import InjectFault, InjectFaultResponse, SetFSMState, SetFSMStateResponse
 
 EVENT_TOPICS = {
     AT_STOP_LINE: "stop_line_filter_node/at_stop_line",
@@ -30,6 +32,8 @@ EVENT_TOPICS = {
     INTERSECTION_DONE: "intersection_navigation_node/intersection_done",
 }
 INJECT_WAIT_S = 30.0     # wall s an injection scheduled in the future may wait for its sim time
+BOT_SIDES = ("nodes", "in_process", "internal")
+LANE_CONTROLLER_TOPIC = "lane_controller_node/car_cmd"
 COLOURS = {"normal": (0.1, 0.8, 0.2), "fault": (1.0, 0.55, 0.0), "collision": (0.9, 0.1, 0.1),
            "hidden": (0.5, 0.5, 0.5)}
 
@@ -46,12 +50,15 @@ class CitySim:
         self.truth_every = max(1, int(round(1.0 / (self.dt * float(rospy.get_param("~ground_truth_rate", 20.0))))))
         self.marker_every = max(1, int(round(1.0 / (self.dt * float(rospy.get_param("~marker_rate", 5.0))))))
         self.duration = float(rospy.get_param("~duration", 0.0))
-        self.bot_nodes = bool(rospy.get_param("~bot_nodes", True))
+        self.bot_side = str(rospy.get_param("~bot_side", "nodes"))
+        if self.bot_side not in BOT_SIDES:
+            raise ValueError("~bot_side must be one of %s, got %r" % ("/".join(BOT_SIDES), self.bot_side))
+        self.bot_nodes = self.bot_side == "nodes"
         self.lockstep = bool(rospy.get_param("~lockstep", True))
         self.lockstep_timeout = float(rospy.get_param("~lockstep_timeout", 0.2))
         self.wait_for_bots = float(rospy.get_param("~wait_for_bots", 30.0))
         config = rospy.get_param("~world", {})
-        config["internal_bot_side"] = not self.bot_nodes
+        config["internal_bot_side"] = self.bot_side == "internal"
         params = world_params_from_config(config, "~world")
         graph = LaneGraph.from_yaml(map_path, float(rospy.get_param("~lane_offset", PHYSICAL_LANE_OFFSET)))
         self.world = World(graph, params, seed=int(rospy.get_param("~seed", 0)),
@@ -79,7 +86,7 @@ class CitySim:
         self.cmd_pubs, self.event_pubs = {}, {}
         for n in numbers:
             veh = veh_name(n)
-            self.cmd_pubs[n] = rospy.Publisher("/%s/lane_controller_node/car_cmd" % veh, Twist2DStamped,
+            self.cmd_pubs[n] = rospy.Publisher("/%s/%s" % (veh, LANE_CONTROLLER_TOPIC), Twist2DStamped,
                                                queue_size=5)
             self.event_pubs[n] = {e: rospy.Publisher("/%s/%s" % (veh, t), BoolStamped, queue_size=5)
                                   for e, t in EVENT_TOPICS.items()}
@@ -88,6 +95,9 @@ class CitySim:
                                  self.on_wheels, callback_args=n, queue_size=5, tcp_nodelay=True)
                 rospy.Subscriber("/%s/fsm_node/mode" % veh, FSMState, self.on_mode, callback_args=n,
                                  queue_size=5)
+        self.in_process = {}
+        if self.bot_side == "in_process":
+            self.start_in_process_bot_sides(numbers)
         rospy.Service("/sim/inject_fault", InjectFault, self.on_inject)
         self._logged_faults = self._logged_collisions = 0
         if self.bot_nodes and rospy.get_param("~start_lane_following", True):
@@ -95,7 +105,8 @@ class CitySim:
                 threading.Thread(target=self.start_lane_following, args=(n,), daemon=True).start()
         rospy.loginfo("city_sim: %d bots %s on %s, seed %d, rtf %s, %s bot side", len(numbers),
                       [veh_name(n) for n in numbers], map_path, self.world.seed,
-                      self.rtf if self.rtf > 0 else "max", "ROS" if self.bot_nodes else "internal")
+                      self.rtf if self.rtf > 0 else "max", {"nodes": "ROS nodes", "in_process": "in-process",
+                                                            "internal": "internal"}[self.bot_side])
 
     # ---- inputs ------------------------------------------------------------------------
     def on_wheels(self, msg, number):
@@ -150,6 +161,92 @@ class CitySim:
             self.scheduled.remove(order)
             self.answered.notify_all()
 
+    # ---- in-process bot side ---------------------------------------------------------
+    def start_in_process_bot_sides(self, numbers):
+        """Every bot's FSM, car_cmd_switch and kinematics cores in this process, with the topics and
+        services the lab uses of a bot (sim.bot_side)."""
+        fsm_config, switch_config, switch_options, kinematics = load_bot_side_config()
+        now = self.world.now
+        own_events = set(EVENT_TOPICS.values())
+        own_sources = {LANE_CONTROLLER_TOPIC}
+        self.mode_pubs = {}
+        for n in numbers:
+            veh = veh_name(n)
+            side = InProcessBotSide(fsm_config, switch_config, kinematics, **switch_options)
+            self.in_process[n] = side
+            self.mode_pubs[n] = [rospy.Publisher("/%s/%s" % (veh, topic), FSMState, queue_size=5, latch=True)
+                                 for topic in ("fsm_node/mode", "fsm_mode")]
+            for topic in side.event_topics():
+                if topic not in own_events:
+                    rospy.Subscriber("/%s/%s" % (veh, topic), BoolStamped, self.on_bot_event,
+                                     callback_args=(n, topic), queue_size=10)
+            for source, topic in side.source_topics().items():
+                if topic not in own_sources:
+                    rospy.Subscriber("/%s/%s" % (veh, topic), Twist2DStamped, self.on_bot_command,
+                                     callback_args=(n, source), queue_size=10, tcp_nodelay=True)
+            rospy.Service("/%s/fsm_node/set_state" % veh, SetFSMState,
+                          lambda request, number=n: self.on_set_state(number, request))
+            with self.lock:
+                self.apply_bot_side(n, side.start(now), rospy.Time.from_sec(now))
+            if rospy.get_param("~start_lane_following", True):
+                with self.lock:
+                    self.apply_bot_side(n, side.set_state("LANE_FOLLOWING", now), rospy.Time.from_sec(now))
+
+    def apply_bot_side(self, number, output, stamp):
+        """An in-process bot side's output: the FSM modes it entered, the wheels it commands
+        (caller holds self.lock)."""
+        side = self.in_process[number]
+        for state in output.states:
+            self.world.set_fsm_state(number, state)
+            mode = FSMState(state=state)
+            mode.header.stamp = stamp
+            for pub in self.mode_pubs[number]:
+                pub.publish(mode)
+        for warning in side.warnings:
+            rospy.logwarn("city_sim: %s car_cmd_switch: %s", veh_name(number), warning)
+        side.warnings.clear()
+        if output.wheels is not None:
+            self.world.set_wheels(number, *output.wheels)
+
+    def on_bot_event(self, msg, args):
+        number, topic = args
+        with self.lock:
+            self.apply_bot_side(number, self.in_process[number].on_event(topic, msg.data, self.world.now),
+                                msg.header.stamp)
+
+    def on_bot_command(self, msg, args):
+        number, source = args
+        if not (math.isfinite(msg.v) and math.isfinite(msg.omega)):
+            rospy.logwarn_throttle(5.0, "city_sim: non-finite car_cmd for %s dropped" % veh_name(number))
+            return
+        with self.lock:
+            self.apply_bot_side(number, self.in_process[number].on_command(source, msg.v, msg.omega,
+                                                                           self.world.now), msg.header.stamp)
+
+    def on_set_state(self, number, request):
+        with self.lock:
+            try:
+                output = self.in_process[number].set_state(request.state, self.world.now)
+            except ValueError as err:
+                rospy.logwarn("city_sim: %s fsm set_state refused: %s", veh_name(number), err)
+                raise rospy.ServiceException(str(err))
+            self.apply_bot_side(number, output, rospy.Time.from_sec(self.world.now))
+        return SetFSMStateResponse()
+
+    def step_in_process_bot_sides(self, outputs, stamp):
+        """The simulated lane controller and FSM events of a control tick, and the switch watchdog,
+        straight into the in-process bot sides (caller holds self.lock)."""
+        now = self.world.now
+        for out in outputs:
+            side = self.in_process[out.bot_number]
+            for event in out.events:
+                self.apply_bot_side(out.bot_number, side.on_event(EVENT_TOPICS[event], True, now), stamp)
+            if out.car_cmd is not None:
+                self.apply_bot_side(out.bot_number, side.on_command(side.source_of(LANE_CONTROLLER_TOPIC),
+                                                                    out.car_cmd[0], out.car_cmd[1], now), stamp)
+        for number, side in self.in_process.items():
+            self.apply_bot_side(number, side.watchdog(now), stamp)
+
     def start_lane_following(self, number):
         """The FSM starts in NORMAL_JOYSTICK_CONTROL: force LANE_FOLLOWING once through ~set_state."""
         name = "/%s/fsm_node/set_state" % veh_name(number)
@@ -190,8 +287,10 @@ class CitySim:
                 steps += 1
                 outputs = self.world.control(self.dt * self.control_every) if steps % self.control_every == 0 else []
                 stamp = rospy.Time.from_sec(self.world.now)
+                if self.in_process and outputs:
+                    self.step_in_process_bot_sides(outputs, stamp)
             self.publish_clock()
-            sent = self.publish_control(outputs, stamp)
+            sent = [] if self.in_process else self.publish_control(outputs, stamp)
             if steps % self.truth_every == 0:
                 self.publish_truth(stamp)
             if steps % self.marker_every == 0:
@@ -312,6 +411,35 @@ class CitySim:
             rospy.loginfo("city_sim: t=%.2f %s fault %s %s", when, veh_name(number), kind, detail)
         for when, a, b in collisions:
             rospy.loginfo("city_sim: t=%.2f collision %s / %s", when, veh_name(a), veh_name(b))
+
+
+def load_bot_side_config():
+    """(FSM config, switch config, switch options, kinematics params) of the in-process bot side,
+    from the files the bot-side nodes load (~fsm_config_file, ~car_cmd_switch_file, ~kinematics_file)."""
+    from city_rescue.duckiebot import car_cmd_switch, fsm
+    from city_rescue.duckiebot.kinematics import KinematicsParams
+
+    def load(param):
+        path = rospy.get_param(param, "")
+        if not path:
+            raise ValueError("%s is not set (bot_side in_process needs it)" % param)
+        try:
+            with open(path) as stream:
+                return yaml.safe_load(stream) or {}, path
+        except (OSError, yaml.YAMLError) as err:
+            raise ValueError("%s: %s" % (path, err))
+
+    fsm_data, fsm_path = load("~fsm_config_file")
+    switch_data, switch_path = load("~car_cmd_switch_file")
+    kinematics_data, kinematics_path = load("~kinematics_file")
+    fsm_config = fsm.parse_config({k: fsm_data[k] for k in ("initial_state", "events", "nodes", "global_transitions",
+                                                            "states") if k in fsm_data}, fsm_path)
+    switch_config = car_cmd_switch.parse_config({k: switch_data[k] for k in ("mode_topic", "source_topics", "mappings")
+                                                 if k in switch_data}, switch_path)
+    options = {"stop_on_recovery_entry": bool(switch_data.get("stop_on_recovery_entry", True)),
+               "recovery_timeout": float(switch_data.get("recovery_timeout", 0.5)),
+               "stop_on_unmapped": bool(switch_data.get("stop_on_unmapped", True))}
+    return fsm_config, switch_config, options, KinematicsParams.from_dict(kinematics_data, kinematics_path)
 
 
 def main():

@@ -302,7 +302,7 @@ def run_live(args, sim_seconds):
                os.path.join(launch_dir, "simple_localization.launch"),
                "map:=%s" % args.map, "watchtowers_file:=%s" % args.towers_file,
                "watchtowers:=%s" % args.towers_file, "bots:=%d" % args.bots,
-               "seed:=%d" % args.seed, "rtf:=1.0", "bot_nodes:=false",
+               "seed:=%d" % args.seed, "rtf:=1.0", "bot_side:=internal",
                "fps:=%g" % args.live_fps]
     launch = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
                               stderr=subprocess.DEVNULL, start_new_session=True)

@@ -48,7 +48,7 @@ def free_port():
 def bench_node(bots, duration, bot_nodes):
     cmd = [os.path.join(REPO, "scripts", "ros"), "roslaunch", "-p", str(free_port()), "city_rescue",
            "sim_lab.launch", "bots:=%d" % bots, "rtf:=0", "duration:=%s" % duration,
-           "bot_nodes:=%s" % ("true" if bot_nodes else "false"), "output:=screen"]
+           "bot_side:=%s" % ("nodes" if bot_nodes else "internal"), "output:=screen"]
     proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                           timeout=600, env=dict(os.environ, ROSCONSOLE_STDOUT_LINE_BUFFERED="1"))
     match = RESULT.search(proc.stdout)

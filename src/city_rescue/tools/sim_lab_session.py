@@ -458,7 +458,8 @@ def run_lab(spec, printer, log_path, on_master=None):
                    "seed": seed, "rtf": float(spec.get("rtf", 1.0)),
                    "rviz": "true" if spec.get("rviz") else "false",
                    "cameras": "true" if spec.get("cameras") else "false",
-                   "rescue_mode": spec.get("mode", "")}
+                   "rescue_mode": spec.get("mode", ""),
+                   "bot_side": "nodes" if spec.get("bot_nodes") else "in_process"}
     wall_start = time.monotonic()
     lab = LabProcesses(launch_args, log_path)
     try:
@@ -532,7 +533,7 @@ def cmd_demo(args):
     from city_rescue.sim.scoring import fault_table
     spec = {"name": "demo", "map": args.map, "bots": args.bots, "duration": args.duration, "seed": args.seed,
             "rtf": args.rtf, "rviz": args.rviz, "cameras": args.cameras, "exact_towers": args.exact_towers,
-            "mode": args.mode}
+            "mode": args.mode, "bot_nodes": args.bot_nodes}
     log_dir = ros_home()
     os.makedirs(log_dir, exist_ok=True)
     log_path = os.path.join(log_dir, "demo.log")
@@ -595,6 +596,8 @@ def cmd_scenarios(args):
         raise ValueError("--mode: unknown %s (known: %s)" % (", ".join(unknown), ", ".join(MODES)))
     if modes:
         specs = [dict(s, mode=m) for s in specs for m in modes]
+    if args.bot_nodes:
+        specs = [dict(s, bot_nodes=True) for s in specs]
     log_dir = os.path.join(ros_home(), "scenarios")
     os.makedirs(log_dir, exist_ok=True)
     results = []
@@ -691,6 +694,9 @@ def cmd_run(args):
 
     def remember(elapsed, veh, text):
         lines.append("[%7.1f s] %-10s %s" % (elapsed, veh, text))
+        if veh == "lab" and text.startswith("ready") and args.ready_file:
+            with open(args.ready_file, "w") as ready:     # benchmarks: the lab is up, time runs
+                ready.write(text)
 
     try:
         result = run_lab(spec, remember, args.log)
@@ -714,7 +720,10 @@ def main():
     demo.add_argument("--rtf", type=float, default=1.0, help="real-time factor; 0: as fast as possible")
     cameras_help = ("detect the tags in rendered watchtower images (watchtower_sim + apriltag_processor, "
                     "5 fps per tower) instead of the fast path; CPU-heavy: lower --rtf")
+    bot_nodes_help = ("run every bot's real fsm / car_cmd_switch / kinematics nodes (4 processes per bot) instead "
+                      "of their cores inside city_sim (default: in process, the same logic and topics, faster)")
     demo.add_argument("--cameras", action="store_true", help=cameras_help)
+    demo.add_argument("--bot-nodes", action="store_true", help=bot_nodes_help)
     demo.add_argument("--exact-towers", action="store_true",
                       help="localize with the exact tower poses used to render (default: the true poses plus "
                            "the calibration error of config/sim_watchtowers.yaml)")
@@ -729,10 +738,12 @@ def main():
     scenarios.add_argument("--cameras", action="store_true", help=cameras_help)
     scenarios.add_argument("--mode", default="", help="comma-separated rescue modes, every seed run once "
                            "per mode (e.g. faithful_2019,closed_loop; default: config/rescue_agent.yaml)")
+    scenarios.add_argument("--bot-nodes", action="store_true", help=bot_nodes_help)
     run = sub.add_parser("run", help="one scenario run (internal)")
     run.add_argument("--spec", required=True)
     run.add_argument("--out", required=True)
     run.add_argument("--log", required=True)
+    run.add_argument("--ready-file", default="", help="written when the lab is ready (benchmarks)")
     args = parser.parse_args()
     if args.command == "scenarios" and args.repeat is not None and args.repeat < 1:
         parser.error("--repeat %d: give 1 or more seeds per run (without --repeat: the file's)" % args.repeat)

@@ -1,0 +1,122 @@
+"""Profile the whole simulated lab: CPU seconds per process and the real-time factor.
+
+  bench_lab_profile [--bots 3 10 20] [--duration 60] [--map maps/ethz_amod_lab_k31.yaml] [--seed 1]
+
+Each count runs the demo's lab (launch/demo.launch through `sim_lab_session run`, rtf 0, no
+faults) and samples /proc every 0.5 s: CPU seconds of every process below it once the lab is
+ready (start-up left out: rospy imports dominate it), grouped by
+node (city_sim, sim_watchtowers, simple_localization, rescue_center, rescue agents, each bot's
+fsm / car_cmd_switch / kinematics, rosmaster, rosout, the referee). Prints a table per count
+and writes reports/bench_lab_profile.md. The machine may be shared: the load average is
+printed beside every figure; compare shares and ratios rather than absolute times.
+"""
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+
+from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.tools.sim_lab_session import _descendants
+
+REPO = PACKAGE_ROOT
+TICKS = os.sysconf("SC_CLK_TCK")
+PER_BOT = ("fsm_node", "car_cmd_switch_node", "kinematics_node", "rescue_agent")
+
+
+def _cpu_and_cmdline(pid):
+    try:
+        with open("/proc/%d/stat" % pid) as stat:
+            fields = stat.read().rsplit(")", 1)[1].split()
+        with open("/proc/%d/cmdline" % pid, "rb") as cmdline:
+            command = cmdline.read().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return None
+    return (int(fields[11]) + int(fields[12])) / TICKS, command
+
+
+def group_of(command):
+    """The node name (per-bot nodes summed over the bots), else the program."""
+    name = re.search(r"__name:=(\S+)", command)
+    if name:
+        node = name.group(1)
+        for per_bot in PER_BOT:
+            if node.startswith(per_bot):
+                return per_bot + " (all bots)"
+        return node
+    if "sim_lab_session" in command:
+        return "referee (sim_lab_session)"
+    words = command.split()
+    programs = [os.path.basename(w) for w in words[:3] if not w.startswith("-")]
+    return next((p for p in programs if not p.startswith("python")), "other")
+
+
+def profile_run(bots, duration, map_path, seed):
+    """(result dict of the run, {group: cpu s}, wall s, load average at the end)."""
+    spec = {"name": "profile", "map": map_path, "bots": bots, "duration": duration, "seed": seed,
+            "rtf": 0.0, "faults": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        out, log = os.path.join(tmp, "result.json"), os.path.join(tmp, "lab.log")
+        ready = os.path.join(tmp, "ready")
+        command = [sys.executable, "-m", "city_rescue.tools.sim_lab_session", "run", "--spec", json.dumps(spec),
+                   "--out", out, "--log", log, "--ready-file", ready]
+        started = time.monotonic()
+        child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
+        seen, at_ready = {}, None
+        while child.poll() is None:
+            for pid in {child.pid} | _descendants({child.pid}):
+                sample = _cpu_and_cmdline(pid)
+                if sample is not None:      # a zombie's cmdline is empty: keep the first one
+                    cpu, known = seen.get(pid, (0.0, ""))
+                    seen[pid] = (max(sample[0], cpu), known or sample[1])
+            if at_ready is None and os.path.exists(ready):
+                at_ready = {pid: cpu for pid, (cpu, _) in seen.items()}   # start-up ends here
+            time.sleep(0.5)
+        wall = time.monotonic() - started
+        if child.returncode != 0:
+            raise SystemExit("bench_lab_profile: the run failed (log: %s)" % open(log).read()[-2000:])
+        with open(out) as stream:
+            result = json.load(stream)
+    groups, startup = {}, 0.0
+    for pid, (cpu, command) in seen.items():
+        before = (at_ready or {}).get(pid, 0.0)
+        startup += before
+        groups[group_of(command)] = groups.get(group_of(command), 0.0) + cpu - before
+    return result, groups, startup, wall, os.getloadavg()
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--bots", type=int, nargs="+", default=[3, 10, 20])
+    parser.add_argument("--duration", type=float, default=60.0, help="sim s per run")
+    parser.add_argument("--map", default=os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml"))
+    parser.add_argument("--seed", type=int, default=1)
+    args = parser.parse_args()
+    lines = ["# Whole simulated lab: CPU per process (%s, %.0f sim s per run, rtf 0, %d CPUs)\n"
+             % (os.path.basename(args.map), args.duration, os.cpu_count())]
+    for bots in args.bots:
+        result, groups, startup, wall, load = profile_run(bots, args.duration, args.map, args.seed)
+        total = sum(groups.values())
+        sim_s = result["sim_time_s"]
+        head = ("%d bots: real-time factor %.2f (%.0f sim s refereed), %.0f s wall with start-up; running lab "
+                "%.1f CPU s = %.2f CPU s per sim s (start-up %.0f CPU s); load average %.1f %.1f %.1f"
+                % (bots, result["rtf_reached"], sim_s, wall, total, total / max(sim_s, 1e-9), startup, *load))
+        print(head)
+        lines += ["## %s\n" % head, "| process | CPU s | share | CPU s per sim s |", "|---|---|---|---|"]
+        for name, cpu in sorted(groups.items(), key=lambda item: -item[1]):
+            print("  %-28s %7.1f CPU s  %5.1f %%" % (name, cpu, 100.0 * cpu / total))
+            lines.append("| %s | %.1f | %.1f %% | %.3f |" % (name, cpu, 100.0 * cpu / total, cpu / max(sim_s, 1e-9)))
+        lines.append("")
+    os.makedirs(os.path.join(REPO, "reports"), exist_ok=True)
+    path = os.path.join(REPO, "reports", "bench_lab_profile.md")
+    with open(path, "w") as report:
+        report.write("\n".join(lines) + "\n")
+    print("report: %s" % path)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
