@@ -35,10 +35,14 @@ def session(*args, env=None, cwd=None):
                           timeout=60, env=env, cwd=cwd)
 
 
-@pytest.mark.parametrize("bots, says", [("0", "at least one bot"), ("13", "bots 1 to 12 only"),
-                                        ("2,13", "not 13")])
-def test_demo_refuses_bots_it_cannot_simulate(bots, says):
-    result = session("demo", "--bots", bots)
+@pytest.mark.parametrize("bots, options, says", [("0", [], "at least one bot"),
+                                                 ("13", ["--bot-nodes"], "bots 1 to 12 only"),
+                                                 ("2,13", ["--bot-nodes"], "not 13"),
+                                                 ("11", ["--map", "maps/two_loops_3way.yaml"],
+                                                  "11 bots do not fit on map maps/two_loops_3way.yaml: it "
+                                                  "holds at most 10")])
+def test_demo_refuses_bots_it_cannot_simulate(bots, options, says):
+    result = session("demo", "--bots", bots, *options, cwd=str(REPO))
     assert result.returncode == 2 and says in result.stderr, result.stderr
     assert "ROS master" not in result.stdout          # refused before anything started
 

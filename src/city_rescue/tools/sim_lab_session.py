@@ -20,6 +20,7 @@ modes run every seed once per mode and write, beside the JSON, a markdown report
 PNG plots comparing them (city_rescue.monitoring.rescue_report).
 """
 import argparse
+import glob
 import json
 import os
 import queue
@@ -382,19 +383,20 @@ def calibrated_watchtowers(watchtowers, seed, directory):
     return path
 
 
-def check_map_holds_bots(map_path, bots):
+def check_map_holds_bots(map_path, bots, fit=False, shown=None):
     """(lane graph, bot numbers); RuntimeError naming the map and its limit when the map cannot
-    hold the bots (before anything starts: city_sim would die with it in its log only)."""
+    hold the bots (before anything starts: city_sim would die with it in its log only), or with
+    `fit` the first bots that fit (scenarios across maps)."""
     from city_rescue.sim.lane_graph import LaneGraph
     from city_rescue.sim.placement import capacity
-    from city_rescue.sim.world import parse_bots
     graph = LaneGraph.from_yaml(map_path)
     numbers = parse_bots(str(bots))
     limit = capacity(graph)
+    if fit:
+        return graph, numbers[:limit]
     if len(numbers) > limit:
         raise RuntimeError("%d bots do not fit on map %s: it holds at most %d (one per lane middle, none in "
-                           "another's way)" % (len(numbers), os.path.relpath(map_path, REPO) if
-                                               map_path.startswith(REPO) else map_path, limit))
+                           "another's way)" % (len(numbers), shown or map_path, limit))
     return graph, numbers
 
 
@@ -404,14 +406,15 @@ def simulated_bot_slots():
         return {int(n) for n in re.findall(r'<arg name="n" value="(\d+)"', stream.read())}
 
 
-def check_bots(value):
-    """The bots of a run as numbers; ValueError naming the problem for none, or one without
-    nodes in the simulated lab."""
-    from city_rescue.sim.world import parse_bots
+def check_bots(value, bot_nodes=False):
+    """The bots of a run as numbers; ValueError naming the problem for none, or (with the real
+    bot-side nodes) one without nodes in the simulated lab."""
     numbers = parse_bots(value)
-    slots = simulated_bot_slots()
     if not numbers:
         raise ValueError("--bots %s: a run needs at least one bot" % value)
+    if not bot_nodes:
+        return numbers          # in process, any bot number has its bot side
+    slots = simulated_bot_slots()
     beyond = sorted(set(numbers) - slots)
     if beyond:
         raise ValueError("--bots %s: the simulated lab has Duckiebot nodes for bots %d to %d only "
@@ -429,6 +432,25 @@ def user_path(path):
     return in_package
 
 
+def parse_bots(value):
+    """Bot numbers of a --bots value (sim.world.parse_bots)."""
+    from city_rescue.sim.world import parse_bots as parse
+    return parse(str(value))
+
+
+def unplayable_result(spec, map_name, seed, plan, reason):
+    """The result of a run that cannot start (a map without lanes): every planned fault is
+    recorded not applicable, with the reason."""
+    from city_rescue.sim.scoring import Scoreboard
+    board = Scoreboard()
+    for planned in plan:
+        board.not_played(0.0, planned.kind, "not_applicable", "not applicable here: " + reason, planned.tile)
+    return {"name": spec.get("name", "demo"), "map": map_name, "bots": 0, "seed": seed,
+            "rtf_requested": float(spec.get("rtf", 1.0)), "start_time": 0.0, "sim_time_s": 0.0,
+            "wall_time_s": 0.0, "rtf_reached": None, "false_alarms": 0, "false_alarm_list": [],
+            "secondary_incidents": 0, "faults": [r.as_dict() for r in board.records], "skipped_faults": []}
+
+
 def run_lab(spec, printer, log_path, on_master=None):
     """One run of the lab for a spec dict; returns the result dict (JSON-ready).
     on_master(uri) is called once the lab's master answers."""
@@ -437,7 +459,7 @@ def run_lab(spec, printer, log_path, on_master=None):
     map_path = user_path(spec.get("map", DEFAULT_MAP))
     if not os.path.isfile(map_path):
         raise RuntimeError("no map file %s" % map_path)
-    check_bots(spec.get("bots", 3))
+    check_bots(spec.get("bots", 3), bool(spec.get("bot_nodes")))
     map_name = os.path.splitext(os.path.basename(map_path))[0]
     watchtowers = user_path(spec.get("watchtowers") or os.path.join(REPO, "config", "watchtowers",
                                                                     map_name + ".yaml"))
@@ -450,7 +472,13 @@ def run_lab(spec, printer, log_path, on_master=None):
     faults = spec.get("faults")
     plan = demo_plan(duration) if faults is None else \
         [PlannedFault.from_dict(f, "fault %d" % k) for k, f in enumerate(faults)]
-    graph, bots = check_map_holds_bots(map_path, spec.get("bots", 3))
+    graph, bots = check_map_holds_bots(map_path, spec.get("bots", 3), fit=bool(spec.get("fit_bots")),
+                                       shown=spec.get("map"))
+    if not bots:
+        return unplayable_result(spec, map_name, seed, plan, "the map has no lane a bot can start on")
+    if len(bots) < len(parse_bots(str(spec.get("bots", 3)))):
+        printer(0.0, "lab", "the map holds %d bots: running %d" % (len(bots), len(bots)))
+        spec = dict(spec, bots=len(bots))
     localization_watchtowers = watchtowers if spec.get("exact_towers") else \
         calibrated_watchtowers(watchtowers, seed, os.path.dirname(os.path.abspath(log_path)))
     launch_args = {"map": map_path, "watchtowers": watchtowers, "localization_watchtowers": localization_watchtowers,
@@ -576,8 +604,29 @@ def expand_runs(config, source, repeat=0):
     return specs
 
 
+def map_stem(path):
+    return os.path.splitext(os.path.basename(path))[0]
+
+
+def expand_maps(items):
+    """Map files from paths and globs (relative to the current directory), in order, each once;
+    ValueError for an item that matches nothing."""
+    paths = []
+    for item in items:
+        matches = sorted(glob.glob(item)) if glob.has_magic(item) else [item]
+        matches = [os.path.abspath(m) for m in matches if os.path.isfile(m)]
+        if not matches:
+            raise ValueError("--maps: %r matches no map file" % item)
+        paths.extend(m for m in matches if m not in paths)
+    return paths
+
+
+def _rtf_text(value):
+    return "-" if value is None else "%.1f" % value
+
+
 def cmd_scenarios(args):
-    from city_rescue.sim.scoring import summary_table
+    from city_rescue.sim.scoring import map_table, summary_table
     with open(args.config) as stream:
         config = yaml.safe_load(stream)
     specs = expand_runs(config, args.config, args.repeat or 0)
@@ -588,6 +637,9 @@ def cmd_scenarios(args):
             print("scenarios: --only %s matches no run of %s (runs: %s)"
                   % (args.only, args.config, ", ".join(names)), file=sys.stderr)
             return 2
+    if args.maps:
+        specs = [dict(s, map=path, fit_bots=True, name="%s@%s" % (s["name"], map_stem(path)))
+                 for path in expand_maps(args.maps) for s in specs]
     if args.cameras:
         specs = [dict(s, cameras=True) for s in specs]
     modes = [m for m in args.mode.split(",") if m] if args.mode else []
@@ -620,19 +672,23 @@ def cmd_scenarios(args):
             print("[%d/%d] %s seed %d %s: FAILED to run (%s)" % (k + 1, len(specs), spec["name"], spec["seed"],
                                                                   spec.get("mode", ""),
                                                                   output.strip().splitlines()[-1:]))
-            results.append({"name": spec["name"], "seed": spec["seed"], "error": output[-2000:]})
+            results.append({"name": spec["name"], "map": map_stem(spec.get("map", DEFAULT_MAP)), "seed": spec["seed"],
+                            "error": output[-2000:]})
             continue
         result = json.loads(text)
         results.append(result)
         write_report(args, results, started)     # after every run: an interrupted series keeps its data
         outcome = ", ".join("%s %s" % (f["kind"], f["result"]) for f in result["faults"])
-        print("[%d/%d] %s seed %d %s: %s; false alarms %d; %.0f sim s, %.0f s wall, rtf %.1f"
+        print("[%d/%d] %s seed %d %s: %s; false alarms %d; %.0f sim s, %.0f s wall, rtf %s"
               % (k + 1, len(specs), spec["name"], spec["seed"], result["mode"], outcome, result["false_alarms"],
-                 result["sim_time_s"], result["wall_time_s"], result["rtf_reached"]), flush=True)
+                 result["sim_time_s"], result["wall_time_s"], _rtf_text(result["rtf_reached"])), flush=True)
     report = write_report(args, results, started)
     records = [r for result in results if "faults" in result for r in records_from(result)]
     print()
     print(summary_table(report["summary"]))
+    if len(report["per_map"]) > 1:
+        print()
+        print(map_table(report["per_map"]))
     print()
     print("%d runs, %d faults, %d false alarms, %.0f s wall; JSON: %s; report: %s"
           % (len(results), len(records), report["false_alarms"], report["wall_time_s"], args.out,
@@ -642,10 +698,16 @@ def cmd_scenarios(args):
 
 def write_report(args, results, started):
     """The scenarios JSON: every run, and the summary per distress class and tile kind."""
-    from city_rescue.sim.scoring import summary_rows
+    from city_rescue.sim.scoring import map_rows, summary_rows
     records = [r for result in results if "faults" in result for r in records_from(result)]
+    by_map, runs_by_map = {}, {}
+    for result in results:
+        if "faults" in result:
+            by_map.setdefault(result["map"], []).extend(records_from(result))
+            runs_by_map[result["map"]] = runs_by_map.get(result["map"], 0) + 1
     report = {"config": os.path.relpath(os.path.abspath(args.config), REPO), "runs": results,
-              "summary": summary_rows(records), "wall_time_s": time.monotonic() - started,
+              "summary": summary_rows(records), "per_map": map_rows(by_map, runs_by_map),
+              "wall_time_s": time.monotonic() - started,
               "sim_time_s": sum(r.get("sim_time_s", 0.0) for r in results),
               "false_alarms": sum(r.get("false_alarms", 0) for r in results)}
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
@@ -739,6 +801,10 @@ def main():
     scenarios.add_argument("--mode", default="", help="comma-separated rescue modes, every seed run once "
                            "per mode (e.g. faithful_2019,closed_loop; default: config/rescue_agent.yaml)")
     scenarios.add_argument("--bot-nodes", action="store_true", help=bot_nodes_help)
+    scenarios.add_argument("--maps", nargs="+", metavar="FILE|GLOB",
+                           help="run every scenario on each of these maps (files or quoted globs, e.g. "
+                                "'../shared/duckietown-world-maps/*.yaml'); a map that holds fewer bots runs "
+                                "with as many as fit; prints a summary per map")
     run = sub.add_parser("run", help="one scenario run (internal)")
     run.add_argument("--spec", required=True)
     run.add_argument("--out", required=True)
@@ -749,8 +815,10 @@ def main():
         parser.error("--repeat %d: give 1 or more seeds per run (without --repeat: the file's)" % args.repeat)
     if args.command == "demo":
         try:
-            check_bots(args.bots)
-        except ValueError as error:
+            check_bots(args.bots, args.bot_nodes)
+            if os.path.isfile(user_path(args.map)):
+                check_map_holds_bots(user_path(args.map), args.bots, shown=args.map)
+        except (ValueError, RuntimeError) as error:
             parser.error(str(error))
         if args.rviz and not os.environ.get("DISPLAY"):
             parser.error("--rviz needs a display and $DISPLAY is not set; headless, take a picture "
