@@ -1,6 +1,8 @@
 # city_sim (nodes/city_sim_node): the simulated lab. Loaded as private parameters by
 # launch/sim_lab.launch; the map, bots, seed and rtf come from the launch arguments.
-physics_rate: 50.0        # Hz of sim time: physics steps and /clock messages
+physics_rate: 50.0        # Hz of sim time: physics steps
+clock_rate: 25.0          # Hz of sim time: /clock, once per control tick (every node spins on each
+                          # message: 50 Hz costs a quarter more CPU, bench_lab_profile)
 control_rate: 25.0        # Hz of sim time: simulated lane controller (car_cmd) and FSM events
 ground_truth_rate: 20.0   # Hz of sim time: /sim/ground_truth
 marker_rate: 5.0          # Hz of sim time: /sim/markers
@@ -12,7 +14,8 @@ bot_side: nodes           # nodes: the real fsm/car_cmd_switch/kinematics nodes 
                           # ~car_cmd_switch_file, ~kinematics_file; same topics for the lab);
                           # internal: the world's simplified FSM, no rescue interface
 start_lane_following: true  # call /<veh>/fsm_node/set_state LANE_FOLLOWING once per bot
-lockstep: true            # wait (wall time) for each car_cmd's wheels_cmd before time runs on
+lockstep: true            # wait (wall time) for each car_cmd's wheels_cmd, and for sim_watchtowers to have
+                          # processed the last ground truth (/sim/ground_truth_done), before time runs on
 lockstep_timeout: 0.2     # s of wall time (a bot that misses it is not waited for until it answers again)
 wait_for_bots: 30.0       # s of wall time: /clock stands still until every bot is in LANE_FOLLOWING (0: no wait)
 world:

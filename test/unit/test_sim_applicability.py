@@ -80,3 +80,17 @@ def test_faults_a_map_cannot_have_are_recorded_not_applicable_with_the_reason():
     assert record.as_dict()["result"] == "not_applicable" and record.tile == "-"
     assert "no 3-way or 4-way intersection" in record.as_dict()["reason"]
     assert "not_applicable" in fault_table(board.records)
+
+
+def test_the_per_map_summary_counts_applicable_faults_successes_and_rescue_times():
+    from city_rescue.sim.scoring import FaultRecord, map_rows, map_table
+    ok = FaultRecord(1, "autobot01", "stall", 0.0, effective_at=1.0, expected=1, result="success")
+    ok.detected_at, ok.succeeded_at = 2.0, 12.0
+    failed = FaultRecord(2, "autobot02", "off_road", 0.0, effective_at=1.0, expected=2, result="failed")
+    skipped = FaultRecord(3, "-", "hold_at_stop_line", 0.0, result="not_applicable")
+    row, = map_rows({"l_loop": [ok, failed, skipped]}, {"l_loop": 2})
+    assert (row["planned"], row["applicable"], row["in_effect"], row["rescues_expected"], row["successes"]) == \
+        (3, 2, 2, 2, 1)
+    assert row["success_rate"] == 0.5 and row["median_rescue_time_s"] == 10.0
+    assert row["not_applicable_kinds"] == ["hold_at_stop_line"]
+    assert "l_loop" in map_table([row]) and "50%" in map_table([row])

@@ -14,6 +14,7 @@ import rospy
 import yaml
 from geometry_msgs.msg import Point
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Time
 from visualization_msgs.msg import Marker, MarkerArray
 
 from city_rescue.msg import (BoolStamped, FSMState, SimBotTruth, SimGroundTruth, Twist2DStamped,
@@ -47,6 +48,8 @@ class CitySim:
         self.dt = 1.0 / float(rospy.get_param("~physics_rate", 50.0))
         self.control_every = max(1, int(round(float(rospy.get_param("~physics_rate", 50.0))
                                               / float(rospy.get_param("~control_rate", 25.0)))))
+        self.clock_every = max(1, int(round(float(rospy.get_param("~physics_rate", 50.0))
+                                            / float(rospy.get_param("~clock_rate", 50.0)))))
         self.truth_every = max(1, int(round(1.0 / (self.dt * float(rospy.get_param("~ground_truth_rate", 20.0))))))
         self.marker_every = max(1, int(round(1.0 / (self.dt * float(rospy.get_param("~marker_rate", 5.0))))))
         self.duration = float(rospy.get_param("~duration", 0.0))
@@ -79,6 +82,11 @@ class CitySim:
         self.answered = threading.Condition(self.lock)
         self.wheels_stamp = {n: -1.0 for n in numbers}   # stamp of the last wheels_cmd per bot
         self.responsive = {n: False for n in numbers}    # has answered a car_cmd (lockstep waits on it)
+        self.truth_done = -1.0                            # latest truth stamp the towers have processed
+        self.truth_sent = -1.0
+        self.towers_responsive = False
+        if self.lockstep:
+            rospy.Subscriber("/sim/ground_truth_done", Time, self.on_truth_done, queue_size=5, tcp_nodelay=True)
         self.scheduled = []                              # injections waiting for their sim time
         self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
         self.truth_pub = rospy.Publisher("/sim/ground_truth", SimGroundTruth, queue_size=5)
@@ -118,6 +126,24 @@ class CitySim:
             self.wheels_stamp[number] = max(self.wheels_stamp[number], msg.header.stamp.to_sec())
             self.responsive[number] = True
             self.answered.notify_all()
+
+    def on_truth_done(self, msg):
+        with self.answered:
+            self.truth_done = max(self.truth_done, msg.data.to_sec())
+            self.towers_responsive = True
+            self.answered.notify_all()
+
+    def wait_for_towers(self):
+        """Lockstep with the simulated watchtowers: the previous truth is processed before the next
+        goes out, so detections keep their 0.15-0.25 s latency however fast the sim runs."""
+        deadline = time.monotonic() + self.lockstep_timeout
+        with self.answered:
+            while self.towers_responsive and self.truth_done < self.truth_sent - 1e-6:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0.0:
+                    self.towers_responsive = False      # until its next answer
+                    return
+                self.answered.wait(remaining)
 
     def on_mode(self, msg, number):
         with self.lock:
@@ -289,10 +315,14 @@ class CitySim:
                 stamp = rospy.Time.from_sec(self.world.now)
                 if self.in_process and outputs:
                     self.step_in_process_bot_sides(outputs, stamp)
-            self.publish_clock()
+            if steps % self.clock_every == 0:
+                self.publish_clock()
             sent = [] if self.in_process else self.publish_control(outputs, stamp)
             if steps % self.truth_every == 0:
+                if self.lockstep:
+                    self.wait_for_towers()
                 self.publish_truth(stamp)
+                self.truth_sent = stamp.to_sec()
             if steps % self.marker_every == 0:
                 self.publish_markers(stamp, with_lanes=steps % (self.marker_every * 10) == self.marker_every)
             self.log_news()

@@ -20,6 +20,7 @@ import threading
 
 import rospy
 from geometry_msgs.msg import Quaternion, Vector3
+from std_msgs.msg import Time
 from visualization_msgs.msg import Marker, MarkerArray
 
 from city_rescue.msg import AprilTagDetection, AprilTagDetectionArray, AprilTagExtended, SimGroundTruth
@@ -76,6 +77,8 @@ class SimWatchtowersNode:
         self.marker_pub = rospy.Publisher("/cslam_markers", MarkerArray, queue_size=2)
         # Every snapshot, in order (a queue of one would drop them by wall-clock luck and change
         # the seeded noise sequence with the machine's load); 20 = 1 s of truth at 20 Hz.
+        # city_sim waits for this before its next truth: a fast run cannot outpace the towers.
+        self.done_pub = rospy.Publisher("/sim/ground_truth_done", Time, queue_size=5, tcp_nodelay=True)
         rospy.Subscriber("/sim/ground_truth", SimGroundTruth, self.on_truth, queue_size=20)
         rospy.Timer(rospy.Duration(1.0 / float(rospy.get_param("~marker_rate_hz", 10.0))),
                     self.publish_markers)
@@ -97,11 +100,12 @@ class SimWatchtowersNode:
                                                   start_time=now)
                 self.cslam = CslamEmulator(self.towers, self.cslam_params, seed=self.seed + 1, start_time=now)
             self.cslam.step(now, bots)
-            if self.observer is None:
-                return
-            self.observer.capture(now, bots)
-            delivered = self.observer.deliver(now)
+            delivered = []
+            if self.observer is not None:
+                self.observer.capture(now, bots)
+                delivered = self.observer.deliver(now)
         self.publish(delivered)
+        self.done_pub.publish(Time(data=msg.header.stamp))
 
     def on_delivery_tick(self, _event):
         with self.lock:

@@ -489,12 +489,12 @@ def summary_rows(records):
 
 def map_rows(records_by_map, runs_by_map=None):
     """Per map: planned faults, how many were applicable (not `not_applicable`), took effect,
-    were not injected, had an expected rescue, succeeded; the success rate over the expected
-    rescues and the median rescue time. records_by_map: {map: [FaultRecord-like]}."""
+    were not injected, ran out of time, had an expected (scored) rescue, succeeded; the success
+    rate over the scored rescues and the median rescue time. records_by_map: {map: [FaultRecord-like]}."""
     rows = []
     for name in sorted(records_by_map):
         records = records_by_map[name]
-        expected = [r for r in records if r.expected is not None]
+        expected = [r for r in records if r.expected is not None and r.result != OUT_OF_TIME]
         successes = [r for r in expected if r.result == "success"]
         rows.append({
             "map": name, "runs": (runs_by_map or {}).get(name), "planned": len(records),
@@ -502,6 +502,7 @@ def map_rows(records_by_map, runs_by_map=None):
             "not_applicable": sum(r.result == "not_applicable" for r in records),
             "not_injected": sum(r.result == "not_injected" for r in records),
             "in_effect": sum(r.effective_at is not None for r in records),
+            "out_of_time": sum(r.result == OUT_OF_TIME for r in records),
             "rescues_expected": len(expected), "successes": len(successes),
             "success_rate": len(successes) / len(expected) if expected else None,
             "median_rescue_time_s": _median([r.rescue_time for r in successes]),
@@ -511,12 +512,13 @@ def map_rows(records_by_map, runs_by_map=None):
 
 
 def map_table(rows):
-    header = ("map", "runs", "planned", "applicable", "in effect", "not inj.", "rescues", "success", "rate",
-              "median rescue s", "not applicable here")
+    header = ("map", "runs", "planned", "applicable", "in effect", "not inj.", "out of time", "rescues",
+              "success", "rate", "median rescue s", "not applicable here")
     lines = [header]
     for row in rows:
         lines.append((row["map"], _fmt(row["runs"], "%d"), str(row["planned"]), str(row["applicable"]),
-                      str(row["in_effect"]), str(row["not_injected"]), str(row["rescues_expected"]),
+                      str(row["in_effect"]), str(row["not_injected"]), str(row["out_of_time"]),
+                      str(row["rescues_expected"]),
                       str(row["successes"]), _fmt(None if row["success_rate"] is None
                                                   else 100.0 * row["success_rate"], "%.0f%%"),
                       _fmt(row["median_rescue_time_s"], "%.1f"), ", ".join(row["not_applicable_kinds"]) or "-"))

@@ -654,34 +654,21 @@ def cmd_scenarios(args):
     os.makedirs(log_dir, exist_ok=True)
     results = []
     started = time.monotonic()
-    for k, spec in enumerate(specs):
-        with tempfile.NamedTemporaryFile("w+", suffix=".json") as out:
-            log_path = os.path.join(log_dir, "%s-%d%s.log" % (spec["name"], spec["seed"],
-                                                               "-" + spec["mode"] if spec.get("mode") else ""))
-            command = [sys.executable, "-m", "city_rescue.tools.sim_lab_session", "run", "--spec", json.dumps(spec),
-                       "--out", out.name, "--log", log_path]
-            child = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-            try:
-                output, _ = child.communicate()
-            except Stop:
-                child.wait()     # the child got the same signal and is shutting its lab down
-                raise
-            out.seek(0)
-            text = out.read()
-        if child.returncode != 0 or not text:
-            print("[%d/%d] %s seed %d %s: FAILED to run (%s)" % (k + 1, len(specs), spec["name"], spec["seed"],
-                                                                  spec.get("mode", ""),
-                                                                  output.strip().splitlines()[-1:]))
-            results.append({"name": spec["name"], "map": map_stem(spec.get("map", DEFAULT_MAP)), "seed": spec["seed"],
-                            "error": output[-2000:]})
-            continue
-        result = json.loads(text)
-        results.append(result)
-        write_report(args, results, started)     # after every run: an interrupted series keeps its data
-        outcome = ", ".join("%s %s" % (f["kind"], f["result"]) for f in result["faults"])
-        print("[%d/%d] %s seed %d %s: %s; false alarms %d; %.0f sim s, %.0f s wall, rtf %s"
-              % (k + 1, len(specs), spec["name"], spec["seed"], result["mode"], outcome, result["false_alarms"],
-                 result["sim_time_s"], result["wall_time_s"], _rtf_text(result["rtf_reached"])), flush=True)
+    waiting, running = list(enumerate(specs)), []
+    try:
+        while waiting or running:
+            while waiting and len(running) < max(1, args.jobs):
+                k, spec = waiting.pop(0)
+                running.append(start_run(k, spec, log_dir))
+            time.sleep(0.2)
+            for run in [r for r in running if r["child"].poll() is not None]:
+                running.remove(run)
+                results.append(finish_run(run, len(specs)))
+                write_report(args, results, started)     # after every run: an interrupted series keeps its data
+    except Stop:
+        for run in running:
+            run["child"].wait()     # the child got the same signal and is shutting its lab down
+        raise
     report = write_report(args, results, started)
     records = [r for result in results if "faults" in result for r in records_from(result)]
     print()
@@ -696,6 +683,42 @@ def cmd_scenarios(args):
     return 0 if all("faults" in r for r in results) else 1
 
 
+def start_run(k, spec, log_dir):
+    """One scenario run in a child process (`sim_lab_session run`), its output to a file."""
+    out = tempfile.NamedTemporaryFile("w+", suffix=".json")
+    output = tempfile.TemporaryFile("w+")
+    log_path = os.path.join(log_dir, "%s-%d%s.log" % (spec["name"], spec["seed"],
+                                                       "-" + spec["mode"] if spec.get("mode") else ""))
+    command = [sys.executable, "-m", "city_rescue.tools.sim_lab_session", "run", "--spec", json.dumps(spec),
+               "--out", out.name, "--log", log_path]
+    child = subprocess.Popen(command, stdout=output, stderr=subprocess.STDOUT, text=True)
+    return {"k": k, "spec": spec, "child": child, "out": out, "output": output}
+
+
+def finish_run(run, total):
+    """The result dict of a finished run (or its error), printed as one line."""
+    k, spec, child = run["k"], run["spec"], run["child"]
+    run["out"].seek(0)
+    text = run["out"].read()
+    run["out"].close()
+    run["output"].seek(0)
+    output = run["output"].read()
+    run["output"].close()
+    if child.returncode != 0 or not text:
+        print("[%d/%d] %s seed %d %s: FAILED to run (%s)" % (k + 1, total, spec["name"], spec["seed"],
+                                                              spec.get("mode", ""), output.strip().splitlines()[-1:]),
+              flush=True)
+        return {"name": spec["name"], "map": map_stem(spec.get("map", DEFAULT_MAP)), "seed": spec["seed"],
+                "index": k, "error": output[-2000:]}
+    result = json.loads(text)
+    result["index"] = k
+    outcome = ", ".join("%s %s" % (f["kind"], f["result"]) for f in result["faults"])
+    print("[%d/%d] %s seed %d %s: %s; false alarms %d; %.0f sim s, %.0f s wall, rtf %s"
+          % (k + 1, total, spec["name"], spec["seed"], result.get("mode", ""), outcome, result["false_alarms"],
+             result["sim_time_s"], result["wall_time_s"], _rtf_text(result["rtf_reached"])), flush=True)
+    return result
+
+
 def write_report(args, results, started):
     """The scenarios JSON: every run, and the summary per distress class and tile kind."""
     from city_rescue.sim.scoring import map_rows, summary_rows
@@ -705,6 +728,7 @@ def write_report(args, results, started):
         if "faults" in result:
             by_map.setdefault(result["map"], []).extend(records_from(result))
             runs_by_map[result["map"]] = runs_by_map.get(result["map"], 0) + 1
+    results = sorted(results, key=lambda r: r.get("index", 0))
     report = {"config": os.path.relpath(os.path.abspath(args.config), REPO), "runs": results,
               "summary": summary_rows(records), "per_map": map_rows(by_map, runs_by_map),
               "wall_time_s": time.monotonic() - started,
@@ -801,6 +825,8 @@ def main():
     scenarios.add_argument("--mode", default="", help="comma-separated rescue modes, every seed run once "
                            "per mode (e.g. faithful_2019,closed_loop; default: config/rescue_agent.yaml)")
     scenarios.add_argument("--bot-nodes", action="store_true", help=bot_nodes_help)
+    scenarios.add_argument("--jobs", type=int, default=1,
+                           help="runs at the same time (default 1; each run is a whole lab)")
     scenarios.add_argument("--maps", nargs="+", metavar="FILE|GLOB",
                            help="run every scenario on each of these maps (files or quoted globs, e.g. "
                                 "'../shared/duckietown-world-maps/*.yaml'); a map that holds fewer bots runs "
