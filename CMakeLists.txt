@@ -33,8 +33,8 @@ install(PROGRAMS
   nodes/watchtower_sim_node
   scripts/bench_bridge_latency
   scripts/bench_camera_accuracy
-  scripts/bench_lab_profile
   scripts/bench_center_load
+  scripts/bench_lab_profile
   scripts/bench_localization_load
   scripts/bench_rescue
   scripts/bench_sim_speed
