@@ -59,6 +59,7 @@ class CitySim:
         self.bot_nodes = self.bot_side == "nodes"
         self.lockstep = bool(rospy.get_param("~lockstep", True))
         self.lockstep_timeout = float(rospy.get_param("~lockstep_timeout", 0.2))
+        self.tower_lockstep_timeout = float(rospy.get_param("~tower_lockstep_timeout", 5.0))
         self.wait_for_bots = float(rospy.get_param("~wait_for_bots", 30.0))
         config = rospy.get_param("~world", {})
         config["internal_bot_side"] = self.bot_side == "internal"
@@ -136,7 +137,7 @@ class CitySim:
     def wait_for_towers(self):
         """Lockstep with the simulated watchtowers: the previous truth is processed before the next
         goes out, so detections keep their 0.15-0.25 s latency however fast the sim runs."""
-        deadline = time.monotonic() + self.lockstep_timeout
+        deadline = time.monotonic() + self.tower_lockstep_timeout
         with self.answered:
             while self.towers_responsive and self.truth_done < self.truth_sent - 1e-6:
                 remaining = deadline - time.monotonic()
