@@ -23,7 +23,9 @@ input:                          # malformed input is dropped with a warning nami
 
 cslam_fallback_after: 2.0       # s without a /simple_loc_bots pose before /cslam_markers is used
 spawn_agents: true              # start and supervise one rescue_agent_node per monitored bot
-agent_restart_delay: 1.0        # s between noticing a dead agent and restarting it
+agent_restart_delay: 1.0        # s between noticing a dead agent and restarting it; doubled
+agent_max_restart_delay: 30.0   # after each short-lived agent, up to this (crash loops back off)
+agent_stable_after: 10.0        # s an agent must live for the delay to start again from 1 s
 agent_output: log               # log | screen (agent console output)
 supervision_rate: 4.0           # Hz: agent supervision, add/remove/trigger params
 status_rate: 2.0                # Hz: /rescue/status refresh (also published on every change)

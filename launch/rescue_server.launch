@@ -19,13 +19,18 @@
        doc="parameters the centre gives every rescue agent it starts"/>
   <arg name="rescue_mode" default="" doc="faithful_2019 | closed_loop; empty: agent_config's rescue/mode"/>
 
+  <arg name="respawn" default="true"
+       doc="true: a dead centre / localization is restarted after 1 s (the new centre stops the old agents and picks up bots left in recovery); false: it ends the launch"/>
+
   <include if="$(arg with_localization)" file="$(find city_rescue)/launch/simple_localization.launch">
+    <arg name="respawn" value="$(arg respawn)"/>
     <arg name="mode" value="$(arg localization_mode)"/>
     <arg name="watchtowers" value="$(arg watchtowers_path)"/>
   </include>
 
   <group ns="rescue">
-    <node pkg="city_rescue" type="rescue_center_node" name="rescue_center" required="true" output="screen">
+    <node pkg="city_rescue" type="rescue_center_node" name="rescue_center" output="screen"
+          respawn="$(arg respawn)" respawn_delay="1" required="$(eval not respawn)">
       <rosparam command="load" file="$(arg center_config)"/>
       <rosparam command="load" file="$(arg agent_config)" ns="agent"/>
       <param if="$(eval rescue_mode != '')" name="agent/rescue/mode" value="$(arg rescue_mode)"/>

@@ -10,13 +10,15 @@
   <arg name="config" default="$(find city_rescue)/config/simple_localization.yaml"/>
   <arg name="tag_mapping" default="" doc="tag:bot file (2019 format) or YAML; empty: tag 399+N"/>
   <arg name="offsets_file" default="" doc="empty: $ROS_HOME/city_rescue/simple_localization_offsets.yaml"/>
+  <arg name="respawn" default="true" doc="true: restarted 1 s after it dies; false: its death ends the launch"/>
   <!-- roslaunch starts nodes in ROS_HOME: relative paths are resolved here, against $PWD. -->
   <arg name="watchtowers_path" value="$(eval arg('watchtowers') if not arg('watchtowers') or arg('watchtowers').startswith('/') else optenv('PWD', '.') + '/' + arg('watchtowers'))"/>
   <arg name="tag_mapping_path" value="$(eval arg('tag_mapping') if not arg('tag_mapping') or arg('tag_mapping').startswith('/') else optenv('PWD', '.') + '/' + arg('tag_mapping'))"/>
   <arg name="offsets_path" value="$(eval arg('offsets_file') if not arg('offsets_file') or arg('offsets_file').startswith('/') else optenv('PWD', '.') + '/' + arg('offsets_file'))"/>
 
   <group ns="simple_localization">
-    <node pkg="city_rescue" type="simple_localization_node" name="loc_node" required="true" output="screen">
+    <node pkg="city_rescue" type="simple_localization_node" name="loc_node" output="screen"
+          respawn="$(arg respawn)" respawn_delay="1" required="$(eval not respawn)">
       <rosparam command="load" file="$(arg config)"/>
       <param name="mode" value="$(arg mode)"/>
       <param name="watchtowers_file" value="$(arg watchtowers_path)"/>

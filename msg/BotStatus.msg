@@ -22,3 +22,5 @@ string distress_name
 bool in_rescue
 time last_moved          # last time the bot moved more than the movement threshold
 time rescue_since        # zero unless in_rescue
+string agent_state       # its rescue agent: "" (none), running, starting, restarting in N s, start failed: ...
+uint32 agent_starts      # agent processes started for this bot (restarts + 1)

@@ -1,4 +1,5 @@
-"""Agents are started without blocking, noticed when dead and restarted after a delay."""
+"""Agents are started without blocking, noticed when dead and restarted after a delay that
+grows while they keep crashing."""
 from city_rescue.rescue.agent_supervisor import (DIED, RESTARTED, SPAWN_FAILED, STARTED,
                                           AgentSupervisor)
 
@@ -38,7 +39,7 @@ def test_dead_agent_is_reported_and_restarted_after_the_delay():
     sup.want(26)
     sup.poll(0.0)
     spawned[0].alive = False
-    assert sup.poll(5.0) == [(26, DIED, 1)]
+    assert [e[:2] for e in sup.poll(5.0)] == [(26, DIED)]
     assert sup.not_running() == [26]
     assert sup.poll(5.5) == []
     assert sup.poll(6.0) == [(26, RESTARTED, 2)]
@@ -67,3 +68,37 @@ def test_stop_all_stops_every_agent():
     sup.poll(0.0)
     sup.stop_all()
     assert not any(p.alive for p in spawned)
+
+
+def test_a_crashing_agent_backs_off_1_2_4_s_capped_and_is_described():
+    sup, spawned = make(delay=1.0)
+    sup.max_restart_delay = 4.0
+    sup.want(26)
+    now, starts = 0.0, []
+    while now < 30.0:
+        for bot, event, _ in sup.poll(now):
+            if event in (STARTED, RESTARTED):
+                starts.append(now)
+                spawned[-1].alive = False       # dies at once, like an agent with a bad config
+        now = round(now + 0.25, 2)
+    gaps = [round(b - a, 2) for a, b in zip(starts, starts[1:])]
+    assert gaps[:4] == [1.25, 2.25, 4.25, 4.25]   # noticed on the next poll, then the backoff
+    assert len(starts) <= 9
+    state, count = sup.describe(26, now)
+    assert state.startswith("restarting in") and count == len(starts)
+
+
+def test_an_agent_that_lived_long_enough_restarts_after_the_base_delay_again():
+    sup, spawned = make(delay=1.0)
+    sup.want(26)
+    sup.poll(0.0)
+    spawned[-1].alive = False
+    sup.poll(1.0)
+    assert sup.poll(2.0)[0][1] == RESTARTED
+    assert sup.describe(26, 2.0) == ("running", 2)
+    spawned[-1].alive = False                    # died after 1 s: short life, delay doubles
+    sup.poll(3.0)
+    assert sup.poll(4.5) == [] and sup.poll(5.0)[0][1] == RESTARTED
+    spawned[-1].alive = False                    # lived 20 s: back to the base delay
+    sup.poll(25.0)
+    assert sup.poll(26.0)[0][1] == RESTARTED

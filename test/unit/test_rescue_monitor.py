@@ -139,3 +139,14 @@ def test_old_and_non_finite_poses_are_dropped():
     assert not pose(m, 26, ON_ASPHALT, 4.0).pose_updated
     assert not m.on_pose(26, float("nan"), 0.3, 90.0, 6.0, 6.0).pose_updated
     assert not m.record(26).in_rescue
+
+
+def test_a_bot_left_in_recovery_by_a_dead_centre_is_picked_up():
+    m = monitor()
+    m.on_fsm_state(26, "LANE_RECOVERY")          # latched FSM state, before any pose
+    first = pose(m, 26, IN_LANE, 1.0)
+    assert first.recovery_mode is False          # normal again: released to lane following
+    assert pose(m, 26, IN_LANE, 1.1).recovery_mode is None
+    m.on_fsm_state(27, "LANE_RECOVERY")
+    assert pose(m, 27, ON_ASPHALT, 1.0).recovery_mode is True   # still in distress: rescued again
+    assert m.record(27).in_rescue

@@ -13,8 +13,10 @@ The loop is city_rescue.rescue.rescue_agent_logic; every wait is on ROS time. In
 mode every tick sends a command (the timer rate is the command rate).
 """
 import math
+import os
 import sys
 import threading
+import time
 
 import rospy
 from std_msgs.msg import Header
@@ -26,6 +28,8 @@ from city_rescue.rescue import closed_loop
 from city_rescue.rescue.rescue_agent_logic import (AGENT_CONFIG_KEYS, DONE, BotView,
                                                    RescueAgentLogic, check_agent_config)
 from city_rescue.rescue.stuck_controller import StuckController
+
+PARENT_CHECK_PERIOD = 0.5      # s
 
 
 class RescueAgent:
@@ -120,7 +124,19 @@ def load_config():
     return veh, city_map, map_file, params, controller, closed_loop_params, tick_rate
 
 
+def exit_with_parent(parent):
+    """An agent outlives nothing: when the process that started it (the rescue centre, or
+    roslaunch) dies, its bot gets a zero (on_shutdown) and the agent ends; a respawned
+    centre starts its own."""
+    while not rospy.is_shutdown():
+        time.sleep(PARENT_CHECK_PERIOD)     # wall time: the sim clock may be gone too
+        if os.getppid() != parent:
+            rospy.logwarn("rescue_agent: the process that started me (pid %d) is gone: exiting", parent)
+            rospy.signal_shutdown("parent process gone")
+
+
 def main():
+    parent = os.getppid()
     rospy.init_node("rescue_agent")
     try:
         veh, city_map, map_file, params, controller, closed_loop_params, tick_rate = load_config()
@@ -135,6 +151,7 @@ def main():
     logic = RescueAgentLogic(city_map, params, StuckController(controller), closed)
     agent = RescueAgent(veh, logic, tick_rate)
     rospy.on_shutdown(agent.shutdown)
+    threading.Thread(target=exit_with_parent, args=(parent,), daemon=True).start()
     rospy.loginfo("rescue_agent: ready for %s (map %s, %s, %s)", veh, map_file, params,
                   closed_loop_params if closed else controller)
     rospy.spin()

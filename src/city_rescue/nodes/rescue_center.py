@@ -22,6 +22,7 @@ from visualization_msgs.msg import MarkerArray
 
 from city_rescue.rescue import agent_supervisor
 from city_rescue.common import naming, validate
+from city_rescue.common.param_checks import finite_number
 from city_rescue.rescue.agent_supervisor import AgentSupervisor
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.rescue.distress import DistressParams
@@ -101,6 +102,28 @@ class AgentLauncher:
     def stop(self):
         """Stops every agent in parallel (roslaunch's process monitor), then its servers."""
         self.launch.stop()
+
+
+def stop_orphaned_agents():
+    """Agents of a previous centre (killed, respawned) still registered: ask each to shut
+    down (an active one sends its bot a zero first); this centre starts its own."""
+    import rosgraph
+    import xmlrpc.client
+    master = rosgraph.Master(rospy.get_name())
+    try:
+        publishers, subscribers, _ = master.getSystemState()
+    except Exception as error:      # no master answer: nothing to clean
+        rospy.logwarn("rescue_center: cannot list running agents: %s", error)
+        return
+    orphans = sorted({node for _, nodes in publishers + subscribers for node in nodes
+                      if node.startswith(AGENTS_NS + "/")})
+    for node in orphans:
+        try:
+            xmlrpc.client.ServerProxy(master.lookupNode(node)).shutdown(
+                rospy.get_name(), "a new rescue centre started")
+            rospy.logwarn("rescue_center: stopped %s, left over from a previous centre", node)
+        except Exception as error:  # already gone
+            rospy.logdebug("rescue_center: %s: %s", node, error)
 
 
 def shutdown_on_signals():
@@ -230,6 +253,9 @@ class RescueCenter:
             msg.last_moved = rospy.Time.from_sec(record.history.last_moved)
         if record.in_rescue:
             msg.rescue_since = rospy.Time.from_sec(record.rescue_since)
+        if self.supervisor is not None:
+            msg.agent_state, msg.agent_starts = self.supervisor.describe(record.bot,
+                                                                         rospy.get_time())
         return msg
 
     def publish_status(self):
@@ -299,9 +325,10 @@ class RescueCenter:
             self.supervisor.want(bot)
         for bot, event, detail in self.supervisor.poll(now):
             veh = naming.veh_name(bot)
+            self.status_dirty = True
             if event == agent_supervisor.DIED:
-                rospy.logwarn("rescue_center: rescue agent of %s died; its bot is held stopped "
-                              "until the agent is restarted", veh)
+                rospy.logwarn("rescue_center: rescue agent of %s died (%s); its bot is held "
+                              "stopped until the agent is restarted", veh, detail)
             elif event == agent_supervisor.SPAWN_FAILED:
                 rospy.logerr("rescue_center: cannot start the rescue agent of %s: %s", veh, detail)
             else:
@@ -329,7 +356,12 @@ def load_config():
     settings = {
         "cslam_fallback_after": float(rospy.get_param("~cslam_fallback_after", 2.0)),
         "spawn_agents": bool(rospy.get_param("~spawn_agents", True)),
-        "agent_restart_delay": float(rospy.get_param("~agent_restart_delay", 1.0)),
+        "agent_restart_delay": finite_number(rospy.get_param("~agent_restart_delay", 1.0),
+                                             "agent_restart_delay", "rescue centre", low=0.0),
+        "agent_max_restart_delay": finite_number(rospy.get_param("~agent_max_restart_delay", 30.0),
+                                                 "agent_max_restart_delay", "rescue centre", low=0.0),
+        "agent_stable_after": finite_number(rospy.get_param("~agent_stable_after", 10.0),
+                                            "agent_stable_after", "rescue centre", low=0.0),
         "supervision_rate": float(rospy.get_param("~supervision_rate", 4.0)),
         "status_rate": float(rospy.get_param("~status_rate", 2.0)),
         "agent_output": rospy.get_param("~agent_output", "log"),
@@ -358,7 +390,10 @@ def main():
     launcher = supervisor = None
     if settings["spawn_agents"]:
         launcher = AgentLauncher(settings["agent"], map_file, settings["agent_output"])
-        supervisor = AgentSupervisor(launcher.spawn, settings["agent_restart_delay"])
+        supervisor = AgentSupervisor(launcher.spawn, settings["agent_restart_delay"],
+                                     settings["agent_max_restart_delay"],
+                                     settings["agent_stable_after"])
+        stop_orphaned_agents()
     shutdown_on_signals()
     centre = RescueCenter(city_map, monitor, supervisor, inputs)
     rospy.loginfo("rescue_center: map %s, monitored %s, %s, agents %s", map_file,

@@ -12,7 +12,10 @@ Policy beyond 2019:
   new DEBUG rescue;
 - /cslam_markers poses are used only for bots without a simple_loc pose for
   `cslam_fallback_after` seconds;
-- poses older than the latest one of the same bot are dropped.
+- poses older than the latest one of the same bot are dropped;
+- a monitored bot found in LANE_RECOVERY without a rescue of this centre (its
+  predecessor died mid-rescue) is rescued again if in distress, else released
+  (recovery_mode False) on its first pose.
 """
 import math
 from dataclasses import dataclass
@@ -24,6 +27,7 @@ from city_rescue.common.param_checks import finite_number, reject_unknown_keys
 from city_rescue.rescue.distress import PoseHistory, classify
 
 SIMPLE_LOC = "simple_loc"
+RECOVERY_STATE = "LANE_RECOVERY"
 CSLAM = "cslam"
 
 
@@ -119,6 +123,7 @@ class BotRecord:
     rescue_failed: bool = False
     trigger: bool = False
     last_simple_loc: Optional[float] = None
+    recovery_sent: bool = False     # this centre published recovery_mode for the bot
 
     @property
     def distress_name(self):
@@ -196,6 +201,10 @@ class RescueMonitor:
                 record.rescue_failed = False
                 actions.recovery_mode = False
                 actions.status_changed = True
+            elif record.fsm_state == RECOVERY_STATE and not record.recovery_sent:
+                # left in recovery by a centre that died: this one releases it
+                actions.recovery_mode = False
+            record.recovery_sent = record.recovery_sent or actions.recovery_mode is not None
             return
         if record.rescue_failed and result != distress.DEBUG:
             return
@@ -203,6 +212,7 @@ class RescueMonitor:
         record.held = False
         record.rescue_failed = False
         record.rescue_since = now
+        record.recovery_sent = True
         actions.recovery_mode = True
         actions.classification = result
         actions.status_changed = True
@@ -227,6 +237,7 @@ class RescueMonitor:
         record.trigger = False
         record.distress_class = distress.NORMAL_OPERATION
         record.history.mark_moved(now)
+        record.recovery_sent = True
         actions.recovery_mode = False
         actions.status_changed = True
         actions.pose_updated = True
