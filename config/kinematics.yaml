@@ -1,4 +1,4 @@
-# kinematics_node defaults (interfaces.md section 5, dt-car-interface 2019). A per-robot
+# kinematics_node defaults (docs/interfaces.md section 5, dt-car-interface 2019). A per-robot
 # calibration file (param ~calibration_file, set by launch/duckiebot.launch) overrides any of
 # these keys; keys it leaves out keep the values below.
 gain: 1.0

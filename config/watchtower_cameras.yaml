@@ -13,7 +13,7 @@ sim:
   seed: 0
 processor:
   rectify: corners          # corners: undistort tag corners; image: remap the whole image
-  tag_size: 0.065           # m, black-square edge of every tag (watchtowers.md)
+  tag_size: 0.065           # m, black-square edge of every tag (docs/watchtowers.md)
   tag_sizes: {}             # {tag_id: edge m} exceptions
   detector:                 # python3-apriltag options (decimate 2.0 suits 1296 x 972)
     family: tag36h11

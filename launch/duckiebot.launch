@@ -4,7 +4,7 @@
          car_cmd_switch_node  fsm_node/mode + the four car_cmd sources -> car_cmd_switch_node/cmd
          kinematics_node      car_cmd_switch_node/cmd -> wheels_driver_node/wheels_cmd
          fsm_mode_relay       fsm_node/mode -> fsm_mode (only on a single master, see relay_fsm_mode)
-       Every node already uses the contract's topic names (interfaces.md section 2), so no remap
+       Every node already uses the contract's topic names (docs/interfaces.md section 2), so no remap
        is needed; upstream's dt-car-interface used private names (~car_cmd, ~wheels_cmd) remapped
        to these same topics.
        Usage: roslaunch city_rescue duckiebot.launch veh:=autobot05 -->

@@ -2,7 +2,7 @@
 # posts off the road (non-road tiles, tile corners, around the map edge), optical
 # centres 0.58-0.63 m high, pitched 60-80 deg down; every road tile centre is seen by
 # two towers and every lane centre point by at least one (test/unit/test_watchtowers.py).
-# Two-digit names, as labs other than the AMoD lab use. Format: team brief.
+# Two-digit names, as labs other than the AMoD lab use. Format: docs/watchtowers.md.
 map: cross_4way
 towers:
   watchtower01:

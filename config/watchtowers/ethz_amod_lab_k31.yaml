@@ -4,11 +4,11 @@
 # Each sees 3 to 5.5 tiles (bot-tag plane, 40 px image margin); a bot tag (0.13 m)
 # on every road tile centre is seen by 2-3 towers, on every lane centre point by at
 # least one (test/unit/test_watchtowers.py checks it).
-# position = optical centre in the map frame (maps.md), m; yaw_deg = horizontal
+# position = optical centre in the map frame (docs/maps.md), m; yaw_deg = horizontal
 # viewing direction, CCW from +x; pitch_deg = below horizontal.
-# Format: team brief; loader: city_rescue.common.watchtowers.load_watchtowers.
+# Format: docs/watchtowers.md; loader: city_rescue.common.watchtowers.load_watchtowers.
 map: ethz_amod_lab_k31
-camera:   # 640 x 480 calibration of a lab watchtower (watchtowers.md)
+camera:   # 640 x 480 calibration of a lab watchtower (docs/watchtowers.md)
   width: 640
   height: 480
   K: [339.45, 0.0, 313.12, 0.0, 338.12, 232.28, 0.0, 0.0, 1.0]

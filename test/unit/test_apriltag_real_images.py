@@ -1,5 +1,5 @@
 """The AprilTag processor on frames like a real lab's, not only clean 640 x 480 renders:
-1296 x 972 images under the 640 x 480 calibration of watchtowers.md (K scaled by the image
+1296 x 972 images under the 640 x 480 calibration of docs/watchtowers.md (K scaled by the image
 size ratio, as apriltag_processor_node does), and JPEG, blur, sensor noise and uneven light."""
 import math
 from dataclasses import replace
@@ -17,7 +17,7 @@ from city_rescue.common.watchtowers import DEFAULT_CAMERA
 from lab_towers import LAB_MAP, TOWER_A
 from test_apriltag_pipeline import BOT, _bot_tag
 
-LAB_SIZE = (1296, 972)   # watchtowers.md: the lab towers' image size
+LAB_SIZE = (1296, 972)   # docs/watchtowers.md: the lab towers' image size
 # The lab camera, written out rather than made by CameraModel.scaled: the renderer must
 # not share the processor's scaling, or a wrong scaling would go unseen.
 _FX, _, _CX, _, _FY, _CY = DEFAULT_CAMERA.K[:6]
@@ -32,7 +32,7 @@ NOISE_SIGMA = 4.0   # grey levels
 @pytest.fixture(scope="module")
 def renderers():
     """TOWER_A's renderer at the lab size and at the calibration size, one floor texture."""
-    assert TOWER_A.camera == DEFAULT_CAMERA   # the watchtowers.md calibration
+    assert TOWER_A.camera == DEFAULT_CAMERA   # the docs/watchtowers.md calibration
     city = CityMap.load(LAB_MAP)
     texture = camera_render.FloorTexture(city)
     lab_tower = replace(TOWER_A, camera=LAB_CAMERA)

@@ -1,4 +1,4 @@
-"""City map: the SimpleMap answers (maps.md, report III-C) on the lab map, on every
+"""City map: the SimpleMap answers (docs/maps.md, report III-C) on the lab map, on every
 shipped and public map, off the map, for invalid maps, and through the city_map CLI.
 
 Expected lane geometry is derived here from the map semantics alone ("a bot entering
@@ -15,19 +15,18 @@ import yaml
 
 from city_rescue.common.angles import heading_difference_deg
 from city_rescue.common.city_map import CityMap, MapError
+from public_maps import WHERE, public_map_files
 
 REPO = Path(__file__).resolve().parents[2]
 MAPS = REPO / "maps"
 LAB_MAP = MAPS / "ethz_amod_lab_k31.yaml"
 INVALID = REPO / "test" / "data" / "maps_invalid"
-SHARED_MAPS = REPO.parent / "shared" / "duckietown-world-maps"
 CLI = REPO / "scripts" / "city_map"
 TS = 0.585
 
 SHIPPED_FILES = sorted(MAPS.glob("*.yaml"))
-SHARED_FILES = sorted(SHARED_MAPS.glob("*.yaml"))
-needs_shared = pytest.mark.skipif(len(SHARED_FILES) != 45,
-                                  reason="the 45 public maps are not in ../shared")
+SHARED_FILES = public_map_files()
+needs_shared = pytest.mark.skipif(len(SHARED_FILES) != 45, reason="the 45 public maps are not in " + WHERE)
 
 NULL_ANSWER = {"tile": None, "kind": None, "on_road": False,
                "ideal_position": None, "ideal_heading": None}
@@ -128,7 +127,7 @@ def check_all_lanes(path):
     return checked
 
 
-# ---------------------------------------------------------------- lab map, maps.md examples
+# ---------------------------------------------------------------- lab map, docs/maps.md examples
 
 def test_lab_map_is_the_6x6_amod_lab_with_its_tiles_and_tags(lab):
     assert (lab.name, lab.width, lab.height, lab.tile_size) == ("ethz_amod_lab_k31", 6, 6, 0.585)
@@ -165,7 +164,7 @@ def test_lab_top_row_lanes_are_y_3_0713_eastbound_and_3_3637_westbound(lab, x):
 
 @pytest.mark.parametrize("angle", [95.0, 120.0, 135.0, 160.0, 175.0])
 def test_lab_curve_0_5_projects_radially_about_its_arc_centre(lab, angle):
-    cx, cy = 0.585, 2.925     # SE corner of tile (0, 5), maps.md
+    cx, cy = 0.585, 2.925     # SE corner of tile (0, 5), docs/maps.md
     for radius, lane_radius, heading in ((0.2 * TS, 0.25 * TS, angle - 90.0),
                                          (0.6 * TS, 0.75 * TS, angle + 90.0)):
         x, y = cx + radius * unit(angle)[0], cy + radius * unit(angle)[1]

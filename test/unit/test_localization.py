@@ -1,5 +1,5 @@
 """simple_localization core: the full chain recovers the true pose, legacy mode shows the
-2019 bias of watchtowers.md, and malformed detections are rejected, never crash."""
+2019 bias of docs/watchtowers.md, and malformed detections are rejected, never crash."""
 import math
 
 import numpy as np

@@ -1,5 +1,5 @@
 """The wire contract: our messages must carry the md5sums of the real duckietown_msgs
-(interfaces.md), or a real autolab refuses every connection."""
+(docs/interfaces.md), or a real autolab refuses every connection."""
 import pytest
 
 import city_rescue.msg as msgs

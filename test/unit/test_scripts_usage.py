@@ -66,3 +66,21 @@ def test_scenarios_only_with_no_match_is_refused_and_keeps_the_report(tmp_path):
 def test_scenarios_repeat_zero_is_refused():
     result = session("scenarios", "--repeat", "0")
     assert result.returncode == 2 and "--repeat 0" in result.stderr
+
+
+@pytest.mark.parametrize("tool", [["sim_lab_session", "demo"], ["sim_lab_session", "scenarios"], ["replay"],
+                                  ["record"], ["rescue_status"], ["inject_fault"], ["rviz_screenshot"]],
+                         ids=" ".join)
+def test_every_option_of_a_tool_is_explained_in_its_help(tool):
+    result = subprocess.run([str(REPO / "scripts" / tool[0]), *tool[1:], "--help"], capture_output=True,
+                            text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    for k, line in enumerate(lines):
+        if not line.startswith("  -") or line.strip().startswith("-h, --help"):
+            continue
+        words = line.split("  ")
+        explained_here = len([w for w in words if w.strip()]) >= 2
+        explained_below = k + 1 < len(lines) and lines[k + 1].startswith(" " * 6) \
+            and not lines[k + 1].strip().startswith("-")
+        assert explained_here or explained_below, "%s: option without help: %s" % (" ".join(tool), line)

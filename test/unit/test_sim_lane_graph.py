@@ -1,4 +1,4 @@
-"""The simulator's own lane graph: it judges the rescue, so it must match maps.md exactly."""
+"""The simulator's own lane graph: it judges the rescue, so it must match docs/maps.md exactly."""
 import math
 import os
 
@@ -42,7 +42,7 @@ def test_lane_centres_sit_at_the_lane_offset_from_the_road_edge(lab):
 
 def test_lane_offset_is_a_parameter():
     graph = LaneGraph.from_yaml(LAB_MAP, lane_offset=TS / 4.0)
-    # maps.md worked example with the 1/4-tile model: the northern horizontal road (tiles j = 5,
+    # docs/maps.md worked example with the 1/4-tile model: the northern horizontal road (tiles j = 5,
     # e.g. (1, 5) straight/W) has lane centres y = 3.0713 (heading 0) and 3.3637 (heading 180).
     lanes = lanes_on(graph, (1, 5))
     assert lanes[(0, 0)].start[1] == pytest.approx(3.0713, abs=1e-4)

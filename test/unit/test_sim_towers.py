@@ -11,7 +11,7 @@ from city_rescue.common.watchtowers import Watchtower
 
 
 def tower(name="watchtower101", position=(1.0, 1.0, 0.62), yaw_deg=90.0, pitch_deg=70.0):
-    """A tower with the default 640 x 480 calibration of watchtowers.md."""
+    """A tower with the default 640 x 480 calibration of docs/watchtowers.md."""
     return Watchtower(name, position, yaw_deg, pitch_deg)
 
 

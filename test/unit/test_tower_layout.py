@@ -1,6 +1,6 @@
 """Generated watchtower layouts: mounted like a lab's, every road tile seen by two towers
 where possible, in the format of config/watchtowers/<map>.yaml. Over the shipped maps, and
-over the 45 public Duckietown maps when ../shared/duckietown-world-maps (or $CITY_RESCUE_PUBLIC_MAPS) is there."""
+over the 45 public Duckietown maps (test/unit/public_maps.py: ../shared or the copy scripts/setup fetches)."""
 import glob
 import math
 import os
@@ -11,12 +11,11 @@ import pytest
 from city_rescue.cameras.tower_layout import TAG_HEIGHT, TAG_MARGIN_PX, coverage, generate_file, generate_layout
 from city_rescue.common.city_map import ROAD_KINDS, CityMap
 from city_rescue.common.watchtowers import load_watchtowers
+from public_maps import WHERE, public_map_files
 
 REPO = os.path.join(os.path.dirname(__file__), "..", "..")
 SHIPPED = sorted(glob.glob(os.path.join(REPO, "maps", "*.yaml")))
-PUBLIC_DIR = os.environ.get("CITY_RESCUE_PUBLIC_MAPS") or os.path.join(REPO, "..", "shared",
-                                                                      "duckietown-world-maps")
-PUBLIC = sorted(glob.glob(os.path.join(PUBLIC_DIR, "*.yaml")))
+PUBLIC = [str(path) for path in public_map_files()]
 
 
 def road_centres(city_map):
@@ -55,8 +54,7 @@ def test_shipped_maps_get_a_lab_like_layout_that_sees_every_road_tile_twice(path
 @pytest.mark.parametrize("path", PUBLIC or [""], ids=lambda path: os.path.basename(path) or "none")
 def test_public_maps_get_a_lab_like_layout_that_sees_every_road_tile_twice(path):
     if not path:
-        pytest.skip("the public maps are not here (%s; or set CITY_RESCUE_PUBLIC_MAPS): a clone without "
-                    "the shared folder tests the shipped maps only" % os.path.normpath(PUBLIC_DIR))
+        pytest.skip("the public maps are not here: %s" % WHERE)
     check_layout(path)
 
 

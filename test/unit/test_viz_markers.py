@@ -31,7 +31,7 @@ def test_every_tile_is_drawn_in_the_colour_of_its_kind(lab):
     for (x, y, _), colour in zip(tiles.points, tiles.colors):
         i, j = int(x // ts), int(y // ts)
         assert colour == viz.TILE_COLORS[lab.tile_kind(i, j)]
-    # the 4-way of the lab (maps.md) is tile (2, 2)
+    # the 4-way of the lab (docs/maps.md) is tile (2, 2)
     four_way = [c for p, c in zip(tiles.points, tiles.colors)
                 if (int(p[0] // ts), int(p[1] // ts)) == (2, 2)]
     assert four_way == [viz.TILE_COLORS["4way"]]

@@ -44,7 +44,7 @@ BOT_PLATE_GREY = 30
 TAG_WHITE = 230
 TAG_BLACK = 20
 
-WHITE_LINE_WIDTH = 0.05     # m (interfaces.md / maps.md)
+WHITE_LINE_WIDTH = 0.05     # m (docs/interfaces.md / docs/maps.md)
 YELLOW_LINE_WIDTH = 0.025
 YELLOW_DASH = 0.05          # m dash and gap along the centre line
 STOP_LINE_WIDTH = 0.05

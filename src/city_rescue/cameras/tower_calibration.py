@@ -1,7 +1,7 @@
 """A watchtower's map pose from the ground tags it sees: every corner of every visible
 floor tag in one PnP against the tags' map poses.
 
-Single-tag anchoring leaves towers 2 to 12 cm and 4 to 12 deg off (watchtowers.md);
+Single-tag anchoring leaves towers 2 to 12 cm and 4 to 12 deg off (docs/watchtowers.md);
 tens of corners spread over the view pin position and rotation down to millimetres and
 a fraction of a degree. Corners of the same tag seen in several frames are averaged
 first (the floor does not move), which removes most of the pixel noise.

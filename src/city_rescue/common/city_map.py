@@ -4,7 +4,7 @@ The SimpleMap model of the 2019 City Rescue report (section III-C): each drivabl
 tile answers with the ideal pose (lane centre point and driving direction) for a
 position; non-road tiles answer with a short backwards search toward a straight.
 
-Frame (maps.md): origin at the south-west corner of the grid, x east, y north,
+Frame (docs/maps.md): origin at the south-west corner of the grid, x east, y north,
 headings in degrees counter-clockwise from +x, normalised to (-180, 180].
 YAML tiles[row][col] is tile (i, j) = (col, H - 1 - row).
 """
@@ -26,7 +26,7 @@ ORIENTATIONS = ("E", "N", "W", "S")
 
 # Tile corners in tile-local units (0 = west/south edge, 1 = east/north edge).
 _SW, _SE, _NE, _NW = (0, 0), (1, 0), (1, 1), (0, 1)
-# Arc-centre corners per kind and orientation (maps.md, "Orientation semantics").
+# Arc-centre corners per kind and orientation (docs/maps.md, "Orientation semantics").
 _ARC_CORNERS = {
     "curve_left": {"E": (_NW,), "N": (_SW,), "W": (_SE,), "S": (_NE,)},
     "curve_right": {"E": (_SW,), "N": (_SE,), "W": (_NE,), "S": (_NW,)},

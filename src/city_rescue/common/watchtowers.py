@@ -1,6 +1,6 @@
 """Watchtower configuration: where each tower camera is, how it is pointed, what it sees.
 
-One YAML file per lab (`config/watchtowers/<map_name>.yaml`, format in the team brief)
+One YAML file per lab (`config/watchtowers/<map_name>.yaml`, format: docs/watchtowers.md)
 gives every tower's optical centre in the map frame, its viewing yaw, its pitch below
 horizontal and its roll, plus the camera intrinsics (defaults for all towers, optional
 per-tower overrides). Localization, the simulator and the camera pipeline all read it

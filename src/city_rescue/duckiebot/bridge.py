@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 TO_BOT, TO_LAB = "to_bot", "to_lab"
 RELABEL_PACKAGES = ("duckietown_msgs", "city_rescue")
-# Messages with an md5-identical copy in both packages (interfaces.md section 1).
+# Messages with an md5-identical copy in both packages (docs/interfaces.md section 1).
 RELABELLED_MESSAGES = ("BoolStamped", "Twist2DStamped", "FSMState", "WheelsCmdStamped", "Pose2DStamped",
                        "LanePose", "AprilTagExtended", "AprilTagDetection", "AprilTagDetectionArray")
 DEFAULT_LAB_MASTER_PORT = 11311

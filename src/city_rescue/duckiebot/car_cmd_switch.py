@@ -1,4 +1,4 @@
-"""Which car command reaches the wheels, by FSM state (interfaces.md section 4), without ROS.
+"""Which car command reaches the wheels, by FSM state (docs/interfaces.md section 4), without ROS.
 
 Upstream routing: the FSM state selects a source, only that source's commands are
 forwarded, the initial source is the joystick, and selecting `stop` emits one zero

@@ -1,4 +1,4 @@
-"""Duckiebot finite-state machine (interfaces.md section 3), without ROS.
+"""Duckiebot finite-state machine (docs/interfaces.md section 3), without ROS.
 
 The configuration uses dt-core's fsm_node schema (initial_state, events, nodes,
 global_transitions, states), so one YAML drives both this engine and dt-core's

@@ -1,4 +1,4 @@
-"""Duckiebot differential-drive kinematics (interfaces.md section 5).
+"""Duckiebot differential-drive kinematics (docs/interfaces.md section 5).
 
 Inverse: car command (v, omega) -> wheel duty cycles, as dt-car-interface did in
 2019; forward: duty cycles -> (v, omega), used by the simulator and for checks.

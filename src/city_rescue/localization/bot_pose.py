@@ -30,7 +30,7 @@ from city_rescue.common.angles import wrap_angle
 from city_rescue.common.pose_math import (
     invert_transform, make_transform, rot_z, rotation_from_rpy, yaw_of)
 
-# apriltag_ros tag frames are the AprilTag library's turned 180 deg about x (watchtowers.md):
+# apriltag_ros tag frames are the AprilTag library's turned 180 deg about x (docs/watchtowers.md):
 # camera_from_tag (library) = camera_from_tag (apriltag_ros) @ APRILTAG_ROS_TO_LIBRARY.
 APRILTAG_ROS_TO_LIBRARY = make_transform(np.diag([1.0, -1.0, -1.0]))
 

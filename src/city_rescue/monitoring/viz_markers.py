@@ -62,7 +62,7 @@ TEXT_COLOR = (1.0, 1.0, 1.0, 1.0)
 Z_TILE_TOP, Z_GRID, Z_LANE, Z_FOOTPRINT, Z_TRAIL, Z_DESIRED, Z_BOT, Z_LABEL = (
     0.0, 0.002, 0.004, 0.006, 0.010, 0.08, 0.03, 0.30)
 TILE_THICKNESS = 0.01
-BOT_LENGTH, BOT_WIDTH, BOT_HEIGHT = 0.18, 0.15, 0.05   # interfaces.md footprint
+BOT_LENGTH, BOT_WIDTH, BOT_HEIGHT = 0.18, 0.15, 0.05   # docs/interfaces.md footprint
 BOT_BOX_BEHIND_AXIS = 0.024                            # box centre behind the wheel axis
 LABEL_HEIGHT = 0.085
 LANE_WIDTH_LINE = 0.012

@@ -1,6 +1,6 @@
 """One simulated Duckiebot body: wheel duty cycles in, unicycle motion out.
 
-The motors play the hardware of interfaces.md: the last wheel command holds until
+The motors play the hardware of docs/interfaces.md: the last wheel command holds until
 a new one arrives (no watchdog upstream), duty cycles saturate at +-1, and the
 optional first-order motor lag and wheel trim let tests make the plant imperfect.
 """
@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 from city_rescue.duckiebot.kinematics import KinematicsParams, forward
 
-# Footprint of interfaces.md section 7: the box centre sits behind the wheel axis.
+# Footprint of docs/interfaces.md section 7: the box centre sits behind the wheel axis.
 BOT_LENGTH = 0.18
 BOT_WIDTH = 0.15
 BOX_CENTRE_BEHIND_AXIS = 0.024

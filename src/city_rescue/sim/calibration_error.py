@@ -2,7 +2,7 @@
 
 The simulator renders with the true tower poses; a real lab localizes with poses from its
 ground-tag calibration, which are off by a few centimetres and about a degree even with
-several floor tags (watchtowers.md: multi-tag anchoring is what makes cm accuracy possible;
+several floor tags (docs/watchtowers.md: multi-tag anchoring is what makes cm accuracy possible;
 a single tag is off by 2-12 cm and 4-12 deg). Localizing simulated detections with the exact
 render poses would make sub-millimetre accuracy look achievable.
 """

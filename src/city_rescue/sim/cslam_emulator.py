@@ -1,7 +1,7 @@
 """Emulated cslam graph optimiser: what `/cslam_markers` carried in a 2019 autolab.
 
 cslam anchored every watchtower by ground tags, which left each tower pose a few cm
-and degrees off (watchtowers.md: 2 to 12 cm, 4 to 12 deg with one anchor tag), and
+and degrees off (docs/watchtowers.md: 2 to 12 cm, 4 to 12 deg with one anchor tag), and
 it optimised the graph once every 5 s with a result 2 to 4 s old when it came out.
 This module reproduces exactly that from the ground truth: tower poses perturbed
 once per run, bot poses sampled every `refresh_s`, published `lag` seconds later

@@ -1,4 +1,4 @@
-"""The simulated lane controller: the PI law of interfaces.md section 6.
+"""The simulated lane controller: the PI law of docs/interfaces.md section 6.
 
 omega = k_d * d + k_theta * phi + k_Id * integral(d), v = v_bar, with the
 LanePose convention (d > 0 left of the lane centre, phi > 0 rotated CCW from

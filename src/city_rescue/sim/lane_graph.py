@@ -1,4 +1,4 @@
-"""Lane graph of a gd1 map, built from the tile rules of maps.md alone.
+"""Lane graph of a gd1 map, built from the tile rules of docs/maps.md alone.
 
 The simulator judges where the lanes are independently of the rescue's own city
 map module, so a geometry bug there cannot hide itself. Every drivable tile has
@@ -18,7 +18,7 @@ from city_rescue.common.angles import wrap_angle
 DRIVABLE_KINDS = ("straight", "curve_left", "curve_right", "3way_left", "3way_right", "4way")
 INTERSECTION_KINDS = ("3way_left", "3way_right", "4way")
 HEADING_OF_LETTER = {"E": 0, "N": 90, "W": 180, "S": 270}
-PHYSICAL_LANE_OFFSET = 0.165  # m from the road edge to the lane centre (markings of interfaces.md)
+PHYSICAL_LANE_OFFSET = 0.165  # m from the road edge to the lane centre (markings of docs/interfaces.md)
 
 
 

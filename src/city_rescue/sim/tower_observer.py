@@ -1,7 +1,7 @@
 """Simulated watchtower detections of the bots' roof tags (the fast localization path).
 
 What a real autolab delivers, generated from the ground truth so that localization
-sees realistic errors (watchtowers.md, "An honest synthetic lab"): each tower takes
+sees realistic errors (docs/watchtowers.md, "An honest synthetic lab"): each tower takes
 frames at its own rate (15 to 20 Hz); for every bot tag in view the four corners are
 projected through the distorted camera, get pixel noise (0.2 px at the image centre
 growing to 0.5 px in the corners), are undistorted again and solved with

@@ -549,7 +549,7 @@ def main():
         "p95 %.1f ms; wall median %.1f ms, p95 %.1f ms, max %.1f ms over %d frames (wall "
         "includes waiting for a core: load average %.1f at the start, %.1f at the end, on "
         "%d cores). Transport and the lab's camera/network latency (0.15-0.25 s, "
-        "watchtowers.md) are not included." % (
+        "docs/watchtowers.md) are not included." % (
             np.median(cpu), np.percentile(cpu, 95), np.median(lat), np.percentile(lat, 95),
             lat.max(), len(lat), load_before, os.getloadavg()[0], os.cpu_count())
         if len(lat) else "No frame had a bot in view.",

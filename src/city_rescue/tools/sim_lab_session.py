@@ -801,7 +801,8 @@ def main():
     demo.add_argument("--map", default=DEFAULT_MAP, help="gd1 map YAML (default: the AMoD lab)")
     demo.add_argument("--bots", default="4", help="number of bots, or a list like '2,5,7' (default 4)")
     demo.add_argument("--duration", type=float, default=300.0, help="sim seconds at most (default 300)")
-    demo.add_argument("--seed", type=int, default=1)
+    demo.add_argument("--seed", type=int, default=1,
+                      help="seed of the simulator, tower noise, cslam errors and fault script (default 1)")
     demo.add_argument("--rviz", action="store_true", help="open rviz on the lab")
     demo.add_argument("--rtf", type=float, default=1.0, help="real-time factor; 0: as fast as possible")
     cameras_help = ("detect the tags in rendered watchtower images (watchtower_sim + apriltag_processor, "
@@ -816,8 +817,10 @@ def main():
     mode_help = "rescue agents' loop: faithful_2019 or closed_loop (default: config/rescue_agent.yaml)"
     demo.add_argument("--mode", default="", choices=("",) + MODES, help=mode_help)
     scenarios = sub.add_parser("scenarios", help="seeded scenarios, headless, faster than real time")
-    scenarios.add_argument("--config", default=DEFAULT_SCENARIOS)
-    scenarios.add_argument("--out", default=os.path.join(REPO, "reports", "scenarios.json"))
+    scenarios.add_argument("--config", default=DEFAULT_SCENARIOS,
+                           help="scenario file (default config/scenarios/default.yaml)")
+    scenarios.add_argument("--out", default=os.path.join(REPO, "reports", "scenarios.json"),
+                           help="JSON report to write (default reports/scenarios.json)")
     scenarios.add_argument("--only", default="", help="only runs whose name contains this")
     scenarios.add_argument("--repeat", type=int,
                            help="seeds per run (1 or more), overriding the file's `repeat` (seed, seed+1, ...)")
