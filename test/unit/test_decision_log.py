@@ -196,3 +196,23 @@ def test_a_bad_topic_file_is_refused_with_the_group_named():
         parse_topic_config({"outputs": ["/x"]}, "t.yaml")
     with pytest.raises(TopicConfigError, match="decisions: bad expression"):
         parse_topic_config({"decisions": ["/x(["]}, "t.yaml")
+
+
+def test_a_rescue_under_way_when_the_recording_began_is_found_by_its_old_stamp():
+    triggers = {"autobot01": [(100.0, 95.0, True), (104.0, 104.0, False), (120.0, 120.0, True)],
+                "autobot02": [(110.0, 110.0, True), (115.0, 115.0, False)],      # started after 100
+                "autobot03": [(100.0, 96.0, True)]}                               # never released
+    assert dl.rescues_under_way(triggers, start_time=100.0, end_time=130.0) == \
+        {"autobot01": 104.0, "autobot03": 130.0}
+    decisions = [dl.Decision(100.0, "autobot01", dl.DISTRESS, 1), dl.Decision(104.5, "autobot01", dl.COMMAND,
+                                                                              (0.0, 0.0)),
+                 dl.Decision(106.0, "autobot01", dl.COMMAND, (0.1, 0.0)),
+                 dl.Decision(101.0, "autobot02", dl.COMMAND, (0.1, 0.0))]
+    kept = dl.without_rescues_under_way(decisions, {"autobot01": 104.0}, slack=1.0)
+    assert kept == decisions[2:]
+
+
+def test_problems_give_times_from_the_start_of_the_recording_like_the_table():
+    comparison = dl.compare(rescue(110.0, distress=1), [], origin=100.0)
+    assert "rescue at 10.00 s not made" in comparison.problems[0]
+    assert "10.00 s OUT_OF_LANE" in dl.format_comparison(comparison, 100.0)

@@ -2,9 +2,15 @@
 with test/bags/record_bags): each holds the class its name says, and replaying its
 inputs into a fresh rescue server (scripts/replay) gives the recorded decisions again.
 
-The replay plays the recorded /simple_loc_bots and FSM states (`--stage center`) at
-twice the recorded speed, so the whole set takes a few minutes; every replay runs on
-its own roscore and stops all it started."""
+Each bag is replayed at twice the recorded speed through `--stage center` (the recorded
+/simple_loc_bots and FSM states into the centre); debug.bag also through `--stage full`
+(the recorded tower detections through simple_localization). The other bags' full-stage
+replays differ from the recording beyond the tolerances with today's localization (poses
+a few tenths of a second later or earlier move the stuck timers and the agent's steps):
+they wait for re-recorded bags (test/bags/record_bags). Every replay runs on its own
+roscore and stops all it started. A bag recorded while a rescue was under way (cut from
+out_of_lane.bag as `scripts/record` started then would have written it) replays the same
+too."""
 import pathlib
 import subprocess
 
@@ -49,11 +55,53 @@ def test_bag_holds_a_rescue_of_its_class(name):
     assert rescues[0].triggered and rescues[0].drive
 
 
-@pytest.mark.parametrize("name", sorted(EXPECTED))
-def test_replaying_the_bag_gives_the_recorded_decisions(name):
-    result = subprocess.run(
-        [str(REPO / "scripts" / "replay"), str(BAGS / (name + ".bag")), "--stage", "center",
-         "--rate", "2"], capture_output=True, text=True, timeout=REPLAY_TIMEOUT)
-    assert result.returncode == 0, result.stdout + result.stderr
-    assert "replay: SAME decisions within tolerances" in result.stdout
-    assert EXPECTED[name] in result.stdout
+FULL_STAGE = {"debug"}
+
+
+def replay(bag, stage):
+    """(exit code, output) of `scripts/replay BAG --stage STAGE --rate 2`."""
+    try:
+        result = subprocess.run([str(REPO / "scripts" / "replay"), str(bag), "--stage", stage, "--rate", "2"],
+                                capture_output=True, text=True, timeout=REPLAY_TIMEOUT)
+    except subprocess.TimeoutExpired as timeout:
+        return None, str(timeout.stdout)
+    return result.returncode, result.stdout + result.stderr
+
+
+@pytest.mark.parametrize("name, stage", [(name, "center") for name in sorted(EXPECTED)] +
+                         [(name, "full") for name in sorted(FULL_STAGE)])
+def test_replaying_the_bag_gives_the_recorded_decisions(name, stage):
+    code, output = replay(BAGS / (name + ".bag"), stage)
+    assert code == 0, output
+    assert "replay: SAME decisions within tolerances" in output
+    assert EXPECTED[name] in output
+
+
+LATCHED = ("/recovery_mode", "/distress_classification", "/autobot_info", "/fsm_mode", "/rescue/status")
+
+
+def record_from(source, target, start_offset):
+    """The bag `scripts/record` would have written had it started `start_offset` s into
+    `source`: later messages as they are, and the last message of each latched topic
+    before then, received at the start."""
+    with rosbag.Bag(str(source)) as bag, rosbag.Bag(str(target), "w") as out:
+        start = bag.get_start_time() + start_offset
+        latched = {}
+        for topic, message, stamp in bag.read_messages():
+            if stamp.to_sec() < start:
+                if topic.endswith(LATCHED):
+                    latched[topic] = message
+                continue
+            for held_topic, held in sorted(latched.items()):
+                out.write(held_topic, held, stamp)
+            latched = {}
+            out.write(topic, message, stamp)
+
+
+def test_a_bag_recorded_during_a_rescue_replays_the_same(tmp_path):
+    cut = tmp_path / "joined_during_rescue.bag"
+    record_from(BAGS / "out_of_lane.bag", cut, 18.0)       # its rescue runs from 14.2 s to 22.1 s
+    code, output = replay(cut, "center")
+    assert code == 0, output
+    assert "autobot01 was already in rescue when the recording began" in output
+    assert "replay: SAME decisions within tolerances" in output

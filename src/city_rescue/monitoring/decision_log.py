@@ -163,6 +163,33 @@ def rescues(decisions, veh):
     return result, before
 
 
+LATCHED_SLACK = 0.5  # s: a latched message stamped this much before the recording began is old
+
+
+def rescues_under_way(first_triggers, start_time, end_time):
+    """{veh: time its rescue is over} for the rescues already under way when the recording
+    began: the recorder got their latched recovery_mode True at its start although the
+    centre published it earlier (its stamp says when), and no decision of that rescue
+    before the recording can be compared.
+
+    first_triggers: {veh: [(bag time, header stamp, value), ...]} of /<veh>/recovery_mode in
+    time order; a rescue is over at its first recovery_mode False (or the end)."""
+    under_way = {}
+    for veh, messages in first_triggers.items():
+        if not messages:
+            continue
+        _, stamp, value = messages[0]
+        if value and stamp < start_time - LATCHED_SLACK:
+            under_way[veh] = next((t for t, _, v in messages[1:] if not v), end_time)
+    return under_way
+
+
+def without_rescues_under_way(decisions, under_way, slack):
+    """The decisions, less those of each bot in `under_way` up to its end plus `slack` s
+    (applied alike to the recorded and the replayed side)."""
+    return [d for d in decisions if not (d.veh in under_way and d.time <= under_way[d.veh] + slack)]
+
+
 def is_stop(command):
     return command == (0.0, 0.0)
 
@@ -178,8 +205,9 @@ class Comparison:
         return not self.problems
 
 
-def compare(recorded, replayed, tolerances=Tolerances()):
-    """Compare two decision lists; see the module docstring for the rules."""
+def compare(recorded, replayed, tolerances=Tolerances(), origin=0.0):
+    """Compare two decision lists; see the module docstring for the rules. Times in the
+    problems are given from `origin` (the start of the recording), as in the table."""
     result = Comparison()
     for veh in sorted({d.veh for d in recorded} | {d.veh for d in replayed}):
         mine, mine_before = rescues(recorded, veh)
@@ -192,23 +220,23 @@ def compare(recorded, replayed, tolerances=Tolerances()):
                 result.rows.append((veh, rescue, None, "MISSING in replay"))
                 result.problems.append("%s: %s rescue at %.2f s not made by the replayed server "
                                        "within %.1f s" % (veh, DISTRESS_NAMES.get(rescue.distress),
-                                                         rescue.start, tolerances.event_time))
+                                                         rescue.start - origin, tolerances.event_time))
                 continue
             match = min(near, key=lambda r: abs(r.start - rescue.start))
             unmatched.remove(match)
-            problems = _compare_rescue(rescue, match, tolerances)
+            problems = _compare_rescue(rescue, match, tolerances, origin)
             result.rows.append((veh, rescue, match, "ok" if not problems else "DIFFERENT"))
             result.problems += problems
         for extra in unmatched:
             result.rows.append((veh, None, extra, "EXTRA in replay"))
             result.problems.append("%s: replayed server started a %s rescue at %.2f s, not in the "
                                    "recording" % (veh, DISTRESS_NAMES.get(extra.distress),
-                                                  extra.start))
+                                                  extra.start - origin))
     return result
 
 
-def _compare_rescue(mine, theirs, tol):
-    where = "%s rescue at %.2f s" % (mine.veh, mine.start)
+def _compare_rescue(mine, theirs, tol, origin):
+    where = "%s rescue at %.2f s" % (mine.veh, mine.start - origin)
     problems = []
     if mine.distress != theirs.distress:
         problems.append("%s: class %s recorded, %s replayed" % (

@@ -38,8 +38,12 @@ from city_rescue.common.naming import bot_number, veh_name
 from city_rescue.monitoring.record_topics import STAGES, TopicConfigError, load_topic_config
 
 START_TIMEOUT = 180.0     # wall s for the roscore and the server to come up (a loaded machine is slow)
+PLAY_DELAY = 1.0          # wall s rosbag play waits after advertising, for subscribers to connect
+PROGRESS_PERIOD = 10.0    # wall s between two progress lines of a long stretch
 SETTLE_TIME = 2.0         # wall s after the play for the last decisions to arrive
-SEEN_TIMEOUT = 5.0        # wall s after a warm-up step for the centre to see the bots
+SEEN_TIMEOUT = 5.0        # wall s after a warm-up step for the centre to see the bots and
+                          # start their agents (it does so on its own sim-time loop, so only
+                          # while the bag plays: a step more is played while they are missing)
 TRIGGER_PARAM = "/rescue/rescue_agents/rescue_agent_%d/trigger_rescue"
 
 
@@ -85,6 +89,7 @@ class Recording:
             self.monitored = monitored or _monitored_bots(bag)
             self.bots = _bots_of(self.monitored, self.topics)
             self.first_poses = _first_poses(bag, self.bots)
+            self.under_way = decision_log.rescues_under_way(_triggers(bag), self.start, bag.get_end_time())
         self.inputs = topics.select(self.topics, STAGES[stage])
         self.decisions = read_decisions(path)
 
@@ -122,6 +127,17 @@ def _bots_of(monitored, topics):
     if monitored != "all":
         return set(yaml.safe_load(monitored))
     return {bot_number(t.split("/")[1]) for t in topics} - {None}
+
+
+def _triggers(bag):
+    """{veh: [(bag time, header stamp, value)]} of every /<veh>/recovery_mode."""
+    found = {}
+    topics = [t for t in bag.get_type_and_topic_info().topics
+              if decision_log.topic_kind(t) and decision_log.topic_kind(t)[1] == decision_log.RECOVERY_MODE]
+    for topic, message, stamp in bag.read_messages(topics=topics):
+        found.setdefault(decision_log.topic_kind(topic)[0], []).append(
+            (stamp.to_sec(), message.header.stamp.to_sec(), bool(message.data)))
+    return found
 
 
 def _first_poses(bag, bots):
@@ -196,17 +212,24 @@ def agents_ready(uri, bots):
                for bot in bots)
 
 
-def play_segment(stack, bag, segment, rate, timeout):
+def play_segment(stack, bag, segment, rate, timeout, length=None):
     """rosbag play --clock of one stretch of the bag, to its end."""
     window = ["-s", str(segment.start)]
     if segment.end is not None:
         window += ["-u", str(segment.end - segment.start)]
     player = stack.start("play_%.1f" % segment.start, ["rosbag", "play", bag, "--clock", "-q",
-                                                         "-d", "1", "-r", str(rate)] + window)
-    try:
-        player.wait(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        raise RuntimeError("rosbag play did not finish")
+                                                         "-d", str(PLAY_DELAY), "-r", str(rate)] + window)
+    started = time.monotonic()
+    deadline = started + timeout
+    while player.poll() is None:
+        if time.monotonic() > deadline:
+            raise RuntimeError("rosbag play did not finish")
+        try:
+            player.wait(timeout=PROGRESS_PERIOD)
+        except subprocess.TimeoutExpired:
+            position = segment.start + max(0.0, time.monotonic() - started - PLAY_DELAY) * rate
+            if length is not None:
+                print("replay: at about %.0f of %.1f s" % (min(position, length), length), flush=True)
     if player.returncode != 0:
         raise RuntimeError("rosbag play failed")
 
@@ -242,17 +265,23 @@ def run_replay(args, recording, map_path, topics, work):
                    "the recorder", [("recorder", recorder)])
         timeout = (played_end - played_start) / args.rate + START_TIMEOUT
         warmed = None
+        length = played_end - played_start
         for segment in recording.warmup_plan(played_start):
             play_segment(stack, played_bag, segment, args.rate, timeout)
             try:
-                wait_until(lambda: centre_saw(uri, recording.bots), SEEN_TIMEOUT, "the bots")
+                wait_until(lambda: centre_saw(uri, recording.bots) and agents_ready(uri, recording.bots),
+                           SEEN_TIMEOUT, "the bots")
             except RuntimeError:
                 continue
             warmed = segment.end
             break
         if warmed is None:
-            raise RuntimeError("the centre did not see the bots %s in the first %.1f s of the bag"
-                               % (sorted(recording.bots), segment.end))
+            seen = centre_saw(uri, recording.bots)
+            raise RuntimeError("the centre did not %s the bots %s in the first %.1f s of the bag"
+                               % ("start a rescue agent for" if seen else "see", sorted(recording.bots),
+                                  segment.end))
+        print("replay: warm-up done: the centre sees %s and runs their agents after %.1f of %.1f s"
+              % (", ".join(veh_name(b) for b in sorted(recording.bots)), warmed, length), flush=True)
         for segment in recording.rest_plan(played_start, warmed):
             if segment.wait_for_agents:
                 wait_until(lambda: agents_ready(uri, recording.bots), START_TIMEOUT,
@@ -260,7 +289,10 @@ def run_replay(args, recording, map_path, topics, work):
                            [("server", server)])
             for bot in segment.triggers:
                 master.setParam(TRIGGER_PARAM % bot, True)
-            play_segment(stack, played_bag, segment, args.rate, timeout)
+            play_segment(stack, played_bag, segment, args.rate, timeout, length)
+            print("replay: played %.1f of %.1f s%s" % (length if segment.end is None else segment.end, length,
+                                                        "".join(" (manual trigger of %s)" % veh_name(b)
+                                                                for b in segment.triggers)), flush=True)
         time.sleep(SETTLE_TIME)
         stack.stop(recorder)
     finally:
@@ -276,13 +308,14 @@ def _raise_interrupt(_signum, _frame):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("bag")
+    parser.add_argument("bag", help="bag recorded with scripts/record (or rosbag record)")
     parser.add_argument("--stage", choices=sorted(STAGES), default="full",
                         help="full: tower detections through simple_localization; "
                              "center: the recorded /simple_loc_bots into the centre")
     parser.add_argument("--map", help="city map of the lab (default: the AMoD lab)")
     parser.add_argument("--monitored", help="override the monitored bots (all, or '[1, 5]')")
-    parser.add_argument("--localization-mode", default="full_chain", choices=["full_chain", "legacy"])
+    parser.add_argument("--localization-mode", default="full_chain", choices=["full_chain", "legacy"],
+                        help="simple_localization mode of the full stage (default full_chain)")
     parser.add_argument("--rate", type=float, default=1.0, help="rosbag play rate")
     parser.add_argument("--topics", help="topic file (default: config/record_topics.yaml)")
     parser.add_argument("--tolerances", help="tolerance file (default: config/replay_tolerances.yaml)")
@@ -319,6 +352,17 @@ def main():
         return 130
     if not args.keep:
         shutil.rmtree(work, ignore_errors=True)
-    comparison = decision_log.compare(recording.decisions, replayed, tolerances)
+    recorded = recording.decisions
+    if recording.under_way:
+        # A rescue the recording caught half-way cannot be replayed: the fresh server never
+        # saw its start. Both sides are compared from its end on.
+        for veh, end in sorted(recording.under_way.items()):
+            print("replay: %s was already in rescue when the recording began; its decisions up to "
+                  "%.2f s (the end of that rescue) are not compared" % (veh, end - recording.start))
+        recorded = decision_log.without_rescues_under_way(recorded, recording.under_way,
+                                                          tolerances.event_time)
+        replayed = decision_log.without_rescues_under_way(replayed, recording.under_way,
+                                                          tolerances.event_time)
+    comparison = decision_log.compare(recorded, replayed, tolerances, origin=recording.start)
     print(decision_log.format_comparison(comparison, recording.start))
     return 0 if comparison.same else 1
