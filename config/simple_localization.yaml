@@ -43,13 +43,33 @@ ray_plane_max_shift: 0.30   # m: an intersection farther than this from PnP's fa
 
 # Quality checks (full chain).
 max_height_error: 0.10      # m: footprint this far off the floor = wrong tower pose / mount
-max_tilt_deg: 45.0          # tag normal this far from vertical = wrong tag frame convention
+max_tilt_deg: 45.0          # upright false only: tag poses tilted more are dropped (upright
+                            # bots resolve AprilTag's two-pose ambiguity with the level tag)
 
 # Weights: sigma^2 = (sigma_at_1m * distance)^2 + pose_error_gain * pose_error.
 sigma_at_1m: 0.01
 pose_error_gain: 10.0
 planar_tower_sigma_factor: 3.0   # towers known only by a yaw-only cslam marker
 
+# Per-bot state estimator between the tower estimates and the outputs. kalman: a
+# constant-velocity Kalman filter per bot that takes every tower's estimate at its image
+# stamp, however late and in whatever order it arrives (a late one is inserted and the
+# filter replayed), outputs in stamp order, at most one per output_period, plus
+# /<veh>/simple_loc/velocity. fusion: the windowed fusion (an estimate older than the
+# bot's last output gives no output).
+estimator: kalman           # kalman | fusion
+kalman:
+  acceleration_sigma: 0.2       # m/s^2: process noise (white acceleration)
+  yaw_acceleration_sigma: 6.0   # rad/s^2
+  initial_speed_sigma: 0.3      # m/s: velocity uncertainty of a new track
+  initial_yaw_rate_sigma: 2.0   # rad/s
+  history: 0.6              # s of image time kept for late estimates (towers deliver 0.15-0.25 s late)
+  gate_sigma: 5.0           # an estimate beyond this many sigmas ...
+  gate_distance: 0.08       # ... and this far (m) from the prediction is an outlier
+  gate_heading_deg: 45.0
+  reset_after_outliers: 8   # outliers in a row restart the track (a bot carried elsewhere)
+  reset_gap: 1.0            # s without a used estimate restart the track
+  output_period: 0.05       # s of image time at least between two outputs of a bot
 fusion:
   window: 0.06              # s: frames of different towers this close in image time are fused
   outlier_distance: 0.10    # m

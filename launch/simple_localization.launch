@@ -15,6 +15,8 @@
   <arg name="watchtowers_path" value="$(eval arg('watchtowers') if not arg('watchtowers') or arg('watchtowers').startswith('/') else optenv('PWD', '.') + '/' + arg('watchtowers'))"/>
   <arg name="tag_mapping_path" value="$(eval arg('tag_mapping') if not arg('tag_mapping') or arg('tag_mapping').startswith('/') else optenv('PWD', '.') + '/' + arg('tag_mapping'))"/>
   <arg name="offsets_path" value="$(eval arg('offsets_file') if not arg('offsets_file') or arg('offsets_file').startswith('/') else optenv('PWD', '.') + '/' + arg('offsets_file'))"/>
+  <arg name="estimator" default="kalman"
+       doc="kalman (per-bot filter, out-of-order detections) | fusion (one output per detection)"/>
 
   <group ns="simple_localization">
     <node pkg="city_rescue" type="simple_localization_node" name="loc_node" output="screen"
@@ -24,6 +26,7 @@
       <param name="watchtowers_file" value="$(arg watchtowers_path)"/>
       <param name="tag_mapping_file" value="$(arg tag_mapping_path)"/>
       <param name="offsets_file" value="$(arg offsets_path)"/>
+      <param name="estimator" value="$(arg estimator)"/>
     </node>
   </group>
 </launch>

@@ -1,6 +1,7 @@
 """Every distress class is reached from a constructed pose history (report §III-D)."""
 import os
 
+import numpy as np
 import pytest
 
 from city_rescue.common.angles import heading_difference_deg
@@ -132,3 +133,77 @@ LAB_MAP_FILE = os.path.join(os.path.dirname(__file__), "..", "..", "maps", "ethz
 def test_classes_on_the_lab_map(pose, fsm_state, still_for, expected):
     lab = CityMap.load(LAB_MAP_FILE)
     assert classify(history_at(pose), fsm_state, still_for, lab, PARAMS) == expected
+
+
+# ---------------------------------------------------------------- stuck rule "motion"
+
+MOTION = DistressParams()          # stuck_rule motion is the default
+RULE_2019 = DistressParams(stuck_rule="2019")
+
+
+def longest_still(params, poses):
+    """Largest now - last_moved over a pose stream [(t, x, y)]: what the stuck timer sees."""
+    history = PoseHistory.for_params(params)
+    longest = 0.0
+    for t, x, y in poses:
+        history.add(x, y, 90.0, t)
+        longest = max(longest, t - history.last_moved)
+    return longest
+
+
+def noisy(stamps, positions, sigma=0.01, seed=3):
+    rng = np.random.default_rng(seed)
+    return [(t, x + rng.normal(0.0, sigma), y + rng.normal(0.0, sigma))
+            for t, (x, y) in zip(stamps, positions)]
+
+
+def slow_drive(speed, duration=300.0, rate=15.0):
+    stamps = np.arange(0.0, duration, 1.0 / rate)
+    return noisy(stamps, [(0.0, speed * t) for t in stamps])
+
+
+def stop_and_go(stop=8.0, go=4.0, speed=0.07, duration=300.0, rate=15.0):
+    """Stands `stop` s, crawls `go` s at `speed`, again and again (the real lab log's bot)."""
+    stamps = np.arange(0.0, duration, 1.0 / rate)
+    period = stop + go
+    travelled = [speed * ((t // period) * go + max(0.0, (t % period) - stop)) for t in stamps]
+    return noisy(stamps, [(0.0, y) for y in travelled])
+
+
+@pytest.mark.parametrize("speed", [0.05, 0.06, 0.07])
+def test_motion_rule_never_times_out_a_slow_bot(speed):
+    assert longest_still(MOTION, slow_drive(speed)) < MOTION.stuck_time / 2
+
+
+def test_motion_rule_never_times_out_a_stop_and_go_bot():
+    assert longest_still(MOTION, stop_and_go()) < MOTION.stuck_time
+
+
+def test_2019_rule_times_out_the_same_bots():
+    """The false rescue of the real lab log, kept for the faithful mode."""
+    assert longest_still(RULE_2019, slow_drive(0.045)) > RULE_2019.stuck_time
+    assert longest_still(RULE_2019, stop_and_go()) > RULE_2019.stuck_time
+
+
+def test_motion_rule_times_out_a_still_bot_despite_noise():
+    stamps = np.arange(0.0, 12.0, 1.0 / 15.0)
+    history = PoseHistory.for_params(MOTION)
+    for t, x, y in noisy(stamps, [IN_LANE[:2]] * len(stamps), sigma=0.015):
+        history.add(x, y, 90.0, t)
+    assert history.last_moved < 0.5
+    assert classify(history, "LANE_FOLLOWING", 11.0, MAP, MOTION) == distress.STUCK_GENERAL
+
+
+def test_stuck_rule_is_checked():
+    assert DistressParams.from_dict({"stuck_rule": "2019"}).stuck_rule == "2019"
+    with pytest.raises(ValueError, match="stuck_rule"):
+        DistressParams.from_dict({"stuck_rule": "fast"})
+
+
+def test_motion_rule_does_not_count_pose_delay_as_standstill():
+    """A loaded localization delivers poses 2 s late: a bot that stood 9 s is not stuck."""
+    history = PoseHistory.for_params(MOTION)
+    for k in range(0, 91):
+        history.add(IN_LANE[0], IN_LANE[1], 90.0, 0.1 * k, 0.1 * k + 2.0)
+    assert classify(history, "LANE_FOLLOWING", 11.0, MAP, MOTION) == distress.NORMAL_OPERATION
+    assert classify(history, "LANE_FOLLOWING", 11.0, MAP, RULE_2019) == distress.STUCK_GENERAL

@@ -7,12 +7,12 @@ import pytest
 
 from city_rescue.common.angles import wrap_angle
 from city_rescue.localization.bot_pose import (
-    APRILTAG_ROS_TO_LIBRARY, TagMount, camera_from_tag_for, full_chain_pose, legacy_pose)
+    APRILTAG_ROS_TO_LIBRARY, MOUNTS, TagMount, camera_from_tag_for, full_chain_pose, legacy_pose)
 from city_rescue.localization.localizer import InputRejected, Localizer, LocalizerParams
 from city_rescue.localization.offset_calibration import Offset, OffsetStore
 from city_rescue.common.pose_math import (
     make_transform, matrix_to_quaternion, rot_x, transform_from_translation_quaternion)
-from city_rescue.localization.tag_mapping import TagMapping
+from city_rescue.localization.tag_mapping import TagMapping, Vehicle
 from city_rescue.common.watchtowers import Watchtower
 
 NOW = 1700000000.25
@@ -208,6 +208,42 @@ def test_mapping_file_overrides_the_convention():
     assert loc.process("watchtower101", 7, NOW, t, q, 0.0, NOW).fused.bot == 3
     with pytest.raises(InputRejected):
         loc.process("watchtower101", 425, NOW, t, q, 0.0, NOW)
+
+
+def test_each_vehicle_gets_its_models_tag_mount():
+    """A DB21's tag is 8.4 cm behind the wheel axis: with the model in the database the
+    footprint is right, with the default mount it would be 8.4 cm off."""
+    t, q = detection(TOWER, 1.0, 1.0, 0.7, MOUNTS["DB21"])
+    loc = Localizer(tag_mapping=TagMapping({401: Vehicle("bwstod", 2, "DB21")}, "test"))
+    loc.set_tower_pose("watchtower101", "config", TOWER.map_from_camera)
+    fused = loc.process("watchtower101", 401, NOW, t, q, 0.0, NOW).fused
+    assert fused.bot == 2
+    assert (fused.x, fused.y, fused.heading) == pytest.approx((1.0, 1.0, 0.7), abs=1e-6)
+    plain = localizer().process("watchtower101", 401, NOW, t, q, 0.0, NOW).fused
+    assert math.hypot(plain.x - 1.0, plain.y - 1.0) > 0.08
+
+
+def test_a_flipped_tag_pose_gives_the_same_footprint():
+    """IPPE's other solution of a roof tag seen obliquely: the normal mirrored about the
+    line of sight (the tag turned 180 deg about that line and flipped over keeps its image
+    to first order). Upright bots take the heading from the image-plane axes: unchanged."""
+    camera_from_tag = camera_from_tag_for(TOWER.map_from_camera, 1.3, 1.4, 0.5)
+    sight = camera_from_tag[:3, 3] / np.linalg.norm(camera_from_tag[:3, 3])
+    normal = camera_from_tag[:3, 2]
+    mirrored = 2.0 * (normal @ sight) * sight - normal
+    axis = np.cross(normal, mirrored)
+    angle = math.asin(min(1.0, np.linalg.norm(axis)))
+    if normal @ mirrored < 0:
+        angle = math.pi - angle
+    axis = axis / np.linalg.norm(axis)
+    skew = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    turn = np.eye(3) + math.sin(angle) * skew + (1 - math.cos(angle)) * skew @ skew
+    flipped = camera_from_tag.copy()
+    flipped[:3, :3] = turn @ camera_from_tag[:3, :3]
+    pose = full_chain_pose(TOWER.map_from_camera, flipped, TagMount(), upright=True)
+    assert pose.tilt > math.radians(20.0)
+    assert (pose.x, pose.y) == pytest.approx((1.3, 1.4), abs=0.003)
+    assert abs(wrap_angle(pose.heading - 0.5)) < math.radians(3.0)
 
 
 def test_offset_measurement_feeds_only_the_measured_tower_and_bot():

@@ -2,11 +2,15 @@
 
 Full chain: T_map_base = T_map_cam * T_cam_tag * T_tag_base, with T_tag_base from the
 tag's mount on the bot (height 0.13 m, tag z pointing down, tag x to the bot's right by
-default). With `upright` (default) the bot is taken to stand on the floor: the heading
-comes from the chain's rotation, the position is the tag's map position minus the mount
-offset turned by that heading. That equals the plain chain for a level tag and stays
-right when AprilTag flips a roof tag's tilt, which would otherwise move the footprint
-by 0.13 m * sin(tilt).
+default). With `upright` (default) the bot is taken to stand on the floor: the roof tag
+is level and faces up, so its orientation is one yaw. That yaw is taken from the tag's
+axes as the image shows them (the measured axes projected onto the plane normal to the
+line of sight: level_tag_rotation); the position is the tag's map position minus the
+mount offset turned by the heading. That equals the plain chain for a level tag and
+stays right when AprilTag's IPPE returns the other of the two poses a small tag allows
+(the normal mirrored about the line of sight, up to 2x the viewing angle from
+vertical): both poses show the same image, hence the same projected axes. Without
+`upright` such a flip moves the footprint by 0.13 m * sin(tilt) and turns the heading.
 
 Tag position `ray_plane` (upright only): PnP's depth is its weakest output (a small far
 tag's scale is a few pixels), while the direction from the camera to the tag centre is
@@ -57,6 +61,16 @@ class TagMount:
         return invert_transform(self.base_from_tag)
 
 
+# Roof tag mounts of the Duckietown models, footprint = the wheel axis centre on the floor:
+# the tag_mount joints of duckietown/dt-duckiebot-interface,
+# packages/duckiebot_interface/urdf/duckiebot.urdf.xacro (DB1X: top plate + (0.008, 0,
+# 0.051), plates at 0.042 + 0.003 + 0.034; DB21X: interaction plate + (-0.084, 0, 0),
+# plates at 0.042 + 0.003 + 0.031 + 0.044; both rpy (pi, 0, -pi/2), TagMount's default).
+_DB1X = TagMount(x=0.008, height=0.130)
+_DB21X = TagMount(x=-0.084, height=0.120)
+MOUNTS = {"DB18": _DB1X, "DB19": _DB1X, "DB21": _DB21X, "DB21M": _DB21X, "DB21J": _DB21X}
+
+
 @dataclass(frozen=True)
 class RayPlaneGuard:
     """When a ray-plane intersection is trusted; otherwise the PnP position is kept."""
@@ -98,6 +112,29 @@ def ray_plane_tag_position(map_from_camera, camera_from_tag, height, guard=RayPl
     return point
 
 
+def level_tag_rotation(map_from_camera, camera_from_tag):
+    """R_map_tag of the level, face-down-z tag that the camera sees like the measured one.
+
+    u, w: the measured tag x and y axes (map frame) without their component along the
+    line of sight d. The level tag Rz(phi) Rx(180 deg) has axes x = (cos, sin, 0),
+    y = (sin, -cos, 0); phi maximises u.x + w.y, which is exact for a level tag (the
+    derivative vanishes at the true phi) and the same for both IPPE solutions.
+    """
+    rotation = map_from_camera[:3, :3] @ camera_from_tag[:3, :3]
+    sight = map_from_camera[:3, :3] @ camera_from_tag[:3, 3]
+    sight = sight / np.linalg.norm(sight)
+    u = rotation[:, 0] - (rotation[:, 0] @ sight) * sight
+    w = rotation[:, 1] - (rotation[:, 1] @ sight) * sight
+    phi = math.atan2(u[1] + w[0], u[0] - w[1])
+    return rot_z(phi) @ np.diag([1.0, -1.0, -1.0])
+
+
+def faces_camera(map_from_camera, camera_from_tag):
+    """Whether the tag's front (-z, library frame) faces the camera: false for a tag frame
+    of the other convention (apriltag_ros), whatever IPPE chose."""
+    return float(camera_from_tag[:3, 2] @ camera_from_tag[:3, 3]) > 0.0
+
+
 def full_chain_pose(map_from_camera, camera_from_tag, mount, upright=True, ray_plane=None):
     """Bot footprint pose from the tower's 6-DoF pose and one tag detection.
 
@@ -113,6 +150,8 @@ def full_chain_pose(map_from_camera, camera_from_tag, mount, upright=True, ray_p
     if not upright:
         x, y, z = map_from_base[:3, 3]
         return FloorPose(float(x), float(y), heading, float(z), tilt)
+    heading = yaw_of(level_tag_rotation(map_from_camera, camera_from_tag)
+                     @ mount.tag_from_base[:3, :3])
     offset = rot_z(heading) @ np.array([mount.x, mount.y, mount.height])
     z = map_from_tag[2, 3] - offset[2]
     tag_position = None

@@ -6,9 +6,10 @@ duplicate check (a lab, or our apriltag_processor, may publish one image's detec
 both as AprilTagExtended and in the tower's AprilTagDetectionArray: the copy must not
 cost CPU twice nor weigh twice in the fusion), the bot's floor pose by the full chain
 (tag position from the ray-plane intersection or PnP) or the 2019 recipe (bot_pose),
-a plausibility check (a roof tag tilted far from level is an AprilTag orientation flip
-or a wrong convention), the tower's offset if it was calibrated, then fusion with the
-other towers (fusion). Tower poses come from several sources, best first: TF, the
+plausibility checks (a tag seen from its back is a wrong tag frame convention; upright
+bots resolve AprilTag's pose ambiguity with the level roof tag, bot_pose), the tower's offset if it was calibrated, then the per-bot state
+estimator (estimator: a constant-velocity Kalman filter that takes delayed and out-of-order
+estimates of every tower; `estimator: fusion` keeps the windowed fusion, fusion). Tower poses come from several sources, best first: TF, the
 watchtower config file, and /cslam_markers (a full camera pose when the marker carries
 one; a yaw-only marker is taken as a camera looking straight down, which is what the
 2019 recipe implicitly assumed).
@@ -20,8 +21,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from city_rescue.localization.bot_pose import (
-    APRILTAG_ROS_TO_LIBRARY, RayPlaneGuard, TagMount, full_chain_pose, legacy_pose,
+    APRILTAG_ROS_TO_LIBRARY, RayPlaneGuard, TagMount, faces_camera, full_chain_pose, legacy_pose,
     straight_down_camera)
+from city_rescue.localization.estimator import EstimatorParams, StateEstimator
 from city_rescue.localization.fusion import Fusion, FusionParams, TowerEstimate
 from city_rescue.common import validate
 from city_rescue.common.naming import tower_name
@@ -31,6 +33,7 @@ from city_rescue.common.pose_math import (
 from city_rescue.localization.tag_mapping import TagMapping
 
 MODES = ("full_chain", "legacy")
+ESTIMATORS = ("kalman", "fusion")
 POSE_SOURCES = ("tf", "config", "cslam")
 TAG_FRAMES = ("apriltag", "apriltag_ros")
 TAG_POSITIONS = ("ray_plane", "pnp")
@@ -75,10 +78,14 @@ class LocalizerParams:
     planar_tower_sigma_factor: float = 3.0  # towers known only by a yaw-only cslam pose
     cslam_tower_height: float = 0.6   # m: optical centre height when a cslam marker has z = 0
     max_height_error: float = 0.10    # m: |footprint z| beyond this means wrong input
-    max_tilt_deg: float = 45.0        # tag normal this far from vertical means wrong input
+    max_tilt_deg: float = 45.0        # upright false: tag normal this far from vertical is dropped
+    estimator: str = "kalman"         # kalman (estimator) | fusion (windowed fusion)
+    kalman: EstimatorParams = EstimatorParams()
     fusion: FusionParams = FusionParams()
 
     def __post_init__(self):
+        if self.estimator not in ESTIMATORS:
+            raise ValueError("estimator must be one of %s, got %r" % (ESTIMATORS, self.estimator))
         if self.mode not in MODES:
             raise ValueError("mode must be one of %s, got %r" % (MODES, self.mode))
         if self.tag_frame not in TAG_FRAMES:
@@ -142,7 +149,7 @@ class Result:
     """Outcome of one detection: the tower's own estimate and the fused output (or None)."""
 
     estimate: TowerEstimate
-    fused: object            # FusedEstimate or None
+    fused: object            # BotState (kalman) or FusedEstimate (fusion), or None
     dropped: str = None      # reason when fused is None
 
 
@@ -151,13 +158,13 @@ class Localizer:
         self.params = params
         self.tag_mapping = tag_mapping or TagMapping()
         self.offsets = offsets or OffsetStore()
-        self.fusion = Fusion(params.fusion)
+        self.fusion = (StateEstimator(params.kalman, heading_sigma) if params.estimator == "kalman"
+                       else Fusion(params.fusion))
         self.measurement = None
         self.recent = RecentDetections(params.tag_ttl)
         self._ray_plane = RayPlaneGuard(params.ray_plane_min_angle_deg,
                                         params.ray_plane_max_shift)
         self._poses = {}          # tower -> {source: TowerPose}
-        self._tag_from_base = params.mount.tag_from_base
 
     # ------------------------------------------------------------------ tower poses
 
@@ -221,7 +228,8 @@ class Localizer:
         tower = tower_name(frame_id)
         if tower is None:
             raise InputRejected("unknown_tower", "frame id %r names no watchtower" % (frame_id,))
-        bot = self.tag_mapping.bot_for(tag_id)
+        vehicle = self.tag_mapping.vehicle_for(tag_id)
+        bot = vehicle.number if vehicle else None
         if bot is None:
             raise InputRejected("unknown_tag", "tag %s from %s is not a bot tag (%s)"
                                 % (tag_id, tower, self.tag_mapping.source))
@@ -259,7 +267,7 @@ class Localizer:
         if pose is None:
             raise InputRejected("no_tower_pose", "no pose known for %s (sources: %s)"
                                 % (tower, ", ".join(self.params.pose_sources)))
-        floor = self._floor_pose(tower, pose, camera_from_tag)
+        floor = self._floor_pose(tower, pose, camera_from_tag, vehicle.tag_mount(self.params.mount))
         distance = float(np.linalg.norm(camera_from_tag[:3, 3]))
         estimate = TowerEstimate(bot, tower, stamp, floor.x, floor.y, floor.heading,
                                  self._sigma(pose, distance, pose_error))
@@ -275,17 +283,20 @@ class Localizer:
         fused, reason = self.fusion.add(estimate)
         return Result(estimate, fused, reason)
 
-    def _floor_pose(self, tower, pose, camera_from_tag):
+    def _floor_pose(self, tower, pose, camera_from_tag, mount):
         if self.params.mode == "legacy":
-            return legacy_pose(*pose.planar, camera_from_tag, math.radians(self.params.mount.yaw_deg))
+            return legacy_pose(*pose.planar, camera_from_tag, math.radians(mount.yaw_deg))
         # A yaw-only cslam tower's stand-in camera has a guessed height: its rays mean nothing.
         ray_plane = (self._ray_plane if self.params.tag_position == "ray_plane" and pose.six_dof
                      else None)
-        floor = full_chain_pose(pose.map_from_camera, camera_from_tag, self.params.mount,
+        floor = full_chain_pose(pose.map_from_camera, camera_from_tag, mount,
                                 self.params.upright, ray_plane)
-        if floor.tilt > math.radians(self.params.max_tilt_deg):
-            raise InputRejected("implausible", "%s sees a bot tag tilted %.0f deg from level: "
-                                "wrong tag frame convention or tower pose?"
+        if not faces_camera(pose.map_from_camera, camera_from_tag):
+            raise InputRejected("implausible", "%s sees a bot tag's back: wrong tag frame "
+                                "convention (~tag_frame %s)?" % (tower, self.params.tag_frame))
+        if not self.params.upright and floor.tilt > math.radians(self.params.max_tilt_deg):
+            raise InputRejected("tilted", "%s: bot tag pose tilted %.0f deg from level, the "
+                                "other pose of a small tag's ambiguity (upright: true resolves it)"
                                 % (tower, math.degrees(floor.tilt)))
         if pose.six_dof and abs(floor.z) > self.params.max_height_error:
             raise InputRejected("implausible", "%s puts a bot footprint %.2f m off the floor: "

@@ -23,6 +23,7 @@ from city_rescue.common.naming import bot_number, veh_name
 from city_rescue.sim.bot import BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
 from city_rescue.sim.intersection import AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO
 from city_rescue.sim.lane_graph import LaneGraph, PHYSICAL_LANE_OFFSET
+from city_rescue.sim.driving import parse_driving
 from city_rescue.sim.world import World, parse_bots, world_params_from_config
 from city_rescue.sim.bot_side import InProcessBotSide
 from city_rescue.srv import InjectFault, InjectFaultResponse, SetFSMState, SetFSMStateResponse
@@ -77,6 +78,9 @@ class CitySim:
             self.world.add_bot(number, float(pose[0]), float(pose[1]), math.radians(float(pose[2])))
             placed.append(number)
         self.world.place_bots([n for n in numbers if n not in placed], source=map_path)
+        for number, profile in parse_driving(rospy.get_param("~driving", {}) or {}, numbers,
+                                             bot_number).items():
+            self.world.set_driving(number, profile)
         self.map_path = map_path
 
         self.lock = threading.Lock()

@@ -3,8 +3,9 @@
 Inputs: /poses_acquisition/poses (AprilTagExtended, frame_id = tower), per tower
 /<tower>/apriltag_detector_node/detections (AprilTagDetectionArray), /cslam_markers
 (tower poses of last resort, bot poses for the offset calibration), /tf_static (tower
-poses). Outputs per fused estimate, stamped with the image time: /simple_loc_bots
+poses). Outputs per estimator output, stamped with the image time: /simple_loc_bots
 [bot, x, y, heading_deg, secs, nsecs], /<veh>/simple_loc/pose, /<veh>/simple_loc/pose2d,
+/<veh>/simple_loc/velocity (TwistStamped, map frame; estimator kalman only),
 TF map -> <veh>/simple_loc, /simple_loc markers. The maths is city_rescue.localization.localizer;
 a detection that arrives on both tag inputs is processed once there.
 """
@@ -19,7 +20,7 @@ import numpy as np
 import rospkg
 import rospy
 import tf2_ros
-from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped, TwistStamped
 from std_msgs.msg import ColorRGBA, Float64MultiArray, Header
 from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
@@ -27,11 +28,12 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from city_rescue.common.angles import wrap_degrees
 from city_rescue.localization.bot_pose import TagMount
+from city_rescue.localization.estimator import BotState, EstimatorParams
 from city_rescue.localization.fusion import FusionParams
 from city_rescue.localization.localizer import (
     MALFORMED, InputRejected, Localizer, LocalizerParams, heading_sigma)
 from city_rescue.msg import AprilTagDetectionArray, AprilTagExtended, Pose2DStamped
-from city_rescue.common.naming import tower_name, veh_name
+from city_rescue.common.naming import tower_name
 from city_rescue.localization.offset_calibration import OffsetFileError, load_offsets, save_offsets
 from city_rescue.common.pose_math import (
     quaternion_to_matrix, transform_from_translation_quaternion, yaw_of, yaw_quaternion)
@@ -53,6 +55,7 @@ class DropLog:
         self.period = period
         self.counts = collections.Counter()
         self._unreported = collections.Counter()
+        self._latest = {}
         self._last_warning = {}
         self._lock = threading.Lock()
 
@@ -62,12 +65,32 @@ class DropLog:
             if reason not in MALFORMED:
                 return
             self._unreported[reason] += 1
+            self._latest[reason] = detail
             now = rospy.get_time()
             last = self._last_warning.get(reason)
             if last is not None and 0.0 <= now - last < self.period:
                 return
-            count, self._unreported[reason] = self._unreported[reason], 0
-            self._last_warning[reason] = now
+            count = self._take(reason, now)
+        self._warn(count, reason, detail)
+
+    def summarise(self, _event=None):
+        """Warn about drops held back since the last warning (timer: they are never lost)."""
+        now = rospy.get_time()
+        with self._lock:
+            due = [(self._take(reason, now), reason, self._latest[reason])
+                   for reason, count in self._unreported.items()
+                   if count and not 0.0 <= now - self._last_warning.get(reason, -math.inf)
+                   < self.period]
+        for count, reason, detail in due:
+            self._warn(count, reason, detail)
+
+    def _take(self, reason, now):
+        count, self._unreported[reason] = self._unreported[reason], 0
+        self._last_warning[reason] = now
+        return count
+
+    @staticmethod
+    def _warn(count, reason, detail):
         rospy.logwarn("simple_localization: dropped %d detection(s) [%s] since the last warning; "
                       "latest: %s", count, reason, detail)
 
@@ -119,6 +142,7 @@ class SimpleLocalizationNode:
         self.cslam_latency = float(rospy.get_param("~cslam_latency", 3.0))
         self.match_window = float(rospy.get_param("~offset_match_window", 0.25))
         self.drops = DropLog(float(rospy.get_param("~warn_period", 10.0)))
+        rospy.Timer(rospy.Duration(self.drops.period / 2.0), self.drops.summarise)
         self.profile = Profile() if rospy.get_param("~profile", False) else None
 
         params = self._localizer_params()
@@ -195,6 +219,7 @@ class SimpleLocalizationNode:
     def _localizer_params():
         mount = rospy.get_param("~tag_mount", {})
         fusion = rospy.get_param("~fusion", {})
+        kalman = rospy.get_param("~kalman", {})
         try:
             return LocalizerParams(
                 mode=rospy.get_param("~mode", "full_chain"),
@@ -213,6 +238,8 @@ class SimpleLocalizationNode:
                 cslam_tower_height=float(rospy.get_param("~cslam_tower_height", 0.6)),
                 max_height_error=float(rospy.get_param("~max_height_error", 0.10)),
                 max_tilt_deg=float(rospy.get_param("~max_tilt_deg", 45.0)),
+                estimator=rospy.get_param("~estimator", "kalman"),
+                kalman=EstimatorParams(**kalman),
                 fusion=FusionParams(**{k: float(v) for k, v in fusion.items()}))
         except (TypeError, ValueError) as error:
             rospy.logfatal("simple_localization: bad parameters: %s", error)
@@ -256,8 +283,8 @@ class SimpleLocalizationNode:
         heading_deg = wrap_degrees(math.degrees(fused.heading))
         self.bots_pub.publish(Float64MultiArray(data=[
             float(fused.bot), fused.x, fused.y, heading_deg, float(stamp.secs), float(stamp.nsecs)]))
-        veh = veh_name(fused.bot)
-        pose_pub, pose2d_pub = self.publishers_for(veh)
+        veh = self.localizer.tag_mapping.name_for_number(fused.bot)
+        pose_pub, pose2d_pub, velocity_pub = self.publishers_for(veh)
         header = Header(stamp=stamp, frame_id=self.map_frame)
         quaternion = yaw_quaternion(fused.heading)
         pose = PoseWithCovarianceStamped(header=header)
@@ -272,6 +299,11 @@ class SimpleLocalizationNode:
         pose.pose.covariance = covariance
         pose_pub.publish(pose)
         pose2d_pub.publish(Pose2DStamped(header=header, x=fused.x, y=fused.y, theta=fused.heading))
+        if isinstance(fused, BotState):
+            velocity = TwistStamped(header=header)
+            velocity.twist.linear.x, velocity.twist.linear.y = fused.vx, fused.vy
+            velocity.twist.angular.z = fused.yaw_rate
+            velocity_pub.publish(velocity)
         if self.publish_tf and self.last_tf_stamp.get(fused.bot) != stamp:
             self.last_tf_stamp[fused.bot] = stamp
             transform = TransformStamped(header=header)
@@ -296,6 +328,8 @@ class SimpleLocalizationNode:
                     rospy.Publisher("/%s/simple_loc/pose" % veh, PoseWithCovarianceStamped,
                                     queue_size=50, latch=True),
                     rospy.Publisher("/%s/simple_loc/pose2d" % veh, Pose2DStamped, queue_size=50,
+                                    latch=True),
+                    rospy.Publisher("/%s/simple_loc/velocity" % veh, TwistStamped, queue_size=50,
                                     latch=True))
             return self.bot_pubs[veh]
 
@@ -334,10 +368,12 @@ class SimpleLocalizationNode:
                                 % (marker.ns, marker.id, error))
 
     def on_tf_static(self, msg):
+        """Static tower poses are used at once (the refresh timer only notices removals)."""
         for transform in msg.transforms:
             self.tf_buffer.set_transform_static(transform, "simple_localization")
+        self.refresh_tf_poses()
 
-    def refresh_tf_poses(self, _event):
+    def refresh_tf_poses(self, _event=None):
         with self.lock:
             towers = set(self.towers) | set(self.localizer.known_towers()) | self.unposed_towers
         for tower in sorted(towers):
@@ -398,7 +434,7 @@ class SimpleLocalizationNode:
                 with self.lock:
                     self.localizer.start_measurement(wanted[0], bot, self.match_window)
                 rospy.loginfo("simple_localization: measuring the offset of %s with %s",
-                              wanted[0], veh_name(bot))
+                              wanted[0], self.localizer.tag_mapping.name_for_number(bot))
         elif running:
             self.commit()
             rospy.set_param("~offset_tower_id", -1)
@@ -411,7 +447,7 @@ class SimpleLocalizationNode:
             return False, "no offset measurement running"
         if offset is None:
             message = ("no cslam pose of %s was paired with an estimate of %s: nothing stored"
-                       % (veh_name(measurement.bot), measurement.tower))
+                       % (self.localizer.tag_mapping.name_for_number(measurement.bot), measurement.tower))
             rospy.logwarn("simple_localization: %s", message)
             return False, message
         try:
@@ -443,7 +479,7 @@ class SimpleLocalizationNode:
         with self.lock:
             measurement = self.localizer.measurement
         return StartOffsetCalibrationResponse(True, "measuring %s with %s" % (
-            measurement.tower, veh_name(measurement.bot)))
+            measurement.tower, self.localizer.tag_mapping.name_for_number(measurement.bot)))
 
     def srv_commit(self, _request):
         with self.calibration_lock:

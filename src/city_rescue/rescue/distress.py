@@ -4,7 +4,20 @@ The rescue centre keeps a PoseHistory per bot and calls classify() on every
 pose update. Order of the checks and numbers follow the 2019 rescue centre:
 manual trigger, off-road, wrong heading on a straight, then "not moved" with
 the intersection special cases.
+
+"Not moved" has two rules (DistressParams.stuck_rule):
+- `motion` (default): the bot counts as moving whenever its position, averaged over
+  `motion_smoothing` seconds (localization noise averages out), is more than
+  `motion_threshold` from where it last moved. Any real motion, however slow (above
+  motion_threshold / stuck_time, 4 mm/s by default), or a stop shorter than stuck_time
+  keeps the stuck timer from running out; a standing bot whose estimate only jitters
+  (about 1 cm) does not reset it. The latest pose's delay (received - stamp) is not
+  counted as standstill, so a localization that lags does not lengthen it.
+- `2019`: moved more than `movement_threshold` (0.5 m) from where it last moved. A bot
+  slower than 0.05 m/s, or one that stood for a while and then crawled, was declared
+  stuck while lane following (a false rescue on real lab data).
 """
+import collections
 import math
 from dataclasses import dataclass
 
@@ -33,6 +46,8 @@ NAMES = {
 # FSM states in which a bot legitimately waits at an intersection.
 INTERSECTION_FSM_STATES = ("INTERSECTION_COORDINATION", "INTERSECTION_CONTROL")
 
+STUCK_RULES = ("motion", "2019")
+
 
 def class_name(distress_class):
     return NAMES.get(distress_class, "UNKNOWN(%s)" % distress_class)
@@ -40,12 +55,21 @@ def class_name(distress_class):
 
 @dataclass
 class DistressParams:
-    """2019 defaults. movement_threshold is in metres: the 2019 launch file set
-    `dist_thres: 0.5`, which the code compared against metres."""
+    """2019 numbers, except the stuck rule (module docstring; `2019` restores it).
+    movement_threshold is in metres: the 2019 launch file set `dist_thres: 0.5`,
+    which the code compared against metres."""
     stuck_time: float = 10.0               # s without movement before STUCK_*
     intersection_wait_time: float = 30.0   # s allowed in INTERSECTION_* FSM states
     max_heading_error_deg: float = 70.0    # the code used 70 (report text: 90)
-    movement_threshold: float = 0.5        # m
+    movement_threshold: float = 0.5        # m, stuck_rule 2019
+    stuck_rule: str = "motion"             # motion | 2019
+    motion_threshold: float = 0.04         # m, stuck_rule motion: 4 x a still bot's noise
+    motion_smoothing: float = 1.0          # s, stuck_rule motion: position averaging window
+
+    def __post_init__(self):
+        if self.stuck_rule not in STUCK_RULES:
+            raise ValueError("distress parameter stuck_rule must be one of %s, got %r"
+                             % (", ".join(STUCK_RULES), self.stuck_rule))
 
     @classmethod
     def from_dict(cls, values, source="rescue centre ~distress"):
@@ -53,31 +77,59 @@ class DistressParams:
         if not isinstance(values, dict):
             raise ValueError("%s must be a mapping, got %r" % (source, values))
         reject_unknown_keys(cls, values, source)
-        return cls(**{name: finite_number(value, name, source, low=0.0)
+        return cls(**{name: str(value) if isinstance(getattr(cls, name), str)
+                      else finite_number(value, name, source, low=0.0)
                       for name, value in values.items()})
 
 
 class PoseHistory:
     """What the classifier needs of a bot's past: its latest pose and when it
-    last moved more than the movement threshold from where it stood still."""
+    last moved more than the movement threshold from where it stood still.
 
-    def __init__(self, movement_threshold):
+    smoothing 0 compares every pose with the anchor (the 2019 rule); smoothing > 0
+    compares the mean position of the poses of the last `smoothing` seconds."""
+
+    def __init__(self, movement_threshold, smoothing=0.0):
         self.movement_threshold = movement_threshold
+        self.smoothing = smoothing
         self.latest = None          # (x, y, heading_deg, stamp)
         self.anchor = None          # (x, y) where the bot was when it last moved
         self.last_moved = None      # s
+        self.lag = 0.0              # s the latest pose arrived after its stamp
+        self._recent = collections.deque()   # (stamp, x, y) within `smoothing`
 
-    def add(self, x, y, heading_deg, stamp):
+    @classmethod
+    def for_params(cls, params):
+        """The history that implements params.stuck_rule."""
+        if params.stuck_rule == "2019":
+            return cls(params.movement_threshold)
+        return cls(params.motion_threshold, params.motion_smoothing)
+
+    def add(self, x, y, heading_deg, stamp, received=None):
+        """A pose at `stamp`, received at `received` (None: at once)."""
         self.latest = (x, y, heading_deg, stamp)
-        if self.anchor is None or math.hypot(x - self.anchor[0], y - self.anchor[1]) \
+        self.lag = max(0.0, received - stamp) if received is not None else 0.0
+        position = self._smoothed(x, y, stamp)
+        if self.anchor is None or math.hypot(position[0] - self.anchor[0],
+                                             position[1] - self.anchor[1]) \
                 > self.movement_threshold:
-            self.anchor = (x, y)
+            self.anchor = position
             self.last_moved = stamp
+
+    def _smoothed(self, x, y, stamp):
+        if self.smoothing <= 0.0:
+            return x, y
+        self._recent.append((stamp, x, y))
+        while self._recent[0][0] < stamp - self.smoothing:
+            self._recent.popleft()
+        count = len(self._recent)
+        return (sum(p[1] for p in self._recent) / count, sum(p[2] for p in self._recent) / count)
 
     def mark_moved(self, now):
         """Restart the stuck timer (after a rescue, as 2019 did)."""
         if self.latest is not None:
             self.anchor = (self.latest[0], self.latest[1])
+        self._recent.clear()
         self.last_moved = now
 
     @property
@@ -102,7 +154,9 @@ def classify(history, fsm_state, now, city_map, params, manual_trigger=False):
         if ideal is not None and \
                 abs(heading_difference_deg(heading_deg, ideal)) > params.max_heading_error_deg:
             return WRONG_HEADING
-    still_for = now - history.last_moved
+    # The motion rule counts observed time: poses that reach the centre late (a loaded
+    # localization) must not add their delay to a bot's standstill.
+    still_for = now - history.last_moved - (0.0 if params.stuck_rule == "2019" else history.lag)
     if still_for > params.stuck_time:
         if fsm_state in INTERSECTION_FSM_STATES:
             if still_for > params.intersection_wait_time:

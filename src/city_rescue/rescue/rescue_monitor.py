@@ -159,7 +159,7 @@ class RescueMonitor:
     def _ensure(self, bot, actions):
         record = self.bots.get(bot)
         if record is None:
-            record = BotRecord(bot, naming.veh_name(bot), PoseHistory(self.params.movement_threshold),
+            record = BotRecord(bot, naming.veh_name(bot), PoseHistory.for_params(self.params),
                                monitored=bot in self.monitored)
             self.bots[bot] = record
             actions.new_bot = True
@@ -179,7 +179,7 @@ class RescueMonitor:
             record.last_simple_loc = now
         if record.pose is not None and stamp < record.pose[3]:
             return actions
-        record.history.add(x, y, heading_deg, stamp)
+        record.history.add(x, y, heading_deg, stamp, now)
         record.on_road = self.map.is_on_road(x, y)
         actions.pose_updated = True
         self._classify(record, now, actions)

@@ -14,6 +14,7 @@ from city_rescue.duckiebot.kinematics import KinematicsParams, inverse
 from city_rescue.common.naming import bot_number, veh_name
 from city_rescue.common.param_checks import reject_unknown_keys
 from city_rescue.sim import faults, placement
+from city_rescue.sim.driving import DrivingProfile
 from city_rescue.sim.bot import BotBody, MotorParams, boxes_overlap, footprint_corners
 from city_rescue.sim.intersection import (
     AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO, STOPPING, WAITING,
@@ -93,6 +94,8 @@ class SimBot:
         self.fsm_state = params.start_state if params.internal_bot_side else ""
         self.fault = faults.FaultState()
         self.contacts = set()       # bots whose footprint touches this one's
+        self.driving = DrivingProfile()
+        self.driving_since = 0.0
 
 
 class World:
@@ -139,6 +142,11 @@ class World:
             self.add_bot_on_lane(number, segment, s)
 
     # ---- inputs ------------------------------------------------------------------------
+    def set_driving(self, number, profile):
+        """The bot drives by `profile` (sim.driving) from now on."""
+        bot = self.bots[number]
+        bot.driving, bot.driving_since = profile, self.now
+
     def set_wheels(self, number, duty_left, duty_right):
         self.bots[number].body.command(duty_left, duty_right)
 
@@ -295,13 +303,21 @@ class World:
                 car_cmd = (0.0, 0.0)
                 pose = self.lane_pose(bot)
                 if pose is not None and not bot.intersection.wants_stop():
-                    scale = 0.0 if self._blocked_ahead(bot) else 1.0
+                    scale = 0.0 if self._blocked_ahead(bot) else self._driving_scale(bot)
                     car_cmd = bot.follower.command(pose[0], pose[1], pose[2], dt, scale)
             out = ControlOutput(bot.number, events, car_cmd)
             if self.params.internal_bot_side:
                 self._play_bot_side(bot, out)
             outputs.append(out)
         return outputs
+
+    def _driving_scale(self, bot):
+        """The profile's speed. Its stops only in lane following, and never right after an
+        intersection (the cycle restarts with driving): a stop that followed the wait at a
+        stop line would make one long standstill, which is a real stuck bot's signature."""
+        if bot.fsm_state != "LANE_FOLLOWING":
+            bot.driving_since = self.now
+        return bot.driving.scale_at(self.now - bot.driving_since)
 
     def _occupied_intersections(self):
         """Intersection tiles with a bot's wheel axis inside: the coordinator keeps them clear."""

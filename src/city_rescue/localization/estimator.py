@@ -1,0 +1,251 @@
+"""Per-bot state estimator: delayed, out-of-order tower estimates in, smooth poses out.
+
+Each tower's detections reach the server 0.15-0.25 s after the image time, interleaved
+out of stamp order across towers. A constant-velocity Kalman filter per bot (x, y and
+heading each with its rate, white-acceleration process noise) takes every tower
+estimate at its image stamp: a late one is inserted where it belongs and the filter
+is replayed from the state just before it (`history` seconds of estimates are kept
+for that), so no plausible detection is lost and towers that see the same bot
+average instead of taking turns. An estimate newer than every other gives an output
+at its stamp: outputs per bot are in stamp order and never repeat a stamp, so
+differentiating them gives the bot's speed, not the towers' disagreement. A late
+estimate corrects the next output instead.
+
+Gating: an estimate farther than `gate_sigma` standard deviations of the innovation
+(and `gate_distance`) from the prediction is an outlier, counted and not used; after
+`reset_after_outliers` outliers in a row, or `reset_gap` seconds without a used
+estimate, the filter restarts from the latest estimate (a bot lifted and put down).
+"""
+import bisect
+import math
+from dataclasses import dataclass
+
+from city_rescue.common.angles import wrap_angle
+
+
+@dataclass(frozen=True)
+class EstimatorParams:
+    acceleration_sigma: float = 0.2       # m/s^2: white-acceleration spectral density^0.5
+    yaw_acceleration_sigma: float = 6.0   # rad/s^2
+    initial_speed_sigma: float = 0.3      # m/s: velocity uncertainty of a new track
+    initial_yaw_rate_sigma: float = 2.0   # rad/s
+    history: float = 0.6                  # s of estimates kept for late ones (> max delay spread)
+    gate_sigma: float = 5.0               # innovation beyond this many sigmas ...
+    gate_distance: float = 0.08           # ... and beyond this distance (m) is an outlier
+    gate_heading_deg: float = 45.0        # heading innovation beyond this is an outlier
+    reset_after_outliers: int = 8         # outliers in a row restart the track
+    reset_gap: float = 1.0                # s without a used estimate restart the track
+    output_period: float = 0.05           # s of image time at least between two outputs
+
+    def __post_init__(self):
+        numbers = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        if not all(math.isfinite(v) and v > 0 for v in numbers.values()):
+            raise ValueError("estimator parameters must be finite and > 0, got %r" % numbers)
+
+
+@dataclass(frozen=True)
+class BotState:
+    """A bot's estimated pose and velocity at an image time (map frame)."""
+
+    bot: int
+    stamp: float
+    x: float
+    y: float
+    heading: float        # rad
+    vx: float             # m/s
+    vy: float
+    yaw_rate: float       # rad/s
+    sigma: float          # 1-sigma position uncertainty, m
+    towers: tuple         # towers whose estimates were used within `history`
+
+    @property
+    def speed(self):
+        return math.hypot(self.vx, self.vy)
+
+
+class _Axis:
+    """One constant-velocity Kalman filter: value, rate and their covariance (a, b; b, c)."""
+
+    __slots__ = ("value", "rate", "a", "b", "c")
+
+    def __init__(self, value, rate, a, b, c):
+        self.value, self.rate, self.a, self.b, self.c = value, rate, a, b, c
+
+    def copy(self):
+        return _Axis(self.value, self.rate, self.a, self.b, self.c)
+
+    def predict(self, dt, q):
+        if dt <= 0.0:
+            return
+        a, b, c = self.a, self.b, self.c
+        self.value += self.rate * dt
+        self.a = a + 2.0 * dt * b + dt * dt * c + q * dt ** 3 / 3.0
+        self.b = b + dt * c + q * dt * dt / 2.0
+        self.c = c + q * dt
+
+    def update(self, innovation, variance):
+        a, b = self.a, self.b
+        s = a + variance
+        k0, k1 = a / s, b / s
+        self.value += k0 * innovation
+        self.rate += k1 * innovation
+        self.a, self.b, self.c = a - k0 * a, b - k0 * b, self.c - k1 * b
+
+
+class _Filter:
+    __slots__ = ("stamp", "x", "y", "heading")
+
+    def __init__(self, stamp, x, y, heading):
+        self.stamp, self.x, self.y, self.heading = stamp, x, y, heading
+
+    def copy(self):
+        return _Filter(self.stamp, self.x.copy(), self.y.copy(), self.heading.copy())
+
+
+class _Track:
+    """One bot: estimates of the last `history` s (by stamp) and the filter after each."""
+
+    def __init__(self):
+        self.stamps = []
+        self.estimates = []
+        self.states = []       # filter after estimates[i] (None: it was an outlier)
+        self.used = []         # whether estimates[i] was used
+        self.base = None       # filter before estimates[0]
+        self.outliers_in_row = 0
+        self.last_output = -math.inf
+
+
+class StateEstimator:
+    """Bot states from TowerEstimates (city_rescue.localization.fusion), any arrival order."""
+
+    def __init__(self, params=EstimatorParams(), heading_sigma=lambda sigma: sigma / 0.0325):
+        self.params = params
+        self.heading_sigma = heading_sigma
+        self._tracks = {}
+
+    def add(self, estimate):
+        """Take one tower estimate; returns (BotState or None, reason when None).
+
+        Reasons: "late" (used, corrects later outputs), "outlier", "too_late" (older
+        than the kept history: not used)."""
+        track = self._tracks.get(estimate.bot)
+        newest = track.stamps[-1] if track and track.stamps else -math.inf
+        if track is None or estimate.stamp > newest + self.params.reset_gap \
+                or (track.outliers_in_row >= self.params.reset_after_outliers
+                    and estimate.stamp > newest):
+            last_output = track.last_output if track else -math.inf
+            track = self._tracks[estimate.bot] = _Track()
+            track.last_output = last_output
+            track.base = self._initial(estimate)
+        if track.stamps and estimate.stamp < track.stamps[0]:
+            return None, "too_late"
+        index = bisect.bisect_right(track.stamps, estimate.stamp)
+        track.stamps.insert(index, estimate.stamp)
+        track.estimates.insert(index, estimate)
+        track.states.insert(index, None)
+        track.used.insert(index, False)
+        self._replay(track, index)
+        position = index - self._forget_old(track)
+        if position < 0:
+            return None, "too_late"
+        is_newest = position == len(track.estimates) - 1
+        if not track.used[position]:
+            if is_newest:
+                track.outliers_in_row += 1
+            return None, "outlier"
+        if is_newest:
+            track.outliers_in_row = 0
+        if not is_newest:
+            return None, "late"
+        if estimate.stamp < track.last_output + self.params.output_period:
+            return None, "between_outputs"
+        track.last_output = estimate.stamp
+        return self._state(estimate.bot, track, track.states[position]), None
+
+    def state_at(self, bot, stamp):
+        """The bot's latest filter state predicted to `stamp` (no measurement), or None."""
+        track = self._tracks.get(bot)
+        if track is None:
+            return None
+        latest = self._latest_filter(track, len(track.states))
+        state = latest.copy()
+        self._predict(state, stamp)
+        return self._state(bot, track, state)
+
+    # ------------------------------------------------------------------ internals
+
+    def _initial(self, estimate):
+        p = self.params
+        variance = estimate.sigma ** 2
+        heading_variance = self.heading_sigma(estimate.sigma) ** 2
+        speed = p.initial_speed_sigma ** 2
+        return _Filter(estimate.stamp,
+                       _Axis(estimate.x, 0.0, variance, 0.0, speed),
+                       _Axis(estimate.y, 0.0, variance, 0.0, speed),
+                       _Axis(estimate.heading, 0.0, heading_variance, 0.0,
+                             p.initial_yaw_rate_sigma ** 2))
+
+    def _latest_filter(self, track, before):
+        for i in range(before - 1, -1, -1):
+            if track.states[i] is not None:
+                return track.states[i]
+        return track.base
+
+    def _predict(self, state, stamp):
+        dt = stamp - state.stamp
+        if dt > 0.0:
+            q = self.params.acceleration_sigma ** 2
+            state.x.predict(dt, q)
+            state.y.predict(dt, q)
+            state.heading.predict(dt, self.params.yaw_acceleration_sigma ** 2)
+            state.stamp = stamp
+
+    def _replay(self, track, start):
+        state = self._latest_filter(track, start).copy()
+        for i in range(start, len(track.estimates)):
+            estimate = track.estimates[i]
+            candidate = state.copy()
+            self._predict(candidate, estimate.stamp)
+            if self._fits(candidate, estimate):
+                self._update(candidate, estimate)
+                state = candidate
+                track.states[i] = candidate.copy()
+                track.used[i] = True
+            else:
+                track.states[i] = None
+                track.used[i] = False
+
+    def _fits(self, state, estimate):
+        p = self.params
+        dx, dy = estimate.x - state.x.value, estimate.y - state.y.value
+        distance_sq = dx * dx + dy * dy
+        if distance_sq > p.gate_distance ** 2:
+            spread = 0.5 * (state.x.a + state.y.a) + estimate.sigma ** 2
+            if distance_sq > p.gate_sigma ** 2 * spread:
+                return False
+        dheading = wrap_angle(estimate.heading - state.heading.value)
+        return abs(dheading) <= math.radians(p.gate_heading_deg)
+
+    def _update(self, state, estimate):
+        variance = estimate.sigma ** 2
+        state.x.update(estimate.x - state.x.value, variance)
+        state.y.update(estimate.y - state.y.value, variance)
+        state.heading.update(wrap_angle(estimate.heading - state.heading.value),
+                             self.heading_sigma(estimate.sigma) ** 2)
+        state.heading.value = wrap_angle(state.heading.value)
+
+    def _forget_old(self, track):
+        cutoff = track.stamps[-1] - self.params.history
+        drop = 0
+        while drop < len(track.stamps) - 1 and track.stamps[drop] < cutoff:
+            drop += 1
+        if drop:
+            track.base = self._latest_filter(track, drop)
+            del track.stamps[:drop], track.estimates[:drop], track.states[:drop], track.used[:drop]
+        return drop
+
+    def _state(self, bot, track, state):
+        towers = tuple(sorted({e.tower for e, used in zip(track.estimates, track.used) if used}))
+        return BotState(bot, state.stamp, state.x.value, state.y.value,
+                        wrap_angle(state.heading.value), state.x.rate, state.y.rate,
+                        state.heading.rate, math.sqrt(0.5 * (state.x.a + state.y.a)), towers)

@@ -1,0 +1,102 @@
+"""The per-bot state estimator: delayed, interleaved tower estimates in, smooth poses in stamp order."""
+import math
+
+import numpy as np
+import pytest
+
+from city_rescue.localization.estimator import EstimatorParams, StateEstimator
+from city_rescue.localization.fusion import TowerEstimate
+
+
+def lab_stream(speed=0.06, duration=20.0, seed=1, sigma=0.008, bias=0.01, turn_rate=0.0):
+    """Two towers (15 and 20 Hz) see a bot; each estimate arrives 0.15-0.25 s after its image
+    time, so the arrival order interleaves the towers out of stamp order. Tower B is biased
+    by `bias` m. Returns (arrival-ordered estimates, truth(t) -> (x, y, heading))."""
+    rng = np.random.default_rng(seed)
+
+    def truth(t):
+        heading = 0.3 + turn_rate * t
+        return speed * t * math.cos(0.3), speed * t * math.sin(0.3), heading
+
+    arrivals = []
+    for tower, rate, offset in (("watchtower01", 15.0, 0.0), ("watchtower02", 20.0, bias)):
+        for stamp in np.arange(rng.uniform(0, 0.05), duration, 1.0 / rate):
+            x, y, heading = truth(stamp)
+            estimate = TowerEstimate(1, tower, float(stamp), x + offset + rng.normal(0, sigma),
+                                     y + rng.normal(0, sigma), heading + rng.normal(0, 0.03), sigma)
+            arrivals.append((stamp + rng.uniform(0.15, 0.25), estimate))
+    arrivals.sort(key=lambda a: a[0])
+    return [e for _, e in arrivals], truth
+
+
+def run(estimates, params=EstimatorParams()):
+    estimator = StateEstimator(params)
+    outputs, reasons = [], []
+    for estimate in estimates:
+        state, reason = estimator.add(estimate)
+        reasons.append(reason)
+        if state is not None:
+            outputs.append(state)
+    return outputs, reasons
+
+
+def test_every_estimate_is_used_and_outputs_are_in_stamp_order():
+    estimates, _ = lab_stream()
+    outputs, reasons = run(estimates)
+    assert not [r for r in reasons if r not in (None, "late", "between_outputs")]
+    assert all(b.stamp >= a.stamp + 0.05 for a, b in zip(outputs, outputs[1:]))
+    assert len(outputs) > 0.9 * 20.0 / 0.05 * 0.5
+
+
+def test_implied_speed_of_a_slow_bot_stays_near_its_speed():
+    """The fusion of 2019-style outputs jumped between towers: 1.3 m/s for a bot under 0.1 m/s."""
+    estimates, _ = lab_stream(speed=0.06)
+    outputs, _ = run(estimates)
+    implied = [math.hypot(b.x - a.x, b.y - a.y) / (b.stamp - a.stamp)
+               for a, b in zip(outputs[20:], outputs[21:])]
+    assert max(implied) < 0.5
+    assert np.median([s.speed for s in outputs[20:]]) == pytest.approx(0.06, abs=0.02)
+
+
+def test_still_bot_estimate_is_quiet():
+    estimates, _ = lab_stream(speed=0.0)
+    outputs, _ = run(estimates)
+    implied = [math.hypot(b.x - a.x, b.y - a.y) / (b.stamp - a.stamp)
+               for a, b in zip(outputs[20:], outputs[21:])]
+    assert max(implied) < 0.4
+    assert np.median([s.speed for s in outputs[20:]]) < 0.05
+
+
+def test_pose_error_is_below_a_single_detections():
+    estimates, truth = lab_stream(speed=0.19, bias=0.0)
+    outputs, _ = run(estimates)
+    errors = [math.hypot(s.x - truth(s.stamp)[0], s.y - truth(s.stamp)[1]) for s in outputs[20:]]
+    assert np.median(errors) < 0.008     # one detection: 1.18 sigma = 0.0094 m
+
+
+def test_outlier_is_not_used_and_a_moved_bot_is_picked_up_again():
+    estimates, _ = lab_stream(speed=0.0, duration=4.0)
+    estimator = StateEstimator()
+    for estimate in sorted(estimates, key=lambda e: e.stamp):
+        estimator.add(estimate)
+    last = max(e.stamp for e in estimates)
+    wild = TowerEstimate(1, "watchtower01", last + 0.05, 1.0, 1.0, 0.3, 0.008)
+    assert estimator.add(wild) == (None, "outlier")
+    state = None
+    for k in range(1, 12):    # the bot was carried to (1, 1): after a few outliers in a row, follow
+        state, _ = estimator.add(TowerEstimate(1, "watchtower01", last + 0.05 + 0.06 * k, 1.0, 1.0,
+                                               0.3, 0.008))
+    assert state is not None and math.hypot(state.x - 1.0, state.y - 1.0) < 0.02
+
+
+def test_estimates_older_than_the_history_are_not_used():
+    estimator = StateEstimator(EstimatorParams(history=0.5))
+    for k in range(20):
+        estimator.add(TowerEstimate(1, "watchtower01", 0.1 * k, 0.0, 0.0, 0.0, 0.01))
+    assert estimator.add(TowerEstimate(1, "watchtower02", 0.5, 0.0, 0.0, 0.0, 0.01)) == (None,
+                                                                                         "too_late")
+
+
+def test_params_are_checked():
+    with pytest.raises(ValueError):
+        EstimatorParams(history=0.0)
