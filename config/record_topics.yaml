@@ -12,7 +12,7 @@ lab_inputs:
 
 # Bot inputs of the rescue centre (always played).
 bot_inputs:
-  - /autobot[0-9]+/fsm_mode
+  - /[A-Za-z][A-Za-z0-9_]*/fsm_mode
 
 # simple_localization -> rescue centre (played instead of lab_inputs with --stage center).
 poses:
@@ -20,13 +20,13 @@ poses:
 
 # What the server decides (see city_rescue/decision_log.py).
 decisions:
-  - /autobot[0-9]+/recovery_mode
-  - /autobot[0-9]+/distress_classification
-  - /autobot[0-9]+/lane_recovery_node/car_cmd
-  - /rescue/rescue_agents/autobot[0-9]+/rescueDone
-  - /rescue/rescue_agents/autobot[0-9]+/rescueStopped
+  - /[A-Za-z][A-Za-z0-9_]*/recovery_mode
+  - /[A-Za-z][A-Za-z0-9_]*/distress_classification
+  - /[A-Za-z][A-Za-z0-9_]*/lane_recovery_node/car_cmd
+  - /rescue/rescue_agents/[A-Za-z][A-Za-z0-9_]*/rescueDone
+  - /rescue/rescue_agents/[A-Za-z][A-Za-z0-9_]*/rescueStopped
 
 # Neither played nor compared.
 context:
   - /rescue/status
-  - /autobot[0-9]+/simple_loc/pose2d
+  - /[A-Za-z][A-Za-z0-9_]*/simple_loc/pose2d

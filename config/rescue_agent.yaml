@@ -1,8 +1,8 @@
-# rescue_agent_node (/rescue/rescue_agents/rescue_agent_N). rescue/mode selects the loop:
+# rescue_agent_node (/rescue/rescue_agents/<veh>, e.g. autobot26). rescue/mode selects the loop:
 # faithful_2019 reproduces 2019 (Table I); closed_loop plans a path onto the lane and sends a
 # command every tick from the latency-compensated pose (README "Rescue agent").
 # bot_number, distressed_veh and map_file come from the launch file or the rescue centre.
-# Manual rescue: rosparam set /rescue/rescue_agents/rescue_agent_N/trigger_rescue true
+# Manual rescue: rosparam set /rescue/rescue_agents/<veh>/trigger_rescue true
 # (default false: the rescue centre creates it for every bot it sees; cleared after a rescue).
 tick_rate: 20.0                 # Hz of the loop's clock checks; closed_loop: commands per s
 

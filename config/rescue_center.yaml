@@ -1,7 +1,8 @@
-# rescue_center_node (/rescue/rescue_center). Defaults reproduce the 2019 rescue centre.
+# rescue_center_node (/rescue/rescue_center). Defaults reproduce the 2019 rescue centre,
+# except distress/stuck_rule (2019's rescued slow bots of a real lab; "2019" restores it).
 # map_file is set by launch/rescue_server.launch (default: the AMoD lab map).
 
-# Bots classified and rescued: "all" or a list of bot numbers. 2019 watched no bot until
+# Bots classified and rescued: "all" or a list of bot numbers or vehicle names. 2019 watched no bot until
 # `rosparam set /rescue/rescue_center/add_duckiebot N`; remove_duckiebot N stops watching.
 monitored: []
 add_duckiebot: -1
@@ -12,7 +13,12 @@ distress:
   intersection_wait_time: 30.0  # s allowed stationary in INTERSECTION_COORDINATION / _CONTROL
   max_heading_error_deg: 70.0   # WRONG_HEADING on straights (2019 code: 70; report text: 90)
   movement_threshold: 0.5       # m; 2019 launch dist_thres 0.5, compared against metres
+  stuck_rule: motion            # motion (slow and stop-and-go bots are not stuck) | 2019
+  motion_threshold: 0.04        # m (motion): averaged position this far from where it last moved = moving
+  motion_smoothing: 1.0         # s (motion): position averaging window
 
+tag_database: ""                # set by rescue_server.launch (tag_database:=FILE): vehicle names
+                                # of the bot numbers; empty: number N is autobotNN
 input:                          # malformed input is dropped with a warning naming topic and reason
   max_pose_age: 5.0             # s: older /simple_loc_bots stamps (centre's clock) are dropped; < stuck_time
   max_pose_future: 1.0          # s: stamps further in the future are dropped

@@ -13,6 +13,9 @@
   <arg name="watchtowers" default=""
        doc="watchtower poses and cameras of the lab; empty: config/watchtowers/MAP_NAME.yaml of the map"/>
   <arg name="watchtowers_path" value="$(eval (arg('watchtowers') if arg('watchtowers').startswith('/') else optenv('PWD', '.') + '/' + arg('watchtowers')) if arg('watchtowers') else find('city_rescue') + '/config/watchtowers/' + arg('map').split('/')[-1].rsplit('.', 1)[0] + '.yaml')"/>
+  <arg name="tag_database" default=""
+       doc="tag -> vehicle file (tag:bot lines, YAML tag: name, or apriltagsDB.yaml); empty: tag 399+N is autobotNN"/>
+  <arg name="tag_database_path" value="$(eval arg('tag_database') if not arg('tag_database') or arg('tag_database').startswith('/') else optenv('PWD', '.') + '/' + arg('tag_database'))"/>
   <arg name="with_localization" default="true" doc="false: poses come from elsewhere (tests, bags)"/>
   <arg name="center_config" default="$(find city_rescue)/config/rescue_center.yaml"/>
   <arg name="agent_config" default="$(find city_rescue)/config/rescue_agent.yaml"
@@ -26,6 +29,7 @@
     <arg name="respawn" value="$(arg respawn)"/>
     <arg name="mode" value="$(arg localization_mode)"/>
     <arg name="watchtowers" value="$(arg watchtowers_path)"/>
+    <arg name="tag_mapping" value="$(arg tag_database)"/>
   </include>
 
   <group ns="rescue">
@@ -35,6 +39,7 @@
       <rosparam command="load" file="$(arg agent_config)" ns="agent"/>
       <param if="$(eval rescue_mode != '')" name="agent/rescue/mode" value="$(arg rescue_mode)"/>
       <param name="map_file" value="$(arg map_path)"/>
+      <param name="tag_database" value="$(arg tag_database_path)"/>
       <rosparam param="monitored" subst_value="true">$(arg monitored)</rosparam>
     </node>
   </group>

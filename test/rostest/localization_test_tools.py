@@ -7,7 +7,7 @@ import rospy
 from rosgraph_msgs.msg import Clock, Log
 from std_msgs.msg import Float64MultiArray
 
-from city_rescue.localization.bot_pose import camera_from_tag_for
+from city_rescue.localization.bot_pose import TagMount, camera_from_tag_for
 from city_rescue.msg import AprilTagExtended
 from city_rescue.common.pose_math import matrix_to_quaternion
 
@@ -34,9 +34,9 @@ class SimClock:
         self.running = False
 
 
-def tag_message(tower, x, y, heading, stamp, tag_id=425, frame_id=None):
+def tag_message(tower, x, y, heading, stamp, tag_id=425, frame_id=None, mount=TagMount()):
     """AprilTagExtended a perfect detector in `tower` publishes for a bot at (x, y, heading)."""
-    camera_from_tag = camera_from_tag_for(tower.map_from_camera, x, y, heading)
+    camera_from_tag = camera_from_tag_for(tower.map_from_camera, x, y, heading, mount)
     msg = AprilTagExtended()
     msg.header.stamp = stamp
     msg.header.frame_id = tower.name if frame_id is None else frame_id

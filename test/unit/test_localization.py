@@ -8,10 +8,10 @@ import pytest
 from city_rescue.common.angles import wrap_angle
 from city_rescue.localization.bot_pose import (
     APRILTAG_ROS_TO_LIBRARY, MOUNTS, TagMount, camera_from_tag_for, full_chain_pose, legacy_pose)
-from city_rescue.localization.localizer import InputRejected, Localizer, LocalizerParams
+from city_rescue.localization.localizer import MALFORMED, InputRejected, Localizer, LocalizerParams
 from city_rescue.localization.offset_calibration import Offset, OffsetStore
 from city_rescue.common.pose_math import (
-    make_transform, matrix_to_quaternion, rot_x, transform_from_translation_quaternion)
+    make_transform, matrix_to_quaternion, rot_x, rot_z, transform_from_translation_quaternion)
 from city_rescue.localization.tag_mapping import TagMapping, Vehicle
 from city_rescue.common.watchtowers import Watchtower
 
@@ -104,7 +104,8 @@ def test_output_carries_bot_number_tower_and_image_stamp():
     ("camera", 425, [0, 0, 0.5], [0, 0, 0, 1], "unknown_tower"),
     ("watchtower1", 425, [0, 0, 0.5], [0, 0, 0, 1], "unknown_tower"),
     ("watchtower101", 9999, [0, 0, 0.5], [0, 0, 0, 1], "unknown_tag"),
-    ("watchtower101", 301, [0, 0, 0.5], [0, 0, 0, 1], "unknown_tag"),
+    ("watchtower101", 250, [0, 0, 0.5], [0, 0, 0, 1], "unknown_tag"),
+    ("watchtower101", 301, [0, 0, 0.5], [0, 0, 0, 1], "floor_tag"),
     ("watchtower101", 425, [0, float("nan"), 0.5], [0, 0, 0, 1], "bad_transform"),
     ("watchtower101", 425, [0, 0, 0.5], [0, 0, 0, 0], "zero_quaternion"),
     ("watchtower101", 425, [0, 0, 0.5], [1, 2, 3, 4], "bad_quaternion"),
@@ -270,3 +271,29 @@ def test_bad_params_are_refused():
         LocalizerParams(tag_frame="opencv")
     with pytest.raises(ValueError):
         LocalizerParams(pose_sources=("gps",))
+
+
+def floor_tag_detection(tower, x, y, theta):
+    """A floor tag at (x, y) turned theta, as the tower sees it (library frame, z down)."""
+    map_from_tag = make_transform(rot_z(theta) @ np.diag([1.0, -1.0, -1.0]), (x, y, 0.0))
+    camera_from_tag = np.linalg.inv(tower.map_from_camera) @ map_from_tag
+    return camera_from_tag[:3, 3].tolist(), matrix_to_quaternion(camera_from_tag[:3, :3]).tolist()
+
+
+def test_floor_tags_check_the_towers_pose_and_are_never_bad_input():
+    floor = [{"tag_id": 310, "x": 1.0, "y": 1.2}, {"tag_id": 311, "x": 1.3, "y": 1.0}]
+    loc = Localizer(floor_tags=floor)
+    loc.set_tower_pose("watchtower101", "config", TOWER.map_from_camera)
+    moved = make_transform(np.eye(3), (0.06, 0.0, 0.0)) @ TOWER.map_from_camera
+    loc.set_tower_pose("watchtower102", "config", moved)   # bumped 6 cm since its calibration
+    for tag in floor:
+        t, q = floor_tag_detection(TOWER, tag["x"], tag["y"], 0.4)
+        for tower in ("watchtower101", "watchtower102"):
+            with pytest.raises(InputRejected) as seen:
+                loc.process(tower, tag["tag_id"], NOW, t, q, 0.0, NOW)
+            assert seen.value.reason == "floor_tag"
+    assert "floor_tag" not in MALFORMED
+    assert loc.floor_check.misfit("watchtower101") < 0.005
+    assert not loc.floor_check.disagrees("watchtower101")
+    assert loc.floor_check.misfit("watchtower102") == pytest.approx(0.06, abs=0.005)
+    assert loc.floor_check.disagrees("watchtower102")

@@ -100,3 +100,10 @@ def test_estimates_older_than_the_history_are_not_used():
 def test_params_are_checked():
     with pytest.raises(ValueError):
         EstimatorParams(history=0.0)
+
+
+def test_a_new_tracks_first_arrival_need_not_be_its_oldest():
+    estimator = StateEstimator()
+    estimator.add(TowerEstimate(1, "watchtower01", 10.10, 0.0, 0.0, 0.0, 0.01))
+    assert estimator.add(TowerEstimate(1, "watchtower02", 10.05, 0.0, 0.0, 0.0, 0.01)) == (None,
+                                                                                           "late")

@@ -73,7 +73,7 @@ def test_sigint_ends_centre_and_agents_within_10_s(tmp_path):
         def agents_running():
             nodes = subprocess.run([ROS, "rosnode", "list"], env=env, capture_output=True,
                                    text=True).stdout
-            return all("rescue_agent_%d" % bot in nodes for bot in BOTS)
+            return all("/rescue/rescue_agents/autobot%02d" % bot in nodes for bot in BOTS)
 
         def centre_up():
             nodes = subprocess.run([ROS, "rosnode", "list"], env=env, capture_output=True,

@@ -111,6 +111,7 @@ class _Track:
         self.states = []       # filter after estimates[i] (None: it was an outlier)
         self.used = []         # whether estimates[i] was used
         self.base = None       # filter before estimates[0]
+        self.trimmed = False   # estimates older than estimates[0] were forgotten
         self.outliers_in_row = 0
         self.last_output = -math.inf
 
@@ -138,7 +139,9 @@ class StateEstimator:
             track.last_output = last_output
             track.base = self._initial(estimate)
         if track.stamps and estimate.stamp < track.stamps[0]:
-            return None, "too_late"
+            if track.trimmed:
+                return None, "too_late"
+            track.base = self._initial(estimate)    # a new track's first arrival was not its oldest
         index = bisect.bisect_right(track.stamps, estimate.stamp)
         track.stamps.insert(index, estimate.stamp)
         track.estimates.insert(index, estimate)
@@ -240,6 +243,7 @@ class StateEstimator:
         while drop < len(track.stamps) - 1 and track.stamps[drop] < cutoff:
             drop += 1
         if drop:
+            track.trimmed = True
             track.base = self._latest_filter(track, drop)
             del track.stamps[:drop], track.estimates[:drop], track.states[:drop], track.used[:drop]
         return drop

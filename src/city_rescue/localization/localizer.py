@@ -22,6 +22,7 @@ import numpy as np
 
 from city_rescue.localization.bot_pose import (
     APRILTAG_ROS_TO_LIBRARY, RayPlaneGuard, TagMount, faces_camera, full_chain_pose, legacy_pose,
+    ray_plane_tag_position,
     straight_down_camera)
 from city_rescue.localization.estimator import EstimatorParams, StateEstimator
 from city_rescue.localization.fusion import Fusion, FusionParams, TowerEstimate
@@ -53,6 +54,32 @@ def heading_sigma(position_sigma):
     return position_sigma / HEADING_LEVER
 
 
+# Duckietown's range of floor (localization) tags: never a bot, never warned about.
+FLOOR_TAG_RANGE = range(300, 400)
+
+
+class FloorCheck:
+    """Each tower's recent floor-tag misfits: where its pose puts a floor tag it sees against
+    where the map has it. A tower whose median misfit exceeds `tolerance` has drifted (it was
+    bumped, or its calibration is off), which no bot estimate could reveal."""
+
+    def __init__(self, tolerance=0.04, samples=30):
+        self.tolerance = tolerance
+        self._misfits = collections.defaultdict(lambda: collections.deque(maxlen=samples))
+
+    def add(self, tower, misfit):
+        self._misfits[tower].append(misfit)
+
+    def misfit(self, tower):
+        """Median misfit (m) of the tower's recent floor tags, None before the first."""
+        values = self._misfits.get(tower)
+        return float(np.median(values)) if values else None
+
+    def disagrees(self, tower):
+        misfit = self.misfit(tower)
+        return misfit is not None and misfit > self.tolerance
+
+
 class InputRejected(Exception):
     """A detection that was dropped; `reason` is a short key, the message says why."""
 
@@ -79,6 +106,7 @@ class LocalizerParams:
     cslam_tower_height: float = 0.6   # m: optical centre height when a cslam marker has z = 0
     max_height_error: float = 0.10    # m: |footprint z| beyond this means wrong input
     max_tilt_deg: float = 45.0        # upright false: tag normal this far from vertical is dropped
+    floor_tolerance: float = 0.04     # m: median floor-tag misfit beyond this = tower pose is off
     estimator: str = "kalman"         # kalman (estimator) | fusion (windowed fusion)
     kalman: EstimatorParams = EstimatorParams()
     fusion: FusionParams = FusionParams()
@@ -154,13 +182,17 @@ class Result:
 
 
 class Localizer:
-    def __init__(self, params=LocalizerParams(), tag_mapping=None, offsets=None):
+    def __init__(self, params=LocalizerParams(), tag_mapping=None, offsets=None, floor_tags=()):
+        """floor_tags: CityMap.floor_tags (tag_id, x, y): the map's floor tags, checked
+        against each tower's pose (FloorCheck) instead of being taken for bots."""
         self.params = params
         self.tag_mapping = tag_mapping or TagMapping()
         self.offsets = offsets or OffsetStore()
         self.fusion = (StateEstimator(params.kalman, heading_sigma) if params.estimator == "kalman"
                        else Fusion(params.fusion))
         self.measurement = None
+        self.floor_tags = {int(t["tag_id"]): (float(t["x"]), float(t["y"])) for t in floor_tags}
+        self.floor_check = FloorCheck(params.floor_tolerance)
         self.recent = RecentDetections(params.tag_ttl)
         self._ray_plane = RayPlaneGuard(params.ray_plane_min_angle_deg,
                                         params.ray_plane_max_shift)
@@ -228,6 +260,9 @@ class Localizer:
         tower = tower_name(frame_id)
         if tower is None:
             raise InputRejected("unknown_tower", "frame id %r names no watchtower" % (frame_id,))
+        if int(tag_id) in self.floor_tags or int(tag_id) in FLOOR_TAG_RANGE:
+            self._check_floor_tag(tower, int(tag_id), translation, quaternion)
+            raise InputRejected("floor_tag", "floor tag %s from %s" % (tag_id, tower))
         vehicle = self.tag_mapping.vehicle_for(tag_id)
         bot = vehicle.number if vehicle else None
         if bot is None:
@@ -282,6 +317,23 @@ class Localizer:
             estimate = TowerEstimate(bot, tower, stamp, x, y, heading, estimate.sigma)
         fused, reason = self.fusion.add(estimate)
         return Result(estimate, fused, reason)
+
+    def _check_floor_tag(self, tower, tag_id, translation, quaternion):
+        """Misfit of a map floor tag as `tower` sees it (ray to the floor, else PnP)."""
+        where = self.floor_tags.get(tag_id)
+        pose = self.tower_pose(tower)
+        if where is None or pose is None or not pose.six_dof:
+            return
+        try:
+            camera_from_tag = transform_from_translation_quaternion(translation, quaternion)
+        except ValueError:
+            return
+        if not camera_from_tag[2, 3] > 0.0:
+            return
+        point = ray_plane_tag_position(pose.map_from_camera, camera_from_tag, 0.0, self._ray_plane)
+        if point is None:
+            point = (pose.map_from_camera @ camera_from_tag)[:3, 3]
+        self.floor_check.add(tower, math.hypot(point[0] - where[0], point[1] - where[1]))
 
     def _floor_pose(self, tower, pose, camera_from_tag, mount):
         if self.params.mode == "legacy":

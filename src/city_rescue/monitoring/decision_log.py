@@ -35,11 +35,11 @@ RECOVERY_MODE, DISTRESS, RESCUE_DONE, RESCUE_STOPPED, COMMAND = (
     "recovery_mode", "distress", "rescue_done", "rescue_stopped", "command")
 
 _TOPICS = [
-    (re.compile(r"^/(autobot\d+)/recovery_mode$"), RECOVERY_MODE),
-    (re.compile(r"^/(autobot\d+)/distress_classification$"), DISTRESS),
-    (re.compile(r"^/rescue/rescue_agents/(autobot\d+)/rescueDone$"), RESCUE_DONE),
-    (re.compile(r"^/rescue/rescue_agents/(autobot\d+)/rescueStopped$"), RESCUE_STOPPED),
-    (re.compile(r"^/(autobot\d+)/lane_recovery_node/car_cmd$"), COMMAND),
+    (re.compile(r"^/([A-Za-z][A-Za-z0-9_]*)/recovery_mode$"), RECOVERY_MODE),
+    (re.compile(r"^/([A-Za-z][A-Za-z0-9_]*)/distress_classification$"), DISTRESS),
+    (re.compile(r"^/rescue/rescue_agents/([A-Za-z][A-Za-z0-9_]*)/rescueDone$"), RESCUE_DONE),
+    (re.compile(r"^/rescue/rescue_agents/([A-Za-z][A-Za-z0-9_]*)/rescueStopped$"), RESCUE_STOPPED),
+    (re.compile(r"^/([A-Za-z][A-Za-z0-9_]*)/lane_recovery_node/car_cmd$"), COMMAND),
 ]
 DISTRESS_NAMES = {0: "NORMAL_OPERATION", 1: "OUT_OF_LANE", 2: "WRONG_HEADING",
                   3: "STUCK_AT_INTERSECTION", 4: "STUCK_IN_INTERSECTION", 5: "STUCK_GENERAL",

@@ -1,4 +1,4 @@
-"""rescue_agent_node (/rescue/rescue_agents/rescue_agent_N): drives one distressed bot back
+"""rescue_agent_node (/rescue/rescue_agents/<veh>): drives one distressed bot back
 into its lane (report §III-E) while the rescue centre says it is in rescue.
 
 Input: /<veh>/autobot_info (BotStatus from the centre: pose, distress class, in_rescue);

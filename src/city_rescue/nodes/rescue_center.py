@@ -3,11 +3,15 @@ and starts / ends rescues; keeps one rescue agent process per monitored bot aliv
 
 Inputs: /simple_loc_bots, /cslam_markers (fallback), /<veh>/fsm_mode,
 /rescue/rescue_agents/<veh>/rescueDone and rescueStopped; rosparams ~add_duckiebot,
-~remove_duckiebot and /rescue/rescue_agents/rescue_agent_N/trigger_rescue.
+~remove_duckiebot and /rescue/rescue_agents/<veh>/trigger_rescue.
 Outputs: /<veh>/recovery_mode, /<veh>/distress_classification, /<veh>/autobot_info
 (latched), /rescue/status (latched); /<veh>/lane_recovery_node/car_cmd zero commands while
 a bot in rescue has no live agent. Parameters: config/rescue_center.yaml.
 Agents are started with roslaunch's Python API from the main thread, never from a callback.
+Vehicle names: /simple_loc_bots and the 2019 parameters carry numbers; ~tag_database (the
+file simple_localization reads, see tag_mapping) turns them into names (default autobotNN).
+Each bot's agent is the node /rescue/rescue_agents/<veh>: its topics (rescueDone,
+rescueStopped, desired_pose) and its ~trigger_rescue live in its own namespace.
 SIGINT/SIGTERM/SIGHUP shut the node down from a helper thread (see shutdown_on_signals).
 """
 import math
@@ -21,12 +25,13 @@ from std_msgs.msg import Float64MultiArray, Header, String
 from visualization_msgs.msg import MarkerArray
 
 from city_rescue.rescue import agent_supervisor
-from city_rescue.common import naming, validate
+from city_rescue.common import validate
 from city_rescue.common.param_checks import finite_number
 from city_rescue.rescue.agent_supervisor import AgentSupervisor
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.rescue.distress import DistressParams
 from city_rescue.msg import BoolStamped, BotStatus, BotStatusArray, FSMState, Twist2DStamped
+from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
 from city_rescue.rescue.rescue_agent_logic import check_agent_config
 from city_rescue.rescue.rescue_monitor import (CSLAM, SIMPLE_LOC, InputParams, MonitoredSet,
                                                RescueMonitor)
@@ -35,19 +40,8 @@ AGENTS_NS = "/rescue/rescue_agents"
 NO_BOT = -1
 
 
-def agent_name(bot):
-    return "rescue_agent_%d" % bot
-
-
-def trigger_param(bot):
-    return "%s/%s/trigger_rescue" % (AGENTS_NS, agent_name(bot))
-
-
-def trigger_bot(name):
-    """rescue_agent_N -> N; None for any other name."""
-    prefix = agent_name(0)[:-1]
-    number = name[len(prefix):]
-    return int(number) if name.startswith(prefix) and number.isdigit() else None
+def trigger_param(veh):
+    return "%s/%s/trigger_rescue" % (AGENTS_NS, veh)
 
 
 class BotTopics:
@@ -76,8 +70,9 @@ class BotTopics:
 class AgentLauncher:
     """Starts rescue_agent_node processes through roslaunch's Python API."""
 
-    def __init__(self, agent_params, map_file, output):
+    def __init__(self, agent_params, map_file, output, names):
         import roslaunch
+        self.names = names
         self.roslaunch = roslaunch
         self.agent_params = agent_params
         self.map_file = map_file
@@ -89,13 +84,14 @@ class AgentLauncher:
         roslaunch.pmon._init_signal_handlers()
 
     def spawn(self, bot):
-        base = "%s/%s" % (AGENTS_NS, agent_name(bot))
+        veh = self.names(bot)
+        base = "%s/%s" % (AGENTS_NS, veh)
         for key, value in self.agent_params.items():
             rospy.set_param("%s/%s" % (base, key), value)
         rospy.set_param(base + "/map_file", self.map_file)
         rospy.set_param(base + "/bot_number", bot)
-        rospy.set_param(base + "/distressed_veh", naming.veh_name(bot))
-        node = self.roslaunch.core.Node("city_rescue", "rescue_agent_node", name=agent_name(bot),
+        rospy.set_param(base + "/distressed_veh", veh)
+        node = self.roslaunch.core.Node("city_rescue", "rescue_agent_node", name=veh,
                                         namespace=AGENTS_NS, output=self.output)
         return self.launch.launch(node)
 
@@ -214,8 +210,8 @@ class RescueCenter:
         record = self.monitor.record(bot)
         if actions.new_bot:
             self.topics[bot] = BotTopics(self, bot, record.veh)
-            if not rospy.has_param(trigger_param(bot)):
-                rospy.set_param(trigger_param(bot), False)
+            if not rospy.has_param(trigger_param(record.veh)):
+                rospy.set_param(trigger_param(record.veh), False)
             if record.monitored:
                 self.new_agents.append(bot)
             rospy.loginfo("rescue_center: new bot %s (%s)", record.veh,
@@ -291,8 +287,8 @@ class RescueCenter:
                 rospy.get_time())
             agents = {}
         with self.lock:
-            for bot in self.monitor.bots:
-                entry = agents.get(agent_name(bot))
+            for bot, record in self.monitor.bots.items():
+                entry = agents.get(record.veh)
                 self.monitor.set_trigger(bot, isinstance(entry, dict) and
                                          entry.get("trigger_rescue") is True)
             self.warn_triggers_without_agent(agents)
@@ -304,17 +300,15 @@ class RescueCenter:
             if not (isinstance(entry, dict) and entry.get("trigger_rescue") is True):
                 self.warned_triggers.discard(name)
                 continue
-            bot = trigger_bot(name)
-            record = self.monitor.record(bot) if bot is not None else None
+            record = next((r for r in self.monitor.bots.values() if r.veh == name), None)
             if (record is not None and record.monitored) or name in self.warned_triggers:
                 continue
             self.warned_triggers.add(name)
-            if bot is None:
-                why = "%s is not a rescue agent (they are named %s)" % (name, agent_name(26))
-            elif record is None:
-                why = "no bot %d has been seen yet" % bot
+            if record is None:
+                why = ("no vehicle %s has been seen yet (agents are named after their vehicle, "
+                       "e.g. %s)" % (name, self.monitor.names(26)))
             else:
-                why = "bot %d is not monitored (rosparam set ~add_duckiebot %d)" % (bot, bot)
+                why = "%s is not monitored (rosparam set ~add_duckiebot %d)" % (name, record.bot)
             rospy.logwarn("rescue_center: %s/%s/trigger_rescue is true but %s: nothing happens",
                           AGENTS_NS, name, why)
 
@@ -324,7 +318,7 @@ class RescueCenter:
         for bot in wanted:
             self.supervisor.want(bot)
         for bot, event, detail in self.supervisor.poll(now):
-            veh = naming.veh_name(bot)
+            veh = self.monitor.names(bot)
             self.status_dirty = True
             if event == agent_supervisor.DIED:
                 rospy.logwarn("rescue_center: rescue agent of %s died (%s); its bot is held "
@@ -349,10 +343,14 @@ def load_config():
     """All parameters checked before anything starts; ValueError/MapError name the problem."""
     map_file = rospy.get_param("~map_file")
     city_map = CityMap.load(map_file)
+    try:
+        fleet = load_tag_mapping(rospy.get_param("~tag_database", ""))
+    except TagMappingError as error:
+        raise ValueError("~tag_database: %s" % error)
     distress_params = DistressParams.from_dict(rospy.get_param("~distress", {}),
                                                "rescue centre ~distress")
     inputs = InputParams.from_dict(rospy.get_param("~input", {}), "rescue centre ~input")
-    monitored = MonitoredSet.parse(rospy.get_param("~monitored", []))
+    monitored = MonitoredSet.parse(rospy.get_param("~monitored", []), fleet.number_for_name)
     settings = {
         "cslam_fallback_after": float(rospy.get_param("~cslam_fallback_after", 2.0)),
         "spawn_agents": bool(rospy.get_param("~spawn_agents", True)),
@@ -373,6 +371,7 @@ def load_config():
     if settings["agent_output"] not in ("log", "screen"):
         raise ValueError("~agent_output must be log or screen, got %r" % settings["agent_output"])
     check_agent_config(settings["agent"], "rescue centre ~agent (the agents' config)")
+    settings["names"] = fleet.name_for_number
     return map_file, city_map, distress_params, inputs, monitored, settings
 
 
@@ -386,10 +385,12 @@ def main():
     except (ValueError, MapError) as err:
         rospy.logfatal("rescue_center: refusing to start: %s", err)
         sys.exit(1)
-    monitor = RescueMonitor(city_map, distress_params, monitored, settings["cslam_fallback_after"])
+    monitor = RescueMonitor(city_map, distress_params, monitored, settings["cslam_fallback_after"],
+                            settings["names"])
     launcher = supervisor = None
     if settings["spawn_agents"]:
-        launcher = AgentLauncher(settings["agent"], map_file, settings["agent_output"])
+        launcher = AgentLauncher(settings["agent"], map_file, settings["agent_output"],
+                                 settings["names"])
         supervisor = AgentSupervisor(launcher.spawn, settings["agent_restart_delay"],
                                      settings["agent_max_restart_delay"],
                                      settings["agent_stable_after"])

@@ -69,9 +69,9 @@ class MonitoredSet:
         self.removed = set()
 
     @classmethod
-    def parse(cls, value):
-        """From the `monitored` parameter: "all", a list of numbers, one number, or a
-        comma-separated string."""
+    def parse(cls, value, number_of=naming.bot_number):
+        """From the `monitored` parameter: "all", a list of numbers or vehicle names, one
+        number, or a comma-separated string. number_of: vehicle name -> number or None."""
         if isinstance(value, int) and not isinstance(value, bool):
             value = [value]
         if isinstance(value, str):
@@ -83,6 +83,13 @@ class MonitoredSet:
             raise ValueError("monitored must be 'all' or a list of bot numbers, got %r" % (value,))
         bots = []
         for item in value:
+            if isinstance(item, str) and not item.strip().isdigit():
+                number = number_of(item.strip())
+                if number is None:
+                    raise ValueError("monitored: %r is neither a bot number nor a known vehicle"
+                                     % (item,))
+                bots.append(number)
+                continue
             try:
                 bots.append(validate.bot_number(int(item) if isinstance(item, str) else item))
             except (ValueError, validate.Rejected) as error:
@@ -146,8 +153,11 @@ class Actions:
 
 
 class RescueMonitor:
-    def __init__(self, city_map, distress_params, monitored, cslam_fallback_after=2.0):
+    def __init__(self, city_map, distress_params, monitored, cslam_fallback_after=2.0,
+                 names=naming.veh_name):
+        """names: bot number -> vehicle name (the tag database's name_for_number)."""
         self.map = city_map
+        self.names = names
         self.params = distress_params
         self.monitored = monitored
         self.cslam_fallback_after = cslam_fallback_after
@@ -159,7 +169,7 @@ class RescueMonitor:
     def _ensure(self, bot, actions):
         record = self.bots.get(bot)
         if record is None:
-            record = BotRecord(bot, naming.veh_name(bot), PoseHistory.for_params(self.params),
+            record = BotRecord(bot, self.names(bot), PoseHistory.for_params(self.params),
                                monitored=bot in self.monitored)
             self.bots[bot] = record
             actions.new_bot = True

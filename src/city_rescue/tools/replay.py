@@ -44,7 +44,7 @@ SETTLE_TIME = 2.0         # wall s after the play for the last decisions to arri
 SEEN_TIMEOUT = 5.0        # wall s after a warm-up step for the centre to see the bots and
                           # start their agents (it does so on its own sim-time loop, so only
                           # while the bag plays: a step more is played while they are missing)
-TRIGGER_PARAM = "/rescue/rescue_agents/rescue_agent_%d/trigger_rescue"
+TRIGGER_PARAM = "/rescue/rescue_agents/autobot%02d/trigger_rescue"
 
 
 class Stack:
