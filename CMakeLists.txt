@@ -35,6 +35,7 @@ install(PROGRAMS
   scripts/bench_camera_accuracy
   scripts/bench_center_load
   scripts/bench_lab_profile
+  scripts/bench_localization_lab
   scripts/bench_localization_load
   scripts/bench_rescue
   scripts/bench_sim_speed

@@ -1,6 +1,6 @@
 # simple_localization (/simple_localization/loc_node): private parameters.
 # launch/simple_localization.launch loads this file and sets ~mode, ~watchtowers_file,
-# ~offsets_file and ~tag_mapping_file from its args.
+# ~offsets_file, ~tag_mapping_file, ~map_file (floor tags) and ~estimator from its args.
 
 mode: full_chain            # full_chain | legacy (the 2019 planar recipe, for comparison)
 tag_ttl: 2.0                # s: detections whose image stamp is older are dropped (2019: 2.0)
@@ -43,6 +43,8 @@ ray_plane_max_shift: 0.30   # m: an intersection farther than this from PnP's fa
 
 # Quality checks (full chain).
 max_height_error: 0.10      # m: footprint this far off the floor = wrong tower pose / mount
+floor_tolerance: 0.04       # m: a tower whose floor tags (~map_file's) are further (median) from
+                            # the map's is warned about and drawn orange: its pose is off
 max_tilt_deg: 45.0          # upright false only: tag poses tilted more are dropped (upright
                             # bots resolve AprilTag's two-pose ambiguity with the level tag)
 

@@ -30,6 +30,7 @@
     <arg name="mode" value="$(arg localization_mode)"/>
     <arg name="watchtowers" value="$(arg watchtowers_path)"/>
     <arg name="tag_mapping" value="$(arg tag_database)"/>
+    <arg name="map" value="$(arg map_path)"/>
   </include>
 
   <group ns="rescue">

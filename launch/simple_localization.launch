@@ -5,6 +5,7 @@
          roslaunch city_rescue simple_localization.launch mode:=legacy
          roslaunch city_rescue simple_localization.launch watchtowers:=/path/lab.yaml tag_mapping:=/path/bot_tag_mapping -->
   <arg name="mode" default="full_chain" doc="full_chain | legacy (2019 planar recipe)"/>
+  <arg name="map" default="" doc="city map: its floor tags check each tower's pose (empty: no check)"/>
   <arg name="watchtowers" default="$(find city_rescue)/config/watchtowers/ethz_amod_lab_k31.yaml"
        doc="watchtower config (poses, cameras); empty: poses from TF / cslam only"/>
   <arg name="config" default="$(find city_rescue)/config/simple_localization.yaml"/>
@@ -23,6 +24,7 @@
           respawn="$(arg respawn)" respawn_delay="1" required="$(eval not respawn)">
       <rosparam command="load" file="$(arg config)"/>
       <param name="mode" value="$(arg mode)"/>
+      <param name="map_file" value="$(eval arg('map') if not arg('map') or arg('map').startswith('/') else optenv('PWD', '.') + '/' + arg('map'))"/>
       <param name="watchtowers_file" value="$(arg watchtowers_path)"/>
       <param name="tag_mapping_file" value="$(arg tag_mapping_path)"/>
       <param name="offsets_file" value="$(arg offsets_path)"/>

@@ -28,6 +28,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from city_rescue.common.angles import wrap_degrees
 from city_rescue.localization.bot_pose import TagMount
+from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.localization.estimator import BotState, EstimatorParams
 from city_rescue.localization.fusion import FusionParams
 from city_rescue.localization.localizer import (
@@ -44,6 +45,7 @@ from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowe
 CALIBRATING = ColorRGBA(1.0, 1.0, 0.0, 1.0)
 CALIBRATED = ColorRGBA(0.0, 1.0, 0.0, 1.0)
 UNCALIBRATED = ColorRGBA(0.6, 0.6, 0.6, 1.0)
+MISFIT = ColorRGBA(1.0, 0.4, 0.0, 1.0)       # its floor tags disagree with its pose
 BOT = ColorRGBA(1.0, 0.0, 0.0, 1.0)
 TOWER_MARKER_ID_OFFSET = 1000  # towers and bots share ns simple_loc: keep ids apart
 
@@ -124,7 +126,7 @@ def load_or_stop(what, loader, path):
     """Load a config file; a bad one stops the node with a message naming it."""
     try:
         return loader(path)
-    except (WatchtowerConfigError, TagMappingError, OffsetFileError) as error:
+    except (WatchtowerConfigError, TagMappingError, OffsetFileError, MapError) as error:
         rospy.logfatal("simple_localization: bad %s: %s", what, error)
         raise SystemExit(1)
 
@@ -155,7 +157,12 @@ class SimpleLocalizationNode:
         self.offsets_file = rospy.get_param("~offsets_file", "") or os.path.join(
             rospkg.get_ros_home(), "city_rescue", "simple_localization_offsets.yaml")
         offsets = load_or_stop("offsets file", load_offsets, self.offsets_file)
-        self.localizer = Localizer(params, mapping, offsets)
+        floor_tags = []
+        map_file = rospy.get_param("~map_file", "")
+        if map_file:
+            floor_tags = load_or_stop("map", CityMap.load, map_file).floor_tags
+        self.localizer = Localizer(params, mapping, offsets, floor_tags)
+        rospy.Timer(rospy.Duration(self.drops.period), self.warn_floor_misfits)
         for tower in self.towers_config or []:
             self.localizer.set_tower_pose(tower.name, "config", tower.map_from_camera)
         self.towers = [t.name for t in self.towers_config or []]
@@ -238,6 +245,7 @@ class SimpleLocalizationNode:
                 cslam_tower_height=float(rospy.get_param("~cslam_tower_height", 0.6)),
                 max_height_error=float(rospy.get_param("~max_height_error", 0.10)),
                 max_tilt_deg=float(rospy.get_param("~max_tilt_deg", 45.0)),
+                floor_tolerance=float(rospy.get_param("~floor_tolerance", 0.04)),
                 estimator=rospy.get_param("~estimator", "kalman"),
                 kalman=EstimatorParams(**kalman),
                 fusion=FusionParams(**{k: float(v) for k, v in fusion.items()}))
@@ -394,16 +402,28 @@ class SimpleLocalizationNode:
             with self.lock:
                 self.localizer.set_tower_pose(tower, "tf", transform)
 
+    def warn_floor_misfits(self, _event=None):
+        """Towers whose floor tags (the map's) disagree with their pose: drifted or bumped."""
+        with self.lock:
+            check = self.localizer.floor_check
+            misfits = [(t, check.misfit(t)) for t in self.localizer.known_towers()
+                       if check.disagrees(t)]
+        for tower, misfit in misfits:
+            rospy.logwarn("simple_localization: %s sees the map's floor tags %.1f cm (median) from "
+                          "where the map has them: its pose (calibration) is off, its bot poses "
+                          "too; recalibrate it (scripts/calibrate_towers)", tower, 100.0 * misfit)
+
     def publish_tower_markers(self, _event):
         stamp = rospy.Time.now()
         with self.lock:
             measuring = self.localizer.measurement.tower if self.localizer.measurement else None
             towers = [(t, self.localizer.tower_pose(t), self.localizer.is_calibrated(t),
-                       self.localizer.publishes(t)) for t in self.localizer.known_towers()]
-        for tower, pose, calibrated, publishes in towers:
+                       self.localizer.publishes(t), self.localizer.floor_check.disagrees(t))
+                      for t in self.localizer.known_towers()]
+        for tower, pose, calibrated, publishes, misfit in towers:
             number = int(tower[len("watchtower"):])
-            colour = (CALIBRATING if tower == measuring else CALIBRATED if calibrated
-                      else UNCALIBRATED)
+            colour = (CALIBRATING if tower == measuring else MISFIT if misfit
+                      else CALIBRATED if calibrated else UNCALIBRATED)
             marker = self.marker(TOWER_MARKER_ID_OFFSET + number, Marker.CUBE, colour,
                                  (0.1, 0.1, 0.1), stamp)
             if tower != measuring and not publishes:
