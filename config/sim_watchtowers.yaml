@@ -7,9 +7,11 @@ publish_detections: true      # false: only /cslam_markers; the rendered cameras
 publish_detection_arrays: true
 marker_rate_hz: 10.0          # /cslam_markers, as the 2019 cslam
 delivery_rate_hz: 100.0       # detections leave on time even between ground-truth messages (20 Hz)
+floor_tags: false             # true: the map's floor tags (~map_file) are detected in the same frames,
+                              # as in a real lab (most of its stream); false keeps loaded machines fast
 observer:
   tag_size: 0.065             # black-square edge, m
-  tag_height: 0.13            # above the floor, m (DB19)
+  tag_height: 0.13            # above the floor, m (DB19: 0.130; DB21: 0.120 and 8.4 cm behind the axle)
   tag_yaw_deg: -90.0          # tag x to the bot's right, top forward (bot_pose.TagMount)
   noise_px_centre: 0.2        # corner noise std dev, px, at the image centre ...
   noise_px_edge: 0.5          # ... growing to this in the image corners

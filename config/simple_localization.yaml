@@ -37,12 +37,16 @@ upright: true               # bots stand on the floor: immune to AprilTag tilt f
 # weak part for small far tags, no longer counts; the heading still comes from the chain.
 # pnp = the PnP position. upright: false and yaw-only cslam towers always use pnp; legacy
 # mode does not use it.
-tag_position: ray_plane     # ray_plane | pnp
+tag_position: pnp           # pnp | ray_plane. Measured (scripts/bench_localization_lab: simulated
+                            # lab, towers calibrated 2 cm / 1 deg off): pnp 0.6 cm median error,
+                            # 1.8 cm tower agreement; ray_plane 1.2 cm and 2.7 cm (with floor tags)
 ray_plane_min_angle_deg: 5.0   # rays flatter than this to the floor fall back to pnp
 ray_plane_max_shift: 0.30   # m: an intersection farther than this from PnP's falls back to pnp
 
 # Quality checks (full chain).
 max_height_error: 0.10      # m: footprint this far off the floor = wrong tower pose / mount
+floor_correction: true      # full chain: a tower's estimate of a bot minus the misfit of the floor
+                            # tags around it (weights 1 / (d^2 + 0.3^2)): the map corrects calibration errors
 floor_tolerance: 0.04       # m: a tower whose floor tags (~map_file's) are further (median) from
                             # the map's is warned about and drawn orange: its pose is off
 max_tilt_deg: 45.0          # upright false only: tag poses tilted more are dropped (upright

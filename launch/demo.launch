@@ -52,6 +52,7 @@
         required="true">
     <rosparam command="load" file="$(find city_rescue)/config/sim_watchtowers.yaml"/>
     <param name="watchtowers_file" value="$(arg watchtowers_path)"/>
+    <param name="map_file" value="$(arg map_path)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="publish_detections" value="$(eval not arg('cameras'))"/>
   </node>

@@ -297,3 +297,23 @@ def test_floor_tags_check_the_towers_pose_and_are_never_bad_input():
     assert not loc.floor_check.disagrees("watchtower101")
     assert loc.floor_check.misfit("watchtower102") == pytest.approx(0.06, abs=0.005)
     assert loc.floor_check.disagrees("watchtower102")
+
+
+def test_floor_tags_around_a_bot_correct_a_miscalibrated_towers_estimate():
+    """A tower calibrated 5 cm off puts floor tags and bots 5 cm off alike: the floor tags'
+    misfit, subtracted, brings the bot back (the map is the reference)."""
+    floor = [{"tag_id": 310, "x": 0.9, "y": 1.2}, {"tag_id": 311, "x": 1.3, "y": 1.0},
+             {"tag_id": 312, "x": 1.1, "y": 1.4}]
+    believed = make_transform(np.eye(3), (0.05, 0.0, 0.0)) @ TOWER.map_from_camera
+    loc = Localizer(LocalizerParams(tag_position="pnp"), floor_tags=floor)
+    loc.set_tower_pose("watchtower101", "config", believed)
+    t, q = detection(TOWER, 1.1, 1.1, 0.3)
+    before = loc.process("watchtower101", 425, NOW, t, q, 0.0, NOW).estimate
+    assert before.x == pytest.approx(1.15, abs=0.002)
+    for k in range(3):
+        for tag in floor:
+            ft, fq = floor_tag_detection(TOWER, tag["x"], tag["y"], 0.4)
+            with pytest.raises(InputRejected):
+                loc.process("watchtower101", tag["tag_id"], NOW + 0.01 * k, ft, fq, 0.0, NOW)
+    after = loc.process("watchtower101", 425, NOW + 0.05, t, q, 0.0, NOW + 0.05).estimate
+    assert (after.x, after.y) == pytest.approx((1.1, 1.1), abs=0.002)

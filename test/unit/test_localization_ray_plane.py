@@ -56,12 +56,14 @@ def test_a_5_percent_depth_error_leaves_the_ray_plane_footprint_within_1mm(tower
         assert wrap_angle(pnp.heading - heading) == pytest.approx(0.0, abs=1e-9)
 
 
-def test_ray_plane_is_the_default_for_upright_bots_and_pnp_otherwise():
-    assert LocalizerParams().tag_position == "ray_plane"
+def test_ray_plane_applies_to_upright_bots_only():
+    """The default is pnp: with calibrated (not exact) tower poses the ray's pitch error costs
+    more than PnP's depth error (bench_localization_lab, README)."""
+    assert LocalizerParams().tag_position == "pnp"
     tower = TOWERS[0]
     x, y, heading = far_points(tower, count=1)[0]
     t, q = detection_with_depth_error(tower, x, y, heading, 1.05)
-    default = estimate(tower, t, q)
+    default = estimate(tower, t, q, tag_position="ray_plane")
     assert math.hypot(default.x - x, default.y - y) < 0.001
     not_upright = estimate(tower, t, q, upright=False)
     assert not_upright == estimate(tower, t, q, upright=False, tag_position="pnp")

@@ -178,3 +178,22 @@ def test_cslam_bot_poses_are_stale_and_refreshed_every_five_seconds():
     assert len(refreshes) == 5
     gaps = np.diff(refreshes)
     assert np.all(gaps > 2.9) and np.all(gaps < 7.1)
+
+
+def test_floor_tags_come_in_the_same_frames_as_the_bots():
+    camera = tower()
+    x, y, _ = look_point(camera, height=0.0)
+    floor = [{"tag_id": 312, "x": x, "y": y + 0.1, "theta_deg": 30.0}]
+    observer = TowerObserver([camera], seed=2, floor_tags=floor)
+    bx, by, _ = look_point(camera)
+    seen = []
+    for k in range(40):
+        seen += observer.step(1.0 + 0.02 * k, [(7, bx, by - 0.1, 0.0)])
+    floor_seen = [d for d in seen if d.tag_id == 312]
+    bots_seen = [d for d in seen if d.tag_id == 406]
+    assert floor_seen and bots_seen
+    assert {d.stamp for d in floor_seen} == {d.stamp for d in bots_seen}
+    assert all(d.bot_number == 0 for d in floor_seen)
+    transform = camera.map_from_camera
+    position = transform[:3, :3] @ floor_seen[0].translation + transform[:3, 3]
+    assert math.hypot(position[0] - x, position[1] - (y + 0.1)) < 0.03 and abs(position[2]) < 0.03

@@ -61,14 +61,39 @@ FLOOR_TAG_RANGE = range(300, 400)
 class FloorCheck:
     """Each tower's recent floor-tag misfits: where its pose puts a floor tag it sees against
     where the map has it. A tower whose median misfit exceeds `tolerance` has drifted (it was
-    bumped, or its calibration is off), which no bot estimate could reveal."""
+    bumped, or its calibration is off), which no bot estimate could reveal. The misfit vectors
+    near a bot also correct that tower's estimate of it (correction): a calibration error
+    moves a bot tag about as it moves the floor tags around it."""
 
-    def __init__(self, tolerance=0.04, samples=30):
+    def __init__(self, tolerance=0.04, samples=30, reach=0.3, min_samples=3):
         self.tolerance = tolerance
+        self.reach = reach              # m: floor tags this far weigh half as much as one at the bot
+        self.min_samples = min_samples
         self._misfits = collections.defaultdict(lambda: collections.deque(maxlen=samples))
+        self._vectors = collections.defaultdict(dict)   # tower -> tag -> (x, y, deque of (dx, dy))
+        self._samples = samples
 
-    def add(self, tower, misfit):
+    def add(self, tower, misfit, tag=None, where=None, vector=None):
+        """One floor tag seen by `tower`: misfit (m); tag, its map position and the misfit
+        vector (measured - map) for the correction."""
         self._misfits[tower].append(misfit)
+        if tag is not None:
+            entry = self._vectors[tower].setdefault(
+                tag, (where[0], where[1], collections.deque(maxlen=self._samples)))
+            entry[2].append(vector)
+
+    def correction(self, tower, x, y):
+        """(dx, dy) to subtract from `tower`'s estimate at (x, y), or None (no floor tag seen)."""
+        total = cx = cy = 0.0
+        for tag_x, tag_y, vectors in self._vectors.get(tower, {}).values():
+            if len(vectors) < self.min_samples:
+                continue
+            weight = 1.0 / ((tag_x - x) ** 2 + (tag_y - y) ** 2 + self.reach ** 2)
+            dx, dy = np.median(np.asarray(vectors), axis=0)
+            total += weight
+            cx += weight * dx
+            cy += weight * dy
+        return (cx / total, cy / total) if total > 0.0 else None
 
     def misfit(self, tower):
         """Median misfit (m) of the tower's recent floor tags, None before the first."""
@@ -96,7 +121,7 @@ class LocalizerParams:
     mount: TagMount = TagMount()
     upright: bool = True              # bots stand on the floor (see bot_pose)
     tag_frame: str = "apriltag"       # tag frame convention of the detections
-    tag_position: str = "ray_plane"   # upright full chain: ray-plane intersection or PnP
+    tag_position: str = "pnp"         # upright full chain: PnP or ray-plane (bench_localization_lab)
     ray_plane_min_angle_deg: float = 5.0  # rays flatter than this to the floor: PnP
     ray_plane_max_shift: float = 0.30     # m: intersections farther from PnP's: PnP
     pose_sources: tuple = POSE_SOURCES
@@ -107,6 +132,7 @@ class LocalizerParams:
     max_height_error: float = 0.10    # m: |footprint z| beyond this means wrong input
     max_tilt_deg: float = 45.0        # upright false: tag normal this far from vertical is dropped
     floor_tolerance: float = 0.04     # m: median floor-tag misfit beyond this = tower pose is off
+    floor_correction: bool = True     # subtract the misfit of the floor tags around a bot
     estimator: str = "kalman"         # kalman (estimator) | fusion (windowed fusion)
     kalman: EstimatorParams = EstimatorParams()
     fusion: FusionParams = FusionParams()
@@ -304,7 +330,13 @@ class Localizer:
                                 % (tower, ", ".join(self.params.pose_sources)))
         floor = self._floor_pose(tower, pose, camera_from_tag, vehicle.tag_mount(self.params.mount))
         distance = float(np.linalg.norm(camera_from_tag[:3, 3]))
-        estimate = TowerEstimate(bot, tower, stamp, floor.x, floor.y, floor.heading,
+        x, y = floor.x, floor.y
+        correction = (self.floor_check.correction(tower, x, y)
+                      if self.params.floor_correction and self.params.mode == "full_chain"
+                      else None)
+        if correction is not None:
+            x, y = x - correction[0], y - correction[1]
+        estimate = TowerEstimate(bot, tower, stamp, x, y, floor.heading,
                                  self._sigma(pose, distance, pose_error))
         if self.measurement is not None and (tower, bot) == (self.measurement.tower,
                                                              self.measurement.bot):
@@ -319,7 +351,7 @@ class Localizer:
         return Result(estimate, fused, reason)
 
     def _check_floor_tag(self, tower, tag_id, translation, quaternion):
-        """Misfit of a map floor tag as `tower` sees it (ray to the floor, else PnP)."""
+        """Misfit of a map floor tag as `tower` sees it, by the bots' tag position method."""
         where = self.floor_tags.get(tag_id)
         pose = self.tower_pose(tower)
         if where is None or pose is None or not pose.six_dof:
@@ -330,10 +362,14 @@ class Localizer:
             return
         if not camera_from_tag[2, 3] > 0.0:
             return
-        point = ray_plane_tag_position(pose.map_from_camera, camera_from_tag, 0.0, self._ray_plane)
+        point = None
+        if self.params.tag_position == "ray_plane":
+            point = ray_plane_tag_position(pose.map_from_camera, camera_from_tag, 0.0,
+                                           self._ray_plane)
         if point is None:
             point = (pose.map_from_camera @ camera_from_tag)[:3, 3]
-        self.floor_check.add(tower, math.hypot(point[0] - where[0], point[1] - where[1]))
+        vector = (point[0] - where[0], point[1] - where[1])
+        self.floor_check.add(tower, math.hypot(*vector), tag_id, where, vector)
 
     def _floor_pose(self, tower, pose, camera_from_tag, mount):
         if self.params.mode == "legacy":

@@ -23,6 +23,7 @@ from geometry_msgs.msg import Quaternion, Vector3
 from std_msgs.msg import Time
 from visualization_msgs.msg import Marker, MarkerArray
 
+from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.msg import AprilTagDetection, AprilTagDetectionArray, AprilTagExtended, SimGroundTruth
 from city_rescue.common.pose_math import matrix_to_quaternion, yaw_quaternion
 from city_rescue.sim.cslam_emulator import CslamEmulator, CslamParams
@@ -60,6 +61,14 @@ class SimWatchtowersNode:
             rospy.logfatal("sim_watchtowers: %s", error)
             raise SystemExit(1)
         self.seed = int(rospy.get_param("~seed", 0))
+        self.floor_tags = []
+        map_file = rospy.get_param("~map_file", "")
+        if rospy.get_param("~floor_tags", False) and map_file:
+            try:
+                self.floor_tags = CityMap.load(map_file).floor_tags
+            except MapError as error:
+                rospy.logfatal("sim_watchtowers: %s", error)
+                raise SystemExit(1)
         self.publish_detections = bool(rospy.get_param("~publish_detections", True))
         self.publish_arrays = self.publish_detections and bool(rospy.get_param("~publish_detection_arrays", True))
         self.observer = None
@@ -97,7 +106,7 @@ class SimWatchtowersNode:
                 # Seeds are split so cslam draws never change the tower noise sequence.
                 if self.publish_detections:
                     self.observer = TowerObserver(self.towers, self.observer_params, seed=self.seed,
-                                                  start_time=now)
+                                                  start_time=now, floor_tags=self.floor_tags)
                 self.cslam = CslamEmulator(self.towers, self.cslam_params, seed=self.seed + 1, start_time=now)
             self.cslam.step(now, bots)
             delivered = []

@@ -235,7 +235,7 @@ class SimpleLocalizationNode:
                 mount=TagMount(**{k: float(v) for k, v in mount.items()}),
                 upright=bool(rospy.get_param("~upright", True)),
                 tag_frame=rospy.get_param("~tag_frame", "apriltag"),
-                tag_position=rospy.get_param("~tag_position", "ray_plane"),
+                tag_position=rospy.get_param("~tag_position", "pnp"),
                 ray_plane_min_angle_deg=float(rospy.get_param("~ray_plane_min_angle_deg", 5.0)),
                 ray_plane_max_shift=float(rospy.get_param("~ray_plane_max_shift", 0.30)),
                 pose_sources=tuple(rospy.get_param("~pose_sources", ["tf", "config", "cslam"])),
@@ -246,6 +246,7 @@ class SimpleLocalizationNode:
                 max_height_error=float(rospy.get_param("~max_height_error", 0.10)),
                 max_tilt_deg=float(rospy.get_param("~max_tilt_deg", 45.0)),
                 floor_tolerance=float(rospy.get_param("~floor_tolerance", 0.04)),
+                floor_correction=bool(rospy.get_param("~floor_correction", True)),
                 estimator=rospy.get_param("~estimator", "kalman"),
                 kalman=EstimatorParams(**kalman),
                 fusion=FusionParams(**{k: float(v) for k, v in fusion.items()}))

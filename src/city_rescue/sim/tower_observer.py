@@ -148,9 +148,14 @@ class TowerObserver:
     delivery time has come; `step` does both.
     """
 
-    def __init__(self, towers, params=ObserverParams(), seed=0, start_time=0.0):
-        """towers: city_rescue.common.watchtowers.Watchtower objects (true poses and calibrations)."""
+    def __init__(self, towers, params=ObserverParams(), seed=0, start_time=0.0, floor_tags=()):
+        """towers: city_rescue.common.watchtowers.Watchtower objects (true poses and calibrations);
+        floor_tags: the map's floor tags (CityMap.floor_tags), seen in the same frames as the
+        bots (a real lab's stream is mostly floor tags), with bot_number 0."""
         self.params = params
+        self._floor_tags = [(int(t["tag_id"]), float(t["x"]), float(t["y"]),
+                             rot_z(math.radians(float(t["theta_deg"]))) @ _RX_180)
+                            for t in floor_tags]
         self._rng = np.random.default_rng(seed)
         self._towers = []
         for tower in sorted(towers, key=lambda t: t.name):
@@ -187,6 +192,14 @@ class TowerObserver:
                 if detection is not None:
                     detection.deliver_at = now + latency
                     self._pending.append(detection)
+            for tag_id, x, y, rotation in self._floor_tags:
+                if not tower.may_see(x, y):
+                    continue
+                detection = self._detect(tower, rotation, np.array([x, y, 0.0]), now)
+                if detection is not None:
+                    detection.tag_id, detection.bot_number = tag_id, 0
+                    detection.deliver_at = now + latency
+                    self._pending.append(detection)
 
     def deliver(self, now):
         """The detections whose delivery time has come, in delivery order."""
@@ -202,8 +215,11 @@ class TowerObserver:
 
     def _project(self, tower, x, y, theta):
         """(R_cam_tag, t_cam_tag, clean pixel corners) when the tag is detectable, else None."""
+        return self._project_tag(tower, *tag_pose_in_map(x, y, theta, self.params))
+
+    def _project_tag(self, tower, r_map_tag, t_map_tag):
+        """_project for a tag at any map pose."""
         p = self.params
-        r_map_tag, t_map_tag = tag_pose_in_map(x, y, theta, p)
         r_cam_map = tower.rotation.T
         r_cam_tag = r_cam_map @ r_map_tag
         t_cam_tag = r_cam_map @ (t_map_tag - tower.position)
@@ -232,7 +248,14 @@ class TowerObserver:
 
     def observe(self, tower, bot_number, x, y, theta, stamp):
         """The noisy detection of one bot's tag in one tower frame, or None when not detectable."""
-        projected = self._project(tower, x, y, theta)
+        detection = self._detect(tower, *tag_pose_in_map(x, y, theta, self.params), stamp)
+        if detection is not None:
+            detection.tag_id, detection.bot_number = tag_for_bot(bot_number), int(bot_number)
+        return detection
+
+    def _detect(self, tower, r_map_tag, t_map_tag, stamp):
+        """The noisy detection of a tag at a map pose in one tower frame, or None."""
+        projected = self._project_tag(tower, r_map_tag, t_map_tag)
         if projected is None:
             return None
         _, _, clean = projected
@@ -249,7 +272,7 @@ class TowerObserver:
         homography, centre = corner_homography(corners)
         side_px = float(np.mean(np.linalg.norm(corners - np.roll(corners, 1, axis=0), axis=1)))
         return TagDetection(
-            tower=tower.name, tag_id=tag_for_bot(bot_number), bot_number=int(bot_number),
+            tower=tower.name, tag_id=0, bot_number=0,
             stamp=stamp, deliver_at=stamp, rotation=cv2.Rodrigues(rvec)[0], translation=tvec.reshape(3),
             corners=corners, center=centre, homography=homography,
             # Margin grows with the tag's size in the image, as the decoder's contrast does.

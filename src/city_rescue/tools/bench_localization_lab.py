@@ -16,7 +16,8 @@ the localizer knows the towers only as a calibration leaves them (sim.calibratio
 - pose error of the outputs against the ground truth at their stamp, median and p95;
 - the largest implied speed (distance / stamp difference of consecutive outputs) of the
   still and of the crawling bot;
-- the estimator's added latency: wall time of one estimator call, median, p95, max.
+- the estimator's added latency: CPU time of one estimator call (thread time, so that the
+  machine's load does not count), median, p95, max.
 Writes a markdown report with a plot; run it with nice -n 10 and quote `uptime`.
 """
 import argparse
@@ -27,8 +28,10 @@ from collections import defaultdict
 
 import numpy as np
 
+from city_rescue.common.city_map import CityMap
 from city_rescue.common.paths import PACKAGE_ROOT
 from city_rescue.common.watchtowers import load_watchtowers
+from city_rescue.localization.estimator import EstimatorParams
 from city_rescue.localization.localizer import InputRejected, Localizer, LocalizerParams
 from city_rescue.sim.calibration_error import CalibrationError, miscalibrated
 from city_rescue.sim.driving import PROFILES, DrivingProfile
@@ -40,7 +43,9 @@ LAB_MAP = os.path.join(PACKAGE_ROOT, "maps", "ethz_amod_lab_k31.yaml")
 LAB_TOWERS = os.path.join(PACKAGE_ROOT, "config", "watchtowers", "ethz_amod_lab_k31.yaml")
 BOTS = {1: ("normal", PROFILES["normal"]), 2: ("crawl", PROFILES["crawl"]),
         3: ("stop_and_go", PROFILES["stop_and_go"]), 4: ("still", DrivingProfile(speed_scale=0.0))}
-CONFIGS = [("kalman", "ray_plane"), ("kalman", "pnp"), ("fusion", "ray_plane"), ("fusion", "pnp")]
+# (estimator, tag position, floor-tag correction)
+CONFIGS = [("kalman", "pnp", True), ("kalman", "ray_plane", True), ("kalman", "pnp", False),
+           ("kalman", "ray_plane", False), ("fusion", "pnp", False), ("fusion", "ray_plane", False)]
 
 
 def simulate(duration, seed):
@@ -51,7 +56,7 @@ def simulate(duration, seed):
     for number, (_, profile) in BOTS.items():
         world.set_driving(number, profile)
     observer = TowerObserver(load_watchtowers(LAB_TOWERS), ObserverParams(), seed=seed,
-                             start_time=world.now)
+                             start_time=world.now, floor_tags=CityMap.load(LAB_MAP).floor_tags)
     truth, delivered = {}, []
     for step in range(int(duration / 0.02)):
         world.step(0.02)
@@ -69,9 +74,11 @@ def truth_at(truth, stamp):
     return truth.get(round(stamp, 6))
 
 
-def run(config, detections, truth, towers):
-    estimator, tag_position = config
-    localizer = Localizer(LocalizerParams(estimator=estimator, tag_position=tag_position))
+def run(config, detections, truth, towers, kalman=EstimatorParams()):
+    estimator, tag_position, floor_correction = config
+    localizer = Localizer(LocalizerParams(estimator=estimator, tag_position=tag_position,
+                                          floor_correction=floor_correction, kalman=kalman),
+                          floor_tags=CityMap.load(LAB_MAP).floor_tags)
     for tower in towers:
         localizer.set_tower_pose(tower.name, "config", tower.map_from_camera)
     used = total = 0
@@ -80,13 +87,20 @@ def run(config, detections, truth, towers):
     timed = []
 
     def timed_add(estimate):
-        start = time.perf_counter()
+        start = time.thread_time()     # CPU time: what the call costs, not the machine's load
         result = add(estimate)
-        timed.append(time.perf_counter() - start)
+        timed.append(time.thread_time() - start)
         return result
     localizer.fusion.add = timed_add
     for d in detections:
         now = d.deliver_at
+        if d.bot_number == 0:
+            try:
+                localizer.process(d.tower, d.tag_id, d.stamp, d.translation.tolist(),
+                                  d.quaternion().tolist(), d.pose_error, now)
+            except InputRejected:
+                pass
+            continue
         try:
             result = localizer.process(d.tower, d.tag_id, d.stamp, d.translation.tolist(),
                                        d.quaternion().tolist(), d.pose_error, now)
@@ -148,18 +162,20 @@ def main(argv=None):
     started = time.monotonic()
     truth, detections = simulate(args.duration, args.seed)
     towers = miscalibrated(load_watchtowers(LAB_TOWERS), CalibrationError(), args.seed)
-    out_of_order = sum(1 for a, b in zip(detections, detections[1:]) if b.stamp < a.stamp)
-    print("%d detections in %.0f sim s, %.0f %% delivered out of stamp order (%.0f s wall)"
-          % (len(detections), args.duration, 100.0 * out_of_order / max(1, len(detections)),
+    bot_detections = [d for d in detections if d.bot_number]
+    out_of_order = sum(1 for a, b in zip(bot_detections, bot_detections[1:]) if b.stamp < a.stamp)
+    print("%d detections (%d of bots) in %.0f sim s, %.0f %% of the bots' delivered out of stamp "
+          "order (%.0f s wall)" % (len(detections), len(bot_detections), args.duration,
+                                   100.0 * out_of_order / max(1, len(bot_detections)),
              time.monotonic() - started))
-    header = ("| estimator | tag position | used | agreement median / p95 (cm) | error median / p95 (cm) "
+    header = ("| estimator | tag position | floor correction | used | agreement median / p95 (cm) | error median / p95 (cm) "
               "| implied speed still / crawl / stop-and-go (m/s) | latency median / p95 / max (ms) |")
-    lines = [header, "|" + "---|" * 7]
+    lines = [header, "|" + "---|" * 8]
     results = {}
     for config in CONFIGS:
         r = results[config] = run(config, detections, truth, towers)
-        lines.append("| %s | %s | %.1f %% | %.2f / %.2f | %.2f / %.2f | %.3f / %.3f / %.3f | %.3f / %.3f / %.2f |" % (
-            config[0], config[1], 100.0 * r["used"], 100 * r["agreement_median"], 100 * r["agreement_p95"],
+        lines.append("| %s | %s | %s | %.1f %% | %.2f / %.2f | %.2f / %.2f | %.3f / %.3f / %.3f | %.3f / %.3f / %.2f |" % (
+            config[0], config[1], "yes" if config[2] else "no", 100.0 * r["used"], 100 * r["agreement_median"], 100 * r["agreement_p95"],
             100 * r["error_median"], 100 * r["error_p95"], r["implied_still"], r["implied_crawl"],
             r["implied_stop_and_go"], r["latency_median_ms"], r["latency_p95_ms"], r["latency_max_ms"]))
     table = "\n".join(lines)
@@ -172,16 +188,18 @@ def main(argv=None):
     figure, axis = plt.subplots(figsize=(7, 4))
     for config, r in results.items():
         axis.hist(np.array(r["errors"]) * 100, bins=60, range=(0, 6), histtype="step",
-                  label="%s / %s" % config)
+                  label="%s / %s / floor %s" % config)
     axis.set_xlabel("output position error (cm)")
     axis.set_ylabel("outputs")
     axis.legend()
     figure.tight_layout()
     figure.savefig(plot)
     with open(args.out, "w") as stream:
-        stream.write("# simple_localization on simulated lab data\n\n%d detections of 4 bots "
-                     "(normal, crawl, stop-and-go, still) over %.0f sim s, seed %d, %.0f %% "
-                     "delivered out of stamp order; towers calibrated with a 2 cm / 1 deg error.\n\n%s\n\n![](%s)\n"
-                     % (len(detections), args.duration, args.seed,
-                        100.0 * out_of_order / max(1, len(detections)), table, os.path.basename(plot)))
+        stream.write("# simple_localization on simulated lab data\n\n%d detections (%d of 4 bots: "
+                     "normal, crawl, stop-and-go, still; the rest the map's floor tags) over %.0f "
+                     "sim s, seed %d, %.0f %% of the bots' delivered out of stamp order; towers "
+                     "calibrated with a 2 cm / 1 deg error.\n\n%s\n\n![](%s)\n"
+                     % (len(detections), len(bot_detections), args.duration, args.seed,
+                        100.0 * out_of_order / max(1, len(bot_detections)), table,
+                        os.path.basename(plot)))
     print("wrote %s" % args.out)
