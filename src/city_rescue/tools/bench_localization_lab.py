@@ -15,7 +15,8 @@ the localizer knows the towers only as a calibration leaves them (sim.calibratio
   bot at image times within 30 ms, median and p95;
 - pose error of the outputs against the ground truth at their stamp, median and p95;
 - the largest implied speed (distance / stamp difference of consecutive outputs) of the
-  still and of the crawling bot;
+  still, the crawling and the stop-and-go bot;
+errors and speeds after a `--warmup` (1 s: new tracks, floor-tag misfits not learnt yet);
 - the estimator's added latency: CPU time of one estimator call (thread time, so that the
   machine's load does not count), median, p95, max.
 Writes a markdown report with a plot; run it with nice -n 10 and quote `uptime`.
@@ -74,7 +75,7 @@ def truth_at(truth, stamp):
     return truth.get(round(stamp, 6))
 
 
-def run(config, detections, truth, towers, kalman=EstimatorParams()):
+def run(config, detections, truth, towers, kalman=EstimatorParams(), warmup=1.0):
     estimator, tag_position, floor_correction = config
     localizer = Localizer(LocalizerParams(estimator=estimator, tag_position=tag_position,
                                           floor_correction=floor_correction, kalman=kalman),
@@ -116,10 +117,10 @@ def run(config, detections, truth, towers, kalman=EstimatorParams()):
         if result.fused is not None:
             outputs[result.fused.bot].append((result.fused.stamp, result.fused.x, result.fused.y))
     latencies = np.array(timed) * 1e3
-    return summarise(used, total, latencies, per_tower, outputs, truth)
+    return summarise(used, total, latencies, per_tower, outputs, truth, min(truth) + warmup)
 
 
-def summarise(used, total, latencies, per_tower, outputs, truth):
+def summarise(used, total, latencies, per_tower, outputs, truth, warmup_until):
     agreement = []
     for bot, estimates in per_tower.items():
         estimates.sort()
@@ -135,6 +136,7 @@ def summarise(used, total, latencies, per_tower, outputs, truth):
                                             (y - true[1]) - (other[3] - other_true[1])))
     errors, implied = [], defaultdict(float)
     for bot, poses in outputs.items():
+        poses = [p for p in poses if p[0] >= warmup_until]
         for stamp, x, y in poses:
             true = truth_at(truth, stamp)[bot]
             errors.append(math.hypot(x - true[0], y - true[1]))
@@ -157,6 +159,8 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--duration", type=float, default=60.0, help="sim s (default 60)")
     parser.add_argument("--seed", type=int, default=3)
+    parser.add_argument("--warmup", type=float, default=1.0,
+                        help="sim s not scored at the start (default 1)")
     parser.add_argument("--out", default=os.path.join("reports", "bench_localization_lab.md"))
     args = parser.parse_args(argv)
     started = time.monotonic()
@@ -173,7 +177,7 @@ def main(argv=None):
     lines = [header, "|" + "---|" * 8]
     results = {}
     for config in CONFIGS:
-        r = results[config] = run(config, detections, truth, towers)
+        r = results[config] = run(config, detections, truth, towers, warmup=args.warmup)
         lines.append("| %s | %s | %s | %.1f %% | %.2f / %.2f | %.2f / %.2f | %.3f / %.3f / %.3f | %.3f / %.3f / %.2f |" % (
             config[0], config[1], "yes" if config[2] else "no", 100.0 * r["used"], 100 * r["agreement_median"], 100 * r["agreement_p95"],
             100 * r["error_median"], 100 * r["error_p95"], r["implied_still"], r["implied_crawl"],
@@ -198,8 +202,8 @@ def main(argv=None):
         stream.write("# simple_localization on simulated lab data\n\n%d detections (%d of 4 bots: "
                      "normal, crawl, stop-and-go, still; the rest the map's floor tags) over %.0f "
                      "sim s, seed %d, %.0f %% of the bots' delivered out of stamp order; towers "
-                     "calibrated with a 2 cm / 1 deg error.\n\n%s\n\n![](%s)\n"
+                     "calibrated with a 2 cm / 1 deg error; errors and speeds after a %.0f s warm-up.\n\n%s\n\n![](%s)\n"
                      % (len(detections), len(bot_detections), args.duration, args.seed,
-                        100.0 * out_of_order / max(1, len(bot_detections)), table,
+                        100.0 * out_of_order / max(1, len(bot_detections)), args.warmup, table,
                         os.path.basename(plot)))
     print("wrote %s" % args.out)
