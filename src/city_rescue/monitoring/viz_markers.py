@@ -300,10 +300,11 @@ class BotState:
     distress_name: str = "NORMAL_OPERATION"
     in_rescue: bool = False
     rescue_since: float = 0.0
+    name: str = ""                 # vehicle name (BotStatus.veh); "" : autobotNN
 
     @property
     def veh(self):
-        return veh_name(self.bot_number)
+        return self.name or veh_name(self.bot_number)
 
 
 def bot_state(bot):

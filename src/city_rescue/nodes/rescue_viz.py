@@ -23,7 +23,6 @@ from visualization_msgs.msg import Marker, MarkerArray
 from city_rescue.monitoring import viz_markers as viz
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.msg import BotStatusArray, Pose2DStamped
-from city_rescue.common.naming import veh_name
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
 
 MARKER_TYPES = {
@@ -60,7 +59,7 @@ def to_bot_state(status):
         and math.isfinite(status.heading_deg),
         x=status.x, y=status.y, heading_deg=status.heading_deg,
         distress_class=status.distress_class, distress_name=status.distress_name,
-        in_rescue=status.in_rescue, rescue_since=status.rescue_since.to_sec())
+        in_rescue=status.in_rescue, rescue_since=status.rescue_since.to_sec(), name=status.veh)
 
 
 class RescueVizNode:
@@ -136,11 +135,11 @@ class RescueVizNode:
                 self.bots.append(bot)
             self.trails.update(self.bots, rospy.get_time())
             self.changed = True
-            in_rescue = [bot.bot_number for bot in self.bots if bot.in_rescue]
-        for number in in_rescue:
+            in_rescue = [(bot.bot_number, bot.veh) for bot in self.bots if bot.in_rescue]
+        for number, veh in in_rescue:
             if number not in self.desired_subscribers:
                 self.desired_subscribers[number] = rospy.Subscriber(
-                    DESIRED_POSE_TOPIC % veh_name(number), Pose2DStamped,
+                    DESIRED_POSE_TOPIC % veh, Pose2DStamped,
                     self._on_desired_pose, callback_args=number, queue_size=1)
 
     def _on_pose(self, message):
