@@ -39,6 +39,7 @@ install(PROGRAMS
   scripts/bench_localization_load
   scripts/bench_rescue
   scripts/bench_sim_speed
+  scripts/bench_stop_budget
   scripts/bench_stuck_controller_success
   scripts/calibrate_towers
   scripts/city_map

@@ -5,7 +5,9 @@
 mode: full_chain            # full_chain | legacy (the 2019 planar recipe, for comparison)
 tag_ttl: 2.0                # s: detections whose image stamp is older are dropped (2019: 2.0)
 max_future: 0.5             # s: detections stamped further ahead of now are dropped
-queue_size: 1000            # per input topic: 20 towers x 20 Hz for 2.5 s without a drop
+queue_size: 200             # per input topic: 20 towers x 20 Hz for 0.5 s; beyond, the oldest are
+                            # dropped (bounded latency, newest kept), counted on ~input_stats
+input_stats_period: 1.0     # s: ~input_stats (JSON per input: received, lost, rates)
 
 # Tower poses, best source first: tf (map -> <tower>/camera_optical_frame, e.g. from
 # scripts/calibrate_towers), config (~watchtowers_file), cslam (/cslam_markers, ns

@@ -21,7 +21,7 @@ import rospkg
 import rospy
 import tf2_ros
 from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped, TwistStamped
-from std_msgs.msg import ColorRGBA, Float64MultiArray, Header
+from std_msgs.msg import ColorRGBA, Float64MultiArray, Header, String
 from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
@@ -31,6 +31,7 @@ from city_rescue.localization.bot_pose import TagMount
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.localization.estimator import BotState, EstimatorParams
 from city_rescue.localization.fusion import FusionParams
+from city_rescue.localization.input_accounting import InputAccounting
 from city_rescue.localization.localizer import (
     MALFORMED, InputRejected, Localizer, LocalizerParams, heading_sigma)
 from city_rescue.msg import AprilTagDetectionArray, AprilTagExtended, Pose2DStamped
@@ -47,6 +48,7 @@ CALIBRATED = ColorRGBA(0.0, 1.0, 0.0, 1.0)
 UNCALIBRATED = ColorRGBA(0.6, 0.6, 0.6, 1.0)
 MISFIT = ColorRGBA(1.0, 0.4, 0.0, 1.0)       # its floor tags disagree with its pose
 BOT = ColorRGBA(1.0, 0.0, 0.0, 1.0)
+TAG_TOPIC = "/poses_acquisition/poses"
 TOWER_MARKER_ID_OFFSET = 1000  # towers and bots share ns simple_loc: keep ids apart
 
 
@@ -180,12 +182,16 @@ class SimpleLocalizationNode:
         self.bot_pubs = {}
         self.last_tf_stamp = {}
 
-        queue = int(rospy.get_param("~queue_size", 1000))
+        self.inputs = InputAccounting()
+        self.input_stats_pub = rospy.Publisher("~input_stats", String, queue_size=1, latch=True)
+        rospy.Timer(rospy.Duration(float(rospy.get_param("~input_stats_period", 1.0))),
+                    self.publish_input_stats)
+        queue = int(rospy.get_param("~queue_size", 200))
         buff = 1 << 22
-        rospy.Subscriber("/poses_acquisition/poses", AprilTagExtended, self.on_tag,
+        rospy.Subscriber(TAG_TOPIC, AprilTagExtended, self.on_tag,
                          queue_size=queue, buff_size=buff)
-        topic_format = rospy.get_param("~detections_topic_format",
-                                       "/{tower}/apriltag_detector_node/detections")
+        topic_format = self.detections_topic_format = rospy.get_param(
+            "~detections_topic_format", "/{tower}/apriltag_detector_node/detections")
         for tower in self.towers:
             rospy.Subscriber(topic_format.format(tower=tower), AprilTagDetectionArray,
                              self.on_detections, callback_args=tower, queue_size=queue,
@@ -257,11 +263,30 @@ class SimpleLocalizationNode:
     # ------------------------------------------------------------------ detections
 
     def on_tag(self, msg):
+        self.account(TAG_TOPIC, msg)
         self.handle(msg.header.frame_id, msg.header.stamp, msg)
 
     def on_detections(self, msg, tower):
+        self.account(self.detections_topic_format.format(tower=tower), msg)
         for detection in msg.detections:
             self.handle(tower, msg.header.stamp, detection)
+
+    def account(self, topic, msg):
+        header = getattr(msg, "_connection_header", None) or {}
+        self.inputs.on_message(topic, header.get("callerid", ""), msg.header.seq)
+
+    def publish_input_stats(self, _event):
+        """Per input: received and lost before the callback (queue overflow: the oldest go),
+        as JSON on ~input_stats, and a warning while messages are being lost."""
+        report = self.inputs.report(rospy.get_time())
+        self.input_stats_pub.publish(String(data=json.dumps(report, sort_keys=True)))
+        lossy = {topic: entry for topic, entry in report.items() if entry.get("lost_per_s")}
+        if lossy:
+            rospy.logwarn_throttle(self.drops.period, "simple_localization: overloaded, dropping the "
+                                   "oldest detections: %s" % ", ".join(
+                                       "%s %.0f/s of %.0f/s lost" % (topic, e["lost_per_s"],
+                                                                     e["lost_per_s"] + e["received_per_s"])
+                                       for topic, e in sorted(lossy.items())))
 
     def handle(self, frame_id, stamp, detection):
         if self.profile is None:

@@ -141,7 +141,7 @@ def main():
         rospy.init_node("bench_localization_load", disable_signals=True)
         rospy.set_param(NODE, node_params)
         node = subprocess.Popen(
-            [sys.executable, os.path.join(REPO, "scripts", "simple_localization_node"),
+            [sys.executable, os.path.join(REPO, "nodes", "simple_localization_node"),
              "__name:=loc_node", "__ns:=/simple_localization"],
             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         processes.append(node)
