@@ -228,8 +228,9 @@ def play_segment(stack, bag, segment, rate, timeout, length=None):
             player.wait(timeout=PROGRESS_PERIOD)
         except subprocess.TimeoutExpired:
             position = segment.start + max(0.0, time.monotonic() - started - PLAY_DELAY) * rate
+            end = length if segment.end is None else segment.end   # a loaded machine plays slower
             if length is not None:
-                print("replay: at about %.0f of %.1f s" % (min(position, length), length), flush=True)
+                print("replay: at most %.0f of %.1f s" % (min(position, end), length), flush=True)
     if player.returncode != 0:
         raise RuntimeError("rosbag play failed")
 

@@ -40,7 +40,8 @@ from city_rescue.rescue.rescue_agent_logic import MODES
 REPO = PACKAGE_ROOT
 DEFAULT_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")
 DEFAULT_SCENARIOS = os.path.join(REPO, "config", "scenarios", "default.yaml")
-MASTER_TIMEOUT_S = 30.0        # wall s for roslaunch to bring the master and the simulator up
+MASTER_TIMEOUT_S = 120.0       # wall s for roslaunch to bring the master and the simulator up
+                               # (more than 30 s on a loaded machine)
 SILENCE_TIMEOUT_S = 60.0       # wall s without ground truth: the lab is broken, give up
 READY_TIMEOUT_S = 60.0         # sim s to wait for the centre to localize every bot
 READY_AFTER_S = 20.0           # sim s after the first ground truth the script starts when every
