@@ -7,16 +7,16 @@
 defaults:
   bots: 3
   rtf: 0.0
-  duration: 150.0     # sim s at most (a run ends earlier once every fault is scored)
+  duration: 100.0     # sim s at most (a run ends earlier once every fault is scored)
   seed: 1
   repeat: 2
 runs:
   - name: all_faults
     faults:
-      - {at: 0, kind: off_road, give_up_s: 60}
-      - {at: 0, kind: turn_around, give_up_s: 60}
-      - {at: 0, kind: stall, give_up_s: 60}
-      - {at: 10, kind: hold_at_stop_line, give_up_s: 60}
-      - {at: 10, kind: freeze_in_intersection, give_up_s: 60}
-      - {at: 20, kind: crash, give_up_s: 60}
-      - {at: 30, kind: hide, give_up_s: 60}
+      - {at: 0, kind: crash, give_up_s: 50}
+      - {at: 0, kind: hold_at_stop_line, give_up_s: 50}
+      - {at: 0, kind: off_road, give_up_s: 50}
+      - {at: 0, kind: turn_around, give_up_s: 50}
+      - {at: 0, kind: stall, give_up_s: 50}
+      - {at: 0, kind: freeze_in_intersection, give_up_s: 50}
+      - {at: 20, kind: hide, give_up_s: 50}

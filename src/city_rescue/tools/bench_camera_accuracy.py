@@ -6,7 +6,8 @@ A seeded run of the simulated lab (city_rescue.sim.world, bots lane following) i
 by every tower of config/watchtowers/<map>.yaml: each frame is rendered
 (camera_render), JPEG-encoded, then decoded, detected and solved (apriltag_pipeline) and
 fed to the localization core (city_rescue.localization.localizer) in two set-ups:
-- full chain (6-DoF tower pose from the tower file) and its fusion over towers;
+- full chain (6-DoF tower pose from the tower file, as the lab knows it: the true pose plus a
+  seeded calibration error, or exact with --exact-towers) and its fusion over towers;
 - legacy 2019 recipe + one-point offset per tower (offset measured with a bot under the
   image centre, as the 2019 calibration did).
 Errors are taken against the ground truth at each image's stamp. Like watchtower_sim,
@@ -45,6 +46,7 @@ from city_rescue.common.pose_math import matrix_to_quaternion
 from city_rescue.sim.lane_graph import LaneGraph
 from city_rescue.sim.world import World, WorldParams
 from city_rescue.common.watchtowers import load_watchtowers
+from city_rescue.sim.calibration_error import CalibrationError, miscalibrated
 from city_rescue.common.paths import PACKAGE_ROOT
 
 REPO = PACKAGE_ROOT
@@ -64,6 +66,9 @@ def parse_args():
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--map", default=LAB_MAP)
     parser.add_argument("--towers-file", default=LAB_TOWERS)
+    parser.add_argument("--exact-towers", action="store_true",
+                        help="localize with the exact render poses (default: the true poses plus the seeded "
+                             "calibration error of config/sim_watchtowers.yaml, as a lab knows its towers)")
     parser.add_argument("--timing-frames", type=int, default=30,
                         help="frames per resolution for the pipeline vs detector timing")
     parser.add_argument("--live", type=float, default=0.0, metavar="SIM_S",
@@ -116,9 +121,10 @@ def planar_pose(tower):
     return transform[0, 3], transform[1, 3], math.atan2(transform[1, 0], transform[0, 0])
 
 
-def legacy_offsets(cameras, rng):
+def legacy_offsets(cameras, rng, known):
     """2019 one-point calibration: a bot under each tower's image centre, offset = legacy
-    estimate - truth. Towers that do not detect it stay uncalibrated (legacy drops them)."""
+    estimate (with the lab's known tower pose, `known`: name -> Watchtower) - truth. Towers
+    that do not detect it stay uncalibrated (legacy drops them)."""
     store = OffsetStore()
     for camera in cameras:
         tower = camera.tower
@@ -133,10 +139,17 @@ def legacy_offsets(cameras, rng):
         found = [d for d in detections if d.tag_id == tag_for_bot(1)]
         if not found:
             continue
-        pose = legacy_pose(*planar_pose(tower), found[0].camera_from_tag)
+        pose = legacy_pose(*planar_pose(known[tower.name]), found[0].camera_from_tag)
         store.set("legacy", tower.name, Offset(pose.x - point[0], pose.y - point[1],
                                                wrap_angle(pose.heading - heading), 1, 1))
     return store
+
+
+def calibration_error():
+    """The calibration error of config/sim_watchtowers.yaml (the demo's and scenarios')."""
+    with open(os.path.join(REPO, "config", "sim_watchtowers.yaml")) as stream:
+        section = (yaml.safe_load(stream) or {}).get("calibration_error", {})
+    return CalibrationError.from_dict(section, "config/sim_watchtowers.yaml: calibration_error")
 
 
 def make_localizer(mode, config, offsets=None):
@@ -429,12 +442,16 @@ def main():
     rng = np.random.default_rng(args.seed)
     cameras = [Camera(tower, city, texture, settings, mount, sim["noise_sigma"],
                       sim["jpeg_quality"]) for tower in config]
-    offsets = legacy_offsets(cameras, rng)
-    full_loc = make_localizer("full_chain", config)
-    legacy_loc = make_localizer("legacy", config, offsets)
+    # Images are rendered with the true tower poses; the localizers know them as a lab does,
+    # through a calibration with its error (sim.calibration_error), unless --exact-towers.
+    known = config if args.exact_towers else miscalibrated(config, calibration_error(), args.seed)
+    known_by_name = {t.name: t for t in known}
+    offsets = legacy_offsets(cameras, rng, known_by_name)
+    full_loc = make_localizer("full_chain", known)
+    legacy_loc = make_localizer("legacy", known, offsets)
     full_own, full_fused, legacy_own, legacy_fused = Scores(), Scores(), Scores(), Scores()
     legacy_raw = Scores()
-    planar = {t.name: planar_pose(t) for t in config}
+    planar = {t.name: planar_pose(t) for t in known}
     rejected = {}
     in_view = {t.name: 0 for t in config}
     detected = {t.name: 0 for t in config}
@@ -529,10 +546,12 @@ def main():
         "",
         "`scripts/bench_camera_accuracy --bots %d --duration %g --fps %g --seed %d`: %d bots lane "
         "following for %g sim s on `%s`, %d towers at %g fps (%s, noise sigma %g, JPEG %d), "
-        "detector %s; run took %.0f s wall." % (
+        "detector %s; run took %.0f s wall. Tower poses the localizers use: %s." % (
             args.bots, args.duration, args.fps, args.seed, args.bots, args.duration,
             os.path.basename(args.map), len(config), args.fps, "640x480", sim["noise_sigma"],
-            sim["jpeg_quality"], settings["options"], run_wall),
+            sim["jpeg_quality"], settings["options"], run_wall,
+            "the exact render poses (--exact-towers)" if args.exact_towers else
+            "the true poses plus a seeded calibration error (%s)" % (calibration_error(),)),
         "",
         "## Pose error against the ground truth at the image stamp",
         "",

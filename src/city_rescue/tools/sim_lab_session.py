@@ -639,8 +639,10 @@ def cmd_scenarios(args):
                   % (args.only, args.config, ", ".join(names)), file=sys.stderr)
             return 2
     if args.maps:
+        # Seed-major: every map once before any map twice (an interrupted sweep still covers them all).
         specs = [dict(s, map=path, fit_bots=True, name="%s@%s" % (s["name"], map_stem(path)))
-                 for path in expand_maps(args.maps) for s in specs]
+                 for k, s in sorted(enumerate(specs), key=lambda item: (item[1]["seed"], item[0]))
+                 for path in expand_maps(args.maps)]
     if args.cameras:
         specs = [dict(s, cameras=True) for s in specs]
     modes = [m for m in args.mode.split(",") if m] if args.mode else []
@@ -767,7 +769,7 @@ def write_markdown(results, args, report):
              "detection to lane following." % (report["config"], len(results), report["sim_time_s"],
                                                report["wall_time_s"], report["false_alarms"])]
     for mode in sorted({r.get("mode", "default") for r in results if "faults" in r}):
-        notes.append("- false alarms, %s: %d" % (mode, sum(r["false_alarms"] for r in results
+        notes.append("- false alarms, %s: %d" % (mode, sum(r.get("false_alarms", 0) for r in results
                                                             if r.get("mode", "default") == mode)))
     errors = [r for r in results if "error" in r]
     if errors:
