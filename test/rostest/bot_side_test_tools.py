@@ -1,5 +1,5 @@
-"""Helpers shared by the Duckiebot-side rostest scripts: record a topic and wait on a
-condition with a timeout (never a fixed sleep)."""
+"""Helpers shared by the Duckiebot-side rostest scripts: record a topic, drive /clock, find a
+node's executable (waiting: city_rescue.ros.waiting)."""
 import os
 import threading
 import time
@@ -39,21 +39,6 @@ class Recorder:
                 if remaining <= 0:
                     return None
                 self.condition.wait(remaining)
-
-
-def wait_until(condition, timeout=5.0, period=0.02):
-    """Poll `condition()` until true or the (wall-clock) timeout; returns its last value."""
-    deadline = time.monotonic() + timeout
-    while True:
-        value = condition()
-        if value or time.monotonic() > deadline:
-            return value
-        threading.Event().wait(period)
-
-
-def wait_for_subscribers(publisher, count=1, timeout=10.0):
-    """Wait until `publisher` has `count` connections, so the first message is not lost."""
-    return wait_until(lambda: publisher.get_num_connections() >= count, timeout)
 
 
 class SimClock:

@@ -9,14 +9,15 @@ from std_msgs.msg import Float64MultiArray
 
 from city_rescue.localization.bot_pose import TagMount, camera_from_tag_for
 from city_rescue.msg import AprilTagExtended
-from city_rescue.common.pose_math import matrix_to_quaternion
+from city_rescue.ros.conversions import set_transform
+from city_rescue.common import topics
 
 
 class SimClock:
     """Publishes /clock from a thread: sim time runs at `speed` x real time."""
 
     def __init__(self, start=1000.0, speed=1.0, step=0.01):
-        self.pub = rospy.Publisher("/clock", Clock, queue_size=10)
+        self.pub = rospy.Publisher(topics.CLOCK, Clock, queue_size=10)
         self.now = start
         self.speed = speed
         self.step = step
@@ -42,10 +43,7 @@ def tag_message(tower, x, y, heading, stamp, tag_id=425, frame_id=None, mount=Ta
     msg.header.frame_id = tower.name if frame_id is None else frame_id
     msg.tag_id = tag_id
     msg.tag_family = "tag36h11"
-    t = msg.transform.translation
-    t.x, t.y, t.z = camera_from_tag[:3, 3]
-    q = msg.transform.rotation
-    q.x, q.y, q.z, q.w = matrix_to_quaternion(camera_from_tag[:3, :3])
+    set_transform(msg.transform, camera_from_tag)
     msg.pose_error = 1e-7
     return msg
 
@@ -77,15 +75,8 @@ class Collector:
 
 
 def bot_outputs():
-    return Collector("/simple_loc_bots", Float64MultiArray)
+    return Collector(topics.SIMPLE_LOC_BOTS, Float64MultiArray)
 
 
 def node_warnings():
     return Collector("/rosout", Log)
-
-
-def wait_for_subscribers(publisher, count=1, timeout=10.0):
-    deadline = time.monotonic() + timeout
-    while publisher.get_num_connections() < count and time.monotonic() < deadline:
-        time.sleep(0.02)
-    return publisher.get_num_connections() >= count

@@ -4,7 +4,6 @@
 centre holds them in recovery mode, like car_cmd_switch does on a real bot."""
 import math
 import threading
-import time
 import xmlrpc.client
 
 import rosgraph
@@ -13,6 +12,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, String
 
 from city_rescue.msg import BoolStamped, BotStatusArray, FSMState, Pose2DStamped, Twist2DStamped
+from city_rescue.common import topics
 
 CLOCK_STEP = 0.05          # s of sim time per tick
 POSE_EVERY = 2             # ticks between poses (10 Hz sim)
@@ -31,16 +31,16 @@ class SimBot:
         self.classifications = []   # (sim time, class number)
         self.recovery = []          # (sim time, bool)
         self.desired_poses = []     # (x, y, theta) the agent steered to
-        self.fsm_pub = rospy.Publisher("/%s/fsm_mode" % self.veh, FSMState, queue_size=1,
+        self.fsm_pub = rospy.Publisher(topics.fsm_mode(self.veh), FSMState, queue_size=1,
                                        latch=True)
         self.set_fsm_state(fsm_state)
-        rospy.Subscriber("/%s/lane_recovery_node/car_cmd" % self.veh, Twist2DStamped,
+        rospy.Subscriber(topics.recovery_car_cmd(self.veh), Twist2DStamped,
                          self._on_command, queue_size=20)
-        rospy.Subscriber("/%s/distress_classification" % self.veh, String,
+        rospy.Subscriber(topics.distress_classification(self.veh), String,
                          self._on_classification, queue_size=20)
-        rospy.Subscriber("/%s/recovery_mode" % self.veh, BoolStamped, self._on_recovery,
+        rospy.Subscriber(topics.recovery_mode(self.veh), BoolStamped, self._on_recovery,
                          queue_size=20)
-        rospy.Subscriber("/rescue/rescue_agents/%s/desired_pose" % self.veh, Pose2DStamped,
+        rospy.Subscriber(topics.desired_pose(self.veh), Pose2DStamped,
                          self._on_desired_pose, queue_size=20)
 
     def set_fsm_state(self, state):
@@ -99,11 +99,11 @@ class SimLab:
         self.bots = {bot.bot: bot for bot in bots}
         self.tick_wall = CLOCK_STEP / speed
         self.now = start
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
-        self.pose_pub = rospy.Publisher("/simple_loc_bots", Float64MultiArray, queue_size=100)
+        self.clock_pub = rospy.Publisher(topics.CLOCK, Clock, queue_size=10)
+        self.pose_pub = rospy.Publisher(topics.SIMPLE_LOC_BOTS, Float64MultiArray, queue_size=100)
         self.status = None
         self.status_condition = threading.Condition()
-        rospy.Subscriber("/rescue/status", BotStatusArray, self._on_status, queue_size=5)
+        rospy.Subscriber(topics.RESCUE_STATUS, BotStatusArray, self._on_status, queue_size=5)
         self._stop = threading.Event()
         self._publish_clock()
         self.thread = threading.Thread(target=self._run, daemon=True)
@@ -131,16 +131,6 @@ class SimLab:
     def stop(self):
         self._stop.set()
         self.thread.join()
-
-
-def wait_until(condition, timeout):
-    """Poll condition() (wall time) until true or timeout; returns its last value."""
-    deadline = time.monotonic() + timeout
-    while True:
-        value = condition()
-        if value or time.monotonic() > deadline:
-            return value
-        threading.Event().wait(0.02)
 
 
 def node_pid(name):

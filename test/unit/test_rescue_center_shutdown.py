@@ -7,11 +7,14 @@ while that thread held the master proxy's lock), so roslaunch escalated to SIGKI
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import time
 
 import pytest
+
+from city_rescue.ros.processes import alive, descendants, free_port
+from city_rescue.ros.waiting import wait_until
+from city_rescue.common import topics
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 ROS = os.path.join(REPO, "scripts", "ros")
@@ -21,43 +24,6 @@ pytestmark = pytest.mark.skipif(
     not os.path.exists(os.path.join(REPO, ".ws", "devel", "setup.bash")) or
     shutil.which("roslaunch", path="/usr/bin") is None,
     reason="workspace not built (scripts/setup) or ROS not installed")
-
-
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(("", 0))
-        return sock.getsockname()[1]
-
-
-def descendants(pid):
-    out = subprocess.run(["ps", "-e", "-o", "pid=,ppid="], capture_output=True, text=True).stdout
-    children = {}
-    pairs = [tuple(int(v) for v in line.split()) for line in out.strip().splitlines()]
-    for child, parent in pairs:
-        children.setdefault(parent, []).append(child)
-    found, todo = [], [pid]
-    while todo:
-        current = todo.pop()
-        found.append(current)
-        todo.extend(children.get(current, []))
-    return found
-
-
-def alive(pid):
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    return True
-
-
-def wait_until(condition, timeout):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.2)
-    return condition()
 
 
 def test_sigint_ends_centre_and_agents_within_10_s(tmp_path):
@@ -82,13 +48,13 @@ def test_sigint_ends_centre_and_agents_within_10_s(tmp_path):
 
         assert wait_until(centre_up, 30.0), "rescue_center did not start"
         for bot in BOTS:   # a pose off the road: the centre starts a rescue agent per bot
-            subprocess.run([ROS, "rostopic", "pub", "-1", "/simple_loc_bots",
+            subprocess.run([ROS, "rostopic", "pub", "-1", topics.SIMPLE_LOC_BOTS,
                             "std_msgs/Float64MultiArray",
                             "{data: [%d, 0.3, 0.3, 0.0, %d, 0]}" % (bot, int(time.time()) + 1)],
                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                            timeout=20)
         assert wait_until(agents_running, 20.0), "the centre did not start both agents"
-        processes = [p for p in descendants(launch.pid) if p != launch.pid]
+        processes = sorted(descendants([launch.pid]))
         launch.send_signal(signal.SIGINT)
 
         def running():

@@ -6,8 +6,6 @@ stopped at the end."""
 import os
 import pathlib
 import shutil
-import signal
-import socket
 import subprocess
 import time
 
@@ -17,6 +15,10 @@ import rosgraph
 
 from city_rescue.monitoring import screenshot
 from city_rescue.monitoring import viz_markers as viz
+from city_rescue.ros.master import master_answers
+from city_rescue.ros.processes import ProcessSet, free_port
+from city_rescue.ros.waiting import require
+from city_rescue.common import topics
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 STATUS = """
@@ -42,59 +44,9 @@ pytestmark = pytest.mark.skipif(not (shutil.which("Xvfb") and shutil.which("rviz
                                 reason="needs Xvfb, rviz and ImageMagick (scripts/setup)")
 
 
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(("", 0))
-        return sock.getsockname()[1]
-
-
-class Processes:
-    """Processes started in their own process group, stopped in reverse order."""
-
-    def __init__(self, env, log_dir):
-        self.env = env
-        self.log_dir = log_dir
-        self.started = []
-
-    def start(self, name, command):
-        log = open(self.log_dir / (name + ".log"), "w")
-        process = subprocess.Popen(command, env=self.env, stdout=log, stderr=subprocess.STDOUT,
-                                   start_new_session=True)
-        self.started.append((process, log))
-        return process
-
-    def stop_all(self):
-        for process, log in reversed(self.started):
-            if process.poll() is None:
-                os.killpg(process.pid, signal.SIGINT)
-                try:
-                    process.wait(timeout=15)
-                except subprocess.TimeoutExpired:
-                    os.killpg(process.pid, signal.SIGKILL)
-                    process.wait()
-            log.close()
-
-
-def wait_until(condition, timeout, what):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return
-        time.sleep(0.2)
-    raise AssertionError("timed out after %.0f s waiting for %s" % (timeout, what))
-
-
-def master_up(uri):
-    try:
-        rosgraph.Master("/test", master_uri=uri).getPid()
-        return True
-    except OSError:
-        return False
-
-
 def status_published(uri):
     published = {name for name, _ in rosgraph.Master("/test", master_uri=uri).getPublishedTopics("")}
-    return "/rescue/status" in published
+    return topics.RESCUE_STATUS in published
 
 
 @pytest.fixture
@@ -104,13 +56,13 @@ def lab_view(tmp_path):
     env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOME=str(tmp_path / "ros_home"))
     status_file = tmp_path / "status.yaml"
     status_file.write_text(STATUS)
-    processes = Processes(env, tmp_path)
+    processes = ProcessSet(env, tmp_path)
     try:
         processes.start("roscore", ["roscore", "-p", str(port)])
-        wait_until(lambda: master_up(uri), 30, "the roscore")
+        require(lambda: master_answers(uri), 30, "the roscore")
         processes.start("status", ["rostopic", "pub", "-l", "-f", str(status_file),
-                                   "/rescue/status", "city_rescue/BotStatusArray"])
-        wait_until(lambda: status_published(uri), 60, "the status")
+                                   topics.RESCUE_STATUS, "city_rescue/BotStatusArray"])
+        require(lambda: status_published(uri), 60, "the status")
         yield env, tmp_path
     finally:
         processes.stop_all()

@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 from city_rescue.sim.fault_script import FaultScript, PlannedFault, demo_plan, suits
-from city_rescue.sim.scoring import (BOT_LENGTH, Scoreboard, ScoringParams, expected_class, fault_table,
+from city_rescue.common.duckiebot_body import BOT_LENGTH
+from city_rescue.sim.scoring import (Scoreboard, ScoringParams, expected_class, fault_table,
                                      summary_rows, summary_table, tile_class)
 
 

@@ -4,22 +4,22 @@ hanging; Ctrl-C while they wait ends them without a traceback."""
 import os
 import pathlib
 import signal
-import socket
 import subprocess
 import time
 
 import pytest
 
-from city_rescue.ros.master import master_answers, wait_for_master
+from city_rescue.common import topics
+from city_rescue.ros.master import PrivateMaster, master_answers
+from city_rescue.ros.processes import free_port
+from city_rescue.ros.waiting import wait_until
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 ATTACH_LIMIT_S = 30.0     # wall s a tool may take to give up (its --timeout is 2 s)
 
 
 def unused_uri():
-    with socket.socket() as sock:
-        sock.bind(("localhost", 0))
-        return "http://localhost:%d" % sock.getsockname()[1]
+    return "http://localhost:%d" % free_port()
 
 
 @pytest.mark.parametrize("command", [
@@ -49,20 +49,8 @@ def test_an_unroutable_master_does_not_hang_the_probe():
 
 @pytest.fixture
 def roscore(tmp_path):
-    uri = unused_uri()
-    env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOME=str(tmp_path))
-    core = subprocess.Popen(["roscore", "-p", uri.rsplit(":", 1)[1]], env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    try:
-        assert wait_for_master(60.0, uri), "roscore did not come up"
-        yield env
-    finally:
-        os.killpg(core.pid, signal.SIGINT)
-        try:
-            core.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.killpg(core.pid, signal.SIGKILL)
-            core.wait()
+    with PrivateMaster(env=dict(os.environ, ROS_HOME=str(tmp_path)), timeout=60.0) as core:
+        yield core.env
 
 
 def test_ctrl_c_while_waiting_for_the_centre_ends_without_a_traceback(roscore):
@@ -70,9 +58,7 @@ def test_ctrl_c_while_waiting_for_the_centre_ends_without_a_traceback(roscore):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         # The tool is waiting once it has registered its subscription with the master.
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and not _subscribed(roscore["ROS_MASTER_URI"], "/rescue/status"):
-            time.sleep(0.2)
+        wait_until(lambda: _subscribed(roscore["ROS_MASTER_URI"], topics.RESCUE_STATUS), 60.0)
         tool.send_signal(signal.SIGINT)
         _, err = tool.communicate(timeout=30)
     finally:

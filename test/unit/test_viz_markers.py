@@ -8,6 +8,7 @@ import pytest
 
 from city_rescue.monitoring import viz_markers as viz
 from city_rescue.common.city_map import CityMap
+from city_rescue.common.duckiebot_body import BOX_CENTRE_BEHIND_AXIS
 from city_rescue.common.watchtowers import Watchtower, load_watchtowers
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
@@ -146,7 +147,7 @@ def test_bot_arrow_points_along_the_heading_and_the_body_sits_behind_the_axis():
     assert arrow.position[:2] == (2.0, 1.0) and arrow.yaw == pytest.approx(math.pi / 2)
     (body,) = by_ns(markers, "bot_bodies")
     assert body.position[0] == pytest.approx(2.0)
-    assert body.position[1] == pytest.approx(1.0 - viz.BOT_BOX_BEHIND_AXIS)
+    assert body.position[1] == pytest.approx(1.0 - BOX_CENTRE_BEHIND_AXIS)
 
 
 def test_a_bot_without_a_pose_is_not_drawn():

@@ -23,14 +23,13 @@ import numpy as np
 
 from city_rescue.localization.bot_pose import TagMount
 from city_rescue.common.city_map import INTERSECTION_KINDS, ROAD_KINDS
+from city_rescue.common.duckiebot_body import BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
 from city_rescue.common.pose_math import make_transform, rot_x, rot_z
 
 TAG_BLACK_SIZE = 0.065      # m, edge of the black square every lab tag has
 TAG_DATA_CELLS = 8          # black border + 6 x 6 data bits
 TAG_PRINTED_CELLS = 10      # plus the white border of the printed tag
-BOT_LENGTH = 0.18           # m, footprint of the roof plate
-BOT_WIDTH = 0.15
-BOT_BOX_OFFSET = -0.024     # m, box centre along the heading from the wheel axis
+BOT_BOX_OFFSET = -BOX_CENTRE_BEHIND_AXIS   # m, box centre along the heading from the wheel axis
 
 # Grey levels of an 8-bit camera looking at a Duckietown floor.
 ROAD_GREY = 40

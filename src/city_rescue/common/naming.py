@@ -7,7 +7,7 @@ import re
 
 TAG_OFFSET = 399
 _VEH_PATTERN = re.compile(r"^autobot(\d+)$")
-_TOWER_PATTERN = re.compile(r"^/?(watchtower\d{2,3})(?:/.*)?$")
+_TOWER_PATTERN = re.compile(r"^/?(watchtower(\d{2,3}))(?:/.*)?$")
 
 
 def veh_name(bot_number):
@@ -29,6 +29,13 @@ def bot_for_tag(tag_id):
     """Default tag -> bot mapping: tags 400..439 are autobots 1..40, others are not bots."""
     bot = int(tag_id) - TAG_OFFSET
     return bot if 1 <= bot <= 40 else None
+
+
+def tower_number(name):
+    """Number of a watchtower hostname: 'watchtower05' -> 5, 'watchtower101' -> 101; None
+    for a name that is not a watchtower."""
+    match = _TOWER_PATTERN.match(name or "")
+    return int(match.group(2)) if match else None
 
 
 def tower_name(frame_id):

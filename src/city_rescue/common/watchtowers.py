@@ -17,7 +17,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import yaml
 
-from city_rescue.common.naming import tower_name
+from city_rescue.common.naming import tower_name, tower_number
 from city_rescue.common.pose_math import invert_transform, make_transform
 
 OPTICAL_FRAME_FORMAT = "{tower}/camera_optical_frame"
@@ -180,7 +180,7 @@ class Watchtower:
     @property
     def number(self):
         """Tower number from the hostname: watchtower05 -> 5, watchtower101 -> 101."""
-        return int(self.name[len("watchtower"):])
+        return tower_number(self.name)
 
     @property
     def optical_frame(self):

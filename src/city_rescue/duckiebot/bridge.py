@@ -12,6 +12,8 @@ import math
 import struct
 from dataclasses import dataclass
 
+from city_rescue.common import topics
+
 TO_BOT, TO_LAB = "to_bot", "to_lab"
 RELABEL_PACKAGES = ("duckietown_msgs", "city_rescue")
 # Messages with an md5-identical copy in both packages (docs/interfaces.md section 1).
@@ -114,7 +116,7 @@ def parse_config(params, source="bridge config"):
         if not 0 < periods[key] < math.inf:
             raise BridgeConfigError("%s: %s must be a positive number of seconds" % (source, key))
     config = BridgeConfig(tuple(rules), packages["bot_msg_package"], packages["lab_msg_package"],
-                          params.get("stop_topic", "lane_recovery_node/car_cmd"),
+                          params.get("stop_topic", topics.RECOVERY_CAR_CMD_RELATIVE),
                           periods["link_check_period"], periods["link_probe_timeout"],
                           periods["command_timeout"], periods["command_check_period"])
     stop = config.stop_rule()

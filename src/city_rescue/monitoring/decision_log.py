@@ -31,15 +31,23 @@ import re
 from dataclasses import dataclass, field, fields
 from typing import List, Optional
 
+from city_rescue.common import topics
+
 RECOVERY_MODE, DISTRESS, RESCUE_DONE, RESCUE_STOPPED, COMMAND = (
     "recovery_mode", "distress", "rescue_done", "rescue_stopped", "command")
 
+
+def _bot_topic_pattern(topic_of):
+    """Regex of topic_of(veh) for every vehicle name, the name as group 1."""
+    return re.compile("^" + re.escape(topic_of("@")).replace("@", r"([A-Za-z][A-Za-z0-9_]*)") + "$")
+
+
 _TOPICS = [
-    (re.compile(r"^/([A-Za-z][A-Za-z0-9_]*)/recovery_mode$"), RECOVERY_MODE),
-    (re.compile(r"^/([A-Za-z][A-Za-z0-9_]*)/distress_classification$"), DISTRESS),
-    (re.compile(r"^/rescue/rescue_agents/([A-Za-z][A-Za-z0-9_]*)/rescueDone$"), RESCUE_DONE),
-    (re.compile(r"^/rescue/rescue_agents/([A-Za-z][A-Za-z0-9_]*)/rescueStopped$"), RESCUE_STOPPED),
-    (re.compile(r"^/([A-Za-z][A-Za-z0-9_]*)/lane_recovery_node/car_cmd$"), COMMAND),
+    (_bot_topic_pattern(topics.recovery_mode), RECOVERY_MODE),
+    (_bot_topic_pattern(topics.distress_classification), DISTRESS),
+    (_bot_topic_pattern(topics.rescue_done), RESCUE_DONE),
+    (_bot_topic_pattern(topics.rescue_stopped), RESCUE_STOPPED),
+    (_bot_topic_pattern(topics.recovery_car_cmd), COMMAND),
 ]
 DISTRESS_NAMES = {0: "NORMAL_OPERATION", 1: "OUT_OF_LANE", 2: "WRONG_HEADING",
                   3: "STUCK_AT_INTERSECTION", 4: "STUCK_IN_INTERSECTION", 5: "STUCK_GENERAL",

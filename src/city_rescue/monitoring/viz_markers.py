@@ -19,6 +19,7 @@ from typing import Dict, List, Optional, Tuple
 
 import numpy as np
 
+from city_rescue.common.duckiebot_body import BOT_HEIGHT, BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
 from city_rescue.common.naming import veh_name
 
 # Marker kinds (the node maps them onto visualization_msgs/Marker types).
@@ -62,8 +63,6 @@ TEXT_COLOR = (1.0, 1.0, 1.0, 1.0)
 Z_TILE_TOP, Z_GRID, Z_LANE, Z_FOOTPRINT, Z_TRAIL, Z_DESIRED, Z_BOT, Z_LABEL = (
     0.0, 0.002, 0.004, 0.006, 0.010, 0.08, 0.03, 0.30)
 TILE_THICKNESS = 0.01
-BOT_LENGTH, BOT_WIDTH, BOT_HEIGHT = 0.18, 0.15, 0.05   # docs/interfaces.md footprint
-BOT_BOX_BEHIND_AXIS = 0.024                            # box centre behind the wheel axis
 LABEL_HEIGHT = 0.085
 LANE_WIDTH_LINE = 0.012
 ARROWHEAD_LENGTH, ARROWHEAD_WIDTH = 0.07, 0.06
@@ -336,8 +335,8 @@ def bot_markers(bots):
             continue
         color = BOT_COLORS[bot_state(bot)]
         yaw = math.radians(bot.heading_deg)
-        box_x = bot.x - BOT_BOX_BEHIND_AXIS * math.cos(yaw)
-        box_y = bot.y - BOT_BOX_BEHIND_AXIS * math.sin(yaw)
+        box_x = bot.x - BOX_CENTRE_BEHIND_AXIS * math.cos(yaw)
+        box_y = bot.y - BOX_CENTRE_BEHIND_AXIS * math.sin(yaw)
         markers.append(MarkerSpec("bot_bodies", bot.bot_number, CUBE,
                                   position=(box_x, box_y, Z_BOT), yaw=yaw,
                                   scale=(BOT_LENGTH, BOT_WIDTH, BOT_HEIGHT), color=color))

@@ -14,7 +14,6 @@ camera_info is dropped with a throttled warning.
 import threading
 
 import rospy
-from geometry_msgs.msg import Quaternion, Vector3
 from sensor_msgs.msg import CameraInfo, CompressedImage
 
 from city_rescue.cameras.apriltag_pipeline import (AprilTagPipeline, camera_for_image, camera_from_info,
@@ -22,23 +21,9 @@ from city_rescue.cameras.apriltag_pipeline import (AprilTagPipeline, camera_for_
 from city_rescue.cameras.camera_render import select_towers
 from city_rescue.msg import AprilTagDetection, AprilTagDetectionArray, AprilTagExtended
 from city_rescue.common.naming import tower_name
-from city_rescue.common.pose_math import matrix_to_quaternion
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
-
-
-def fill_detection(msg, detection):
-    transform = detection.camera_from_tag
-    msg.transform.translation = Vector3(*transform[:3, 3])
-    msg.transform.rotation = Quaternion(*matrix_to_quaternion(transform[:3, :3]))
-    msg.tag_id = detection.tag_id
-    msg.tag_family = detection.family
-    msg.hamming = detection.hamming
-    msg.decision_margin = detection.decision_margin
-    msg.homography = detection.homography.ravel().tolist()
-    msg.center = detection.center.tolist()
-    msg.corners = detection.corners.ravel().tolist()
-    msg.pose_error = detection.pose_error
-    return msg
+from city_rescue.ros.conversions import fill_tag_detection
+from city_rescue.common import topics
 
 
 class TowerProcessor:
@@ -51,11 +36,11 @@ class TowerProcessor:
         self.pipeline = None
         self.info_camera = None   # camera_info's model (the pipeline's may be rescaled)
         self.lock = threading.Lock()
-        self.array_pub = rospy.Publisher("/%s/apriltag_detector_node/detections" % name,
+        self.array_pub = rospy.Publisher(topics.tower_detections(name),
                                          AprilTagDetectionArray, queue_size=5)
-        rospy.Subscriber("/%s/camera_node/camera_info" % name, CameraInfo, self.on_info,
+        rospy.Subscriber(topics.camera_info(name), CameraInfo, self.on_info,
                          queue_size=1)
-        rospy.Subscriber("/%s/camera_node/image/compressed" % name, CompressedImage,
+        rospy.Subscriber(topics.camera_image(name), CompressedImage,
                          self.on_image, queue_size=1, buff_size=2 ** 24)
 
     def on_info(self, msg):
@@ -113,10 +98,11 @@ class TowerProcessor:
         array.header.stamp = msg.header.stamp
         array.header.frame_id = self.name
         for detection in detections:
-            tag = fill_detection(AprilTagExtended(), detection)
+            tag = fill_tag_detection(AprilTagExtended(), detection, detection.camera_from_tag)
             tag.header = array.header
             self.pose_pub.publish(tag)
-            array.detections.append(fill_detection(AprilTagDetection(), detection))
+            array.detections.append(fill_tag_detection(AprilTagDetection(), detection,
+                                                         detection.camera_from_tag))
         self.array_pub.publish(array)
 
 
@@ -144,7 +130,7 @@ def main():
     except (WatchtowerConfigError, ValueError, TypeError, RuntimeError) as error:
         rospy.logfatal("apriltag_processor: bad configuration: %s", error)
         raise SystemExit(1)
-    pose_pub = rospy.Publisher("/poses_acquisition/poses", AprilTagExtended, queue_size=200)
+    pose_pub = rospy.Publisher(topics.TAG_DETECTIONS, AprilTagExtended, queue_size=200)
     processors = [TowerProcessor(name, settings, pose_pub) for name in names]
     rospy.loginfo("apriltag_processor: towers %s", ", ".join(names))
     rospy.spin()

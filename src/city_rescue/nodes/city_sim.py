@@ -20,13 +20,14 @@ from visualization_msgs.msg import Marker, MarkerArray
 from city_rescue.msg import (BoolStamped, FSMState, SimBotTruth, SimGroundTruth, Twist2DStamped,
                              WheelsCmdStamped)
 from city_rescue.common.naming import bot_number, veh_name
-from city_rescue.sim.bot import BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
+from city_rescue.common.duckiebot_body import BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
 from city_rescue.sim.intersection import AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO
 from city_rescue.sim.lane_graph import LaneGraph, PHYSICAL_LANE_OFFSET
 from city_rescue.sim.driving import parse_driving
 from city_rescue.sim.world import World, parse_bots, world_params_from_config
 from city_rescue.sim.bot_side import InProcessBotSide
 from city_rescue.srv import InjectFault, InjectFaultResponse, SetFSMState, SetFSMStateResponse
+from city_rescue.common import topics
 
 EVENT_TOPICS = {
     AT_STOP_LINE: "stop_line_filter_node/at_stop_line",
@@ -35,7 +36,7 @@ EVENT_TOPICS = {
 }
 INJECT_WAIT_S = 30.0     # wall s an injection scheduled in the future may wait for its sim time
 BOT_SIDES = ("nodes", "in_process", "internal")
-LANE_CONTROLLER_TOPIC = "lane_controller_node/car_cmd"
+LANE_CONTROLLER_TOPIC = topics.LANE_CONTROLLER_CAR_CMD_RELATIVE
 COLOURS = {"normal": (0.1, 0.8, 0.2), "fault": (1.0, 0.55, 0.0), "collision": (0.9, 0.1, 0.1),
            "hidden": (0.5, 0.5, 0.5)}
 
@@ -93,25 +94,25 @@ class CitySim:
         if self.lockstep:
             rospy.Subscriber("/sim/ground_truth_done", Time, self.on_truth_done, queue_size=5, tcp_nodelay=True)
         self.scheduled = []                              # injections waiting for their sim time
-        self.clock_pub = rospy.Publisher("/clock", Clock, queue_size=10)
-        self.truth_pub = rospy.Publisher("/sim/ground_truth", SimGroundTruth, queue_size=5)
-        self.marker_pub = rospy.Publisher("/sim/markers", MarkerArray, queue_size=2)
+        self.clock_pub = rospy.Publisher(topics.CLOCK, Clock, queue_size=10)
+        self.truth_pub = rospy.Publisher(topics.SIM_GROUND_TRUTH, SimGroundTruth, queue_size=5)
+        self.marker_pub = rospy.Publisher(topics.SIM_MARKERS, MarkerArray, queue_size=2)
         self.cmd_pubs, self.event_pubs = {}, {}
         for n in numbers:
             veh = veh_name(n)
-            self.cmd_pubs[n] = rospy.Publisher("/%s/%s" % (veh, LANE_CONTROLLER_TOPIC), Twist2DStamped,
+            self.cmd_pubs[n] = rospy.Publisher(topics.lane_controller_car_cmd(veh), Twist2DStamped,
                                                queue_size=5)
             self.event_pubs[n] = {e: rospy.Publisher("/%s/%s" % (veh, t), BoolStamped, queue_size=5)
                                   for e, t in EVENT_TOPICS.items()}
             if self.bot_nodes:
-                rospy.Subscriber("/%s/wheels_driver_node/wheels_cmd" % veh, WheelsCmdStamped,
+                rospy.Subscriber(topics.wheels_cmd(veh), WheelsCmdStamped,
                                  self.on_wheels, callback_args=n, queue_size=5, tcp_nodelay=True)
-                rospy.Subscriber("/%s/fsm_node/mode" % veh, FSMState, self.on_mode, callback_args=n,
+                rospy.Subscriber(topics.fsm_node_mode(veh), FSMState, self.on_mode, callback_args=n,
                                  queue_size=5)
         self.in_process = {}
         if self.bot_side == "in_process":
             self.start_in_process_bot_sides(numbers)
-        rospy.Service("/sim/inject_fault", InjectFault, self.on_inject)
+        rospy.Service(topics.SIM_INJECT_FAULT, InjectFault, self.on_inject)
         self._logged_faults = self._logged_collisions = 0
         if self.bot_nodes and rospy.get_param("~start_lane_following", True):
             for n in numbers:
@@ -280,7 +281,7 @@ class CitySim:
 
     def start_lane_following(self, number):
         """The FSM starts in NORMAL_JOYSTICK_CONTROL: force LANE_FOLLOWING once through ~set_state."""
-        name = "/%s/fsm_node/set_state" % veh_name(number)
+        name = topics.fsm_set_state(veh_name(number))
         while not rospy.is_shutdown():
             try:
                 rospy.wait_for_service(name, timeout=1.0)

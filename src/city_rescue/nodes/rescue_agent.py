@@ -28,6 +28,7 @@ from city_rescue.rescue import closed_loop
 from city_rescue.rescue.rescue_agent_logic import (AGENT_CONFIG_KEYS, DONE, BotView,
                                                    RescueAgentLogic, check_agent_config)
 from city_rescue.rescue.stuck_controller import StuckController
+from city_rescue.common import topics
 
 PARENT_CHECK_PERIOD = 0.5      # s
 
@@ -37,16 +38,16 @@ class RescueAgent:
         self.veh = veh
         self.logic = logic
         self.lock = threading.Lock()
-        self.cmd_pub = rospy.Publisher("/%s/lane_recovery_node/car_cmd" % veh, Twist2DStamped,
+        self.cmd_pub = rospy.Publisher(topics.recovery_car_cmd(veh), Twist2DStamped,
                                        queue_size=5)
-        self.done_pub = rospy.Publisher("%s/rescueDone" % veh, BoolStamped, queue_size=2)
-        self.stopped_pub = rospy.Publisher("%s/rescueStopped" % veh, BoolStamped, queue_size=2)
+        self.done_pub = rospy.Publisher(topics.rescue_done(veh), BoolStamped, queue_size=2)
+        self.stopped_pub = rospy.Publisher(topics.rescue_stopped(veh), BoolStamped, queue_size=2)
         self.desired_pub = rospy.Publisher("%s/desired_pose" % veh, Pose2DStamped, queue_size=2,
                                            latch=True)
         self.published_desired = None
         self.others = ()
-        rospy.Subscriber("/%s/autobot_info" % veh, BotStatus, self.on_status, queue_size=5)
-        rospy.Subscriber("/rescue/status", BotStatusArray, self.on_all_status, queue_size=2)
+        rospy.Subscriber(topics.autobot_info(veh), BotStatus, self.on_status, queue_size=5)
+        rospy.Subscriber(topics.RESCUE_STATUS, BotStatusArray, self.on_all_status, queue_size=2)
         self.timer = rospy.Timer(rospy.Duration(1.0 / tick_rate), self.on_tick)
 
     def on_status(self, msg):

@@ -35,8 +35,9 @@ from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mappi
 from city_rescue.rescue.rescue_agent_logic import check_agent_config
 from city_rescue.rescue.rescue_monitor import (CSLAM, SIMPLE_LOC, InputParams, MonitoredSet,
                                                RescueMonitor)
+from city_rescue.common import topics
 
-AGENTS_NS = "/rescue/rescue_agents"
+AGENTS_NS = topics.RESCUE_AGENTS_NS
 NO_BOT = -1
 
 
@@ -50,19 +51,19 @@ class BotTopics:
     published at once, before any subscriber had time to connect."""
 
     def __init__(self, centre, bot, veh):
-        self.recovery_mode = rospy.Publisher("/%s/recovery_mode" % veh, BoolStamped, queue_size=2,
+        self.recovery_mode = rospy.Publisher(topics.recovery_mode(veh), BoolStamped, queue_size=2,
                                              latch=True)
-        self.classification = rospy.Publisher("/%s/distress_classification" % veh, String,
+        self.classification = rospy.Publisher(topics.distress_classification(veh), String,
                                               queue_size=2, latch=True)
-        self.info = rospy.Publisher("/%s/autobot_info" % veh, BotStatus, queue_size=2, latch=True)
-        self.car_cmd = rospy.Publisher("/%s/lane_recovery_node/car_cmd" % veh, Twist2DStamped,
+        self.info = rospy.Publisher(topics.autobot_info(veh), BotStatus, queue_size=2, latch=True)
+        self.car_cmd = rospy.Publisher(topics.recovery_car_cmd(veh), Twist2DStamped,
                                        queue_size=2)
         self.subscribers = [
-            rospy.Subscriber("/%s/fsm_mode" % veh, FSMState,
+            rospy.Subscriber(topics.fsm_mode(veh), FSMState,
                              lambda msg: centre.on_fsm_state(bot, msg), queue_size=5),
-            rospy.Subscriber("%s/%s/rescueDone" % (AGENTS_NS, veh), BoolStamped,
+            rospy.Subscriber(topics.rescue_done(veh), BoolStamped,
                              lambda msg: centre.on_agent_report(bot, msg, done=True), queue_size=5),
-            rospy.Subscriber("%s/%s/rescueStopped" % (AGENTS_NS, veh), BoolStamped,
+            rospy.Subscriber(topics.rescue_stopped(veh), BoolStamped,
                              lambda msg: centre.on_agent_report(bot, msg, done=False), queue_size=5),
         ]
 
@@ -148,10 +149,10 @@ class RescueCenter:
         self.topics = {}
         self.new_agents = []
         self.warned_triggers = set()     # trigger_rescue params already warned about
-        self.status_pub = rospy.Publisher("/rescue/status", BotStatusArray, queue_size=2, latch=True)
+        self.status_pub = rospy.Publisher(topics.RESCUE_STATUS, BotStatusArray, queue_size=2, latch=True)
         self.status_dirty = True
-        rospy.Subscriber("/simple_loc_bots", Float64MultiArray, self.on_simple_loc, queue_size=200)
-        rospy.Subscriber("/cslam_markers", MarkerArray, self.on_cslam_markers, queue_size=2)
+        rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray, self.on_simple_loc, queue_size=200)
+        rospy.Subscriber(topics.CSLAM_MARKERS, MarkerArray, self.on_cslam_markers, queue_size=2)
 
     # ------------------------------------------------------------------ inputs
 
@@ -160,7 +161,7 @@ class RescueCenter:
         try:
             pose = validate.simple_loc_pose(msg.data, now, self.inputs.simple_loc, self.bounds)
         except validate.Rejected as rejection:
-            self.rejections.reject("/simple_loc_bots", rejection, rospy.get_time())
+            self.rejections.reject(topics.SIMPLE_LOC_BOTS, rejection, rospy.get_time())
             return
         self.handle_pose(pose, SIMPLE_LOC)
 
@@ -175,7 +176,7 @@ class RescueCenter:
                 pose = validate.cslam_bot_pose(marker.id, p.x, p.y, (q.x, q.y, q.z, q.w), stamp,
                                                now, self.inputs.cslam, self.bounds)
             except validate.Rejected as rejection:
-                self.rejections.reject("/cslam_markers", rejection, rospy.get_time())
+                self.rejections.reject(topics.CSLAM_MARKERS, rejection, rospy.get_time())
                 continue
             self.handle_pose(pose, CSLAM)
 
@@ -216,23 +217,23 @@ class RescueCenter:
                 self.new_agents.append(bot)
             rospy.loginfo("rescue_center: new bot %s (%s)", record.veh,
                           "monitored" if record.monitored else "not monitored")
-        topics = self.topics.get(bot)
-        if topics is None:
+        bot_topics = self.topics.get(bot)
+        if bot_topics is None:
             return
         stamp = rospy.Time.now()
         if actions.classification is not None:
             rospy.loginfo("rescue_center: %s in distress: %s at (%.2f, %.2f, %.0f deg): rescue",
                           record.veh, record.distress_name, record.pose[0], record.pose[1],
                           record.pose[2])
-            topics.car_cmd.publish(Twist2DStamped(header=_header(stamp), v=0.0, omega=0.0))
-            topics.classification.publish(String(data=str(actions.classification)))
+            bot_topics.car_cmd.publish(Twist2DStamped(header=_header(stamp), v=0.0, omega=0.0))
+            bot_topics.classification.publish(String(data=str(actions.classification)))
         if actions.recovery_mode is not None:
             if actions.recovery_mode is False and actions.classification is None:
                 rospy.loginfo("rescue_center: %s back to lane following", record.veh)
-            topics.recovery_mode.publish(BoolStamped(header=_header(stamp),
-                                                     data=actions.recovery_mode))
+            bot_topics.recovery_mode.publish(BoolStamped(header=_header(stamp),
+                                                         data=actions.recovery_mode))
         if actions.pose_updated or actions.status_changed:
-            topics.info.publish(self.status_of(record))
+            bot_topics.info.publish(self.status_of(record))
         if actions.status_changed:
             self.status_dirty = True
 

@@ -16,7 +16,7 @@ import threading
 
 import rospkg
 import rospy
-from geometry_msgs.msg import Point, Quaternion
+from geometry_msgs.msg import Point
 from std_msgs.msg import ColorRGBA, Float64MultiArray
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -24,6 +24,8 @@ from city_rescue.monitoring import viz_markers as viz
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.msg import BotStatusArray, Pose2DStamped
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
+from city_rescue.ros.conversions import yaw_orientation
+from city_rescue.common import topics
 
 MARKER_TYPES = {
     viz.ARROW: Marker.ARROW, viz.CUBE: Marker.CUBE, viz.SPHERE: Marker.SPHERE,
@@ -43,7 +45,7 @@ def to_marker(spec, frame_id):
     marker.ns, marker.id, marker.type = spec.ns, spec.id, MARKER_TYPES[spec.kind]
     marker.action = Marker.ADD
     marker.pose.position = Point(*spec.position)
-    marker.pose.orientation = Quaternion(0.0, 0.0, math.sin(spec.yaw / 2), math.cos(spec.yaw / 2))
+    marker.pose.orientation = yaw_orientation(spec.yaw)
     marker.scale.x, marker.scale.y, marker.scale.z = spec.scale
     marker.color = ColorRGBA(*spec.color)
     marker.points = [Point(*p) for p in spec.points]
@@ -82,13 +84,13 @@ class RescueVizNode:
         self.agent_desired = {}        # bot number -> (x, y, heading_deg) from its agent
         self.desired_subscribers = {}
 
-        self.map_pub = rospy.Publisher("/rescue/viz/map", MarkerArray, queue_size=1, latch=True)
-        self.tower_pub = rospy.Publisher("/rescue/viz/watchtowers", MarkerArray, queue_size=1,
+        self.map_pub = rospy.Publisher(topics.VIZ_MAP, MarkerArray, queue_size=1, latch=True)
+        self.tower_pub = rospy.Publisher(topics.VIZ_WATCHTOWERS, MarkerArray, queue_size=1,
                                          latch=True)
-        self.view_pub = rospy.Publisher("/rescue/viz/watchtower_views", MarkerArray,
+        self.view_pub = rospy.Publisher(topics.VIZ_WATCHTOWER_VIEWS, MarkerArray,
                                         queue_size=1, latch=True)
-        self.bot_pub = rospy.Publisher("/rescue/viz/bots", MarkerArray, queue_size=1, latch=True)
-        self.rescue_pub = rospy.Publisher("/rescue/viz/rescues", MarkerArray, queue_size=1,
+        self.bot_pub = rospy.Publisher(topics.VIZ_BOTS, MarkerArray, queue_size=1, latch=True)
+        self.rescue_pub = rospy.Publisher(topics.VIZ_RESCUES, MarkerArray, queue_size=1,
                                           latch=True)
         self._publish(self.map_pub, viz.map_markers(self.city_map))
         self._publish(self.tower_pub, viz.watchtower_markers(self.towers))
@@ -96,8 +98,8 @@ class RescueVizNode:
             self.towers, viz.map_area(self.city_map)))
         self._publish(self.bot_pub, [viz.delete_all()])
         self._publish(self.rescue_pub, [viz.delete_all()])
-        rospy.Subscriber("/rescue/status", BotStatusArray, self._on_status, queue_size=1)
-        rospy.Subscriber("/simple_loc_bots", Float64MultiArray, self._on_pose, queue_size=50)
+        rospy.Subscriber(topics.RESCUE_STATUS, BotStatusArray, self._on_status, queue_size=1)
+        rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray, self._on_pose, queue_size=50)
         rate = rospy.get_param("~publish_rate", 10.0)
         rospy.Timer(rospy.Duration(1.0 / rate), self._on_timer)
         rospy.loginfo("rescue_viz: map %s (%d x %d tiles), %d watchtowers", map_path,

@@ -24,27 +24,20 @@ from std_msgs.msg import Time
 from visualization_msgs.msg import Marker, MarkerArray
 
 from city_rescue.common.city_map import CityMap, MapError
+from city_rescue.common.duckiebot_body import BOT_LENGTH
 from city_rescue.msg import AprilTagDetection, AprilTagDetectionArray, AprilTagExtended, SimGroundTruth
-from city_rescue.common.pose_math import matrix_to_quaternion, yaw_quaternion
+from city_rescue.common.pose_math import make_transform, matrix_to_quaternion, yaw_quaternion
 from city_rescue.sim.cslam_emulator import CslamEmulator, CslamParams
 from city_rescue.sim.tower_observer import ObserverParams, TowerObserver
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
+from city_rescue.ros.conversions import fill_tag_detection
+from city_rescue.common import topics
 
 HIDDEN_FAULT = "hide"
 
 
 def _fill_detection(msg, detection):
-    msg.transform.translation = Vector3(*detection.translation)
-    msg.transform.rotation = Quaternion(*detection.quaternion())
-    msg.tag_id = detection.tag_id
-    msg.tag_family = detection.family
-    msg.hamming = detection.hamming
-    msg.decision_margin = detection.decision_margin
-    msg.homography = detection.homography.ravel().tolist()
-    msg.center = detection.center.tolist()
-    msg.corners = detection.corners.ravel().tolist()
-    msg.pose_error = detection.pose_error
-    return msg
+    return fill_tag_detection(msg, detection, make_transform(detection.rotation, detection.translation))
 
 
 class SimWatchtowersNode:
@@ -76,19 +69,19 @@ class SimWatchtowersNode:
         self.lock = threading.Lock()   # truth callback and delivery timer share the observer
         self.pose_pub = None
         if self.publish_detections:
-            self.pose_pub = rospy.Publisher("/poses_acquisition/poses", AprilTagExtended, queue_size=200)
+            self.pose_pub = rospy.Publisher(topics.TAG_DETECTIONS, AprilTagExtended, queue_size=200)
         self.array_pubs = {}
         if self.publish_arrays:
             for tower in self.towers:
                 self.array_pubs[tower.name] = rospy.Publisher(
-                    "/%s/apriltag_detector_node/detections" % tower.name, AprilTagDetectionArray,
+                    topics.tower_detections(tower.name), AprilTagDetectionArray,
                     queue_size=20)
-        self.marker_pub = rospy.Publisher("/cslam_markers", MarkerArray, queue_size=2)
+        self.marker_pub = rospy.Publisher(topics.CSLAM_MARKERS, MarkerArray, queue_size=2)
         # Every snapshot, in order (a queue of one would drop them by wall-clock luck and change
         # the seeded noise sequence with the machine's load); 20 = 1 s of truth at 20 Hz.
         # city_sim waits for this before its next truth: a fast run cannot outpace the towers.
-        self.done_pub = rospy.Publisher("/sim/ground_truth_done", Time, queue_size=5, tcp_nodelay=True)
-        rospy.Subscriber("/sim/ground_truth", SimGroundTruth, self.on_truth, queue_size=20)
+        self.done_pub = rospy.Publisher(topics.SIM_GROUND_TRUTH_DONE, Time, queue_size=5, tcp_nodelay=True)
+        rospy.Subscriber(topics.SIM_GROUND_TRUTH, SimGroundTruth, self.on_truth, queue_size=20)
         rospy.Timer(rospy.Duration(1.0 / float(rospy.get_param("~marker_rate_hz", 10.0))),
                     self.publish_markers)
         if self.publish_detections:
@@ -154,7 +147,7 @@ class SimWatchtowersNode:
             markers.markers.append(marker)
         for bot in bots:
             marker = self._marker("duckiebots", bot.bot_number, rospy.Time.from_sec(bot.stamp), Marker.ARROW,
-                                  (0.18, 0.05, 0.05), (0.2, 0.4, 1.0))
+                                  (BOT_LENGTH, 0.05, 0.05), (0.2, 0.4, 1.0))
             marker.pose.position.x, marker.pose.position.y = bot.x, bot.y
             marker.pose.orientation = Quaternion(*yaw_quaternion(bot.theta))
             markers.markers.append(marker)

@@ -35,20 +35,21 @@ from city_rescue.localization.input_accounting import InputAccounting
 from city_rescue.localization.localizer import (
     MALFORMED, InputRejected, Localizer, LocalizerParams, heading_sigma)
 from city_rescue.msg import AprilTagDetectionArray, AprilTagExtended, Pose2DStamped
-from city_rescue.common.naming import tower_name
+from city_rescue.common.naming import tower_name, tower_number
 from city_rescue.localization.offset_calibration import OffsetFileError, load_offsets, save_offsets
 from city_rescue.common.pose_math import (
     quaternion_to_matrix, transform_from_translation_quaternion, yaw_of, yaw_quaternion)
 from city_rescue.srv import StartOffsetCalibration, StartOffsetCalibrationResponse
 from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
+from city_rescue.common import topics
 
 CALIBRATING = ColorRGBA(1.0, 1.0, 0.0, 1.0)
 CALIBRATED = ColorRGBA(0.0, 1.0, 0.0, 1.0)
 UNCALIBRATED = ColorRGBA(0.6, 0.6, 0.6, 1.0)
 MISFIT = ColorRGBA(1.0, 0.4, 0.0, 1.0)       # its floor tags disagree with its pose
 BOT = ColorRGBA(1.0, 0.0, 0.0, 1.0)
-TAG_TOPIC = "/poses_acquisition/poses"
+TAG_TOPIC = topics.TAG_DETECTIONS
 TOWER_MARKER_ID_OFFSET = 1000  # towers and bots share ns simple_loc: keep ids apart
 
 
@@ -176,7 +177,7 @@ class SimpleLocalizationNode:
                 self.towers.append(name)
         self.unposed_towers = set()
 
-        self.bots_pub = rospy.Publisher("/simple_loc_bots", Float64MultiArray, queue_size=100)
+        self.bots_pub = rospy.Publisher(topics.SIMPLE_LOC_BOTS, Float64MultiArray, queue_size=100)
         self.marker_pub = rospy.Publisher("/simple_loc", Marker, queue_size=100)
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
         self.bot_pubs = {}
@@ -197,7 +198,7 @@ class SimpleLocalizationNode:
                              self.on_detections, callback_args=tower, queue_size=queue,
                              buff_size=buff)
         # Always: besides tower poses, cslam gives the bot poses the offset calibration needs.
-        rospy.Subscriber("/cslam_markers", MarkerArray, self.on_cslam, queue_size=10)
+        rospy.Subscriber(topics.CSLAM_MARKERS, MarkerArray, self.on_cslam, queue_size=10)
         self.tf_buffer = None
         if "tf" in params.pose_sources:
             self.tf_buffer = tf2_ros.Buffer()
@@ -359,7 +360,7 @@ class SimpleLocalizationNode:
             if veh not in self.bot_pubs:
                 # Latched: created on a bot's first pose, before anyone could connect.
                 self.bot_pubs[veh] = (
-                    rospy.Publisher("/%s/simple_loc/pose" % veh, PoseWithCovarianceStamped,
+                    rospy.Publisher(topics.bot_pose(veh), PoseWithCovarianceStamped,
                                     queue_size=50, latch=True),
                     rospy.Publisher("/%s/simple_loc/pose2d" % veh, Pose2DStamped, queue_size=50,
                                     latch=True),
@@ -447,7 +448,7 @@ class SimpleLocalizationNode:
                        self.localizer.publishes(t), self.localizer.floor_check.disagrees(t))
                       for t in self.localizer.known_towers()]
         for tower, pose, calibrated, publishes, misfit in towers:
-            number = int(tower[len("watchtower"):])
+            number = tower_number(tower)
             colour = (CALIBRATING if tower == measuring else MISFIT if misfit
                       else CALIBRATED if calibrated else UNCALIBRATED)
             marker = self.marker(TOWER_MARKER_ID_OFFSET + number, Marker.CUBE, colour,
@@ -513,7 +514,7 @@ class SimpleLocalizationNode:
         if text.isdigit():
             tower_id = int(text)
         elif tower_name(text) == text:
-            tower_id = int(text[len("watchtower"):])
+            tower_id = tower_number(text)
         else:
             return StartOffsetCalibrationResponse(False, "%r is not a watchtower" % text)
         if request.bot > 0:

@@ -21,6 +21,7 @@ from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.msg import SimGroundTruth
 from city_rescue.common.naming import tag_for_bot
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
+from city_rescue.common import topics
 
 HIDDEN_FAULT = "hide"
 
@@ -72,13 +73,13 @@ class WatchtowerSim:
                 tower.name,
                 TowerRenderer(tower, city, texture),
                 camera_info_message(tower.camera, tower.optical_frame),
-                rospy.Publisher("/%s/camera_node/image/compressed" % tower.name, CompressedImage,
+                rospy.Publisher(topics.camera_image(tower.name), CompressedImage,
                                 queue_size=1),
-                rospy.Publisher("/%s/camera_node/camera_info" % tower.name, CameraInfo,
+                rospy.Publisher(topics.camera_info(tower.name), CameraInfo,
                                 queue_size=1)))
         self.truth = None
         self.rendered_stamp = None
-        rospy.Subscriber("/sim/ground_truth", SimGroundTruth, self.on_truth, queue_size=1)
+        rospy.Subscriber(topics.SIM_GROUND_TRUTH, SimGroundTruth, self.on_truth, queue_size=1)
         rospy.Timer(rospy.Duration(1.0 / float(settings.get("fps", 10.0))), self.on_frame)
         rospy.loginfo("watchtower_sim: %d towers (%s) at %dx%d, %s", len(towers),
                       ", ".join(t.name for t in towers), width, height, encoding)

@@ -7,12 +7,8 @@ optional first-order motor lag and wheel trim let tests make the plant imperfect
 import math
 from dataclasses import dataclass
 
+from city_rescue.common.duckiebot_body import BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
 from city_rescue.duckiebot.kinematics import KinematicsParams, forward
-
-# Footprint of docs/interfaces.md section 7: the box centre sits behind the wheel axis.
-BOT_LENGTH = 0.18
-BOT_WIDTH = 0.15
-BOX_CENTRE_BEHIND_AXIS = 0.024
 
 
 @dataclass

@@ -19,8 +19,7 @@ from dataclasses import dataclass, field
 from city_rescue.rescue.distress import (INTERSECTION_FSM_STATES, NORMAL_OPERATION, OUT_OF_LANE,
                                   STUCK_AT_INTERSECTION, STUCK_GENERAL, STUCK_IN_INTERSECTION,
                                   WRONG_HEADING, class_name)
-
-BOT_LENGTH = 0.18
+from city_rescue.common.duckiebot_body import BOT_LENGTH
 FAULT_KINDS = ("off_road", "turn_around", "stall", "freeze_in_intersection", "hold_at_stop_line",
                "crash", "hide")
 TELEPORT_STEP_M = 0.1        # a larger jump between two truths is a fault's push, not driving

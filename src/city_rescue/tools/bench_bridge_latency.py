@@ -25,42 +25,14 @@ import time
 import rosgraph
 import yaml
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.ros.master import PrivateMaster
+from city_rescue.ros.processes import start as start_process, stop_group
+from city_rescue.common import topics
 
 VEH = "/autobot01/"
 POLL_LOOP_PERIOD = 0.0505   # s, the 2019 bridge's loop: 50 ms sleep + about 0.5 ms of work
 POLL_PHASES = 20
 REPO = PACKAGE_ROOT
-
-
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-def start_master():
-    port = free_port()
-    uri = "http://127.0.0.1:%d" % port
-    process = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], stdout=subprocess.DEVNULL,
-                               stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.monotonic() + 30
-    while time.monotonic() < deadline:
-        try:
-            rosgraph.Master("/bench_bridge_latency", master_uri=uri).getPid()
-            return process, uri
-        except Exception:
-            time.sleep(0.1)
-    raise RuntimeError("rosmaster did not start on port %d" % port)
-
-
-def stop(process, sig=signal.SIGINT, wait=10.0):
-    if process.poll() is None:
-        os.killpg(process.pid, sig)
-        try:
-            process.wait(timeout=wait)
-        except subprocess.TimeoutExpired:
-            os.killpg(process.pid, signal.SIGKILL)
-            process.wait()
 
 
 def helper(role, uri, topic, *args):
@@ -119,7 +91,7 @@ def measure(master_uri, receive_uri, topic, count, rate):
     finally:
         for process in (publisher, receiver):
             if process is not None:
-                stop(process, signal.SIGKILL)
+                stop_group(process, grace=2.0)
     if not result["samples"]:
         raise RuntimeError("no message arrived on %s" % topic)
     return result["samples"]
@@ -171,7 +143,7 @@ def write_report(rows, count, path):
         stream.write("\n".join(lines) + "\n")
 
 
-def main():
+def run_benchmark():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--count", type=int, default=300)
     parser.add_argument("--rates", default="10,30,100")
@@ -179,21 +151,21 @@ def main():
     args = parser.parse_args()
     signal.signal(signal.SIGTERM, lambda *_: sys.exit("bench_bridge_latency: terminated"))
     rng = random.Random(args.seed)
-    bot, bot_uri = start_master()
-    lab, lab_uri = start_master()
-    bridge = None
+    bot = PrivateMaster(("rosmaster", "--core"), host="127.0.0.1")
+    bridge = lab = None
     try:
+        lab = PrivateMaster(("rosmaster", "--core"), host="127.0.0.1")
+        bot_uri, lab_uri = bot.uri, lab.uri
         with open(os.path.join(REPO, "config", "bridge.yaml")) as stream:
             params = yaml.safe_load(stream)
         params.update(bot_msg_package="city_rescue", lab_master_uri=lab_uri)
         rosgraph.Master("/bench_bridge_latency", master_uri=bot_uri).setParam(VEH + "acquisition_bridge_node", params)
-        bridge = subprocess.Popen([os.path.join(REPO, "scripts", "acquisition_bridge_node"), "__ns:=" + VEH],
-                                  env=dict(os.environ, ROS_MASTER_URI=bot_uri), start_new_session=True,
-                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        bridge = start_process([os.path.join(REPO, "nodes", "acquisition_bridge_node"), "__ns:=" + VEH],
+                               env=bot.env)
         rows = []
         for rate in [float(r) for r in args.rates.split(",")]:
             direct = measure(bot_uri, bot_uri, VEH + "bench_direct", args.count, rate)
-            bridged = measure(lab_uri, bot_uri, VEH + "lane_recovery_node/car_cmd", args.count, rate)
+            bridged = measure(lab_uri, bot_uri, VEH + topics.RECOVERY_CAR_CMD_RELATIVE, args.count, rate)
             rows.append((rate, "direct (one master, no bridge)", summary([r - s for s, r in direct], args.count)))
             rows.append((rate, "bridge (this node)", summary([r - s for s, r in bridged], args.count)))
             rows.append((rate, "2019 polling 50 ms (emulated)", summary(*emulate_polling(bridged, rng))))
@@ -205,9 +177,10 @@ def main():
         print("report: %s" % path)
     finally:
         if bridge is not None:
-            stop(bridge)
-        stop(lab)
-        stop(bot)
+            stop_group(bridge)
+        if lab is not None:
+            lab.stop()
+        bot.stop()
 
 
 def main():
@@ -216,7 +189,7 @@ def main():
     elif len(sys.argv) > 1 and sys.argv[1] == "--publisher":
         run_publisher(sys.argv[2], int(sys.argv[3]), float(sys.argv[4]))
     else:
-        main()
+        run_benchmark()
 
 
 if __name__ == "__main__":

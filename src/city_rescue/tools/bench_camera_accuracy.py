@@ -21,9 +21,6 @@ import argparse
 import io
 import math
 import os
-import signal
-import socket
-import subprocess
 import threading
 import time
 from dataclasses import replace
@@ -48,6 +45,9 @@ from city_rescue.sim.world import World, WorldParams
 from city_rescue.common.watchtowers import load_watchtowers
 from city_rescue.sim.calibration_error import CalibrationError, miscalibrated
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.ros.conversions import fill_tag_detection
+from city_rescue.ros.master import PrivateMaster
+from city_rescue.common import topics
 
 REPO = PACKAGE_ROOT
 LAB_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")
@@ -209,18 +209,8 @@ def message_cost(detections, tower):
     """Fill and serialise the AprilTagExtended messages of a frame (the cost of publishing)."""
     buffer = io.BytesIO()
     for d in detections:
-        msg = AprilTagExtended()
+        msg = fill_tag_detection(AprilTagExtended(), d, d.camera_from_tag)
         msg.header.frame_id = tower
-        msg.transform.translation.x, msg.transform.translation.y, msg.transform.translation.z = \
-            d.camera_from_tag[:3, 3]
-        q = matrix_to_quaternion(d.camera_from_tag[:3, :3])
-        (msg.transform.rotation.x, msg.transform.rotation.y, msg.transform.rotation.z,
-         msg.transform.rotation.w) = q
-        msg.tag_id, msg.tag_family, msg.hamming = d.tag_id, d.family, d.hamming
-        msg.decision_margin, msg.pose_error = d.decision_margin, d.pose_error
-        msg.homography = d.homography.ravel().tolist()
-        msg.center = d.center.tolist()
-        msg.corners = d.corners.ravel().tolist()
         msg.serialize(buffer)
 
 
@@ -259,12 +249,6 @@ def timing_frames(config, city, texture, settings, mount, sim, count, bots, size
             for k in range(count)] if cameras else []
 
 
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(("localhost", 0))
-        return sock.getsockname()[1]
-
-
 class LiveRecorder:
     """Ground truth, localization outputs and detections of the live graph, by image stamp."""
 
@@ -278,9 +262,9 @@ class LiveRecorder:
         self.outputs = []      # (bot, stamp ns, x, y, heading rad, latency s)
         self.frames = {}       # tower -> set of image stamps with a bot tag detection
         self.tags = {}         # tower -> bot tag detections
-        rospy.Subscriber("/sim/ground_truth", SimGroundTruth, self.on_truth, queue_size=50)
-        rospy.Subscriber("/simple_loc_bots", Float64MultiArray, self.on_output, queue_size=500)
-        rospy.Subscriber("/poses_acquisition/poses", AprilTagExtended, self.on_tag,
+        rospy.Subscriber(topics.SIM_GROUND_TRUTH, SimGroundTruth, self.on_truth, queue_size=50)
+        rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray, self.on_output, queue_size=500)
+        rospy.Subscriber(topics.TAG_DETECTIONS, AprilTagExtended, self.on_tag,
                          queue_size=500)
 
     def on_truth(self, msg):
@@ -306,26 +290,18 @@ class LiveRecorder:
 
 def run_live(args, sim_seconds):
     """Start the graph on a free port, record `sim_seconds` of sim time, stop it."""
-    port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port)
     launch_dir = os.path.join(REPO, "launch")
-    command = ["roslaunch", "-p", str(port),
-               os.path.join(launch_dir, "sim_lab.launch"),
+    command = ["roslaunch", os.path.join(launch_dir, "sim_lab.launch"),
                os.path.join(launch_dir, "watchtower_cameras.launch"),
                os.path.join(launch_dir, "simple_localization.launch"),
                "map:=%s" % args.map, "watchtowers_file:=%s" % args.towers_file,
                "watchtowers:=%s" % args.towers_file, "bots:=%d" % args.bots,
                "seed:=%d" % args.seed, "rtf:=1.0", "bot_side:=internal",
                "fps:=%g" % args.live_fps]
-    launch = subprocess.Popen(command, env=env, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL, start_new_session=True)
+    launch = PrivateMaster(command, timeout=60.0)
     try:
-        os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
+        os.environ["ROS_MASTER_URI"] = launch.uri
         import rospy
-        import rosgraph
-        deadline = time.monotonic() + 60.0
-        while not rosgraph.is_master_online() and time.monotonic() < deadline:
-            time.sleep(0.2)
         rospy.init_node("bench_camera_accuracy", anonymous=True, disable_signals=True)
         recorder = LiveRecorder()
         wall_limit = time.monotonic() + 30.0 * sim_seconds + 120.0
@@ -341,12 +317,7 @@ def run_live(args, sim_seconds):
         wall = time.monotonic() - wall_start
         rospy.signal_shutdown("bench done")
     finally:
-        os.killpg(launch.pid, signal.SIGINT)
-        try:
-            launch.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            os.killpg(launch.pid, signal.SIGKILL)
-            launch.wait()
+        launch.stop(grace=30.0)
     start_ns = start.to_nsec()
     with recorder.lock:
         outputs = [o for o in recorder.outputs if o[1] >= start_ns]

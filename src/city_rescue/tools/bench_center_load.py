@@ -12,38 +12,16 @@ reports/rescue_center_cpu.md.
 import argparse
 import math
 import os
-import signal
-import socket
-import subprocess
 import sys
 import time
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.ros.master import PrivateMaster
+from city_rescue.ros.processes import cpu_seconds, start as start_process, stop_group
+from city_rescue.ros.waiting import WaitTimeout, wait_for_subscribers
+from city_rescue.common import topics
+from city_rescue.common.naming import veh_name
 
 REPO = PACKAGE_ROOT
-CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
-
-
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(("localhost", 0))
-        return sock.getsockname()[1]
-
-
-def cpu_seconds(pid):
-    """utime + stime of a process, in seconds."""
-    with open("/proc/%d/stat" % pid) as stream:
-        fields = stream.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
-
-
-def wait_for_master(env, timeout=20.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if subprocess.run(["rostopic", "list"], env=env, stdout=subprocess.DEVNULL,
-                          stderr=subprocess.DEVNULL).returncode == 0:
-            return True
-        time.sleep(0.3)
-    return False
 
 
 def lane_pose(index, t):
@@ -72,25 +50,21 @@ def main():
 
     from city_rescue.msg import BotStatus
 
-    port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port)
-    os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
-    processes = []
     try:
-        processes.append(subprocess.Popen(["roscore", "-p", str(port)], env=env,
-                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                          start_new_session=True))
-        if not wait_for_master(env):
-            sys.exit("bench_center_load: roscore did not start")
+        master = PrivateMaster()
+    except WaitTimeout as error:
+        sys.exit("bench_center_load: %s" % error)
+    env = master.env
+    os.environ["ROS_MASTER_URI"] = master.uri
+    centre = None
+    try:
         centre_cmd = [
-            sys.executable, os.path.join(REPO, "scripts", "rescue_center_node"),
+            sys.executable, os.path.join(REPO, "nodes", "rescue_center_node"),
             "__name:=rescue_center", "__ns:=/rescue",
             "_map_file:=%s" % os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml"),
             "_monitored:=all", "_spawn_agents:=%s" % ("true" if args.agents else "false"),
         ]
-        centre = subprocess.Popen(centre_cmd, env=env, stdout=subprocess.DEVNULL,
-                                  stderr=subprocess.DEVNULL, start_new_session=True)
-        processes.append(centre)
+        centre = start_process(centre_cmd, env=env)
 
         rospy.init_node("bench_center_load", disable_signals=True)
         received = [0] * args.bots
@@ -103,13 +77,10 @@ def main():
             return on_info
         if not args.agents:
             for index in range(args.bots):
-                rospy.Subscriber("/autobot%02d/autobot_info" % (index + 1), BotStatus,
+                rospy.Subscriber(topics.autobot_info(veh_name(index + 1)), BotStatus,
                                  count(index), queue_size=100)
-        pub = rospy.Publisher("/simple_loc_bots", Float64MultiArray, queue_size=1000)
-        deadline = time.monotonic() + 20.0
-        while pub.get_num_connections() == 0 and time.monotonic() < deadline:
-            time.sleep(0.1)
-        if pub.get_num_connections() == 0:
+        pub = rospy.Publisher(topics.SIMPLE_LOC_BOTS, Float64MultiArray, queue_size=1000)
+        if not wait_for_subscribers(pub, timeout=20.0):
             sys.exit("bench_center_load: rescue_center_node never subscribed")
 
         period = 1.0 / args.rate
@@ -144,14 +115,9 @@ def main():
         achieved = (sent - sample_start) / wall
         cpu_percent = 100.0 * cpu_used / wall
     finally:
-        for process in reversed(processes):
-            if process.poll() is None:
-                os.killpg(process.pid, signal.SIGINT)
-        for process in reversed(processes):
-            try:
-                process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(process.pid, signal.SIGKILL)
+        if centre is not None:
+            stop_group(centre)
+        master.stop()
 
     lines = [
         "# rescue_center CPU load",

@@ -17,9 +17,6 @@ import json
 import math
 import os
 import shutil
-import signal
-import socket
-import subprocess
 import sys
 import tempfile
 import threading
@@ -28,41 +25,13 @@ import time
 import numpy as np
 import yaml
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.ros.master import PrivateMaster
+from city_rescue.ros.processes import cpu_seconds, start as start_process, stop_group
+from city_rescue.ros.waiting import WaitTimeout, wait_for_subscribers
+from city_rescue.common import topics
 
 REPO = PACKAGE_ROOT
-CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 NODE = "/simple_localization/loc_node"
-
-
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(("localhost", 0))
-        return sock.getsockname()[1]
-
-
-def cpu_seconds(pid):
-    """utime + stime of a process, in seconds."""
-    with open("/proc/%d/stat" % pid) as stream:
-        fields = stream.read().rsplit(")", 1)[1].split()
-    return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
-
-
-def master_is_up():
-    import rosgraph
-    try:
-        rosgraph.Master("/bench_localization_load").getPid()
-        return True
-    except (OSError, rosgraph.MasterException):
-        return False
-
-
-def wait_until(condition, timeout):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.1)
-    return False
 
 
 def bench_towers(count):
@@ -109,7 +78,7 @@ def main():
     from city_rescue.localization.bot_pose import camera_from_tag_for
     from city_rescue.msg import AprilTagExtended
     from city_rescue.common.naming import tag_for_bot
-    from city_rescue.common.pose_math import matrix_to_quaternion
+    from city_rescue.ros.conversions import set_transform
     from city_rescue.common.watchtowers import parse_watchtowers
 
     workdir = tempfile.mkdtemp(prefix="bench_simple_localization_")
@@ -128,23 +97,18 @@ def main():
     node_params.update(mode=args.mode, watchtowers_file=towers_file, offsets_file=offsets_file,
                        profile=True)
 
-    port = free_port()
-    os.environ["ROS_MASTER_URI"] = "http://localhost:%d" % port
-    env = dict(os.environ)
-    processes = []
     try:
-        processes.append(subprocess.Popen(["roscore", "-p", str(port)], env=env,
-                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                          start_new_session=True))
-        if not wait_until(master_is_up, 30.0):
-            sys.exit("bench_localization_load: roscore did not start")
+        master = PrivateMaster()
+    except WaitTimeout as error:
+        sys.exit("bench_localization_load: %s" % error)
+    os.environ["ROS_MASTER_URI"] = master.uri
+    node = None
+    try:
         rospy.init_node("bench_localization_load", disable_signals=True)
         rospy.set_param(NODE, node_params)
-        node = subprocess.Popen(
+        node = start_process(
             [sys.executable, os.path.join(REPO, "nodes", "simple_localization_node"),
-             "__name:=loc_node", "__ns:=/simple_localization"],
-            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-        processes.append(node)
+             "__name:=loc_node", "__ns:=/simple_localization"], env=master.env)
 
         lock = threading.Lock()
         received = []     # (receive wall time, bot, x, y, stamp)
@@ -156,9 +120,9 @@ def main():
                 with lock:
                     received.append((now, int(msg.data[0]), msg.data[1], msg.data[2],
                                      msg.data[4] + msg.data[5] * 1e-9))
-        rospy.Subscriber("/simple_loc_bots", Float64MultiArray, on_output, queue_size=10000)
-        pub = rospy.Publisher("/poses_acquisition/poses", AprilTagExtended, queue_size=10000)
-        if not wait_until(lambda: pub.get_num_connections() > 0, 30.0):
+        rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray, on_output, queue_size=10000)
+        pub = rospy.Publisher(topics.TAG_DETECTIONS, AprilTagExtended, queue_size=10000)
+        if not wait_for_subscribers(pub, timeout=30.0):
             sys.exit("bench_localization_load: the node never subscribed")
         rospy.wait_for_service(NODE + "/profile_stats", 30.0)
         profile = rospy.ServiceProxy(NODE + "/profile_stats", Trigger)
@@ -192,9 +156,7 @@ def main():
             msg = AprilTagExtended()
             msg.header.stamp, msg.header.frame_id = stamp, tower.name
             msg.tag_id, msg.tag_family, msg.pose_error = tag_for_bot(bot), "tag36h11", 1e-7
-            t, q = msg.transform.translation, msg.transform.rotation
-            t.x, t.y, t.z = camera_from_tag[:3, 3]
-            q.x, q.y, q.z, q.w = matrix_to_quaternion(camera_from_tag[:3, :3])
+            set_transform(msg.transform, camera_from_tag)
             truth[(bot, round(stamp.to_sec(), 6))] = (x, y)
             pub.publish(msg)
             sent += 1
@@ -209,14 +171,9 @@ def main():
         measuring[0] = False
         stats = json.loads(profile().message)
     finally:
-        for process in reversed(processes):
-            if process.poll() is None:
-                os.killpg(process.pid, signal.SIGINT)
-        for process in reversed(processes):
-            try:
-                process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(process.pid, signal.SIGKILL)
+        if node is not None:
+            stop_group(node)
+        master.stop()
         shutil.rmtree(workdir, ignore_errors=True)
 
     with lock:

@@ -10,12 +10,12 @@ reports/bench_sim_speed.md.
 import argparse
 import os
 import re
-import socket
 import subprocess
 import sys
 import time
 
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.ros.processes import free_port
 
 REPO = PACKAGE_ROOT
 
@@ -37,12 +37,6 @@ def bench_core(bots, duration):
         if k % 10 == 9:
             world.truths()
     return duration / (time.monotonic() - start)
-
-
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(("localhost", 0))
-        return sock.getsockname()[1]
 
 
 def bench_node(bots, duration, bot_nodes):

@@ -27,6 +27,7 @@ from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.common.pose_math import matrix_to_quaternion
 from city_rescue.cameras.tower_calibration import GroundTagAccumulator, calibrated_config, config_yaml
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
+from city_rescue.common import topics
 
 
 class TowerCollector:
@@ -39,9 +40,9 @@ class TowerCollector:
         self.accumulator = GroundTagAccumulator(city.floor_tags, settings["tag_size"])
         self.pipeline = None
         self.lock = threading.Lock()
-        self.info_sub = rospy.Subscriber("/%s/camera_node/camera_info" % tower.name, CameraInfo,
+        self.info_sub = rospy.Subscriber(topics.camera_info(tower.name), CameraInfo,
                                          self.on_info, queue_size=1)
-        self.image_sub = rospy.Subscriber("/%s/camera_node/image/compressed" % tower.name,
+        self.image_sub = rospy.Subscriber(topics.camera_image(tower.name),
                                           CompressedImage, self.on_image, queue_size=1,
                                           buff_size=2 ** 24)
 

@@ -15,6 +15,7 @@ import rospy
 from city_rescue.ros.master import interruptible, require_master
 from city_rescue.sim.faults import KINDS
 from city_rescue.srv import InjectFault
+from city_rescue.common import topics
 
 
 @interruptible("inject_fault")
@@ -29,9 +30,9 @@ def main():
     require_master("inject_fault", args.timeout)
     rospy.init_node("inject_fault", anonymous=True, disable_signals=True)
     try:
-        rospy.wait_for_service("/sim/inject_fault", timeout=args.timeout)
-        reply = rospy.ServiceProxy("/sim/inject_fault", InjectFault)(bot=args.bot, kind=args.kind,
-                                                                     other_bot=args.other)
+        rospy.wait_for_service(topics.SIM_INJECT_FAULT, timeout=args.timeout)
+        reply = rospy.ServiceProxy(topics.SIM_INJECT_FAULT, InjectFault)(bot=args.bot, kind=args.kind,
+                                                                      other_bot=args.other)
     except (rospy.ROSException, rospy.ServiceException) as err:
         print("inject_fault: simulator not reachable: %s" % err, file=sys.stderr)
         return 2

@@ -21,7 +21,6 @@ import argparse
 import os
 import shutil
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -36,6 +35,10 @@ from city_rescue.monitoring import decision_log, replay_plan
 from city_rescue.rescue import distress
 from city_rescue.common.naming import bot_number, veh_name
 from city_rescue.monitoring.record_topics import STAGES, TopicConfigError, load_topic_config
+from city_rescue.ros.processes import ProcessSet, free_port, stop_group
+from city_rescue.ros.waiting import require
+from city_rescue.common.topics import (RESCUE_AGENTS_NS, RESCUE_CENTER_NS, RESCUE_STATUS,
+                                       SIMPLE_LOC_BOTS, recovery_car_cmd, recovery_mode)
 
 START_TIMEOUT = 180.0     # wall s for the roscore and the server to come up (a loaded machine is slow)
 PLAY_DELAY = 1.0          # wall s rosbag play waits after advertising, for subscribers to connect
@@ -45,37 +48,6 @@ SEEN_TIMEOUT = 5.0        # wall s after a warm-up step for the centre to see th
                           # start their agents (it does so on its own sim-time loop, so only
                           # while the bag plays: a step more is played while they are missing)
 TRIGGER_PARAM = "/rescue/rescue_agents/autobot%02d/trigger_rescue"
-
-
-class Stack:
-    """The processes of one replay, each in its own process group."""
-
-    def __init__(self, env, log_dir):
-        self.env = env
-        self.log_dir = log_dir
-        self.processes = []
-
-    def start(self, name, command):
-        log = open(os.path.join(self.log_dir, name + ".log"), "w")
-        process = subprocess.Popen(command, env=self.env, stdout=log, stderr=subprocess.STDOUT,
-                                   start_new_session=True)
-        self.processes.append((process, log))
-        return process
-
-    @staticmethod
-    def stop(process, timeout=20.0):
-        if process.poll() is None:
-            os.killpg(process.pid, signal.SIGINT)
-            try:
-                process.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                os.killpg(process.pid, signal.SIGKILL)
-                process.wait()
-
-    def stop_all(self):
-        for process, log in reversed(self.processes):
-            self.stop(process)
-            log.close()
 
 
 class Recording:
@@ -115,7 +87,7 @@ class Recording:
 def _monitored_bots(bag):
     """YAML list of the bots the recorded centre monitored, or 'all' without a status."""
     monitored, seen = set(), False
-    for _, message, _ in bag.read_messages(topics=["/rescue/status"]):
+    for _, message, _ in bag.read_messages(topics=[RESCUE_STATUS]):
         seen = True
         monitored |= {bot.bot_number for bot in message.bots if bot.monitored}
     return "[%s]" % ", ".join(map(str, sorted(monitored))) if seen else "all"
@@ -143,7 +115,7 @@ def _triggers(bag):
 def _first_poses(bag, bots):
     """{bot: bag time of its first /simple_loc_bots pose}."""
     first = {}
-    for _, message, stamp in bag.read_messages(topics=["/simple_loc_bots"]):
+    for _, message, stamp in bag.read_messages(topics=[SIMPLE_LOC_BOTS]):
         if message.data and int(message.data[0]) in bots:
             first.setdefault(int(message.data[0]), stamp.to_sec())
             if len(first) == len(bots):
@@ -161,24 +133,6 @@ def read_decisions(bag_path):
             if decision is not None:
                 decisions.append(decision)
     return decisions
-
-
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(("", 0))
-        return sock.getsockname()[1]
-
-
-def wait_until(condition, timeout, what, processes=()):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return
-        for name, process in processes:
-            if process.poll() is not None:
-                raise RuntimeError("%s exited while waiting for %s" % (name, what))
-        time.sleep(0.2)
-    raise RuntimeError("timed out after %.0f s waiting for %s" % (timeout, what))
 
 
 def master_state(uri):
@@ -200,15 +154,15 @@ def node_names(uri):
 def centre_saw(uri, bots):
     """The centre creates a bot's publishers when it first sees the bot."""
     publishers = master_state(uri)[0]
-    return all("/rescue/rescue_center" in publishers.get("/%s/recovery_mode" % veh_name(bot), [])
+    return all(RESCUE_CENTER_NS in publishers.get(recovery_mode(veh_name(bot)), [])
                for bot in bots)
 
 
 def agents_ready(uri, bots):
     """Every bot's lane_recovery_node/car_cmd has a rescue agent among its publishers."""
     publishers = master_state(uri)[0]
-    return all(any(node.startswith("/rescue/rescue_agents/") for node in
-                   publishers.get("/%s/lane_recovery_node/car_cmd" % veh_name(bot), []))
+    return all(any(node.startswith(RESCUE_AGENTS_NS + "/") for node in
+                   publishers.get(recovery_car_cmd(veh_name(bot)), []))
                for bot in bots)
 
 
@@ -243,35 +197,35 @@ def run_replay(args, recording, map_path, topics, work):
     port = free_port()
     uri = "http://localhost:%d" % port
     env = dict(os.environ, ROS_MASTER_URI=uri, ROS_HOME=os.path.join(work, "ros_home"))
-    stack = Stack(env, work)
+    stack = ProcessSet(env, work)
     master = rosgraph.Master("/replay", master_uri=uri)
     print("replay: %s (%.1f s, %s stage, monitored %s) into a fresh server on %s"
           % (args.bag, played_end - played_start, args.stage, recording.monitored, uri),
           flush=True)
     try:
         core = stack.start("roscore", ["roscore", "-p", str(port)])
-        wait_until(lambda: master_state(uri) is not None, START_TIMEOUT, "the roscore",
-                   [("roscore", core)])
+        require(lambda: master_state(uri) is not None, START_TIMEOUT, "the roscore",
+                watch=[("roscore", core)])
         master.setParam("/use_sim_time", True)
         server = stack.start("server", [
             "roslaunch", "--wait", "city_rescue", "rescue_server.launch", "map:=" + map_path,
             "monitored:=" + recording.monitored, "localization_mode:=" + args.localization_mode,
             "with_localization:=" + ("true" if args.stage == "full" else "false")])
-        wait_until(lambda: "/simple_loc_bots" in master_state(uri)[1], START_TIMEOUT,
-                   "the rescue server", [("server", server)])
+        require(lambda: SIMPLE_LOC_BOTS in master_state(uri)[1], START_TIMEOUT,
+                "the rescue server", watch=[("server", server)])
         recorder = stack.start("recorder", [
             "rosrun", "rosbag", "record", "-O", replayed_bag, "--regex",
             topics.record_regex(["decisions"]), "__name:=replay_recorder"])
-        wait_until(lambda: "/replay_recorder" in node_names(uri), START_TIMEOUT,
-                   "the recorder", [("recorder", recorder)])
+        require(lambda: "/replay_recorder" in node_names(uri), START_TIMEOUT,
+                "the recorder", watch=[("recorder", recorder)])
         timeout = (played_end - played_start) / args.rate + START_TIMEOUT
         warmed = None
         length = played_end - played_start
         for segment in recording.warmup_plan(played_start):
             play_segment(stack, played_bag, segment, args.rate, timeout)
             try:
-                wait_until(lambda: centre_saw(uri, recording.bots) and agents_ready(uri, recording.bots),
-                           SEEN_TIMEOUT, "the bots")
+                require(lambda: centre_saw(uri, recording.bots) and agents_ready(uri, recording.bots),
+                        SEEN_TIMEOUT, "the bots")
             except RuntimeError:
                 continue
             warmed = segment.end
@@ -285,9 +239,9 @@ def run_replay(args, recording, map_path, topics, work):
               % (", ".join(veh_name(b) for b in sorted(recording.bots)), warmed, length), flush=True)
         for segment in recording.rest_plan(played_start, warmed):
             if segment.wait_for_agents:
-                wait_until(lambda: agents_ready(uri, recording.bots), START_TIMEOUT,
-                           "a rescue agent for each of the bots %s" % sorted(recording.bots),
-                           [("server", server)])
+                require(lambda: agents_ready(uri, recording.bots), START_TIMEOUT,
+                        "a rescue agent for each of the bots %s" % sorted(recording.bots),
+                        watch=[("server", server)])
             for bot in segment.triggers:
                 master.setParam(TRIGGER_PARAM % bot, True)
             play_segment(stack, played_bag, segment, args.rate, timeout, length)
@@ -295,9 +249,9 @@ def run_replay(args, recording, map_path, topics, work):
                                                         "".join(" (manual trigger of %s)" % veh_name(b)
                                                                 for b in segment.triggers)), flush=True)
         time.sleep(SETTLE_TIME)
-        stack.stop(recorder)
+        stop_group(recorder, grace=20.0)
     finally:
-        stack.stop_all()
+        stack.stop_all(grace=20.0)
     if not os.path.exists(replayed_bag):
         raise RuntimeError("the recorder wrote no bag")
     return read_decisions(replayed_bag)

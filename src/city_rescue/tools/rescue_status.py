@@ -15,6 +15,7 @@ import rospy
 
 from city_rescue.msg import BotStatusArray
 from city_rescue.monitoring.status_table import format_table
+from city_rescue.common import topics
 from city_rescue.ros.master import interruptible, require_master
 
 CLEAR_SCREEN = "\033[H\033[2J"     # cursor home, erase the screen (any ANSI terminal)
@@ -27,7 +28,8 @@ def main():
                         help="redraw the table on every update until Ctrl-C")
     parser.add_argument("--timeout", type=float, default=5.0,
                         help="seconds to wait for the master and /rescue/status (default 5)")
-    parser.add_argument("--topic", default="/rescue/status", help="status topic (default /rescue/status)")
+    parser.add_argument("--topic", default=topics.RESCUE_STATUS,
+                        help="status topic (default %s)" % topics.RESCUE_STATUS)
     args = parser.parse_args(rospy.myargv()[1:])
     redraw = args.watch and sys.stdout.isatty()
 

@@ -17,7 +17,6 @@ tile and bot colour.
 import argparse
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
@@ -27,9 +26,11 @@ import cv2
 import rosgraph
 import rospkg
 
+from city_rescue.common import topics
 from city_rescue.monitoring import screenshot
 from city_rescue.monitoring.viz_markers import BOT_STATES
 from city_rescue.ros.master import interruptible, require_master
+from city_rescue.ros.processes import stop_group
 
 POLL_INTERVAL = 0.5          # s between two pictures while waiting
 MIN_TILE_FRACTION = 0.10     # of the screen covered by tile colours: the map is drawn
@@ -37,8 +38,6 @@ STEADY_CHANGE = 0.01         # relative change of tile pixels between pictures: 
 MIN_BOT_PIXELS = 400         # a bot body is about 800 px at the config's 190 px/m
 STOP_TIMEOUT = 30.0          # s for a stopped command (the demo) to finish
 MASTER_TIMEOUT = 10.0        # s for the lab's master to answer
-MAP_TOPIC = "/rescue/viz/map"
-STATUS_TOPIC = "/rescue/status"
 
 
 def start_xvfb(size):
@@ -65,19 +64,6 @@ def grab(display, path):
         return None
     image = cv2.imread(path)
     return None if image is None else image[:, :, ::-1]
-
-
-def stop(process):
-    """Ctrl-C to the process group, then harder when it does not go."""
-    for sig, grace in ((signal.SIGINT, STOP_TIMEOUT), (signal.SIGTERM, 5.0),
-                       (signal.SIGKILL, 5.0)):
-        if process.poll() is not None:
-            return
-        os.killpg(process.pid, sig)
-        try:
-            process.wait(timeout=grace)
-        except subprocess.TimeoutExpired:
-            continue
 
 
 def wait_for_view(display, path, timeout, bot_states):
@@ -112,7 +98,7 @@ def published_topics():
 def start_viewer(config, map_path, env):
     """rviz on the running lab; with rviz.launch (rviz and rescue_viz_node) when nothing
     publishes the map layer yet, since rviz alone would show a black screen."""
-    if MAP_TOPIC in published_topics():
+    if topics.VIZ_MAP in published_topics():
         command = ["rviz", "-d", config]
     else:
         command = ["roslaunch", "city_rescue", "rviz.launch", "rviz_config:=" + config]
@@ -126,11 +112,11 @@ def missing_view_hint(attached):
     """Why the map may not have appeared: what the lab does not publish."""
     if not attached:
         return ""
-    topics = published_topics()
-    if MAP_TOPIC not in topics:
-        return "; nothing publishes %s (rescue_viz_node of launch/rviz.launch)" % MAP_TOPIC
-    if STATUS_TOPIC not in topics:
-        return "; nothing publishes %s: is the rescue centre running?" % STATUS_TOPIC
+    published = published_topics()
+    if topics.VIZ_MAP not in published:
+        return "; nothing publishes %s (rescue_viz_node of launch/rviz.launch)" % topics.VIZ_MAP
+    if topics.RESCUE_STATUS not in published:
+        return "; nothing publishes %s: is the rescue centre running?" % topics.RESCUE_STATUS
     return ""
 
 
@@ -179,8 +165,8 @@ def main():
         cv2.imwrite(args.out, image[:, :, ::-1])
     finally:
         if viewer is not None:
-            stop(viewer)
-        stop(xvfb)
+            stop_group(viewer, grace=STOP_TIMEOUT)
+        stop_group(xvfb)
         shutil.rmtree(workdir, ignore_errors=True)
     for name, count in {**screenshot.tile_colour_counts(image),
                         **screenshot.bot_colour_counts(image)}.items():

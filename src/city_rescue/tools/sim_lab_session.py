@@ -26,7 +26,6 @@ import os
 import queue
 import re
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
@@ -36,6 +35,10 @@ import numpy as np
 import yaml
 from city_rescue.common.paths import PACKAGE_ROOT
 from city_rescue.rescue.rescue_agent_logic import MODES
+from city_rescue.ros.master import PrivateMaster
+from city_rescue.ros.processes import free_port
+from city_rescue.ros.waiting import WaitTimeout
+from city_rescue.common import topics
 
 REPO = PACKAGE_ROOT
 DEFAULT_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")
@@ -58,48 +61,34 @@ def _raise_stop(_signum, _frame):
     raise Stop()
 
 
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(("localhost", 0))
-        return sock.getsockname()[1]
-
-
 class LabProcesses:
-    """roslaunch, and with it rosmaster and every node."""
+    """roslaunch, and with it rosmaster and every node, on a free port."""
 
     def __init__(self, launch_args, log_path):
-        self.port = free_port()
-        self.master_uri = "http://localhost:%d" % self.port
-        os.environ["ROS_MASTER_URI"] = self.master_uri
         self.log_path = log_path
         self.log = open(log_path, "w")
-        command = ["roslaunch", "-p", str(self.port), "city_rescue", "demo.launch"] + \
+        command = ["roslaunch", "city_rescue", "demo.launch"] + \
             ["%s:=%s" % item for item in launch_args.items()]
-        self.log.write("$ %s\n" % " ".join(command))
+        port = free_port()
+        self.log.write("$ %s -p %d %s\n" % (command[0], port, " ".join(command[1:])))
         self.log.flush()
         # A session of its own: a terminal's Ctrl-C reaches only this tool, which then shuts
         # the lab down in order (roslaunch gets SIGINT exactly once).
-        self.process = subprocess.Popen(command, stdout=self.log, stderr=subprocess.STDOUT,
-                                        stdin=subprocess.DEVNULL, start_new_session=True)
+        self.lab = PrivateMaster(command, log=self.log, wait=False, port=port)
+        self.port, self.master_uri = self.lab.port, self.lab.uri
+        os.environ["ROS_MASTER_URI"] = self.master_uri
 
     def alive(self):
-        return self.process.poll() is None
+        return self.lab.alive()
 
     def wait_for_master(self, timeout):
+        """Until the master answers and roslaunch has loaded the parameters."""
         import rosgraph
-        deadline = time.monotonic() + timeout
         master = rosgraph.Master("/sim_referee", master_uri=self.master_uri)
-        while time.monotonic() < deadline:
-            if not self.alive():
-                raise RuntimeError("roslaunch exited (log: %s)" % self.log_path)
-            try:
-                if master.hasParam("/use_sim_time"):
-                    return
-            except (OSError, rosgraph.MasterException):
-                pass
-            time.sleep(0.2)
-        raise RuntimeError("no ROS master on port %d after %.0f s (log: %s)" % (self.port, timeout,
-                                                                                 self.log_path))
+        try:
+            self.lab.wait_until_up(timeout, ready=lambda: master.hasParam("/use_sim_time"))
+        except WaitTimeout as error:
+            raise RuntimeError("%s (log: %s)" % (error, self.log_path)) from None
 
     def fatal_lines(self):
         """': ' + the fatal errors the nodes logged, or '' (for a lab that did not come up)."""
@@ -109,64 +98,9 @@ class LabProcesses:
         return ": " + "; ".join(lines[-3:]) if lines else ""
 
     def stop(self):
-        """Stop roslaunch and everything it started. roslaunch puts every node and the master
-        in a session of its own (setsid), so signalling its process group is not enough: the
-        process tree is collected first and signalled as a whole."""
-        tree = {self.process.pid}
-        # Everyone gets SIGINT at once (what roslaunch would send each node, one after the
-        # other, with 15 s of patience for a node that ignores it), then escalation. The tree
-        # is scanned again before every round: a supervisor may restart a child meanwhile.
-        for sig, grace in ((signal.SIGINT, 8.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 5.0),
-                           (signal.SIGKILL, 2.0)):
-            # Only live pids stay: a dead one's number may already belong to someone else.
-            tree = {pid for pid in tree | _descendants(tree) if _alive(pid)}
-            for pid in tree:
-                _signal(pid, sig)
-            deadline = time.monotonic() + grace
-            while time.monotonic() < deadline and any(_alive(pid) for pid in tree):
-                self.process.poll()
-                time.sleep(0.1)
-            if not any(_alive(pid) for pid in tree | _descendants(tree)):
-                break
-        self.process.poll()
+        """Stop roslaunch and everything it started (the whole process tree)."""
+        self.lab.stop()
         self.log.close()
-
-
-def _descendants(roots):
-    """Every live process below the `roots` pids (by parent pid), from /proc."""
-    children = {}
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open("/proc/%s/stat" % entry) as stat:
-                fields = stat.read().rsplit(")", 1)[1].split()
-        except OSError:
-            continue
-        children.setdefault(int(fields[1]), []).append(int(entry))
-    found, todo = set(), list(roots)
-    while todo:
-        for child in children.get(todo.pop(), []):
-            if child not in found:
-                found.add(child)
-                todo.append(child)
-    return found
-
-
-def _signal(pid, sig):
-    try:
-        os.kill(pid, sig)
-    except ProcessLookupError:
-        pass
-
-
-def _alive(pid):
-    """True while the process exists and is not a zombie."""
-    try:
-        with open("/proc/%d/stat" % pid) as stat:
-            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
 
 
 class Referee:
@@ -195,9 +129,9 @@ class Referee:
         self.planned_of = {}           # record index -> the planned fault that made it
         self.retried = set()
         self.command_subs = {}
-        self.inject = rospy.ServiceProxy("/sim/inject_fault", InjectFault)
-        rospy.Subscriber("/sim/ground_truth", SimGroundTruth, self._queue_msg, "truth", queue_size=50)
-        rospy.Subscriber("/rescue/status", BotStatusArray, self._queue_msg, "status", queue_size=50)
+        self.inject = rospy.ServiceProxy(topics.SIM_INJECT_FAULT, InjectFault)
+        rospy.Subscriber(topics.SIM_GROUND_TRUTH, SimGroundTruth, self._queue_msg, "truth", queue_size=50)
+        rospy.Subscriber(topics.RESCUE_STATUS, BotStatusArray, self._queue_msg, "status", queue_size=50)
 
     def _queue_msg(self, msg, kind):
         self.queue.put((kind, self.rospy.Time.now().to_sec(), msg))
@@ -205,7 +139,7 @@ class Referee:
     def _watch_commands(self, veh):
         from city_rescue.msg import Twist2DStamped
         self.command_subs[veh] = self.rospy.Subscriber(
-            "/%s/lane_recovery_node/car_cmd" % veh, Twist2DStamped,
+            topics.recovery_car_cmd(veh), Twist2DStamped,
             lambda _msg, v=veh: self.queue.put(("command", self.rospy.Time.now().to_sec(), v)),
             queue_size=100)
 
@@ -322,7 +256,7 @@ class Referee:
             if state is None:
                 continue
             try:
-                self.rospy.ServiceProxy("/%s/fsm_node/set_state" % event.veh, SetFSMState)(state)
+                self.rospy.ServiceProxy(topics.fsm_set_state(event.veh), SetFSMState)(state)
             except (self.rospy.ServiceException, self.rospy.ROSException) as error:
                 self.printer(self.now - self.start, event.veh, "set_state %s failed: %s" % (state, error))
                 continue
@@ -499,7 +433,7 @@ def run_lab(spec, printer, log_path, on_master=None):
         rospy.init_node("sim_referee", disable_signals=True)
         referee = Referee(plan, seed, printer, FaultApplicability(graph), len(bots))
         try:
-            rospy.wait_for_service("/sim/inject_fault", timeout=MASTER_TIMEOUT_S)
+            rospy.wait_for_service(topics.SIM_INJECT_FAULT, timeout=MASTER_TIMEOUT_S)
         except rospy.ROSException:
             raise RuntimeError("the simulator did not come up within %.0f s%s (log: %s)"
                                % (MASTER_TIMEOUT_S, lab.fatal_lines(), log_path))
