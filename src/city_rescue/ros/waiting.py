@@ -7,7 +7,7 @@ class WaitTimeout(RuntimeError):
     """A condition did not hold in time, or a process it depended on exited."""
 
 
-def wait_until(condition, timeout, period=0.05, watch=()):
+def wait_until(condition, timeout, period=0.02, watch=()):
     """Poll `condition()` until it is true or `timeout` s passed; returns its last value.
     `watch`: (name, Popen) pairs; raises WaitTimeout as soon as one of them exits."""
     deadline = time.monotonic() + timeout
@@ -21,7 +21,7 @@ def wait_until(condition, timeout, period=0.05, watch=()):
         threading.Event().wait(period)
 
 
-def require(condition, timeout, what, period=0.05, watch=()):
+def require(condition, timeout, what, period=0.02, watch=()):
     """wait_until, raising WaitTimeout 'timed out after T s waiting for WHAT' when it fails."""
     try:
         value = wait_until(condition, timeout, period, watch)
