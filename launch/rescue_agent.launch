@@ -13,6 +13,7 @@
     <node pkg="city_rescue" type="rescue_agent_node" name="$(arg veh)" output="screen">
       <rosparam command="load" file="$(arg agent_config)"/>
       <param if="$(eval rescue_mode != '')" name="rescue/mode" value="$(arg rescue_mode)"/>
+      <param name="config_file" value="$(arg agent_config)"/>
       <param name="bot_number" value="$(arg botID)"/>
       <param name="distressed_veh" value="$(arg veh)"/>
       <param name="map_file" value="$(arg map)"/>

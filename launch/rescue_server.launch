@@ -37,8 +37,10 @@
     <node pkg="city_rescue" type="rescue_center_node" name="rescue_center" output="screen"
           respawn="$(arg respawn)" respawn_delay="1" required="$(eval not respawn)">
       <rosparam command="load" file="$(arg center_config)"/>
+      <param name="config_file" value="$(arg center_config)"/>
       <rosparam command="load" file="$(arg agent_config)" ns="agent"/>
       <param if="$(eval rescue_mode != '')" name="agent/rescue/mode" value="$(arg rescue_mode)"/>
+      <param name="agent/config_file" value="$(arg agent_config)"/>
       <param name="map_file" value="$(arg map_path)"/>
       <param name="tag_database" value="$(arg tag_database_path)"/>
       <rosparam param="monitored" subst_value="true">$(arg monitored)</rosparam>

@@ -23,6 +23,7 @@
     <node pkg="city_rescue" type="simple_localization_node" name="loc_node" output="screen"
           respawn="$(arg respawn)" respawn_delay="1" required="$(eval not respawn)">
       <rosparam command="load" file="$(arg config)"/>
+      <param name="config_file" value="$(arg config)"/>
       <param name="mode" value="$(arg mode)"/>
       <param name="map_file" value="$(eval arg('map') if not arg('map') or arg('map').startswith('/') else optenv('PWD', '.') + '/' + arg('map'))"/>
       <param name="watchtowers_file" value="$(arg watchtowers_path)"/>

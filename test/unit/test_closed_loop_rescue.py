@@ -187,7 +187,7 @@ def test_params_from_config_dict():
     assert params_from_dict({}) == ClosedLoopParams()
     with pytest.raises(ValueError, match="lookahaed"):
         params_from_dict({"lookahaed": 0.1})
-    with pytest.raises(ValueError, match="planner/cell"):
+    with pytest.raises(ValueError, match="planner: cell"):
         params_from_dict({"planner": {"cell": -1}})
     with pytest.raises(ValueError, match="lookahead"):
         params_from_dict({"lookahead": "far"})

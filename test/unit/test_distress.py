@@ -7,6 +7,7 @@ import pytest
 from city_rescue.common.angles import heading_difference_deg
 from city_rescue.rescue import distress
 from city_rescue.common.city_map import CityMap
+from city_rescue.common.params import from_dict
 from city_rescue.rescue.distress import DistressParams, PoseHistory, classify
 from fake_city_map import TS, FakeCityMap
 
@@ -103,13 +104,13 @@ def test_mark_moved_restarts_the_timer():
 
 
 def test_params_from_dict_rejects_unknown_and_negative():
-    assert DistressParams.from_dict({"stuck_time": 5}).stuck_time == 5.0
+    assert from_dict(DistressParams, {"stuck_time": 5}, "rescue_center.yaml").stuck_time == 5.0
     with pytest.raises(ValueError, match="stuk_time"):
-        DistressParams.from_dict({"stuk_time": 5})
+        from_dict(DistressParams, {"stuk_time": 5}, "rescue_center.yaml")
     with pytest.raises(ValueError, match="movement_threshold"):
-        DistressParams.from_dict({"movement_threshold": -1})
+        from_dict(DistressParams, {"movement_threshold": -1}, "rescue_center.yaml")
     with pytest.raises(ValueError):
-        DistressParams.from_dict({"stuck_time": "soon"})
+        from_dict(DistressParams, {"stuck_time": "soon"}, "rescue_center.yaml")
 
 
 def test_heading_difference_wraps():

@@ -1,6 +1,7 @@
 """The rescue agent's loop: timing, readiness checks, special cases and safety stops."""
 import pytest
 
+from city_rescue.common.params import from_dict
 from city_rescue.rescue import distress
 from city_rescue.rescue.rescue_agent_logic import (DONE, FAILED, check_agent_config, STOP, STOPPED, BotView,
                                             RescueAgentLogic, RescueAgentParams)
@@ -186,18 +187,18 @@ def test_everything_ok_forces_ready():
 
 
 def test_params_validation():
-    assert RescueAgentParams.from_dict({"pose_timeout": 2}).pose_timeout == 2.0
+    assert from_dict(RescueAgentParams, {"pose_timeout": 2}, "rescue_agent.yaml").pose_timeout == 2.0
     with pytest.raises(ValueError, match="pose_timout"):
-        RescueAgentParams.from_dict({"pose_timout": 2})
+        from_dict(RescueAgentParams, {"pose_timout": 2}, "rescue_agent.yaml")
     with pytest.raises(ValueError, match="everything_ok"):
-        RescueAgentParams.from_dict({"everything_ok": "yes"})
+        from_dict(RescueAgentParams, {"everything_ok": "yes"}, "rescue_agent.yaml")
     with pytest.raises(ValueError, match="commands_per_check"):
-        RescueAgentParams.from_dict({"commands_per_check": 0})
-    assert RescueAgentParams.from_dict({"mode": "closed_loop"}).mode == "closed_loop"
+        from_dict(RescueAgentParams, {"commands_per_check": 0}, "rescue_agent.yaml")
+    assert from_dict(RescueAgentParams, {"mode": "closed_loop"}, "rescue_agent.yaml").mode == "closed_loop"
     with pytest.raises(ValueError, match="mode must be one of faithful_2019, closed_loop"):
-        RescueAgentParams.from_dict({"mode": "closed-loop"})
+        from_dict(RescueAgentParams, {"mode": "closed-loop"}, "rescue_agent.yaml")
     with pytest.raises(ValueError, match="no_pose_fallback"):
-        RescueAgentParams.from_dict({"no_pose_fallback": "straight"})
+        from_dict(RescueAgentParams, {"no_pose_fallback": "straight"}, "rescue_agent.yaml")
 
 
 def test_closed_loop_mode_needs_its_controller():
@@ -230,7 +231,7 @@ def test_desired_heading_on_a_4way_comes_from_the_same_lane_as_the_position():
     ({"tick_rate": 0}, "tick_rate must be > 0"), ({"rescue": "fast"}, "rescue must be a mapping"),
     ({"tickrate": 20}, "unknown keys"), ("agent", "must be a mapping"),
     ({"rescue": {"mode": "closed"}}, "rescue: mode must be one of"),
-    ({"closed_loop": {"lookahead": -1}}, "closed_loop/lookahead must be a finite number > 0"),
+    ({"closed_loop": {"lookahead": -1}}, "closed_loop: lookahead must be > 0"),
     ({"closed_loop": "fast"}, "closed_loop must be a mapping")])
 def test_a_bad_agent_config_is_refused_naming_the_key(config, problem):
     with pytest.raises(ValueError, match=problem) as error:

@@ -70,3 +70,18 @@ def test_private_master_answers_on_its_own_port_and_leaves_nothing_behind():
         tree = processes.descendants([master.process.pid]) | {master.process.pid}
     assert not master_answers(master.uri)
     assert not any(processes.alive(pid) for pid in tree)
+
+
+def test_marker_specs_become_markers_one_way():
+    import math
+    from visualization_msgs.msg import Marker
+    from city_rescue.monitoring import viz_markers as viz
+    from city_rescue.ros.markers import marker_message
+    arrow = marker_message(viz.MarkerSpec("bots", 26, viz.ARROW, position=(1.0, 2.0, 0.0),
+                                          yaw=math.pi / 2), "map")
+    assert (arrow.type, arrow.action, arrow.ns, arrow.id) == (Marker.ARROW, Marker.ADD, "bots", 26)
+    assert (arrow.pose.orientation.z, arrow.pose.orientation.w) == \
+        (math.sin(math.pi / 4), math.cos(math.pi / 4))
+    gone = marker_message(viz.MarkerSpec("towers", 1005, viz.DELETE), "map")
+    assert (gone.action, gone.id) == (Marker.DELETE, 1005)
+    assert marker_message(viz.delete_all(), "map").action == Marker.DELETEALL

@@ -4,6 +4,7 @@ import math
 import pytest
 
 from city_rescue.common.angles import wrap_angle
+from city_rescue.common.params import from_dict
 from city_rescue.rescue.stuck_controller import StuckController, StuckControllerParams, distance_error
 
 
@@ -107,10 +108,10 @@ def test_signed_lateral_converges_to_the_lane_line_while_reversing():
 
 
 def test_params_validation():
-    assert StuckControllerParams.from_dict({"k_p": 3}).k_p == 3.0
+    assert from_dict(StuckControllerParams, {"k_p": 3}, "rescue_agent.yaml").k_p == 3.0
     with pytest.raises(ValueError, match="distance_sign"):
-        StuckControllerParams.from_dict({"distance_sign": "magic"})
+        from_dict(StuckControllerParams, {"distance_sign": "magic"}, "rescue_agent.yaml")
     with pytest.raises(ValueError, match="kp"):
-        StuckControllerParams.from_dict({"kp": 1})
+        from_dict(StuckControllerParams, {"kp": 1}, "rescue_agent.yaml")
     with pytest.raises(ValueError, match="c1"):
-        StuckControllerParams.from_dict({"c1": float("nan")})
+        from_dict(StuckControllerParams, {"c1": float("nan")}, "rescue_agent.yaml")

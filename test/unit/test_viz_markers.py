@@ -192,3 +192,14 @@ def test_map_desired_pose_is_the_lane_point_the_agent_steers_to(lab):
     bot = make_bot(5, x=3.5 * ts, y=ts / 4 - 0.05, heading_deg=0.0)
     x, y, heading = viz.map_desired_pose(lab, bot)
     assert (x, y, heading) == pytest.approx((3.5 * ts, ts / 4, 0.0))
+
+
+def test_sim_truth_markers_show_the_body_behind_the_axis_and_the_fault():
+    from types import SimpleNamespace
+    truth = SimpleNamespace(bot_number=3, veh="autobot03", x=1.0, y=1.0, theta=0.0,
+                            fault="stall", in_collision=False)
+    body, arrow, label = viz.sim_bot_markers(truth)
+    assert body.position[0] == pytest.approx(1.0 - BOX_CENTRE_BEHIND_AXIS)
+    assert body.color == viz.SIM_STATE_COLORS["fault"]
+    assert arrow.points[1][0] > arrow.points[0][0]
+    assert label.text == "autobot03 stall"

@@ -14,6 +14,7 @@ CSLAM_MARKERS = "/cslam_markers"              # MarkerArray of cslam's towers an
 RESCUE_CENTER_NS = "/rescue/rescue_center"
 RESCUE_AGENTS_NS = "/rescue/rescue_agents"
 CLOCK = "/clock"
+LOCALIZATION_MARKERS = "/simple_loc"         # Marker: simple_localization's bots and towers
 
 # Simulator
 SIM_GROUND_TRUTH = "/sim/ground_truth"
@@ -85,6 +86,11 @@ def car_cmd_switch_cmd(veh):
 def bot_pose(veh):
     """PoseWithCovarianceStamped of one bot from simple_localization."""
     return "/%s/simple_loc/pose" % veh
+
+
+def bot_pose2d(veh):
+    """Pose2DStamped of one bot from simple_localization (theta in rad)."""
+    return "/%s/simple_loc/pose2d" % veh
 
 
 def agent_namespace(veh):

@@ -28,6 +28,7 @@ from city_rescue.localization.estimator import EstimatorParams, StateEstimator
 from city_rescue.localization.fusion import Fusion, FusionParams, TowerEstimate
 from city_rescue.common import validate
 from city_rescue.common.naming import tower_name
+from city_rescue.common.params import param
 from city_rescue.localization.offset_calibration import OffsetMeasurement, OffsetStore
 from city_rescue.common.pose_math import (
     make_transform, quaternion_to_matrix, transform_from_translation_quaternion, yaw_of)
@@ -118,7 +119,7 @@ class LocalizerParams:
     mode: str = "full_chain"
     tag_ttl: float = 2.0              # s: older detections (image stamp vs now) are dropped
     max_future: float = 0.5           # s: stamps this far ahead of now are dropped
-    mount: TagMount = TagMount()
+    mount: TagMount = param(TagMount(), key="tag_mount")   # config files: tag_mount
     upright: bool = True              # bots stand on the floor (see bot_pose)
     tag_frame: str = "apriltag"       # tag frame convention of the detections
     tag_position: str = "pnp"         # upright full chain: PnP or ray-plane (bench_localization_lab)

@@ -165,3 +165,4 @@ class OffsetMeasurement:
             return None
         dx, dy, dtheta = (statistics.median(values) for values in zip(*self._differences))
         return Offset(dx, dy, dtheta, self.samples, self.bot)
+

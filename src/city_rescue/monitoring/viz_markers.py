@@ -27,6 +27,7 @@ ARROW, CUBE, SPHERE, CYLINDER, TEXT = "arrow", "cube", "sphere", "cylinder", "te
 LINE_STRIP, LINE_LIST, CUBE_LIST, TRIANGLE_LIST = (
     "line_strip", "line_list", "cube_list", "triangle_list")
 DELETE_ALL = "delete_all"   # first marker of a layer: clears what the layer showed before
+DELETE = "delete"           # removes the marker (ns, id)
 
 TILE_COLORS = {
     "straight": (0.22, 0.24, 0.28, 1.0),
@@ -422,3 +423,42 @@ def map_desired_pose(city_map, bot):
     if heading is None:
         return None
     return position[0], position[1], heading
+
+
+# ---------------------------------------------------------------------- simulator ground truth
+
+SIM_STATE_COLORS = {"normal": (0.1, 0.8, 0.2, 0.8), "fault": (1.0, 0.55, 0.0, 0.8),
+                    "collision": (0.9, 0.1, 0.1, 0.8), "hidden": (0.5, 0.5, 0.5, 0.8)}
+SIM_HEADING_COLOR = (0.1, 0.1, 0.9, 1.0)
+SIM_LANE_COLOR = (0.9, 0.9, 0.2, 0.6)
+
+
+def sim_bot_markers(truth):
+    """The simulator's true bot (city_sim's BotTruth): body, heading arrow, label."""
+    state = ("hidden" if truth.fault == "hide" else "collision" if truth.in_collision
+             else "fault" if truth.fault else "normal")
+    c, s = math.cos(truth.theta), math.sin(truth.theta)
+    body = MarkerSpec("sim_bots", truth.bot_number, CUBE,
+                      position=(truth.x - BOX_CENTRE_BEHIND_AXIS * c,
+                                truth.y - BOX_CENTRE_BEHIND_AXIS * s, 0.05),
+                      yaw=truth.theta, scale=(BOT_LENGTH, BOT_WIDTH, 0.1),
+                      color=SIM_STATE_COLORS[state])
+    arrow = MarkerSpec("sim_heading", truth.bot_number, ARROW, scale=(0.02, 0.04, 0.04),
+                       color=SIM_HEADING_COLOR,
+                       points=((truth.x, truth.y, 0.11),
+                               (truth.x + 0.15 * c, truth.y + 0.15 * s, 0.11)))
+    label = MarkerSpec("sim_labels", truth.bot_number, TEXT, position=(truth.x, truth.y, 0.2),
+                       scale=(1.0, 1.0, 0.08), color=TEXT_COLOR,
+                       text="%s %s" % (truth.veh, truth.fault))
+    return [body, arrow, label]
+
+
+def sim_lane_marker(segments, pieces=8):
+    """The simulator's lane graph: each segment (point_at(s), length) as `pieces` lines."""
+    points = []
+    for seg in segments:
+        samples = [seg.point_at(seg.length * k / pieces) for k in range(pieces + 1)]
+        for a, b in zip(samples, samples[1:]):
+            points += [(a[0], a[1], 0.0), (b[0], b[1], 0.0)]
+    return MarkerSpec("sim_lanes", 0, LINE_LIST, scale=(0.01, 0.0, 0.0), color=SIM_LANE_COLOR,
+                      points=tuple(points))

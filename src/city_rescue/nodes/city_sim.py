@@ -12,15 +12,13 @@ import time
 
 import rospy
 import yaml
-from geometry_msgs.msg import Point
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Time
-from visualization_msgs.msg import Marker, MarkerArray
+from visualization_msgs.msg import MarkerArray
 
 from city_rescue.msg import (BoolStamped, FSMState, SimBotTruth, SimGroundTruth, Twist2DStamped,
                              WheelsCmdStamped)
 from city_rescue.common.naming import bot_number, veh_name
-from city_rescue.common.duckiebot_body import BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
 from city_rescue.sim.intersection import AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO
 from city_rescue.sim.lane_graph import LaneGraph, PHYSICAL_LANE_OFFSET
 from city_rescue.sim.driving import parse_driving
@@ -28,6 +26,8 @@ from city_rescue.sim.world import World, parse_bots, world_params_from_config
 from city_rescue.sim.bot_side import InProcessBotSide
 from city_rescue.srv import InjectFault, InjectFaultResponse, SetFSMState, SetFSMStateResponse
 from city_rescue.common import topics
+from city_rescue.monitoring import viz_markers as viz
+from city_rescue.ros.markers import marker_array
 
 EVENT_TOPICS = {
     AT_STOP_LINE: "stop_line_filter_node/at_stop_line",
@@ -37,8 +37,6 @@ EVENT_TOPICS = {
 INJECT_WAIT_S = 30.0     # wall s an injection scheduled in the future may wait for its sim time
 BOT_SIDES = ("nodes", "in_process", "internal")
 LANE_CONTROLLER_TOPIC = topics.LANE_CONTROLLER_CAR_CMD_RELATIVE
-COLOURS = {"normal": (0.1, 0.8, 0.2), "fault": (1.0, 0.55, 0.0), "collision": (0.9, 0.1, 0.1),
-           "hidden": (0.5, 0.5, 0.5)}
 
 
 class CitySim:
@@ -397,45 +395,10 @@ class CitySim:
 
     def publish_markers(self, stamp, with_lanes):
         truths = getattr(self, "last_truths", None) or self.world.truths()
-        markers = MarkerArray()
-        for t in truths:
-            state = ("hidden" if t.fault == "hide" else "collision" if t.in_collision
-                     else "fault" if t.fault else "normal")
-            r, g, b = COLOURS[state]
-            c, s = math.cos(t.theta), math.sin(t.theta)
-            box = self._marker(stamp, "sim_bots", t.bot_number, Marker.CUBE, (r, g, b, 0.8))
-            box.pose.position.x = t.x - BOX_CENTRE_BEHIND_AXIS * c
-            box.pose.position.y = t.y - BOX_CENTRE_BEHIND_AXIS * s
-            box.pose.position.z = 0.05
-            box.pose.orientation.z, box.pose.orientation.w = math.sin(t.theta / 2.0), math.cos(t.theta / 2.0)
-            box.scale.x, box.scale.y, box.scale.z = BOT_LENGTH, BOT_WIDTH, 0.1
-            arrow = self._marker(stamp, "sim_heading", t.bot_number, Marker.ARROW, (0.1, 0.1, 0.9, 1.0))
-            arrow.points = [Point(t.x, t.y, 0.11), Point(t.x + 0.15 * c, t.y + 0.15 * s, 0.11)]
-            arrow.scale.x, arrow.scale.y, arrow.scale.z = 0.02, 0.04, 0.04
-            label = self._marker(stamp, "sim_labels", t.bot_number, Marker.TEXT_VIEW_FACING, (1, 1, 1, 1))
-            label.pose.position.x, label.pose.position.y, label.pose.position.z = t.x, t.y, 0.2
-            label.pose.orientation.w = 1.0
-            label.scale.z = 0.08
-            label.text = "%s %s" % (t.veh, t.fault)
-            markers.markers += [box, arrow, label]
+        specs = [spec for t in truths for spec in viz.sim_bot_markers(t)]
         if with_lanes:
-            lanes = self._marker(stamp, "sim_lanes", 0, Marker.LINE_LIST, (0.9, 0.9, 0.2, 0.6))
-            lanes.pose.orientation.w = 1.0
-            lanes.scale.x = 0.01
-            for seg in self.world.graph.segments:
-                pts = [seg.point_at(seg.length * k / 8.0) for k in range(9)]
-                for a, b in zip(pts, pts[1:]):
-                    lanes.points += [Point(a[0], a[1], 0.0), Point(b[0], b[1], 0.0)]
-            markers.markers.append(lanes)
-        self.marker_pub.publish(markers)
-
-    @staticmethod
-    def _marker(stamp, ns, marker_id, kind, rgba):
-        marker = Marker(ns=ns, id=marker_id, type=kind, action=Marker.ADD)
-        marker.header.stamp, marker.header.frame_id = stamp, "map"
-        marker.color.r, marker.color.g, marker.color.b, marker.color.a = rgba
-        marker.lifetime = rospy.Duration(0)
-        return marker
+            specs.append(viz.sim_lane_marker(self.world.graph.segments))
+        self.marker_pub.publish(marker_array(specs, "map", stamp))
 
     def log_news(self):
         with self.lock:

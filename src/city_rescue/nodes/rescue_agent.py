@@ -17,6 +17,7 @@ import os
 import sys
 import threading
 import time
+from dataclasses import dataclass
 
 import rospy
 from std_msgs.msg import Header
@@ -25,10 +26,10 @@ from city_rescue.common import naming, validate
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.msg import BoolStamped, BotStatus, BotStatusArray, Pose2DStamped, Twist2DStamped
 from city_rescue.rescue import closed_loop
-from city_rescue.rescue.rescue_agent_logic import (AGENT_CONFIG_KEYS, DONE, BotView,
-                                                   RescueAgentLogic, check_agent_config)
+from city_rescue.rescue.rescue_agent_logic import DONE, AgentConfig, BotView, RescueAgentLogic
 from city_rescue.rescue.stuck_controller import StuckController
 from city_rescue.common import topics
+from city_rescue.ros.params import private_params
 
 PARENT_CHECK_PERIOD = 0.5      # s
 
@@ -113,16 +114,25 @@ class RescueAgent:
             self.send((0.0, 0.0), rospy.Time.now())
 
 
+@dataclass(frozen=True)
+class AgentStart:
+    """What the agent's starter (the centre or launch/rescue_agent.launch) sets beside
+    config/rescue_agent.yaml (rescue_agent_logic.AgentConfig)."""
+    bot_number: int = -1
+    distressed_veh: str = ""             # empty: autobotNN of bot_number
+    map_file: str = ""
+    trigger_rescue: bool = False         # 2019 manual trigger, read and reset while running
+
+
 def load_config():
-    bot = validate.bot_number(rospy.get_param("~bot_number"), "~bot_number")
-    veh = rospy.get_param("~distressed_veh", "") or naming.veh_name(bot)
-    map_file = rospy.get_param("~map_file")
-    city_map = CityMap.load(map_file)
-    config = {key: rospy.get_param("~" + key) for key in AGENT_CONFIG_KEYS
-              if rospy.has_param("~" + key)}
-    params, controller, closed_loop_params, tick_rate = check_agent_config(
-        config, "private params of %s" % rospy.get_name())
-    return veh, city_map, map_file, params, controller, closed_loop_params, tick_rate
+    start, config = private_params(AgentStart, AgentConfig)
+    if start.bot_number < 0 or not start.map_file:
+        raise KeyError("~bot_number" if start.bot_number < 0 else "~map_file")
+    bot = validate.bot_number(start.bot_number, "~bot_number")
+    veh = start.distressed_veh or naming.veh_name(bot)
+    city_map = CityMap.load(start.map_file)
+    return (veh, city_map, start.map_file, config.rescue, config.controller, config.closed_loop,
+            config.tick_rate)
 
 
 def exit_with_parent(parent):

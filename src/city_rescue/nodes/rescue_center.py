@@ -19,6 +19,8 @@ import signal
 import sys
 import threading
 import traceback
+from dataclasses import dataclass, field
+from typing import Any
 
 import rospy
 from std_msgs.msg import Float64MultiArray, Header, String
@@ -26,7 +28,6 @@ from visualization_msgs.msg import MarkerArray
 
 from city_rescue.rescue import agent_supervisor
 from city_rescue.common import validate
-from city_rescue.common.param_checks import finite_number
 from city_rescue.rescue.agent_supervisor import AgentSupervisor
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.rescue.distress import DistressParams
@@ -35,6 +36,8 @@ from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mappi
 from city_rescue.rescue.rescue_agent_logic import check_agent_config
 from city_rescue.rescue.rescue_monitor import (CSLAM, SIMPLE_LOC, InputParams, MonitoredSet,
                                                RescueMonitor)
+from city_rescue.common.params import param
+from city_rescue.ros.params import private_params, source_of_params
 from city_rescue.common import topics
 
 AGENTS_NS = topics.RESCUE_AGENTS_NS
@@ -340,69 +343,68 @@ def _header(stamp):
     return Header(stamp=stamp)
 
 
+@dataclass(frozen=True)
+class CenterSettings:
+    """The centre's parameters (config/rescue_center.yaml; map_file and monitored from the
+    launch file). `agent` holds config/rescue_agent.yaml, given to every agent it starts."""
+    map_file: str = ""
+    monitored: Any = ()                  # "all" or a list of bot numbers (MonitoredSet)
+    add_duckiebot: int = NO_BOT          # 2019 rosparams, read and reset while running
+    remove_duckiebot: int = NO_BOT
+    distress: DistressParams = field(default_factory=DistressParams)
+    tag_database: str = ""               # vehicle names of the bot numbers; empty: autobotNN
+    input: InputParams = InputParams()
+    cslam_fallback_after: float = param(2.0, low=0.0)         # s
+    spawn_agents: bool = True
+    agent_restart_delay: float = param(1.0, low=0.0)          # s, doubled after each short-lived
+    agent_max_restart_delay: float = param(30.0, low=0.0)     # agent up to this
+    agent_stable_after: float = param(10.0, low=0.0)          # s alive: the delay starts again
+    agent_output: str = param("log", choices=("log", "screen"))
+    supervision_rate: float = param(4.0, low=0.0, low_open=True)   # Hz
+    status_rate: float = param(2.0, low=0.0, low_open=True)        # Hz
+    agent: dict = field(default_factory=dict)
+
+
 def load_config():
     """All parameters checked before anything starts; ValueError/MapError name the problem."""
-    map_file = rospy.get_param("~map_file")
-    city_map = CityMap.load(map_file)
+    settings = private_params(CenterSettings)
+    if not settings.map_file:
+        raise KeyError("~map_file")
+    city_map = CityMap.load(settings.map_file)
     try:
-        fleet = load_tag_mapping(rospy.get_param("~tag_database", ""))
+        fleet = load_tag_mapping(settings.tag_database)
     except TagMappingError as error:
         raise ValueError("~tag_database: %s" % error)
-    distress_params = DistressParams.from_dict(rospy.get_param("~distress", {}),
-                                               "rescue centre ~distress")
-    inputs = InputParams.from_dict(rospy.get_param("~input", {}), "rescue centre ~input")
-    monitored = MonitoredSet.parse(rospy.get_param("~monitored", []), fleet.number_for_name)
-    settings = {
-        "cslam_fallback_after": float(rospy.get_param("~cslam_fallback_after", 2.0)),
-        "spawn_agents": bool(rospy.get_param("~spawn_agents", True)),
-        "agent_restart_delay": finite_number(rospy.get_param("~agent_restart_delay", 1.0),
-                                             "agent_restart_delay", "rescue centre", low=0.0),
-        "agent_max_restart_delay": finite_number(rospy.get_param("~agent_max_restart_delay", 30.0),
-                                                 "agent_max_restart_delay", "rescue centre", low=0.0),
-        "agent_stable_after": finite_number(rospy.get_param("~agent_stable_after", 10.0),
-                                            "agent_stable_after", "rescue centre", low=0.0),
-        "supervision_rate": float(rospy.get_param("~supervision_rate", 4.0)),
-        "status_rate": float(rospy.get_param("~status_rate", 2.0)),
-        "agent_output": rospy.get_param("~agent_output", "log"),
-        "agent": rospy.get_param("~agent", {}),
-    }
-    for key in ("supervision_rate", "status_rate"):
-        if not settings[key] > 0:
-            raise ValueError("~%s must be > 0, got %r" % (key, settings[key]))
-    if settings["agent_output"] not in ("log", "screen"):
-        raise ValueError("~agent_output must be log or screen, got %r" % settings["agent_output"])
-    check_agent_config(settings["agent"], "rescue centre ~agent (the agents' config)")
-    settings["names"] = fleet.name_for_number
-    return map_file, city_map, distress_params, inputs, monitored, settings
+    check_agent_config(settings.agent, "%s: agent (the agents' config)" % source_of_params())
+    monitored = MonitoredSet.parse(settings.monitored, fleet.number_for_name)
+    return city_map, monitored, settings, fleet.name_for_number
 
 
 def main():
     rospy.init_node("rescue_center")
     try:
-        map_file, city_map, distress_params, inputs, monitored, settings = load_config()
+        city_map, monitored, settings, names = load_config()
     except KeyError as err:
         rospy.logfatal("rescue_center: refusing to start: parameter %s is not set", err)
         sys.exit(1)
     except (ValueError, MapError) as err:
         rospy.logfatal("rescue_center: refusing to start: %s", err)
         sys.exit(1)
-    monitor = RescueMonitor(city_map, distress_params, monitored, settings["cslam_fallback_after"],
-                            settings["names"])
+    monitor = RescueMonitor(city_map, settings.distress, monitored, settings.cslam_fallback_after,
+                            names)
     launcher = supervisor = None
-    if settings["spawn_agents"]:
-        launcher = AgentLauncher(settings["agent"], map_file, settings["agent_output"],
-                                 settings["names"])
-        supervisor = AgentSupervisor(launcher.spawn, settings["agent_restart_delay"],
-                                     settings["agent_max_restart_delay"],
-                                     settings["agent_stable_after"])
+    if settings.spawn_agents:
+        launcher = AgentLauncher(settings.agent, settings.map_file, settings.agent_output, names)
+        supervisor = AgentSupervisor(launcher.spawn, settings.agent_restart_delay,
+                                     settings.agent_max_restart_delay, settings.agent_stable_after)
         stop_orphaned_agents()
     shutdown_on_signals()
-    centre = RescueCenter(city_map, monitor, supervisor, inputs)
-    rospy.loginfo("rescue_center: map %s, monitored %s, %s, agents %s", map_file,
-                  monitored.describe(), distress_params,
+    centre = RescueCenter(city_map, monitor, supervisor, settings.input)
+    rospy.loginfo("rescue_center: map %s, monitored %s, %s, agents %s", settings.map_file,
+                  monitored.describe(), settings.distress,
                   "started and supervised here" if launcher else "not started (spawn_agents false)")
-    rate = rospy.Rate(settings["supervision_rate"])
-    status_period = 1.0 / settings["status_rate"]
+    rate = rospy.Rate(settings.supervision_rate)
+    status_period = 1.0 / settings.status_rate
     last_status = -math.inf
     try:
         while not rospy.is_shutdown():

@@ -16,42 +16,15 @@ import threading
 
 import rospkg
 import rospy
-from geometry_msgs.msg import Point
-from std_msgs.msg import ColorRGBA, Float64MultiArray
-from visualization_msgs.msg import Marker, MarkerArray
+from std_msgs.msg import Float64MultiArray
+from visualization_msgs.msg import MarkerArray
 
 from city_rescue.monitoring import viz_markers as viz
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.msg import BotStatusArray, Pose2DStamped
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
-from city_rescue.ros.conversions import yaw_orientation
+from city_rescue.ros.markers import marker_array
 from city_rescue.common import topics
-
-MARKER_TYPES = {
-    viz.ARROW: Marker.ARROW, viz.CUBE: Marker.CUBE, viz.SPHERE: Marker.SPHERE,
-    viz.CYLINDER: Marker.CYLINDER, viz.TEXT: Marker.TEXT_VIEW_FACING,
-    viz.LINE_STRIP: Marker.LINE_STRIP, viz.LINE_LIST: Marker.LINE_LIST,
-    viz.CUBE_LIST: Marker.CUBE_LIST, viz.TRIANGLE_LIST: Marker.TRIANGLE_LIST,
-}
-DESIRED_POSE_TOPIC = "/rescue/rescue_agents/%s/desired_pose"
-
-
-def to_marker(spec, frame_id):
-    marker = Marker()
-    marker.header.frame_id = frame_id
-    if spec.kind == viz.DELETE_ALL:
-        marker.action = Marker.DELETEALL
-        return marker
-    marker.ns, marker.id, marker.type = spec.ns, spec.id, MARKER_TYPES[spec.kind]
-    marker.action = Marker.ADD
-    marker.pose.position = Point(*spec.position)
-    marker.pose.orientation = yaw_orientation(spec.yaw)
-    marker.scale.x, marker.scale.y, marker.scale.z = spec.scale
-    marker.color = ColorRGBA(*spec.color)
-    marker.points = [Point(*p) for p in spec.points]
-    marker.colors = [ColorRGBA(*c) for c in spec.colors]
-    marker.text = spec.text
-    return marker
 
 
 def to_bot_state(status):
@@ -119,7 +92,7 @@ class RescueVizNode:
             raise SystemExit(1)
 
     def _publish(self, publisher, specs):
-        publisher.publish(MarkerArray([to_marker(spec, self.frame_id) for spec in specs]))
+        publisher.publish(marker_array(specs, self.frame_id))
 
     def _on_status(self, message):
         with self.lock:
@@ -141,7 +114,7 @@ class RescueVizNode:
         for number, veh in in_rescue:
             if number not in self.desired_subscribers:
                 self.desired_subscribers[number] = rospy.Subscriber(
-                    DESIRED_POSE_TOPIC % veh, Pose2DStamped,
+                    topics.desired_pose(veh), Pose2DStamped,
                     self._on_desired_pose, callback_args=number, queue_size=1)
 
     def _on_pose(self, message):

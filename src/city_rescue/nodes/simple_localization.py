@@ -35,6 +35,7 @@ from city_rescue.localization.input_accounting import InputAccounting
 from city_rescue.localization.localizer import (
     MALFORMED, InputRejected, Localizer, LocalizerParams, heading_sigma)
 from city_rescue.msg import AprilTagDetectionArray, AprilTagExtended, Pose2DStamped
+from city_rescue.common import topics
 from city_rescue.common.naming import tower_name, tower_number
 from city_rescue.localization.offset_calibration import OffsetFileError, load_offsets, save_offsets
 from city_rescue.common.pose_math import (
@@ -42,7 +43,6 @@ from city_rescue.common.pose_math import (
 from city_rescue.srv import StartOffsetCalibration, StartOffsetCalibrationResponse
 from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
-from city_rescue.common import topics
 
 CALIBRATING = ColorRGBA(1.0, 1.0, 0.0, 1.0)
 CALIBRATED = ColorRGBA(0.0, 1.0, 0.0, 1.0)
@@ -178,7 +178,7 @@ class SimpleLocalizationNode:
         self.unposed_towers = set()
 
         self.bots_pub = rospy.Publisher(topics.SIMPLE_LOC_BOTS, Float64MultiArray, queue_size=100)
-        self.marker_pub = rospy.Publisher("/simple_loc", Marker, queue_size=100)
+        self.marker_pub = rospy.Publisher(topics.LOCALIZATION_MARKERS, Marker, queue_size=100)
         self.tf_broadcaster = tf2_ros.TransformBroadcaster()
         self.bot_pubs = {}
         self.last_tf_stamp = {}
@@ -362,7 +362,7 @@ class SimpleLocalizationNode:
                 self.bot_pubs[veh] = (
                     rospy.Publisher(topics.bot_pose(veh), PoseWithCovarianceStamped,
                                     queue_size=50, latch=True),
-                    rospy.Publisher("/%s/simple_loc/pose2d" % veh, Pose2DStamped, queue_size=50,
+                    rospy.Publisher(topics.bot_pose2d(veh), Pose2DStamped, queue_size=50,
                                     latch=True),
                     rospy.Publisher("/%s/simple_loc/velocity" % veh, TwistStamped, queue_size=50,
                                     latch=True))

@@ -21,12 +21,13 @@ import math
 from dataclasses import dataclass, field
 
 from city_rescue.common.angles import wrap_angle
-from city_rescue.common.param_checks import reject_unknown_keys
+from city_rescue.common.params import from_dict
 from city_rescue.rescue.path_planner import PathPlanner, PlannerParams
 
 
 @dataclass
 class ClosedLoopParams:
+    PARAM_CHECKS = {"low": 0.0, "low_open": True}     # every number > 0
     ready_distance: float = 0.05       # m from the lane centre line for the hand-over
     ready_heading_deg: float = 15.0    # deg from the lane direction for the hand-over
     lookahead: float = 0.12            # m, pure-pursuit carrot distance
@@ -299,29 +300,5 @@ def _distance_to_polyline(x, y, points):
 
 
 def params_from_dict(values, source="closed_loop"):
-    """ClosedLoopParams from a parameter dict (planner: nested); ValueError names the key."""
-    if not isinstance(values, dict):
-        raise ValueError("%s must be a mapping, got %r" % (source, values))
-    values = dict(values)
-    planner = values.pop("planner", {}) or {}
-    if not isinstance(planner, dict):
-        raise ValueError("%s/planner must be a mapping, got %r" % (source, planner))
-    reject_unknown_keys(ClosedLoopParams, dict(values, planner=None), source)
-    reject_unknown_keys(PlannerParams, planner, source + "/planner")
-    return ClosedLoopParams(planner=PlannerParams(**_positive_numbers(planner, source + "/planner")),
-                            **_positive_numbers(values, source))
-
-
-def _positive_numbers(values, source):
-    out = {}
-    for name, value in values.items():
-        if isinstance(value, bool):
-            raise ValueError("%s/%s must be a number, got %r" % (source, name, value))
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            raise ValueError("%s/%s must be a number, got %r" % (source, name, value)) from None
-        if not (math.isfinite(number) and number > 0.0):
-            raise ValueError("%s/%s must be a finite number > 0, got %r" % (source, name, value))
-        out[name] = number
-    return out
+    """ClosedLoopParams from a parameter dict (planner: nested); ParamError names the key."""
+    return from_dict(ClosedLoopParams, values, source)

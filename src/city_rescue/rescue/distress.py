@@ -22,7 +22,7 @@ import math
 from dataclasses import dataclass
 
 from city_rescue.common.angles import heading_difference_deg
-from city_rescue.common.param_checks import finite_number, reject_unknown_keys
+from city_rescue.common.params import param
 
 
 NORMAL_OPERATION = 0
@@ -58,28 +58,13 @@ class DistressParams:
     """2019 numbers, except the stuck rule (module docstring; `2019` restores it).
     movement_threshold is in metres: the 2019 launch file set `dist_thres: 0.5`,
     which the code compared against metres."""
-    stuck_time: float = 10.0               # s without movement before STUCK_*
-    intersection_wait_time: float = 30.0   # s allowed in INTERSECTION_* FSM states
-    max_heading_error_deg: float = 70.0    # the code used 70 (report text: 90)
-    movement_threshold: float = 0.5        # m, stuck_rule 2019
-    stuck_rule: str = "motion"             # motion | 2019
-    motion_threshold: float = 0.04         # m, stuck_rule motion: 4 x a still bot's noise
-    motion_smoothing: float = 1.0          # s, stuck_rule motion: position averaging window
-
-    def __post_init__(self):
-        if self.stuck_rule not in STUCK_RULES:
-            raise ValueError("distress parameter stuck_rule must be one of %s, got %r"
-                             % (", ".join(STUCK_RULES), self.stuck_rule))
-
-    @classmethod
-    def from_dict(cls, values, source="rescue centre ~distress"):
-        """Build from a parameter dict, rejecting unknown keys and bad numbers."""
-        if not isinstance(values, dict):
-            raise ValueError("%s must be a mapping, got %r" % (source, values))
-        reject_unknown_keys(cls, values, source)
-        return cls(**{name: str(value) if isinstance(getattr(cls, name), str)
-                      else finite_number(value, name, source, low=0.0)
-                      for name, value in values.items()})
+    stuck_time: float = param(10.0, low=0.0)               # s without movement before STUCK_*
+    intersection_wait_time: float = param(30.0, low=0.0)   # s allowed in INTERSECTION_* FSM states
+    max_heading_error_deg: float = param(70.0, low=0.0)    # the code used 70 (report text: 90)
+    movement_threshold: float = param(0.5, low=0.0)        # m, stuck_rule 2019
+    stuck_rule: str = param("motion", choices=STUCK_RULES)   # motion | 2019
+    motion_threshold: float = param(0.04, low=0.0)         # m, stuck_rule motion: 4 x a still bot's noise
+    motion_smoothing: float = param(1.0, low=0.0)          # s, stuck_rule motion: position averaging window
 
 
 class PoseHistory:

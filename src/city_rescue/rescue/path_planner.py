@@ -17,6 +17,7 @@ import numpy as np
 
 @dataclass
 class PlannerParams:
+    PARAM_CHECKS = {"low": 0.0, "low_open": True}     # every number > 0
     cell: float = 0.04                 # m, grid resolution
     edge_forbidden: float = 0.14       # m from the map edge: no path (footprint half-diagonal)
     edge_costly: float = 0.22          # m: costly up to here

@@ -24,13 +24,13 @@ has its own pair); a rescue longer than `max_rescue_time` stops the bot and ends
 as FAILED.
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional, Tuple
 
 from city_rescue.common.angles import heading_difference_deg
-from city_rescue.common.param_checks import finite_number, reject_unknown_keys
+from city_rescue.common.params import from_dict, param
 from city_rescue.rescue import distress
-from city_rescue.rescue import closed_loop
+from city_rescue.rescue.closed_loop import ClosedLoopParams
 from city_rescue.rescue.pose_prediction import CommandHistory
 from city_rescue.rescue.stuck_controller import StuckControllerParams
 
@@ -39,7 +39,6 @@ STOPPED = "stopped"    # monitoring removed or rescue cancelled: rescueStopped
 FAILED = "failed"      # time limit reached, bot left stopped: rescueStopped
 
 STOP = (0.0, 0.0)
-POSITIVE_TIMES = ("command_time", "pose_timeout", "max_pose_age", "max_rescue_time")
 
 _IDLE, _SETTLE, _COMPUTE, _HOLD, _PAUSE, _WAIT_POSE, _DRIVE = (
     "idle", "settle", "compute", "hold", "pause", "wait_pose", "drive")
@@ -50,47 +49,21 @@ FALLBACKS = ("nearest_lane", "reverse")
 
 @dataclass
 class RescueAgentParams:
-    command_time: float = 0.3           # s a command is held
-    stop_time: float = 1.0              # s stopped between commands
-    commands_per_check: int = 3
-    position_tolerance_tiles: float = 0.25   # of the tile size (0.14625 m on the lab map)
-    heading_tolerance_deg: float = 30.0
-    initial_stop_time: float = 0.0      # s stopped before the first command (2019 demo: 3)
-    pose_timeout: float = 0.4           # s without a new pose: stop the bot (stop budget 0.5 s)
-    max_pose_age: float = 1.0           # s since its image stamp: an older pose stops the bot
-    max_rescue_time: float = 60.0       # s; then stop and report failure
+    command_time: float = param(0.3, low=0.0, low_open=True)   # s a command is held
+    stop_time: float = param(1.0, low=0.0)              # s stopped between commands
+    commands_per_check: int = param(3, low=1)
+    position_tolerance_tiles: float = param(0.25, low=0.0)   # of the tile size (0.14625 m on the lab map)
+    heading_tolerance_deg: float = param(30.0, low=0.0)
+    initial_stop_time: float = param(0.0, low=0.0)      # s stopped before the first command (2019 demo: 3)
+    pose_timeout: float = param(0.4, low=0.0, low_open=True)   # s without a new pose: stop the bot
+                                                               # (stop budget 0.5 s)
+    max_pose_age: float = param(1.0, low=0.0, low_open=True)   # s since its image stamp: an older
+                                                               # pose stops the bot
+    max_rescue_time: float = param(60.0, low=0.0, low_open=True)   # s; then stop and report failure
     everything_ok: bool = False         # debug: always ready for lane following (2019 everythingOK)
-    mode: str = "faithful_2019"         # faithful_2019 | closed_loop
-    no_pose_fallback: str = "nearest_lane"   # faithful loop without a desired pose: or reverse (2019)
-
-    @classmethod
-    def from_dict(cls, values, source="rescue agent ~rescue"):
-        """Build from a parameter dict; a ValueError names the source and the bad entry."""
-        if not isinstance(values, dict):
-            raise ValueError("%s must be a mapping, got %r" % (source, values))
-        reject_unknown_keys(cls, values, source)
-        merged = {}
-        for name, value in values.items():
-            default = getattr(cls, name)
-            choices = {"mode": MODES, "no_pose_fallback": FALLBACKS}.get(name)
-            if choices is not None:
-                if value not in choices:
-                    raise ValueError("%s: %s must be one of %s, got %r"
-                                     % (source, name, ", ".join(choices), value))
-                merged[name] = value
-            elif isinstance(default, bool):
-                if not isinstance(value, bool):
-                    raise ValueError("%s: %s must be true or false, got %r" % (source, name, value))
-                merged[name] = value
-            elif isinstance(default, int):
-                number = finite_number(value, name, source, low=1)
-                if number != int(number):
-                    raise ValueError("%s: %s must be an integer, got %r" % (source, name, value))
-                merged[name] = int(number)
-            else:
-                merged[name] = finite_number(value, name, source, low=0.0,
-                                             low_open=name in POSITIVE_TIMES)
-        return cls(**merged)
+    mode: str = param("faithful_2019", choices=MODES)
+    no_pose_fallback: str = param("nearest_lane", choices=FALLBACKS)   # faithful loop without a
+                                                                       # desired pose: or reverse (2019)
 
 
 @dataclass
@@ -290,21 +263,18 @@ class RescueAgentLogic:
             abs(heading_difference_deg(heading, desired[2])) < self.params.heading_tolerance_deg
 
 
-AGENT_CONFIG_KEYS = ("tick_rate", "rescue", "controller", "closed_loop")
+@dataclass(frozen=True)
+class AgentConfig:
+    """config/rescue_agent.yaml: what every rescue agent gets (the centre passes it on)."""
+    tick_rate: float = param(20.0, low=0.0, low_open=True)   # Hz of the loop's clock checks
+    rescue: RescueAgentParams = field(default_factory=RescueAgentParams)
+    controller: StuckControllerParams = field(default_factory=StuckControllerParams)
+    closed_loop: ClosedLoopParams = field(default_factory=ClosedLoopParams)
 
 
 def check_agent_config(values, source="rescue agent config"):
-    """The agent's config (config/rescue_agent.yaml): (RescueAgentParams,
-    StuckControllerParams, ClosedLoopParams, tick_rate). The centre checks it before starting
-    any agent, so a bad file stops the centre once, naming the key, instead of agents dying
-    one by one."""
-    if not isinstance(values, dict):
-        raise ValueError("%s must be a mapping, got %r" % (source, values))
-    unknown = sorted(set(values) - set(AGENT_CONFIG_KEYS))
-    if unknown:
-        raise ValueError("%s: unknown keys %s (known: %s)" % (source, unknown, list(AGENT_CONFIG_KEYS)))
-    params = RescueAgentParams.from_dict(values.get("rescue", {}), source + " rescue")
-    controller = StuckControllerParams.from_dict(values.get("controller", {}), source + " controller")
-    closed = closed_loop.params_from_dict(values.get("closed_loop", {}), source + " closed_loop")
-    tick_rate = finite_number(values.get("tick_rate", 20.0), "tick_rate", source, low=0.0, low_open=True)
-    return params, controller, closed, tick_rate
+    """The agent's config: (RescueAgentParams, StuckControllerParams, ClosedLoopParams,
+    tick_rate). The centre checks it before starting any agent, so a bad file stops the centre
+    once, naming the key, instead of agents dying one by one."""
+    config = from_dict(AgentConfig, values, source, ignore=("config_file",))
+    return config.rescue, config.controller, config.closed_loop, config.tick_rate

@@ -23,7 +23,7 @@ from typing import Optional
 
 from city_rescue.rescue import distress
 from city_rescue.common import naming, validate
-from city_rescue.common.param_checks import finite_number, reject_unknown_keys
+from city_rescue.common.params import param
 from city_rescue.rescue.distress import PoseHistory, classify
 
 SIMPLE_LOC = "simple_loc"
@@ -34,22 +34,20 @@ CSLAM = "cslam"
 @dataclass(frozen=True)
 class InputParams:
     """Limits of the centre's input validation (common.validate), config key `input`."""
-    max_pose_age: float = 5.0       # s: older /simple_loc_bots stamps are dropped (< stuck_time:
-                                    # an old first pose cannot fake a stuck bot)
-    max_pose_future: float = 1.0    # s: stamps further ahead of the centre's clock are dropped
-                                    # (a future stamp hides the bot's next poses until then)
-    cslam_max_age: float = 10.0     # s: cslam bot markers are seconds old by design
-    cslam_latency: float = 3.0      # s: age assumed for a cslam marker with a zero stamp
-    map_margin: float = 0.3         # m: poses further outside the map are dropped
-    warn_period: float = 5.0        # s: at most one warning per topic and reason
-
-    @classmethod
-    def from_dict(cls, values, source="rescue centre ~input"):
-        if not isinstance(values, dict):
-            raise ValueError("%s must be a mapping, got %r" % (source, values))
-        reject_unknown_keys(cls, values, source)
-        return cls(**{name: finite_number(value, name, source, low=0.0, low_open=True)
-                      for name, value in values.items()})
+    max_pose_age: float = param(5.0, low=0.0, low_open=True)       # s: older /simple_loc_bots
+                                    # stamps are dropped (< stuck_time: an old first pose
+                                    # cannot fake a stuck bot)
+    max_pose_future: float = param(1.0, low=0.0, low_open=True)    # s: stamps further ahead of
+                                    # the centre's clock are dropped (a future stamp hides the
+                                    # bot's next poses until then)
+    cslam_max_age: float = param(10.0, low=0.0, low_open=True)     # s: cslam bot markers are
+                                                                   # seconds old by design
+    cslam_latency: float = param(3.0, low=0.0, low_open=True)      # s: age assumed for a cslam
+                                                                   # marker with a zero stamp
+    map_margin: float = param(0.3, low=0.0, low_open=True)         # m: poses further outside
+                                                                   # the map are dropped
+    warn_period: float = param(5.0, low=0.0, low_open=True)        # s: at most one warning per
+                                                                   # topic and reason
 
     @property
     def simple_loc(self):

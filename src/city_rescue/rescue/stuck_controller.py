@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass
 
 from city_rescue.common.angles import wrap_angle
-from city_rescue.common.param_checks import finite_number, reject_unknown_keys
+from city_rescue.common.params import param
 
 
 DISTANCE_SIGN_RULES = ("coordinate_sum", "signed_lateral")
@@ -23,31 +23,13 @@ DISTANCE_SIGN_RULES = ("coordinate_sum", "signed_lateral")
 
 @dataclass
 class StuckControllerParams:
-    v_ref: float = 0.3      # m/s, always driven backwards (report: -0.3)
-    c1: float = -5.0        # weight of the distance error
-    c2: float = 1.0         # weight of the heading error
-    k_p: float = 6.0
-    k_i: float = 0.1
-    dt: float = 0.3         # s, one command hold
-    distance_sign: str = "coordinate_sum"
-
-    @classmethod
-    def from_dict(cls, values, source="rescue agent ~controller"):
-        """Build from a parameter dict; a ValueError names the source and the bad entry."""
-        if not isinstance(values, dict):
-            raise ValueError("%s must be a mapping, got %r" % (source, values))
-        reject_unknown_keys(cls, values, source)
-        merged = {}
-        for name, value in values.items():
-            if name == "distance_sign":
-                if value not in DISTANCE_SIGN_RULES:
-                    raise ValueError("%s: distance_sign must be one of %s, got %r"
-                                     % (source, ", ".join(DISTANCE_SIGN_RULES), value))
-                merged[name] = value
-                continue
-            low = 0.0 if name in ("v_ref", "dt", "k_p", "k_i") else None
-            merged[name] = finite_number(value, name, source, low=low, low_open=name == "dt")
-        return cls(**merged)
+    v_ref: float = param(0.3, low=0.0)     # m/s, always driven backwards (report: -0.3)
+    c1: float = -5.0                       # weight of the distance error
+    c2: float = 1.0                        # weight of the heading error
+    k_p: float = param(6.0, low=0.0)
+    k_i: float = param(0.1, low=0.0)
+    dt: float = param(0.3, low=0.0, low_open=True)   # s, one command hold
+    distance_sign: str = param("coordinate_sum", choices=DISTANCE_SIGN_RULES)
 
 
 def distance_error(x, y, desired_x, desired_y, desired_heading_deg, rule):

@@ -1,0 +1,30 @@
+"""A node's private parameters (its rosparam tree) into parameter dataclasses (common/params).
+
+Launch files set ~config_file to the YAML file they load into the node, so that a typo or a
+bad value stops the node naming that file and the key; without it the node's private
+namespace is named."""
+import rospy
+
+from city_rescue.common.params import ParamError, from_dict, split_from_dict
+
+SOURCE_KEY = "config_file"
+
+
+def source_of_params():
+    """What error messages name: the node's config file, else its private namespace."""
+    return rospy.get_param("~" + SOURCE_KEY, "") or "parameters of %s" % rospy.get_name()
+
+
+def private_params(*classes, ignore=()):
+    """The node's private parameters, every key checked: one class takes them all, several
+    split them by field name (a key no class has is a typo). Logs a fatal error naming the
+    file and the key and exits on a bad one."""
+    values = rospy.get_param("~", {})
+    ignore = tuple(ignore) + (SOURCE_KEY,)
+    try:
+        if len(classes) == 1:
+            return from_dict(classes[0], values, source_of_params(), ignore=ignore)
+        return split_from_dict(values, source_of_params(), *classes, ignore=ignore)
+    except ParamError as error:
+        rospy.logfatal("%s: refusing to start: %s", rospy.get_name(), error)
+        raise SystemExit(1)

@@ -1,0 +1,71 @@
+"""simple_localization's callbacks, driven through city_rescue.nodes.simple_localization
+without a master: a tag detection in -> the bot pose on /simple_loc_bots (the 2019 format)."""
+import math
+import os
+
+import pytest
+import yaml
+
+from city_rescue.common import topics
+from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.common.watchtowers import load_watchtowers
+from city_rescue.localization.bot_pose import camera_from_tag_for
+from city_rescue.msg import AprilTagExtended
+from city_rescue.nodes import simple_localization
+from city_rescue.ros.conversions import set_transform
+from fake_rospy import FakeRos
+import rospy
+
+TOWERS = os.path.join(PACKAGE_ROOT, "test", "data", "localization_towers.yaml")
+BOT_TAG = 425            # autobot26 (tag 399 + N)
+
+
+@pytest.fixture
+def node(monkeypatch, tmp_path):
+    with open(os.path.join(PACKAGE_ROOT, "config", "simple_localization.yaml")) as stream:
+        params = yaml.safe_load(stream)
+    params.update(watchtowers_file=TOWERS, offsets_file=str(tmp_path / "offsets.yaml"),
+                  config_file="simple_localization.yaml")
+    ros = FakeRos(params=params, now=1000.0).install(monkeypatch, "/simple_localization/loc_node")
+    return ros, simple_localization.SimpleLocalizationNode()
+
+
+def detection(tower, x, y, heading, stamp, tag_id=BOT_TAG):
+    msg = AprilTagExtended(tag_id=tag_id, tag_family="tag36h11", pose_error=1e-7)
+    msg.header.stamp, msg.header.frame_id = rospy.Time.from_sec(stamp), tower.name
+    set_transform(msg.transform, camera_from_tag_for(tower.map_from_camera, x, y, heading))
+    return msg
+
+
+def test_a_detection_gives_the_bot_pose_in_the_2019_format(node):
+    ros, _ = node
+    tower = load_watchtowers(TOWERS).get("watchtower05")
+    stamp = ros.now - 0.2
+    ros.deliver(topics.TAG_DETECTIONS, detection(tower, 1.0, 0.75, math.radians(30.0), stamp))
+    [out] = ros.published(topics.SIMPLE_LOC_BOTS)
+    bot, x, y, heading_deg, secs, nsecs = out.data
+    assert bot == 26
+    assert math.hypot(x - 1.0, y - 0.75) < 0.01
+    assert heading_deg == pytest.approx(30.0, abs=1.0)
+    assert secs + nsecs * 1e-9 == pytest.approx(stamp, abs=1e-6)
+    [marker] = ros.published(topics.LOCALIZATION_MARKERS)
+    assert (marker.ns, marker.id, marker.pose.position.x) == ("simple_loc", 26, pytest.approx(x))
+
+
+def test_a_stale_detection_is_dropped_and_counted(node):
+    ros, loc = node
+    tower = load_watchtowers(TOWERS).get("watchtower05")
+    ros.deliver(topics.TAG_DETECTIONS, detection(tower, 1.0, 0.75, 0.0, ros.now - 10.0))
+    assert ros.published(topics.SIMPLE_LOC_BOTS) == []
+    assert loc.drops.counts["stale"] == 1
+
+
+def test_a_tower_without_a_pose_is_warned_about_once_per_period(node):
+    ros, _ = node
+    tower = load_watchtowers(TOWERS).get("watchtower05")
+    for _ in range(3):
+        msg = detection(tower, 1.0, 0.75, 0.0, ros.now - 0.2)
+        msg.header.frame_id = "watchtower77"
+        ros.deliver(topics.TAG_DETECTIONS, msg)
+    warnings = [w for w in ros.warnings() if "watchtower77" in w]
+    assert len(warnings) == 1 and "dropped 1 detection" in warnings[0]
