@@ -196,9 +196,9 @@ def test_motion_rule_times_out_a_still_bot_despite_noise():
 
 
 def test_stuck_rule_is_checked():
-    assert DistressParams.from_dict({"stuck_rule": "2019"}).stuck_rule == "2019"
+    assert from_dict(DistressParams, {"stuck_rule": "2019"}, "x.yaml").stuck_rule == "2019"
     with pytest.raises(ValueError, match="stuck_rule"):
-        DistressParams.from_dict({"stuck_rule": "fast"})
+        from_dict(DistressParams, {"stuck_rule": "fast"}, "x.yaml")
 
 
 def test_motion_rule_does_not_count_pose_delay_as_standstill():
