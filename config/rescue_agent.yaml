@@ -7,7 +7,7 @@
 tick_rate: 20.0                 # Hz of the loop's clock checks; closed_loop: commands per s
 
 rescue:
-  mode: faithful_2019           # faithful_2019 | closed_loop
+  mode: closed_loop             # closed_loop | faithful_2019 (the 2019 loop); README "Rescue agent"
   no_pose_fallback: nearest_lane  # faithful_2019 without a desired pose: nearest_lane | reverse (2019)
   command_time: 0.3             # s each command is held
   stop_time: 1.0                # s stopped between commands
@@ -48,8 +48,9 @@ closed_loop:                    # rescue/mode closed_loop (city_rescue.rescue.cl
   replan_distance: 0.10         # m off the path: plan again
   replan_period: 2.0            # s: plan again anyway (other bots move)
   retry_period: 0.5             # s between attempts while no path exists (bot stopped)
-  pose_timeout: 0.3             # s without a new pose: stop (wheels zero within the 0.5 s budget)
-  max_pose_age: 0.8             # s from a pose's image time: older stops the bot (prediction horizon)
+  pose_timeout: 0.5             # s without a new pose: stop (wheels zero within the 0.5 s budget)
+  max_pose_age: 1.0             # s from a pose's image time: older stops the bot (prediction horizon)
+  nominal_pose_age: 0.3         # s; older poses slow the bot down by nominal / age
   planner:                      # grid A* (city_rescue.rescue.path_planner)
     cell: 0.04                  # m
     edge_forbidden: 0.14        # m from the map edge: no path

@@ -144,25 +144,53 @@ def test_far_off_road_bots_need_the_nearest_lane_fallback(lab):
                    for k, start in enumerate(far))
 
     reverse = successes(lambda: RescueAgentLogic(
-        city_map, RescueAgentParams(no_pose_fallback="reverse"), StuckController()))
-    nearest = successes(lambda: RescueAgentLogic(city_map, RescueAgentParams(), StuckController()))
+        city_map, RescueAgentParams(mode="faithful_2019", no_pose_fallback="reverse"),
+        StuckController()))
+    nearest = successes(lambda: RescueAgentLogic(city_map, RescueAgentParams(mode="faithful_2019"),
+                                                 StuckController()))
     assert nearest > reverse
     assert successes(lambda: closed_logic(city_map)) == len(far)
 
 
 def test_no_fresh_pose_no_motion(lab):
+    """No new pose for pose_timeout (0.5 s) or a pose older than max_pose_age (1 s): one zero
+    command, then silence until poses return."""
     city_map, _ = lab
     logic = closed_logic(city_map)
     start = distress_starts(LAB, "off_road", 1, seed=2)[0]
     view = BotView(monitored=True, in_rescue=True, distress_class=distress.OUT_OF_LANE,
-                   rescue_since=0.0, pose=start, pose_stamp=0.0)
+                   rescue_since=0.0, pose=start, pose_stamp=0.0, pose_received=0.2)
     logic.update(view)
-    commands = [logic.step(t * 0.05).command for t in range(6)]     # the pose ages to 0.25 s
-    assert any(c not in (None, STOP) for c in commands)
-    late = [logic.step(0.45 + 0.05 * k) for k in range(1, 20)]       # older than pose_timeout
+    early = [logic.step(0.05 * k).command for k in range(1, 14)]        # up to 0.65 s
+    assert any(c not in (None, STOP) for c in early)
+    late = [logic.step(0.7 + 0.05 * k) for k in range(1, 20)]            # 0.5 s after arrival
     assert late[0].command == STOP and all(s.command in (None, STOP) for s in late)
-    view.pose_stamp = 1.5
-    assert logic.step(1.55).command not in (None, STOP)
+    view.pose_stamp, view.pose_received = 1.5, 1.7
+    assert logic.step(1.75).command not in (None, STOP)
+    view.pose_stamp, view.pose_received = 1.8, 2.85                      # arrives 1.05 s old
+    assert logic.step(2.9).command == STOP
+
+
+def test_old_poses_slow_the_bot_down(lab):
+    city_map, _ = lab
+    start = distress_starts(LAB, "off_road", 1, seed=2)[0]
+    speeds = {}
+    for age in (0.2, 0.6):
+        logic = closed_logic(city_map)
+        logic.update(BotView(monitored=True, in_rescue=True, distress_class=distress.OUT_OF_LANE,
+                             rescue_since=0.0, pose=start, pose_stamp=0.0, pose_received=age))
+        commands = [logic.step(age + 0.01 * k).command for k in range(10)]
+        speeds[age] = max(max(abs(c[0]), abs(c[1]) / 10.0) for c in commands if c is not None)
+    assert speeds[0.6] == pytest.approx(speeds[0.2] * 0.5, rel=0.1)
+
+
+def test_rescues_survive_a_slow_pose_pipeline(lab):
+    """Poses 0.5-0.9 s late (a loaded lab server): slower, but every bot comes back."""
+    city_map, graph = lab
+    slow = TrialParams(latency=(0.5, 0.9), pose_rate=8.0)
+    results = [run_trial(closed_logic(city_map), graph, start, seed=k, params=slow)
+               for k, start in enumerate(distress_starts(LAB, "off_road", 8, seed=9))]
+    assert all(r.success and r.collisions == 0 for r in results), results
 
 
 def test_no_pose_at_all_is_never_driven(lab):

@@ -30,6 +30,7 @@ EXPECTED = {
     "debug": "DEBUG",
 }
 REPLAY_TIMEOUT = 600   # wall s for one replay on a loaded machine
+RECORDED_MODE = "faithful_2019"   # the agents' loop of test/bags/record_bags
 
 
 def recorded_decisions(path):
@@ -59,9 +60,10 @@ FULL_STAGE = {"debug"}
 
 
 def replay(bag, stage):
-    """(exit code, output) of `scripts/replay BAG --stage STAGE --rate 2`."""
+    """(exit code, output) of `scripts/replay BAG --stage STAGE --rate 2` with the recorded loop."""
     try:
-        result = subprocess.run([str(REPO / "scripts" / "replay"), str(bag), "--stage", stage, "--rate", "2"],
+        result = subprocess.run([str(REPO / "scripts" / "replay"), str(bag), "--stage", stage,
+                                 "--rescue-mode", RECORDED_MODE, "--rate", "2"],
                                 capture_output=True, text=True, timeout=REPLAY_TIMEOUT)
     except subprocess.TimeoutExpired as timeout:
         return None, str(timeout.stdout)

@@ -15,8 +15,9 @@ LANE_X = 0.75 * TS      # north-bound lane of the fake straight
 class Harness:
     """Agent plus a bot that holds its pose still unless told otherwise; records commands."""
 
-    def __init__(self, pose, distress_class=distress.OUT_OF_LANE, **params):
-        self.agent = RescueAgentLogic(FakeCityMap(), RescueAgentParams(**params), StuckController())
+    def __init__(self, pose, distress_class=distress.OUT_OF_LANE, mode="faithful_2019", **params):
+        self.agent = RescueAgentLogic(FakeCityMap(), RescueAgentParams(mode=mode, **params),
+                                      StuckController())
         self.now = 0.0
         self.view = BotView(monitored=True, in_rescue=True, distress_class=distress_class,
                             rescue_since=0.0, pose=pose, pose_stamp=0.0)
@@ -201,9 +202,10 @@ def test_params_validation():
         from_dict(RescueAgentParams, {"no_pose_fallback": "straight"}, "rescue_agent.yaml")
 
 
-def test_closed_loop_mode_needs_its_controller():
+def test_closed_loop_mode_is_the_default_and_needs_its_controller():
+    assert RescueAgentParams().mode == "closed_loop"
     with pytest.raises(ValueError, match="closed-loop controller"):
-        RescueAgentLogic(FakeCityMap(), RescueAgentParams(mode="closed_loop"), StuckController())
+        RescueAgentLogic(FakeCityMap(), RescueAgentParams(), StuckController())
 
 
 def test_desired_heading_on_a_4way_comes_from_the_same_lane_as_the_position():
@@ -213,7 +215,7 @@ def test_desired_heading_on_a_4way_comes_from_the_same_lane_as_the_position():
     from city_rescue.common.city_map import CityMap
     lab = CityMap.load(os.path.join(os.path.dirname(__file__), "..", "..", "maps",
                                     "ethz_amod_lab_k31.yaml"))
-    agent = RescueAgentLogic(lab, RescueAgentParams(), StuckController())
+    agent = RescueAgentLogic(lab, RescueAgentParams(mode="faithful_2019"), StuckController())
     agent.update(BotView(monitored=True, in_rescue=True, distress_class=distress.DEBUG,
                          rescue_since=0.0, pose=(1.44, 1.44, 135.0), pose_stamp=0.0))
     now = 0.0

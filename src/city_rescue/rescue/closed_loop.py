@@ -11,6 +11,7 @@ backward, whichever needs less turning; the lane leg is always driven forward.
 
 Following: pure pursuit on a carrot `lookahead` along the path; a carrot more than
 `turn_in_place_deg` off the driving direction makes the bot turn in place first.
+Poses older than `nominal_pose_age` scale speed and turn rate down by nominal / age.
 The path is planned again when the bot is farther than `replan_distance` from it,
 every `replan_period`, and when it has been driven to its end. Speeds are capped
 near other bots and near the map edge. The bot is handed back to lane following
@@ -45,8 +46,9 @@ class ClosedLoopParams:
     replan_distance: float = 0.10      # m off the path: plan again
     replan_period: float = 2.0         # s: plan again anyway (other bots move)
     retry_period: float = 0.5          # s between attempts while no path exists
-    pose_timeout: float = 0.3          # s without a new pose: the bot is stopped
-    max_pose_age: float = 0.8          # s from a pose's image time: older stops the bot
+    pose_timeout: float = 0.5          # s without a new pose: the bot is stopped
+    max_pose_age: float = 1.0          # s from a pose's image time: older stops the bot
+    nominal_pose_age: float = 0.3      # s; older poses slow the bot down in proportion
     planner: PlannerParams = field(default_factory=PlannerParams)
 
 
@@ -99,8 +101,9 @@ class ClosedLoopController:
 
     # ------------------------------------------------------------------ control
 
-    def command(self, pose, now, others=()):
-        """(v, omega) toward the lane from pose = (x, y, heading_deg) at `now`; others = [(x, y)]."""
+    def command(self, pose, now, others=(), pose_age=0.0):
+        """(v, omega) toward the lane from pose = (x, y, heading_deg) at `now`; others = [(x, y)];
+        pose_age: s since the image the pose was predicted from (older: slower)."""
         x, y, heading_deg = pose
         if self._needs_plan(x, y, now):
             self.plan = self._make_plan(x, y, heading_deg, now, others)
@@ -119,10 +122,10 @@ class ClosedLoopController:
             if self._turn_sign == 0.0 or abs(alpha) < math.pi / 2:
                 self._turn_sign = 1.0 if alpha >= 0 else -1.0
             rate = min(p.max_turn_rate, p.turn_gain * abs(alpha))
-            return 0.0, self._turn_sign * max(rate, 1.0)
+            return 0.0, self._turn_sign * max(rate, 1.0) * self._age_factor(pose_age)
         self._turn_sign = 0.0
         speed = self._speed_limit(x, y, others, p.lane_speed if self._on_lane_leg() else
-                                  p.approach_speed)
+                                  p.approach_speed) * self._age_factor(pose_age)
         distance = math.hypot(carrot[0] - x, carrot[1] - y)
         omega = 2.0 * speed * math.sin(alpha) / max(distance, 0.05)
         return (speed if forward else -speed), omega
@@ -168,6 +171,12 @@ class ClosedLoopController:
                 math.hypot(points[last][0] - x, points[last][1] - y) < self.params.lookahead / 2.0:
             self._progress = last
         return points[carrot_index], not (on_approach and plan.backward)
+
+    def _age_factor(self, pose_age):
+        """1 for poses up to `nominal_pose_age` old, then inversely to the age: the distance
+        driven on prediction alone stays what it is at the nominal latency."""
+        nominal = self.params.nominal_pose_age
+        return 1.0 if pose_age <= nominal else nominal / pose_age
 
     def _speed_limit(self, x, y, others, speed):
         p = self.params

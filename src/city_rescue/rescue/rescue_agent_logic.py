@@ -61,7 +61,7 @@ class RescueAgentParams:
                                                                # pose stops the bot
     max_rescue_time: float = param(60.0, low=0.0, low_open=True)   # s; then stop and report failure
     everything_ok: bool = False         # debug: always ready for lane following (2019 everythingOK)
-    mode: str = param("faithful_2019", choices=MODES)
+    mode: str = param("closed_loop", choices=MODES)    # README "Rescue agent": measured
     no_pose_fallback: str = param("nearest_lane", choices=FALLBACKS)   # faithful loop without a
                                                                        # desired pose: or reverse (2019)
 
@@ -206,7 +206,8 @@ class RescueAgentLogic:
                                          self.closed_loop.ready(*predicted)):
             return self._finish(DONE, "in lane and aligned: ready for lane following")
         replans = self.closed_loop.replans
-        command = self.closed_loop.command(predicted, now, self.view.others)
+        command = self.closed_loop.command(predicted, now, self.view.others,
+                                           now - self.view.pose_stamp)
         plan = self.closed_loop.plan
         self._last_desired = plan.target if plan is not None else None
         self.history.add(now, *command)

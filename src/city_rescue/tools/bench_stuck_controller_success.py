@@ -101,7 +101,7 @@ def main():
     args = parser.parse_args()
 
     city_map = CityMap.load(args.map)
-    params = RescueAgentParams()
+    params = RescueAgentParams(mode="faithful_2019")
     starts = sample_starts(city_map, args.starts, args.offset, args.turn, random.Random(args.seed))
     rows = []
     for rule in DISTANCE_SIGN_RULES:
