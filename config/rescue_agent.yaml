@@ -8,7 +8,7 @@ tick_rate: 20.0                 # Hz of the loop's clock checks; closed_loop: co
 
 rescue:
   mode: closed_loop             # closed_loop | faithful_2019 (the 2019 loop); README "Rescue agent"
-  no_pose_fallback: nearest_lane  # faithful_2019 without a desired pose: nearest_lane | reverse (2019)
+  no_pose_fallback: reverse     # faithful_2019 without a desired pose: reverse (2019) | nearest_lane
   command_time: 0.3             # s each command is held
   stop_time: 1.0                # s stopped between commands
   commands_per_check: 3         # commands before checking readiness for lane following

@@ -143,11 +143,11 @@ def test_far_off_road_bots_need_the_nearest_lane_fallback(lab):
         return sum(run_trial(make_logic(), graph, start, seed=k, params=params).success
                    for k, start in enumerate(far))
 
-    reverse = successes(lambda: RescueAgentLogic(
-        city_map, RescueAgentParams(mode="faithful_2019", no_pose_fallback="reverse"),
-        StuckController()))
-    nearest = successes(lambda: RescueAgentLogic(city_map, RescueAgentParams(mode="faithful_2019"),
+    reverse = successes(lambda: RescueAgentLogic(city_map, RescueAgentParams(mode="faithful_2019"),
                                                  StuckController()))
+    nearest = successes(lambda: RescueAgentLogic(
+        city_map, RescueAgentParams(mode="faithful_2019", no_pose_fallback="nearest_lane"),
+        StuckController()))
     assert nearest > reverse
     assert successes(lambda: closed_logic(city_map)) == len(far)
 

@@ -153,13 +153,13 @@ def test_time_limit_stops_the_bot_and_reports_failure():
 
 
 def test_no_desired_pose_reverses_straight_with_the_2019_fallback():
-    h = Harness((1.8 * TS, 0.3, 0.0), no_pose_fallback="reverse")   # far on asphalt: no answer
+    h = Harness((1.8 * TS, 0.3, 0.0))            # far on asphalt: the fake map has no answer
     h.run(1.0)
     assert h.moves()[0][1] == (-0.3, 0.0)
 
 
-def test_no_desired_pose_steers_to_the_nearest_lane_by_default():
-    h = Harness((1.8 * TS, 0.3, 0.0))
+def test_no_desired_pose_steers_to_the_nearest_lane_when_asked():
+    h = Harness((1.8 * TS, 0.3, 0.0), no_pose_fallback="nearest_lane")
     h.agent.map.nearest_lane_pose = lambda x, y, heading: (LANE_X, y, 90.0)
     h.run(1.0)
     assert h.agent.desired_pose == (LANE_X, 0.3, 90.0)

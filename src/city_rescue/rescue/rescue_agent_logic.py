@@ -44,7 +44,7 @@ _IDLE, _SETTLE, _COMPUTE, _HOLD, _PAUSE, _WAIT_POSE, _DRIVE = (
     "idle", "settle", "compute", "hold", "pause", "wait_pose", "drive")
 
 MODES = ("faithful_2019", "closed_loop")
-FALLBACKS = ("nearest_lane", "reverse")
+FALLBACKS = ("reverse", "nearest_lane")
 
 
 @dataclass
@@ -62,8 +62,8 @@ class RescueAgentParams:
     max_rescue_time: float = param(60.0, low=0.0, low_open=True)   # s; then stop and report failure
     everything_ok: bool = False         # debug: always ready for lane following (2019 everythingOK)
     mode: str = param("closed_loop", choices=MODES)    # README "Rescue agent": measured
-    no_pose_fallback: str = param("nearest_lane", choices=FALLBACKS)   # faithful loop without a
-                                                                       # desired pose: or reverse (2019)
+    no_pose_fallback: str = param("reverse", choices=FALLBACKS)   # faithful loop without a desired
+                                                                  # pose: 2019, or nearest_lane
 
 
 @dataclass
