@@ -48,7 +48,7 @@ closed_loop:                    # rescue/mode closed_loop (city_rescue.rescue.cl
   replan_distance: 0.10         # m off the path: plan again
   replan_period: 2.0            # s: plan again anyway (other bots move)
   retry_period: 0.5             # s between attempts while no path exists (bot stopped)
-  pose_timeout: 0.5             # s without a new pose: stop (wheels zero within the 0.5 s budget)
+  pose_timeout: 0.4             # s without a new pose: stop (stop budget 0.5 s: timeout + one tick)
   max_pose_age: 1.0             # s from a pose's image time: older stops the bot (prediction horizon)
   nominal_pose_age: 0.3         # s; older poses slow the bot down by nominal / age
   planner:                      # grid A* (city_rescue.rescue.path_planner)

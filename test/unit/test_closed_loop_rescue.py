@@ -153,7 +153,7 @@ def test_far_off_road_bots_need_the_nearest_lane_fallback(lab):
 
 
 def test_no_fresh_pose_no_motion(lab):
-    """No new pose for pose_timeout (0.5 s) or a pose older than max_pose_age (1 s): one zero
+    """No new pose for pose_timeout (0.4 s) or a pose older than max_pose_age (1 s): one zero
     command, then silence until poses return."""
     city_map, _ = lab
     logic = closed_logic(city_map)
@@ -161,9 +161,9 @@ def test_no_fresh_pose_no_motion(lab):
     view = BotView(monitored=True, in_rescue=True, distress_class=distress.OUT_OF_LANE,
                    rescue_since=0.0, pose=start, pose_stamp=0.0, pose_received=0.2)
     logic.update(view)
-    early = [logic.step(0.05 * k).command for k in range(1, 14)]        # up to 0.65 s
+    early = [logic.step(0.05 * k).command for k in range(1, 12)]        # up to 0.55 s
     assert any(c not in (None, STOP) for c in early)
-    late = [logic.step(0.7 + 0.05 * k) for k in range(1, 20)]            # 0.5 s after arrival
+    late = [logic.step(0.6 + 0.05 * k) for k in range(1, 20)]            # 0.45 s after arrival
     assert late[0].command == STOP and all(s.command in (None, STOP) for s in late)
     view.pose_stamp, view.pose_received = 1.5, 1.7
     assert logic.step(1.75).command not in (None, STOP)

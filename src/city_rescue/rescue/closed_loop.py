@@ -46,7 +46,7 @@ class ClosedLoopParams:
     replan_distance: float = 0.10      # m off the path: plan again
     replan_period: float = 2.0         # s: plan again anyway (other bots move)
     retry_period: float = 0.5          # s between attempts while no path exists
-    pose_timeout: float = 0.5          # s without a new pose: the bot is stopped
+    pose_timeout: float = 0.4          # s without a new pose: stopped (stop budget 0.5 s)
     max_pose_age: float = 1.0          # s from a pose's image time: older stops the bot
     nominal_pose_age: float = 0.3      # s; older poses slow the bot down in proportion
     planner: PlannerParams = field(default_factory=PlannerParams)
