@@ -93,7 +93,7 @@ def _plot(trials, key, label, modes, path):
     rates.set_ylabel("success %")
     rates.set_ylim(0, 105)
     rates.axhline(99.0, color="grey", linestyle=":", linewidth=1)
-    rates.legend(fontsize=8)
+    rates.legend(fontsize=8, loc="lower left")
     rates.set_title("success rate per %s" % label)
     times.set_ylabel("rescue time s (successes)")
     times.set_title("rescue time per %s" % label)
