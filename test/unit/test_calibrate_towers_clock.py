@@ -3,47 +3,28 @@ from the first /clock, not from the zero time before it, so it does not give up 
 with no tower calibrated when the lab's clock starts at 100 s."""
 import os
 import pathlib
-import signal
-import socket
 import subprocess
 import time
 
 import pytest
 
-from city_rescue.ros.master import wait_for_master
+from city_rescue.ros.master import PrivateMaster
+from city_rescue.ros.processes import stop_group
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 TIMEOUT_S = 20.0            # the tool's ~calibration/timeout, sim s
 
 
-def unused_port():
-    with socket.socket() as sock:
-        sock.bind(("localhost", 0))
-        return sock.getsockname()[1]
-
-
 def stop(process):
-    if process.poll() is None:
-        os.killpg(process.pid, signal.SIGINT)
-        try:
-            process.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.killpg(process.pid, signal.SIGKILL)
-            process.wait()
+    stop_group(process, grace=20.0)
 
 
 @pytest.fixture
 def sim_time_master(tmp_path):
-    port = unused_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port, ROS_HOME=str(tmp_path))
-    core = subprocess.Popen(["roscore", "-p", str(port)], env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, start_new_session=True)
-    try:
-        assert wait_for_master(60.0, env["ROS_MASTER_URI"]), "roscore did not come up"
-        subprocess.run(["rosparam", "set", "/use_sim_time", "true"], env=env, check=True, timeout=30)
-        yield env
-    finally:
-        stop(core)
+    with PrivateMaster(env=dict(os.environ, ROS_HOME=str(tmp_path)), timeout=60.0) as core:
+        subprocess.run(["rosparam", "set", "/use_sim_time", "true"], env=core.env, check=True,
+                       timeout=30)
+        yield core.env
 
 
 def publish_clock(env, secs):
