@@ -29,6 +29,7 @@ import rospy
 from city_rescue.duckiebot.bridge import (DATA, READY, TO_BOT, TO_LAB, BridgeConfigError, FrameDecoder, LinkWatchdog,
                                 encode_frame, lab_master_uri, parse_config)
 from city_rescue.msg import FSMState, Twist2DStamped
+from city_rescue.ros.params import private_values
 
 CONFIG_KEYS = ("to_bot", "to_lab", "bot_msg_package", "lab_msg_package", "stop_topic",
                "link_check_period", "link_probe_timeout", "command_timeout", "command_check_period")
@@ -297,8 +298,7 @@ def lab_side_main(fd, params):
 def bot_side_main():
     """The bot half, on the bot's master; it starts the lab half itself."""
     rospy.init_node("acquisition_bridge_node")
-    source = rospy.get_param("~config_file", "private params of %s" % rospy.get_name())
-    params = {key: rospy.get_param("~" + key) for key in CONFIG_KEYS if rospy.has_param("~" + key)}
+    source, params = private_values(CONFIG_KEYS)
     try:
         config = parse_config(params, source)
         uri = lab_master_uri(rospy.get_param("~lab_master_uri", ""), os.environ)

@@ -9,6 +9,7 @@ import rospy
 from city_rescue.common.param_checks import finite_number
 from city_rescue.duckiebot.car_cmd_switch import CarCmdSwitch, SwitchConfigError, parse_config
 from city_rescue.msg import FSMState, Twist2DStamped
+from city_rescue.ros.params import private_values
 
 CONFIG_KEYS = ("mode_topic", "source_topics", "mappings")
 
@@ -64,8 +65,7 @@ class CarCmdSwitchNode:
 
 def main():
     rospy.init_node("car_cmd_switch_node")
-    source = rospy.get_param("~config_file", "private params of %s" % rospy.get_name())
-    params = {key: rospy.get_param("~" + key) for key in CONFIG_KEYS if rospy.has_param("~" + key)}
+    source, params = private_values(CONFIG_KEYS)
     try:
         config = parse_config(params, source)
         recovery_timeout = finite_number(rospy.get_param("~recovery_timeout", 0.4), "recovery_timeout",

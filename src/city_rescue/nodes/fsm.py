@@ -11,6 +11,7 @@ import rospy
 from city_rescue.duckiebot.fsm import FsmConfigError, StateMachine, parse_config
 from city_rescue.msg import BoolStamped, FSMState
 from city_rescue.srv import SetFSMState, SetFSMStateResponse
+from city_rescue.ros.params import private_values
 
 CONFIG_KEYS = ("initial_state", "events", "nodes", "global_transitions", "states")
 
@@ -59,8 +60,7 @@ class FsmNode:
 
 def main():
     rospy.init_node("fsm_node")
-    source = rospy.get_param("~config_file", "private params of %s" % rospy.get_name())
-    params = {key: rospy.get_param("~" + key) for key in CONFIG_KEYS if rospy.has_param("~" + key)}
+    source, params = private_values(CONFIG_KEYS)
     try:
         config = parse_config(params, source)
     except FsmConfigError as err:

@@ -12,7 +12,7 @@ SOURCE_KEY = "config_file"
 
 def source_of_params():
     """What error messages name: the node's config file, else its private namespace."""
-    return rospy.get_param("~" + SOURCE_KEY, "") or "parameters of %s" % rospy.get_name()
+    return rospy.get_param("~" + SOURCE_KEY, "") or "private params of %s" % rospy.get_name()
 
 
 def private_params(*classes, ignore=()):
@@ -28,3 +28,10 @@ def private_params(*classes, ignore=()):
     except ParamError as error:
         rospy.logfatal("%s: refusing to start: %s", rospy.get_name(), error)
         raise SystemExit(1)
+
+
+def private_values(keys):
+    """(source, {key: value}) of the listed private parameters that are set: for the nodes
+    whose core parses its own config (duckiebot/: fsm, car_cmd_switch, bridge)."""
+    return source_of_params(), {key: rospy.get_param("~" + key) for key in keys
+                                if rospy.has_param("~" + key)}

@@ -20,6 +20,7 @@ from city_rescue.ros.processes import cpu_seconds, start as start_process, stop_
 from city_rescue.ros.waiting import WaitTimeout, wait_for_subscribers
 from city_rescue.common import topics
 from city_rescue.common.naming import veh_name
+from city_rescue.tools.bench_report import write_report
 
 REPO = PACKAGE_ROOT
 
@@ -139,9 +140,4 @@ def main():
            else "agents stood in for by one autobot_info subscriber per bot", args.warmup,
            os.cpu_count()),
     ]
-    text = "\n".join(lines) + "\n"
-    print(text)
-    os.makedirs(os.path.dirname(args.report), exist_ok=True)
-    with open(args.report, "w") as stream:
-        stream.write(text)
-    print("written to %s" % args.report)
+    write_report(args.report, lines)

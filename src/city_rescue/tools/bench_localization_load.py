@@ -29,6 +29,7 @@ from city_rescue.ros.master import PrivateMaster
 from city_rescue.ros.processes import cpu_seconds, start as start_process, stop_group
 from city_rescue.ros.waiting import WaitTimeout, wait_for_subscribers
 from city_rescue.common import topics
+from city_rescue.tools.bench_report import write_report
 
 REPO = PACKAGE_ROOT
 NODE = "/simple_localization/loc_node"
@@ -220,9 +221,4 @@ def main():
         "clock of this process against image stamps set at publish time (same host). "
         "Dropped by the node: %s." % (stats.get("dropped") or "nothing"),
     ]
-    text = "\n".join(lines) + "\n"
-    print(text)
-    os.makedirs(os.path.dirname(args.report), exist_ok=True)
-    with open(args.report, "w") as stream:
-        stream.write(text)
-    print("written to %s" % args.report)
+    write_report(args.report, lines)

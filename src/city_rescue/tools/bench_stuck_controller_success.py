@@ -27,6 +27,7 @@ from city_rescue.rescue.rescue_agent_logic import (DONE, BotView, RescueAgentLog
                                             RescueAgentParams)
 from city_rescue.rescue.stuck_controller import (DISTANCE_SIGN_RULES, StuckController,
                                           StuckControllerParams)
+from city_rescue.tools.bench_report import write_report
 
 PHYSICS_DT = 0.01
 AGENT_DT = 0.05
@@ -131,9 +132,4 @@ def main():
         "| 90th percentile time (s) |",
         "|---|---|---|---|---|",
     ] + rows
-    text = "\n".join(lines) + "\n"
-    print(text)
-    os.makedirs(os.path.dirname(args.report), exist_ok=True)
-    with open(args.report, "w") as stream:
-        stream.write(text)
-    print("written to %s" % args.report)
+    write_report(args.report, lines)
