@@ -16,6 +16,14 @@ distress:
   stuck_rule: motion            # motion (slow and stop-and-go bots are not stuck) | 2019
   motion_threshold: 0.04        # m (motion): averaged position this far from where it last moved = moving
   motion_smoothing: 1.0         # s (motion): position averaging window
+  out_of_sight_time: 5.0        # s without a new pose (any tower, cslam) before OUT_OF_SIGHT;
+                                # above cslam's 5 s refresh, so a cslam-only bot is not lost
+  map_edge_margin: 0.15         # m: an OUT_OF_SIGHT bot last seen this close to the edge left the map
+  crash_margin: 0.05            # m: footprints closer than this touch (queued bots keep ~0.12 m)
+  crash_contact_time: 1.0       # s of touching before both bots are CRASHED
+
+out_of_sight_action: stop       # stop: recovery_mode, zero commands, remote e-stop | alert: report only
+remote_estop: true              # publish /<veh>/toggleEmergencyStop (True stop, False release)
 
 tag_database: ""                # set by rescue_server.launch (tag_database:=FILE): vehicle names
                                 # of the bot numbers; empty: number N is autobotNN
@@ -28,7 +36,9 @@ input:                          # malformed input is dropped with a warning nami
   warn_period: 5.0              # s: at most one warning per topic and reason
 
 cslam_fallback_after: 2.0       # s without a /simple_loc_bots pose before /cslam_markers is used
-spawn_agents: true              # start and supervise one rescue_agent_node per monitored bot
+spawn_agents: true              # start and supervise one rescue agent per monitored bot
+agent_mode: in_process          # in_process: all agents in this process (same topics and parameters);
+                                # processes: one rescue_agent_node each (2019)
 agent_restart_delay: 1.0        # s between noticing a dead agent and restarting it; doubled
 agent_max_restart_delay: 30.0   # after each short-lived agent, up to this (crash loops back off)
 agent_stable_after: 10.0        # s an agent must live for the delay to start again from 1 s

@@ -16,6 +16,7 @@
   <arg name="tag_database" default=""
        doc="tag -> vehicle file (tag:bot lines, YAML tag: name, or apriltagsDB.yaml); empty: tag 399+N is autobotNN"/>
   <arg name="tag_database_path" value="$(eval arg('tag_database') if not arg('tag_database') or arg('tag_database').startswith('/') else optenv('PWD', '.') + '/' + arg('tag_database'))"/>
+  <arg name="agent_mode" default="" doc="in_process | processes (default: center_config's)"/>
   <arg name="with_localization" default="true" doc="false: poses come from elsewhere (tests, bags)"/>
   <arg name="center_config" default="$(find city_rescue)/config/rescue_center.yaml"/>
   <arg name="agent_config" default="$(find city_rescue)/config/rescue_agent.yaml"
@@ -44,6 +45,7 @@
       <param name="map_file" value="$(arg map_path)"/>
       <param name="tag_database" value="$(arg tag_database_path)"/>
       <rosparam param="monitored" subst_value="true">$(arg monitored)</rosparam>
+      <param if="$(eval arg('agent_mode') != '')" name="agent_mode" value="$(arg agent_mode)"/>
     </node>
   </group>
 </launch>

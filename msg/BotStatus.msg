@@ -7,6 +7,8 @@ int8 STUCK_AT_INTERSECTION=3
 int8 STUCK_IN_INTERSECTION=4
 int8 STUCK_GENERAL=5
 int8 DEBUG=6
+int8 OUT_OF_SIGHT=7      # localized once, then no new pose for out_of_sight_time (not 2019)
+int8 CRASHED=8           # footprint touching another bot's (not 2019)
 Header header            # stamp: image time of the pose below
 string veh               # e.g. autobot26
 int32 bot_number
@@ -24,3 +26,8 @@ time last_moved          # last time the bot moved more than the movement thresh
 time rescue_since        # zero unless in_rescue
 string agent_state       # its rescue agent: "" (none), running, starting, restarting in N s, start failed: ...
 uint32 agent_starts      # agent processes started for this bot (restarts + 1)
+time last_seen           # ROS time the latest pose arrived (OUT_OF_SIGHT: unseen since)
+bool left_map            # OUT_OF_SIGHT with the last pose at or over the map edge
+bool held                # kept stopped in LANE_RECOVERY without a rescue of its own
+bool rescue_failed       # held after a rescue that did not succeed
+string crash_partner     # CRASHED: the other bot of the pair, e.g. autobot27

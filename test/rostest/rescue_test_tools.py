@@ -149,3 +149,11 @@ def subscribers_of(topic):
         if name == topic:
             return nodes
     return []
+
+
+def publishers_of(topic):
+    publishers, _, _ = rosgraph.Master("/rescue_test").getSystemState()
+    for name, nodes in publishers:
+        if name == topic:
+            return nodes
+    return []

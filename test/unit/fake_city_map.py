@@ -11,6 +11,7 @@ _KINDS = {(0, 0): "straight", (0, 1): "4way", (1, 0): "asphalt", (1, 1): "asphal
 
 class FakeCityMap:
     tile_size = TS
+    width = height = 2
 
     def tile_at(self, x, y):
         if 0.0 <= x < 2 * TS and 0.0 <= y < 2 * TS:

@@ -102,3 +102,37 @@ def test_an_agent_that_lived_long_enough_restarts_after_the_base_delay_again():
     spawned[-1].alive = False                    # lived 20 s: back to the base delay
     sup.poll(25.0)
     assert sup.poll(26.0)[0][1] == RESTARTED
+class FlakyAgent:
+    def __init__(self, fail=False):
+        self.fail = fail
+        self.ticks = 0
+
+    def on_tick(self, now):
+        if self.fail:
+            raise RuntimeError("bug in this agent")
+        self.ticks += 1
+
+
+def test_an_in_process_agent_that_raises_is_restarted_while_the_others_go_on():
+    from city_rescue.rescue.agent_supervisor import AgentPool
+    failed = []
+    pool = AgentPool(on_failure=failed.append)
+    made = {}
+
+    def spawn(bot):
+        made[bot] = made.get(bot, []) + [FlakyAgent(fail=bot == 2 and not made.get(bot))]
+        return pool.add(bot, made[bot][-1])
+    supervisor = AgentSupervisor(spawn, restart_delay=1.0)
+    for bot in (1, 2):
+        supervisor.want(bot)
+    supervisor.poll(0.0)
+    pool.call_all("on_tick", 0.1)
+    assert [h.bot for h in failed] == [2] and "bug in this agent" in failed[0].error
+    assert supervisor.not_running() == [2] and len(pool) == 1
+    pool.call_all("on_tick", 0.2)
+    assert made[1][0].ticks == 2
+    assert [e[1] for e in supervisor.poll(0.5)] == [DIED]
+    assert [e[1] for e in supervisor.poll(1.6)] == [RESTARTED]
+    pool.call_all("on_tick", 1.7)
+    assert made[2][-1].ticks == 1 and supervisor.not_running() == []
+    assert not pool.call(3, "on_tick", 1.8)

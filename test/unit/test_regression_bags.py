@@ -28,7 +28,10 @@ EXPECTED = {
     "stuck_in_intersection": "STUCK_IN_INTERSECTION",
     "stuck_general": "STUCK_GENERAL",
     "debug": "DEBUG",
+    "out_of_sight": "OUT_OF_SIGHT",
+    "crashed": "CRASHED",
 }
+NOT_DRIVEN = {"out_of_sight"}      # stopped (recovery_mode, a zero command), never rescued
 REPLAY_TIMEOUT = 600   # wall s for one replay on a loaded machine
 RECORDED_MODE = "faithful_2019"   # the agents' loop of test/bags/record_bags
 
@@ -53,7 +56,11 @@ def test_there_is_one_small_bag_per_distress_class():
 def test_bag_holds_a_rescue_of_its_class(name):
     rescues, _ = dl.rescues(recorded_decisions(BAGS / (name + ".bag")), "autobot01")
     assert [dl.DISTRESS_NAMES[r.distress] for r in rescues][:1] == [EXPECTED[name]]
-    assert rescues[0].triggered and rescues[0].drive
+    assert rescues[0].triggered
+    if name in NOT_DRIVEN:
+        assert not rescues[0].drive and rescues[0].stops and rescues[0].released_time is not None
+    else:
+        assert rescues[0].drive
 
 
 FULL_STAGE = {"debug"}

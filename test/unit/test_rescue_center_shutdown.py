@@ -2,7 +2,8 @@
 
 The centre once hung on SIGINT (its signal handler shut rospy down on the main thread
 while that thread held the master proxy's lock), so roslaunch escalated to SIGKILL after
-15 s and left the agents to die alone. Runs roslaunch on a free port, as a user would.
+15 s and left the agents to die alone. Runs roslaunch on a free port, as a user would, with
+agent_mode processes (in-process agents end with the centre itself).
 """
 import os
 import shutil
@@ -32,7 +33,7 @@ def test_sigint_ends_centre_and_agents_within_10_s(tmp_path):
                ROS_HOME=str(tmp_path))
     launch = subprocess.Popen(
         [ROS, "roslaunch", "-p", str(port), "city_rescue", "rescue_server.launch",
-         "monitored:=all", "with_localization:=false"],
+         "monitored:=all", "with_localization:=false", "agent_mode:=processes"],
         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     processes = []
     try:

@@ -150,3 +150,173 @@ def test_a_bot_left_in_recovery_by_a_dead_centre_is_picked_up():
     m.on_fsm_state(27, "LANE_RECOVERY")
     assert pose(m, 27, ON_ASPHALT, 1.0).recovery_mode is True   # still in distress: rescued again
     assert m.record(27).in_rescue
+# ---- OUT_OF_SIGHT ---------------------------------------------------------------------
+
+MAP_CENTRE = (0.75 * TS, 0.9 * TS, 90.0)      # on the straight, far from every map edge
+AT_EDGE = (0.75 * TS, 0.05, -90.0)            # driving out over the south edge
+
+
+def sight_monitor(action="stop"):
+    return RescueMonitor(FakeCityMap(), DistressParams(out_of_sight_time=3.0), MonitoredSet.parse("all"),
+                         out_of_sight_action=action)
+
+
+def test_a_bot_unseen_for_out_of_sight_time_is_stopped_then_released_when_seen_again():
+    m = sight_monitor()
+    pose(m, 26, MAP_CENTRE, 1.0)
+    assert m.tick(3.9) == {}
+    actions = m.tick(4.1)[26]
+    record = m.record(26)
+    assert record.distress_class == distress.OUT_OF_SIGHT and record.out_of_sight
+    assert not record.left_map and "lost inside the map" in record.distress_name
+    assert actions.recovery_mode is True and actions.emergency_stop is True and actions.stop_now
+    assert not record.in_rescue
+    assert m.tick(10.0) == {}                      # reported once
+    back = pose(m, 26, MAP_CENTRE, 20.0)
+    assert back.recovery_mode is False and back.emergency_stop is False
+    assert m.record(26).distress_class == distress.NORMAL_OPERATION
+    assert pose(m, 26, MAP_CENTRE, 29.0).recovery_mode is None      # stuck timer restarted
+
+
+def test_a_bot_last_seen_at_the_map_edge_left_the_map():
+    m = sight_monitor()
+    pose(m, 26, AT_EDGE, 1.0)
+    m.on_rescue_done(26, 1.0)       # (its OUT_OF_LANE-free pose is on the straight)
+    m.tick(5.0)
+    assert m.record(26).left_map and "left the map" in m.record(26).distress_name
+
+
+def test_alert_only_reports_out_of_sight_without_stopping():
+    m = sight_monitor("alert")
+    pose(m, 26, MAP_CENTRE, 1.0)
+    actions = m.tick(5.0)[26]
+    assert m.record(26).distress_class == distress.OUT_OF_SIGHT
+    assert actions.recovery_mode is None and actions.emergency_stop is None
+    back = pose(m, 26, MAP_CENTRE, 6.0)
+    assert back.recovery_mode is None and m.record(26).distress_class == distress.NORMAL_OPERATION
+
+
+def test_a_bot_lost_during_its_rescue_stays_stopped_even_in_alert_mode():
+    m = sight_monitor("alert")
+    pose(m, 26, ON_ASPHALT, 1.0)
+    assert m.record(26).in_rescue
+    actions = m.tick(5.0)[26]
+    assert not m.record(26).in_rescue and actions.recovery_mode is True
+    assert pose(m, 26, IN_LANE, 6.0).recovery_mode is False
+
+
+def test_never_localized_or_unmonitored_bots_are_never_out_of_sight():
+    m = RescueMonitor(FakeCityMap(), DistressParams(out_of_sight_time=3.0), MonitoredSet.parse([5]))
+    pose(m, 26, MAP_CENTRE, 1.0)
+    m.on_fsm_state(7, "LANE_FOLLOWING")
+    assert m.tick(100.0) == {}
+
+
+def test_bad_out_of_sight_action_is_refused():
+    with pytest.raises(ValueError, match="out_of_sight_action"):
+        sight_monitor("ignore")
+
+
+# ---- CRASHED --------------------------------------------------------------------------
+
+LANE_X = 0.75 * TS
+FACING_NORTH = (LANE_X, 0.25, 90.0)      # 0.10 m of free path behind it (map edge)
+FACING_SOUTH = (LANE_X, 0.39, -90.0)     # noses 8 mm apart; 0.30 m free behind it
+
+
+def crash(m, t0=0.0, until=1.2):
+    """Both bots report touching poses every 0.1 s; returns the Actions that started the pair."""
+    started, t = None, t0
+    while t <= t0 + until + 1e-9:
+        for actions in (pose(m, 1, FACING_NORTH, t), pose(m, 2, FACING_SOUTH, t)):
+            if started is None and actions.classification == distress.CRASHED:
+                started = actions
+        t += 0.1
+    return started
+
+
+def test_touching_bots_become_a_crash_pair_and_the_freer_one_is_rescued_first():
+    m = monitor()
+    assert crash(m, until=0.8) is None               # touching for less than 1 s
+    assert m.record(2).distress_class == distress.NORMAL_OPERATION    # not WRONG_HEADING meanwhile
+    actions = crash(m, 0.9, 0.3)
+    one, two = m.record(1), m.record(2)
+    assert one.distress_class == two.distress_class == distress.CRASHED
+    assert two.in_rescue and not one.in_rescue and one.held          # 2 has the free path
+    assert one.crash_partner == 2 and two.crash_partner == 1
+    assert "after autobot02" in one.distress_name
+    (partner,) = actions.others.values()            # the other bot's actions ride along
+    assert actions.classification == partner.classification == distress.CRASHED
+    assert actions.recovery_mode is True and partner.recovery_mode is True
+
+
+def test_the_pair_is_rescued_one_at_a_time_and_released_together():
+    m = monitor()
+    crash(m)
+    rescued = m.on_rescue_done(2, 5.0)
+    assert rescued.recovery_mode is None                  # held until its partner is back
+    assert m.record(1).in_rescue and rescued.others[1].classification == distress.CRASHED
+    assert m.record(2).held and "rescued, waiting for autobot01" in m.record(2).distress_name
+    pose(m, 2, (LANE_X, 0.75, -90.0), 5.5)                # not classified while held in the pair
+    assert not m.record(2).in_rescue
+    pose(m, 1, IN_LANE, 9.0)
+    finished = m.on_rescue_done(1, 10.0)
+    assert finished.recovery_mode is False and finished.others[2].recovery_mode is False
+    for bot in (1, 2):
+        record = m.record(bot)
+        assert record.distress_class == distress.NORMAL_OPERATION and not record.held
+        assert record.crash_partner is None
+
+
+def test_a_failed_first_rescue_still_rescues_the_partner():
+    m = monitor()
+    crash(m)
+    stopped = m.on_rescue_stopped(2, 61.0)
+    assert m.record(1).in_rescue and stopped.others[1].recovery_mode is True
+    m.on_rescue_done(1, 70.0)
+    assert m.record(2).held and m.record(2).rescue_failed
+
+
+def test_a_bot_crashed_into_an_unmonitored_one_is_rescued_alone():
+    m = monitor([1])
+    crash(m)
+    assert m.record(1).in_rescue and m.record(1).distress_class == distress.CRASHED
+    assert m.record(1).crash_partner is None
+    assert not m.record(2).in_rescue and m.record(2).distress_class == distress.NORMAL_OPERATION
+
+
+def test_bots_queued_a_follow_distance_apart_are_not_crashed():
+    m = monitor()
+    for k in range(30):
+        pose(m, 1, (LANE_X, 0.25, 90.0), 0.1 * k)
+        pose(m, 2, (LANE_X, 0.55, 90.0), 0.1 * k)        # axis to axis 0.30 m
+    assert m.record(1).crash_partner is None and not m.record(1).in_rescue
+
+
+def test_a_crash_partner_out_of_sight_leaves_the_pair():
+    m = RescueMonitor(FakeCityMap(), DistressParams(out_of_sight_time=3.0), MonitoredSet.parse("all"))
+    crash(m)
+    pose(m, 1, FACING_NORTH, 3.0)
+    actions = m.tick(4.5)                       # 2 unseen since 1.2
+    assert m.record(2).out_of_sight and m.record(1).in_rescue
+    assert actions[2].others[1].classification == distress.CRASHED
+
+
+def test_a_bot_already_in_rescue_that_touches_another_joins_a_crash_pair():
+    m = monitor()
+    pose(m, 2, (LANE_X, 0.39, 90.0), 0.0)
+    pose(m, 1, ON_ASPHALT, 0.0)                   # OUT_OF_LANE rescue ...
+    assert m.record(1).in_rescue
+    crash(m, 0.1)                                 # ... reversing into the bot behind it
+    assert m.record(1).distress_class == m.record(2).distress_class == distress.CRASHED
+    assert m.record(1).crash_partner == 2 and [m.record(b).in_rescue for b in (1, 2)].count(True) == 1
+
+
+def test_a_pair_released_while_still_touching_is_not_crashed_again_until_apart():
+    m = monitor()
+    crash(m)
+    m.on_rescue_done(2, 5.0)
+    m.on_rescue_done(1, 6.0)
+    assert crash(m, 6.1, 3.0) is None             # still touching: left alone
+    pose(m, 2, (LANE_X, 0.8, -90.0), 9.5)          # apart ...
+    assert crash(m, 10.0) is not None              # ... and into each other again

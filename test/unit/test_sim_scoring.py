@@ -29,8 +29,8 @@ def test_expected_class_follows_the_report_rules():
     assert expected_class("freeze_in_intersection", "4way", "LANE_FOLLOWING") == 4
     assert expected_class("stall", "3way_left", "LANE_FOLLOWING") == 4
     assert expected_class("stall", "curve_left", "LANE_FOLLOWING") == 5
-    assert expected_class("crash", "straight", "LANE_FOLLOWING") == 5
-    assert expected_class("hide", "straight", "LANE_FOLLOWING") is None
+    assert expected_class("crash", "straight", "LANE_FOLLOWING") == 8        # CRASHED
+    assert expected_class("hide", "straight", "LANE_FOLLOWING") == 7         # OUT_OF_SIGHT
     assert [tile_class(k) for k in ("straight", "curve_right", "3way_left", "4way", "asphalt")] == \
         ["straight", "curve", "intersection", "intersection", "off_road"]
 
@@ -119,7 +119,7 @@ def test_false_alarms_and_secondary_incidents_are_told_apart():
     assert [e.kind for e in board.on_status(17.0, [status("autobot04", 1, True)])] == ["secondary"]
 
 
-def test_armed_faults_start_the_clock_when_they_take_effect_and_hide_expects_no_rescue():
+def test_armed_faults_start_the_clock_when_they_take_effect():
     board = Scoreboard(ScoringParams(hide_watch_s=10.0))
     drive(board, 0.0, 1.0)
     board.fault_injected(1.0, "autobot01", "hold_at_stop_line")
@@ -130,11 +130,6 @@ def test_armed_faults_start_the_clock_when_they_take_effect_and_hide_expects_no_
     board.on_truth(14.0, [truth(fault="hold_at_stop_line", fsm_state="INTERSECTION_COORDINATION")])
     record, = board.records
     assert record.effective_at == 14.0 and record.expected == 3
-    board.fault_injected(15.0, "autobot02", "hide")
-    board.on_truth(15.0, [truth("autobot02", fault="hide")])
-    board.on_truth(26.0, [truth("autobot02", fault="hide")])
-    hide = board.records[1]
-    assert hide.result == "no_action"
     names = [row["name"] for row in summary_rows(board.records)]
     assert names == ["STUCK_AT_INTERSECTION", "hold_at_stop_line", "straight"]
     board.finish(30.0)
@@ -161,6 +156,48 @@ def test_a_rescue_the_run_ends_on_is_not_scored_but_one_past_its_timeout_fails()
     late.on_status(12.0, [status(distress_class=5, in_rescue=True)])
     drive(late, 12.0, 40.0, fsm_state="LANE_RECOVERY", in_lane=False, speed=0.0)
     assert late.records[0].result == "failed"
+
+
+def test_a_hidden_bot_reported_out_of_sight_and_never_rescued_succeeds_once_it_drives_on():
+    board = Scoreboard(ScoringParams(hide_watch_s=10.0, settle_s=5.0))
+    drive(board, 0.0, 1.0)
+    board.fault_injected(1.0, "autobot01", "hide")
+    board.on_truth(1.0, [truth(fault="hide")])
+    board.on_status(6.5, [status(distress_class=7)])
+    hide, = board.records
+    assert hide.detected_class == 7 and hide.detection_delay == 5.5 and hide.class_correct
+    board.on_truth(11.5, [truth(fault="hide", fsm_state="LANE_RECOVERY")])
+    assert hide.revealed_at == 11.5 and board.to_clear() == [hide]
+    board.on_status(12.0, [status()])
+    for k in range(8):
+        board.on_truth(12.5 + k, [truth(x=0.1 * k)])
+    assert hide.result == "success"
+
+
+def test_a_rescue_of_a_hidden_bot_fails_the_hide():
+    board = Scoreboard()
+    drive(board, 0.0, 1.0)
+    board.fault_injected(1.0, "autobot01", "hide")
+    board.on_truth(1.0, [truth(fault="hide")])
+    board.on_status(3.0, [status(distress_class=1, in_rescue=True)])
+    assert board.records[0].result == "rescued_hidden"
+
+
+def test_the_first_bot_of_a_crash_pair_held_for_its_partner_is_still_in_rescue():
+    board = Scoreboard(ScoringParams(settle_s=5.0))
+    board.on_truth(0.0, [truth("autobot01"), truth("autobot02", x=0.5)])
+    board.fault_injected(0.0, "autobot01", "crash", other_bot="autobot02")
+    board.on_truth(1.0, [truth("autobot01", fault="crash", in_collision=True),
+                         truth("autobot02", x=0.5, fault="crash")])
+    board.on_status(2.5, [status("autobot01", 8, True)])
+    assert board.records[0].as_dict()["crashed_delay_s"] == 1.5
+    held = SimpleNamespace(veh="autobot01", distress_class=8, in_rescue=False, held=True,
+                           crash_partner="autobot02", rescue_failed=False)
+    board.on_status(5.0, [held])
+    for k in range(5):
+        board.on_truth(6.0 + k, [truth("autobot01", fault="crash", fsm_state="LANE_RECOVERY")])
+    first = board.records[0]
+    assert first.open and first.rescue_ended_at is None
 
 
 def test_crash_opens_a_record_for_each_bot():

@@ -203,3 +203,13 @@ def test_sim_truth_markers_show_the_body_behind_the_axis_and_the_fault():
     assert body.color == viz.SIM_STATE_COLORS["fault"]
     assert arrow.points[1][0] > arrow.points[0][0]
     assert label.text == "autobot03 stall"
+
+
+def test_a_bot_out_of_sight_is_greyed_at_its_last_pose_with_the_time_unseen():
+    bot = make_bot(7, distress_class=7, distress_name="OUT_OF_SIGHT, left the map")
+    bot.last_seen = 40.0
+    assert viz.bot_state(bot) == viz.OUT_OF_SIGHT
+    (label,) = by_ns(viz.bot_markers([bot], now=52.0), "bot_labels")
+    assert label.text.endswith("OUT_OF_SIGHT, left the map\nunseen for 12 s")
+    (body,) = by_ns(viz.bot_markers([bot], now=52.0), "bot_bodies")
+    assert body.color == viz.BOT_COLORS[viz.OUT_OF_SIGHT] and body.position[:2] != (0.0, 0.0)

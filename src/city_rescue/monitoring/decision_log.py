@@ -32,6 +32,7 @@ from dataclasses import dataclass, field, fields
 from typing import List, Optional
 
 from city_rescue.common import topics
+from city_rescue.rescue import distress
 
 RECOVERY_MODE, DISTRESS, RESCUE_DONE, RESCUE_STOPPED, COMMAND = (
     "recovery_mode", "distress", "rescue_done", "rescue_stopped", "command")
@@ -49,9 +50,7 @@ _TOPICS = [
     (_bot_topic_pattern(topics.rescue_stopped), RESCUE_STOPPED),
     (_bot_topic_pattern(topics.recovery_car_cmd), COMMAND),
 ]
-DISTRESS_NAMES = {0: "NORMAL_OPERATION", 1: "OUT_OF_LANE", 2: "WRONG_HEADING",
-                  3: "STUCK_AT_INTERSECTION", 4: "STUCK_IN_INTERSECTION", 5: "STUCK_GENERAL",
-                  6: "DEBUG"}
+DISTRESS_NAMES = distress.NAMES
 
 
 @dataclass(frozen=True)

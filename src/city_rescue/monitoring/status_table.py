@@ -5,7 +5,7 @@ seconds (float) or objects with to_sec(), zero meaning "never".
 """
 
 COLUMNS = ("BOT", "MON", "FSM STATE", "X", "Y", "HEAD", "ROAD", "DISTRESS", "RESCUE", "FOR",
-           "STILL")
+           "STILL", "SEEN")
 
 
 def _seconds(value):
@@ -29,6 +29,7 @@ def rows(bots, now):
             bot.distress_name, "yes" if bot.in_rescue else "no",
             _age(now, bot.rescue_since) if bot.in_rescue else "-",
             _age(now, bot.last_moved) if bot.pose_valid else "-",
+            _age(now, getattr(bot, "last_seen", 0.0)),
         ])
     return table
 

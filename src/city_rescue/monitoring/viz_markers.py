@@ -21,6 +21,7 @@ import numpy as np
 
 from city_rescue.common.duckiebot_body import BOT_HEIGHT, BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
 from city_rescue.common.naming import veh_name
+from city_rescue.rescue import distress
 
 # Marker kinds (the node maps them onto visualization_msgs/Marker types).
 ARROW, CUBE, SPHERE, CYLINDER, TEXT = "arrow", "cube", "sphere", "cylinder", "text"
@@ -43,13 +44,15 @@ TILE_COLORS = {
 }
 UNKNOWN_TILE_COLOR = (1.0, 0.0, 1.0, 1.0)
 
-NORMAL, DISTRESSED, IN_RESCUE, UNMONITORED = "normal", "distressed", "in rescue", "unmonitored"
-BOT_STATES = (NORMAL, DISTRESSED, IN_RESCUE, UNMONITORED)
+NORMAL, DISTRESSED, IN_RESCUE, UNMONITORED, OUT_OF_SIGHT = (
+    "normal", "distressed", "in rescue", "unmonitored", "out of sight")
+BOT_STATES = (NORMAL, DISTRESSED, IN_RESCUE, UNMONITORED, OUT_OF_SIGHT)
 BOT_COLORS = {
     NORMAL: (0.10, 0.85, 0.25, 1.0),
     DISTRESSED: (0.95, 0.08, 0.08, 1.0),
     IN_RESCUE: (1.00, 0.55, 0.00, 1.0),
     UNMONITORED: (0.55, 0.78, 0.90, 1.0),
+    OUT_OF_SIGHT: (0.60, 0.60, 0.60, 0.55),     # drawn at the last known pose
 }
 LANE_COLOR = (0.95, 0.95, 0.95, 0.85)
 GRID_COLOR = (0.05, 0.05, 0.05, 1.0)
@@ -301,6 +304,7 @@ class BotState:
     in_rescue: bool = False
     rescue_since: float = 0.0
     name: str = ""                 # vehicle name (BotStatus.veh); "" : autobotNN
+    last_seen: float = 0.0
 
     @property
     def veh(self):
@@ -311,6 +315,8 @@ def bot_state(bot):
     """Colour class of a bot: unmonitored beats everything, then in rescue, then distressed."""
     if not bot.monitored:
         return UNMONITORED
+    if bot.distress_class == distress.OUT_OF_SIGHT:
+        return OUT_OF_SIGHT
     if bot.in_rescue:
         return IN_RESCUE
     if bot.distress_class != 0:
@@ -318,18 +324,22 @@ def bot_state(bot):
     return NORMAL
 
 
-def bot_label(bot):
-    """'05 LANE_FOLLOWING', plus the distress class on a second line when not normal."""
+def bot_label(bot, now=None):
+    """'05 LANE_FOLLOWING', plus the distress class on a second line when not normal (and for
+    a bot out of sight, how long it has been unseen)."""
     first = "%02d %s" % (bot.bot_number, bot.fsm_state or "?")
     if not bot.monitored:
         return first + "\nnot monitored"
+    if bot.distress_class == distress.OUT_OF_SIGHT and now is not None and bot.last_seen > 0.0:
+        return "%s\n%s\nunseen for %.0f s" % (first, bot.distress_name, max(0.0, now - bot.last_seen))
     if bot.distress_class != 0:
         return first + "\n" + bot.distress_name
     return first
 
 
-def bot_markers(bots):
-    """Footprint, heading arrow and label of every bot with a pose (ids = bot number)."""
+def bot_markers(bots, now=None):
+    """Footprint, heading arrow and label of every bot with a pose (ids = bot number); a bot
+    out of sight stays at its last known pose, greyed. now: s, for the time since seen."""
     markers = [delete_all()]
     for bot in bots:
         if not bot.pose_valid:
@@ -347,7 +357,7 @@ def bot_markers(bots):
         markers.append(MarkerSpec("bot_labels", bot.bot_number, TEXT,
                                   position=(bot.x, bot.y + 0.16, Z_LABEL),
                                   scale=(0.0, 0.0, LABEL_HEIGHT), color=TEXT_COLOR,
-                                  text=bot_label(bot)))
+                                  text=bot_label(bot, now)))
     return markers
 
 

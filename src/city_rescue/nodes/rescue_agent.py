@@ -11,6 +11,8 @@ Parameters (config/rescue_agent.yaml): ~bot_number, ~distressed_veh (default aut
 (Table I, faithful_2019 mode), ~closed_loop/* (closed_loop mode: hand-over, speeds, planner).
 The loop is city_rescue.rescue.rescue_agent_logic; every wait is on ROS time. In closed_loop
 mode every tick sends a command (the timer rate is the command rate).
+RescueAgent is also what the centre hosts for every bot with `agent_mode: in_process`
+(same topics and parameters, fed the statuses directly and ticked by one shared timer).
 """
 import math
 import os
@@ -29,27 +31,40 @@ from city_rescue.rescue import closed_loop
 from city_rescue.rescue.rescue_agent_logic import DONE, AgentConfig, BotView, RescueAgentLogic
 from city_rescue.rescue.stuck_controller import StuckController
 from city_rescue.common import topics
+from city_rescue.common.params import field_names, from_dict
 from city_rescue.ros.params import private_params
 
 PARENT_CHECK_PERIOD = 0.5      # s
+AGENTS_NS = "/rescue/rescue_agents"
 
 
 class RescueAgent:
-    def __init__(self, veh, logic, tick_rate):
+    """One bot's agent. As a node: its own subscribers and timer; hosted in the centre
+    (`standalone` False): the host calls on_status, on_all_status and on_tick."""
+
+    def __init__(self, veh, logic, tick_rate, trigger_param="~trigger_rescue", standalone=True):
         self.veh = veh
         self.logic = logic
+        self.trigger_param = trigger_param
         self.lock = threading.Lock()
         self.cmd_pub = rospy.Publisher(topics.recovery_car_cmd(veh), Twist2DStamped,
                                        queue_size=5)
         self.done_pub = rospy.Publisher(topics.rescue_done(veh), BoolStamped, queue_size=2)
         self.stopped_pub = rospy.Publisher(topics.rescue_stopped(veh), BoolStamped, queue_size=2)
-        self.desired_pub = rospy.Publisher("%s/desired_pose" % veh, Pose2DStamped, queue_size=2,
-                                           latch=True)
+        self.desired_pub = rospy.Publisher("%s/%s/desired_pose" % (AGENTS_NS, veh), Pose2DStamped,
+                                           queue_size=2, latch=True)
         self.published_desired = None
         self.others = ()
-        rospy.Subscriber(topics.autobot_info(veh), BotStatus, self.on_status, queue_size=5)
-        rospy.Subscriber(topics.RESCUE_STATUS, BotStatusArray, self.on_all_status, queue_size=2)
-        self.timer = rospy.Timer(rospy.Duration(1.0 / tick_rate), self.on_tick)
+        self.timer = None
+        if standalone:
+            rospy.Subscriber(topics.autobot_info(veh), BotStatus, self.on_status, queue_size=5)
+            rospy.Subscriber(topics.RESCUE_STATUS, BotStatusArray, self.on_all_status, queue_size=2)
+            self.timer = rospy.Timer(rospy.Duration(1.0 / tick_rate), self.on_tick)
+
+    def close(self):
+        """Hosted agents: unregister the publishers (the caller has stopped the bot)."""
+        for publisher in (self.cmd_pub, self.done_pub, self.stopped_pub, self.desired_pub):
+            publisher.unregister()
 
     def on_status(self, msg):
         if msg.veh and msg.veh != self.veh:
@@ -103,7 +118,7 @@ class RescueAgent:
 
     def finish(self, outcome, stamp):
         """Clear the manual trigger (as 2019) before telling the centre, so it cannot re-fire."""
-        rospy.set_param("~trigger_rescue", False)
+        rospy.set_param(self.trigger_param, False)
         publisher = self.done_pub if outcome == DONE else self.stopped_pub
         publisher.publish(BoolStamped(header=Header(stamp=stamp), data=True))
         rospy.loginfo("rescue_agent %s: rescue %s, reported on %s", self.veh, outcome,
@@ -135,6 +150,23 @@ def load_config():
             config.tick_rate)
 
 
+def config_from(values, source, city_map=None):
+    """An agent's configuration from its parameter namespace (a dict), as load_config; city_map:
+    reuse a loaded map (hosted agents share the centre's). KeyError / ValueError name the problem."""
+    start_keys = field_names(AgentStart)
+    start = from_dict(AgentStart, {k: v for k, v in values.items() if k in start_keys}, source)
+    config = from_dict(AgentConfig, {k: v for k, v in values.items() if k not in start_keys},
+                       source, ignore=("config_file",))
+    if start.bot_number < 0 or not start.map_file:
+        raise KeyError("bot_number" if start.bot_number < 0 else "map_file")
+    bot = validate.bot_number(start.bot_number, "bot_number")
+    veh = start.distressed_veh or naming.veh_name(bot)
+    if city_map is None:
+        city_map = CityMap.load(start.map_file)
+    return (veh, city_map, start.map_file, config.rescue, config.controller, config.closed_loop,
+            config.tick_rate)
+
+
 def exit_with_parent(parent):
     """An agent outlives nothing: when the process that started it (the rescue centre, or
     roslaunch) dies, its bot gets a zero (on_shutdown) and the agent ends; a respawned
@@ -144,6 +176,12 @@ def exit_with_parent(parent):
         if os.getppid() != parent:
             rospy.logwarn("rescue_agent: the process that started me (pid %d) is gone: exiting", parent)
             rospy.signal_shutdown("parent process gone")
+
+
+def make_logic(city_map, params, controller, closed_loop_params):
+    closed = closed_loop.ClosedLoopController(city_map, closed_loop_params) \
+        if params.mode == "closed_loop" else None
+    return RescueAgentLogic(city_map, params, StuckController(controller), closed)
 
 
 def main():
@@ -157,12 +195,9 @@ def main():
     except (ValueError, TypeError, MapError, validate.Rejected) as err:
         rospy.logfatal("rescue_agent: refusing to start: %s", err)
         sys.exit(1)
-    closed = closed_loop.ClosedLoopController(city_map, closed_loop_params) \
-        if params.mode == "closed_loop" else None
-    logic = RescueAgentLogic(city_map, params, StuckController(controller), closed)
-    agent = RescueAgent(veh, logic, tick_rate)
+    agent = RescueAgent(veh, make_logic(city_map, params, controller, closed_loop_params), tick_rate)
     rospy.on_shutdown(agent.shutdown)
     threading.Thread(target=exit_with_parent, args=(parent,), daemon=True).start()
     rospy.loginfo("rescue_agent: ready for %s (map %s, %s, %s)", veh, map_file, params,
-                  closed_loop_params if closed else controller)
+                  closed_loop_params if params.mode == "closed_loop" else controller)
     rospy.spin()

@@ -23,12 +23,13 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import rospy
-from std_msgs.msg import Float64MultiArray, Header, String
+from std_msgs.msg import Bool, Float64MultiArray, Header, String
 from visualization_msgs.msg import MarkerArray
 
 from city_rescue.rescue import agent_supervisor
 from city_rescue.common import validate
-from city_rescue.rescue.agent_supervisor import AgentSupervisor
+from city_rescue.nodes import rescue_agent
+from city_rescue.rescue.agent_supervisor import AgentPool, AgentSupervisor
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.rescue.distress import DistressParams
 from city_rescue.msg import BoolStamped, BotStatus, BotStatusArray, FSMState, Twist2DStamped
@@ -53,7 +54,7 @@ class BotTopics:
     and distress_classification are latched: a bot first seen in distress gets its rescue
     published at once, before any subscriber had time to connect."""
 
-    def __init__(self, centre, bot, veh):
+    def __init__(self, centre, bot, veh, remote_estop):
         self.recovery_mode = rospy.Publisher(topics.recovery_mode(veh), BoolStamped, queue_size=2,
                                              latch=True)
         self.classification = rospy.Publisher(topics.distress_classification(veh), String,
@@ -61,6 +62,9 @@ class BotTopics:
         self.info = rospy.Publisher(topics.autobot_info(veh), BotStatus, queue_size=2, latch=True)
         self.car_cmd = rospy.Publisher(topics.recovery_car_cmd(veh), Twist2DStamped,
                                        queue_size=2)
+        # The bridge carries it to the bot; not latched: a late joiner must not get an old stop.
+        self.emergency_stop = rospy.Publisher("/%s/toggleEmergencyStop" % veh, Bool,
+                                              queue_size=2) if remote_estop else None
         self.subscribers = [
             rospy.Subscriber(topics.fsm_mode(veh), FSMState,
                              lambda msg: centre.on_fsm_state(bot, msg), queue_size=5),
@@ -69,6 +73,79 @@ class BotTopics:
             rospy.Subscriber(topics.rescue_stopped(veh), BoolStamped,
                              lambda msg: centre.on_agent_report(bot, msg, done=False), queue_size=5),
         ]
+
+
+def set_agent_params(bot, veh, agent_params, map_file):
+    """The parameter namespace of a bot's agent (either mode reads it): config/rescue_agent.yaml
+    plus the map and the bot; trigger_rescue is left as it is."""
+    base = "%s/%s" % (AGENTS_NS, veh)
+    for key, value in agent_params.items():
+        rospy.set_param("%s/%s" % (base, key), value)
+    rospy.set_param(base + "/map_file", map_file)
+    rospy.set_param(base + "/bot_number", bot)
+    rospy.set_param(base + "/distressed_veh", veh)
+    return base
+
+
+class AgentHost:
+    """agent_mode in_process: every rescue agent inside the centre's process, on the same
+    topics and per-agent parameters as the agent processes. The centre hands each agent its
+    status record directly (no serialization); one timer ticks them all; an agent that raises
+    is stopped (its bot gets a zero command) and restarted by the supervisor."""
+
+    def __init__(self, agent_params, map_file, city_map, names):
+        self.names = names
+        self.agent_params = agent_params
+        self.map_file = map_file
+        self.city_map = city_map
+        self.pool = AgentPool(on_failure=self._failed)
+        self.busy = set()           # bots whose agent is (or is about to be) in a rescue
+        tick_rate = float(agent_params.get("tick_rate", 20.0))
+        if not tick_rate > 0:
+            raise ValueError("~agent/tick_rate must be > 0, got %r" % tick_rate)
+        self.timer = rospy.Timer(rospy.Duration(1.0 / tick_rate), self._tick)
+
+    def spawn(self, bot):
+        base = set_agent_params(bot, self.names(bot), self.agent_params, self.map_file)
+        values = rospy.get_param(base)
+        shared_map = self.city_map if values.get("map_file") == self.map_file else None
+        veh, city_map, _, params, controller, closed_loop_params, tick_rate = \
+            rescue_agent.config_from(values, "params of %s" % base, shared_map)
+        logic = rescue_agent.make_logic(city_map, params, controller, closed_loop_params)
+        agent = rescue_agent.RescueAgent(veh, logic, tick_rate, trigger_param=base + "/trigger_rescue",
+                                         standalone=False)
+        return self.pool.add(bot, agent)
+
+    def on_all_status(self, msg):
+        """/rescue/status: where the other bots are (the closed loop's obstacles)."""
+        self.pool.call_all("on_all_status", msg)
+
+    def on_status(self, bot, msg):
+        if self.pool.call(bot, "on_status", msg) and msg.in_rescue:
+            self.busy.add(bot)
+
+    def _tick(self, event):
+        """Only agents in a rescue have anything to do (an idle one waits for in_rescue)."""
+        for bot in list(self.busy):
+            handle = self.pool.members.get(bot)
+            if handle is None or not self.pool.call(bot, "on_tick", event) or \
+                    not (handle.agent.logic.active or handle.agent.logic.view.in_rescue):
+                self.busy.discard(bot)
+
+    def _failed(self, handle):
+        rospy.logerr("rescue_center: in-process rescue agent of %s failed (%s); restarting it",
+                     handle.agent.veh, handle.error)
+        try:
+            handle.agent.send((0.0, 0.0), rospy.Time.now())
+        finally:
+            handle.agent.close()
+
+    def stop(self):
+        """Stop the ticks; agents in a rescue leave their bots a zero command."""
+        self.timer.shutdown()
+        for handle in list(self.pool.members.values()):
+            self.pool.call(handle.bot, "shutdown")
+            handle.stop()
 
 
 class AgentLauncher:
@@ -89,12 +166,7 @@ class AgentLauncher:
 
     def spawn(self, bot):
         veh = self.names(bot)
-        base = "%s/%s" % (AGENTS_NS, veh)
-        for key, value in self.agent_params.items():
-            rospy.set_param("%s/%s" % (base, key), value)
-        rospy.set_param(base + "/map_file", self.map_file)
-        rospy.set_param(base + "/bot_number", bot)
-        rospy.set_param(base + "/distressed_veh", veh)
+        set_agent_params(bot, veh, self.agent_params, self.map_file)
         node = self.roslaunch.core.Node("city_rescue", "rescue_agent_node", name=veh,
                                         namespace=AGENTS_NS, output=self.output)
         return self.launch.launch(node)
@@ -140,7 +212,7 @@ def shutdown_on_signals():
 
 
 class RescueCenter:
-    def __init__(self, city_map, monitor, supervisor, inputs):
+    def __init__(self, city_map, monitor, supervisor, inputs, remote_estop=True, host=None):
         self.map = city_map
         self.inputs = inputs
         self.bounds = validate.MapBounds.of(city_map, inputs.map_margin)
@@ -148,6 +220,8 @@ class RescueCenter:
             lambda text: rospy.logwarn("rescue_center: %s", text), inputs.warn_period)
         self.monitor = monitor
         self.supervisor = supervisor
+        self.host = host            # AgentHost of in-process agents, or None
+        self.remote_estop = remote_estop
         self.lock = threading.RLock()
         self.topics = {}
         self.new_agents = []
@@ -212,8 +286,10 @@ class RescueCenter:
     def apply(self, bot, actions):
         """Publish what the monitor decided (called with the lock held)."""
         record = self.monitor.record(bot)
+        for other, other_actions in actions.others.items():
+            self.apply(other, other_actions)
         if actions.new_bot:
-            self.topics[bot] = BotTopics(self, bot, record.veh)
+            self.topics[bot] = BotTopics(self, bot, record.veh, self.remote_estop)
             if not rospy.has_param(trigger_param(record.veh)):
                 rospy.set_param(trigger_param(record.veh), False)
             if record.monitored:
@@ -225,18 +301,28 @@ class RescueCenter:
             return
         stamp = rospy.Time.now()
         if actions.classification is not None:
-            rospy.loginfo("rescue_center: %s in distress: %s at (%.2f, %.2f, %.0f deg): rescue",
+            rospy.loginfo("rescue_center: %s in distress: %s at (%.2f, %.2f, %.0f deg): %s",
                           record.veh, record.distress_name, record.pose[0], record.pose[1],
-                          record.pose[2])
-            bot_topics.car_cmd.publish(Twist2DStamped(header=_header(stamp), v=0.0, omega=0.0))
+                          record.pose[2], "rescue" if record.in_rescue else "held stopped")
             bot_topics.classification.publish(String(data=str(actions.classification)))
+        if actions.classification is not None or actions.stop_now:
+            bot_topics.car_cmd.publish(Twist2DStamped(header=_header(stamp), v=0.0, omega=0.0))
+        elif actions.status_changed and record.out_of_sight:
+            rospy.logwarn("rescue_center: %s out of sight at (%.2f, %.2f), %s: alert only",
+                          record.veh, record.pose[0], record.pose[1],
+                          "left the map" if record.left_map else "lost inside the map")
+        if actions.emergency_stop is not None and bot_topics.emergency_stop is not None:
+            bot_topics.emergency_stop.publish(Bool(data=actions.emergency_stop))
         if actions.recovery_mode is not None:
             if actions.recovery_mode is False and actions.classification is None:
                 rospy.loginfo("rescue_center: %s back to lane following", record.veh)
             bot_topics.recovery_mode.publish(BoolStamped(header=_header(stamp),
                                                          data=actions.recovery_mode))
         if actions.pose_updated or actions.status_changed:
-            bot_topics.info.publish(self.status_of(record))
+            status = self.status_of(record)
+            bot_topics.info.publish(status)
+            if self.host is not None:
+                self.host.on_status(bot, status)
         if actions.status_changed:
             self.status_dirty = True
 
@@ -256,13 +342,27 @@ class RescueCenter:
         if self.supervisor is not None:
             msg.agent_state, msg.agent_starts = self.supervisor.describe(record.bot,
                                                                          rospy.get_time())
+        if record.last_seen is not None:
+            msg.last_seen = rospy.Time.from_sec(record.last_seen)
+        msg.left_map, msg.held, msg.rescue_failed = record.left_map, record.held, record.rescue_failed
+        if record.crash_partner is not None:
+            msg.crash_partner = record.crash_partner_veh
         return msg
+
+    def tick(self, now):
+        """Out-of-sight checks (no pose triggers them)."""
+        with self.lock:
+            for bot, actions in self.monitor.tick(now).items():
+                self.apply(bot, actions)
 
     def publish_status(self):
         with self.lock:
             bots = [self.status_of(self.monitor.bots[b]) for b in sorted(self.monitor.bots)]
             self.status_dirty = False
-        self.status_pub.publish(BotStatusArray(header=_header(rospy.Time.now()), bots=bots))
+        status = BotStatusArray(header=_header(rospy.Time.now()), bots=bots)
+        self.status_pub.publish(status)
+        if self.host is not None:
+            self.host.on_all_status(status)
 
     # ------------------------------------------------------------------ main thread
 
@@ -356,6 +456,9 @@ class CenterSettings:
     input: InputParams = InputParams()
     cslam_fallback_after: float = param(2.0, low=0.0)         # s
     spawn_agents: bool = True
+    agent_mode: str = param("in_process", choices=("in_process", "processes"))
+    out_of_sight_action: str = param("stop", choices=("stop", "alert"))
+    remote_estop: bool = True            # publish /<veh>/toggleEmergencyStop
     agent_restart_delay: float = param(1.0, low=0.0)          # s, doubled after each short-lived
     agent_max_restart_delay: float = param(30.0, low=0.0)     # agent up to this
     agent_stable_after: float = param(10.0, low=0.0)          # s alive: the delay starts again
@@ -390,19 +493,29 @@ def main():
     except (ValueError, MapError) as err:
         rospy.logfatal("rescue_center: refusing to start: %s", err)
         sys.exit(1)
-    monitor = RescueMonitor(city_map, settings.distress, monitored, settings.cslam_fallback_after,
-                            names)
-    launcher = supervisor = None
-    if settings.spawn_agents:
+    try:
+        monitor = RescueMonitor(city_map, settings.distress, monitored, settings.cslam_fallback_after,
+                                names, settings.out_of_sight_action)
+    except ValueError as err:
+        rospy.logfatal("rescue_center: refusing to start: %s", err)
+        sys.exit(1)
+    launcher = host = supervisor = None
+    if settings.spawn_agents and settings.agent_mode == "processes":
         launcher = AgentLauncher(settings.agent, settings.map_file, settings.agent_output, names)
-        supervisor = AgentSupervisor(launcher.spawn, settings.agent_restart_delay,
+        spawn = launcher.spawn
+    elif settings.spawn_agents:
+        host = AgentHost(settings.agent, settings.map_file, city_map, names)
+        spawn = host.spawn
+    if settings.spawn_agents:
+        supervisor = AgentSupervisor(spawn, settings.agent_restart_delay,
                                      settings.agent_max_restart_delay, settings.agent_stable_after)
         stop_orphaned_agents()
     shutdown_on_signals()
-    centre = RescueCenter(city_map, monitor, supervisor, settings.input)
+    centre = RescueCenter(city_map, monitor, supervisor, settings.input, settings.remote_estop, host)
     rospy.loginfo("rescue_center: map %s, monitored %s, %s, agents %s", settings.map_file,
                   monitored.describe(), settings.distress,
-                  "started and supervised here" if launcher else "not started (spawn_agents false)")
+                  "not started (spawn_agents false)" if supervisor is None else
+                  "in this process" if host else "one process each, supervised here")
     rate = rospy.Rate(settings.supervision_rate)
     status_period = 1.0 / settings.status_rate
     last_status = -math.inf
@@ -411,6 +524,7 @@ def main():
             now = rospy.Time.now().to_sec()
             try:
                 centre.poll_params()
+                centre.tick(now)
                 if supervisor:
                     centre.supervise(now)
                 if centre.status_dirty or now - last_status >= status_period or now < last_status:
@@ -426,6 +540,9 @@ def main():
     except rospy.ROSInterruptException:
         pass
     finally:
-        if supervisor:
+        if launcher:
             launcher.stop()
+        if host:
+            host.stop()
+        if supervisor:
             supervisor.stop_all()

@@ -34,7 +34,8 @@ def to_bot_state(status):
         and math.isfinite(status.heading_deg),
         x=status.x, y=status.y, heading_deg=status.heading_deg,
         distress_class=status.distress_class, distress_name=status.distress_name,
-        in_rescue=status.in_rescue, rescue_since=status.rescue_since.to_sec(), name=status.veh)
+        in_rescue=status.in_rescue, rescue_since=status.rescue_since.to_sec(), name=status.veh,
+        last_seen=status.last_seen.to_sec())
 
 
 class RescueVizNode:
@@ -162,7 +163,7 @@ class RescueVizNode:
             if not self.changed:
                 return
             self.changed = False
-            bots = viz.bot_markers(self.bots)
+            bots = viz.bot_markers(self.bots, rospy.Time.now().to_sec())
             rescues = viz.rescue_markers(self.bots, self.trails, self._desired_poses())
         self._publish(self.bot_pub, bots)
         self._publish(self.rescue_pub, rescues)

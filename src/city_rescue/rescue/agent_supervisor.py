@@ -1,4 +1,5 @@
-"""Keeps one rescue agent process per monitored bot alive, without blocking.
+"""Keeps one rescue agent per monitored bot alive, without blocking: a process each (the
+2019 design) or all in one process (AgentPool, `agent_mode: in_process`).
 
 The 2019 centre started each agent with a roslaunch subprocess and slept 3 s
 in its localization callback. Here the node only asks for an agent (`want`);
@@ -11,6 +12,7 @@ start every `max_restart_delay` seconds, not one per second. `spawn(bot)`
 returns a handle with is_alive() and stop() (roslaunch's process object in the
 node, a fake in the tests).
 """
+import threading
 from dataclasses import dataclass
 from typing import Any, Optional
 
@@ -101,3 +103,71 @@ class AgentSupervisor:
             if agent.handle is not None:
                 agent.handle.stop()
                 agent.handle = None
+
+
+class HostedAgent:
+    """Handle of an agent run inside the supervisor's own process (AgentPool): alive until
+    one of its calls raised or it was stopped."""
+
+    def __init__(self, pool, bot, agent):
+        self.pool, self.bot, self.agent = pool, bot, agent
+        self.alive = True
+        self.error = None
+
+    def is_alive(self):
+        return self.alive
+
+    def stop(self):
+        self.pool.remove(self)
+
+
+class AgentPool:
+    """Agents that share one process: every call into an agent is isolated, so one that
+    raises is marked dead (`on_failure(handle)` stops its bot) and AgentSupervisor restarts
+    it like a dead process, while the others go on. Thread-safe: ticks and status updates
+    arrive on different threads."""
+
+    def __init__(self, on_failure=None):
+        self.members = {}
+        self.on_failure = on_failure
+        self.lock = threading.Lock()
+
+    def add(self, bot, agent):
+        handle = HostedAgent(self, bot, agent)
+        with self.lock:
+            self.members[bot] = handle
+        return handle
+
+    def remove(self, handle):
+        with self.lock:
+            if self.members.get(handle.bot) is handle:
+                del self.members[handle.bot]
+        handle.alive = False
+
+    def call(self, bot, method, *args):
+        """agent.method(*args) for the live agent of `bot`; False when it has none or it failed."""
+        with self.lock:
+            handle = self.members.get(bot)
+        return handle is not None and self._call(handle, method, args)
+
+    def call_all(self, method, *args):
+        with self.lock:
+            handles = list(self.members.values())
+        for handle in handles:
+            self._call(handle, method, args)
+
+    def _call(self, handle, method, args):
+        if not handle.alive:
+            return False
+        try:
+            getattr(handle.agent, method)(*args)
+            return True
+        except Exception as error:      # one agent's bug must not stop the others
+            handle.error = "%s: %s" % (type(error).__name__, error)
+            self.remove(handle)
+            if self.on_failure is not None:
+                self.on_failure(handle)
+            return False
+
+    def __len__(self):
+        return len(self.members)

@@ -32,6 +32,8 @@ STUCK_AT_INTERSECTION = 3
 STUCK_IN_INTERSECTION = 4
 STUCK_GENERAL = 5
 DEBUG = 6
+OUT_OF_SIGHT = 7    # beyond 2019: localized once, then seen by no tower nor cslam
+CRASHED = 8         # beyond 2019: footprint touching another bot's
 
 NAMES = {
     NORMAL_OPERATION: "NORMAL_OPERATION",
@@ -41,6 +43,8 @@ NAMES = {
     STUCK_IN_INTERSECTION: "STUCK_IN_INTERSECTION",
     STUCK_GENERAL: "STUCK_GENERAL",
     DEBUG: "DEBUG",
+    OUT_OF_SIGHT: "OUT_OF_SIGHT",
+    CRASHED: "CRASHED",
 }
 
 # FSM states in which a bot legitimately waits at an intersection.
@@ -65,6 +69,10 @@ class DistressParams:
     stuck_rule: str = param("motion", choices=STUCK_RULES)   # motion | 2019
     motion_threshold: float = param(0.04, low=0.0)         # m, stuck_rule motion: 4 x a still bot's noise
     motion_smoothing: float = param(1.0, low=0.0)          # s, stuck_rule motion: position averaging window
+    out_of_sight_time: float = param(5.0, low=0.0)         # s without a new pose (towers or cslam): OUT_OF_SIGHT
+    map_edge_margin: float = param(0.15, low=0.0)          # m: last pose this close to the map edge = left the map
+    crash_margin: float = param(0.05, low=0.0)             # m: footprints closer than this touch
+    crash_contact_time: float = param(1.0, low=0.0)        # s of continuous touching before CRASHED
 
 
 class PoseHistory:

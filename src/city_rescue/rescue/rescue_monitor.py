@@ -16,19 +16,32 @@ Policy beyond 2019:
 - a monitored bot found in LANE_RECOVERY without a rescue of this centre (its
   predecessor died mid-rescue) is rescued again if in distress, else released
   (recovery_mode False) on its first pose.
+- OUT_OF_SIGHT: a monitored bot that was localized and got no new pose (towers or
+  cslam) for `out_of_sight_time` is stopped (recovery_mode True, zero commands, remote
+  emergency stop) or, with out_of_sight_action "alert", only reported; `left_map` tells a
+  bot last seen at the map edge from one lost inside the map. Seen again, it is released
+  and classified as usual;
+- CRASHED: two bots whose footprints touch (within `crash_margin`) for
+  `crash_contact_time` are a crash pair. Both are stopped; the one with the longer free
+  path behind it (the rescue reverses) is rescued first while the other is held, then the
+  other; when the second rescue ends both are released together.
 """
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional
 
-from city_rescue.rescue import distress
 from city_rescue.common import naming, validate
 from city_rescue.common.params import param
+from city_rescue.common.footprint import REACH, footprint_corners, footprints_touch
+from city_rescue.rescue import distress
 from city_rescue.rescue.distress import PoseHistory, classify
 
 SIMPLE_LOC = "simple_loc"
 RECOVERY_STATE = "LANE_RECOVERY"
 CSLAM = "cslam"
+STOP, ALERT = "stop", "alert"            # out_of_sight_action
+NEXT, RESCUED = "next", "rescued"        # crash_turn of a pair member held stopped
+FREE_PATH_STEPS = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30)   # m reversed, to rank a crash pair
 
 
 @dataclass(frozen=True)
@@ -129,10 +142,24 @@ class BotRecord:
     trigger: bool = False
     last_simple_loc: Optional[float] = None
     recovery_sent: bool = False     # this centre published recovery_mode for the bot
+    last_seen: Optional[float] = None       # ROS time of the latest accepted pose
+    out_of_sight: bool = False
+    left_map: bool = False                  # out of sight with its last pose at the map edge
+    sight_stopped: bool = False             # stopped by the centre because out of sight
+    contacts: dict = field(default_factory=dict)   # bot -> ROS time the footprints began touching
+    crash_partner: Optional[int] = None     # the other bot of a crash pair
+    crash_partner_veh: str = ""
+    crash_turn: str = ""                    # NEXT: held, rescued after the partner;
+                                            # RESCUED: held until the partner is back too
 
     @property
     def distress_name(self):
         name = distress.class_name(self.distress_class)
+        if self.out_of_sight:
+            name += ", left the map" if self.left_map else ", lost inside the map"
+        if self.crash_partner is not None:
+            name += ", %s %s" % ({NEXT: "after", RESCUED: "rescued, waiting for"}.get(
+                self.crash_turn, "with"), self.crash_partner_veh)
         return name + ", rescue failed" if self.rescue_failed else name
 
     @property
@@ -148,17 +175,28 @@ class Actions:
     classification: Optional[int] = None    # publish /<veh>/distress_classification
     status_changed: bool = False            # republish /rescue/status now
     pose_updated: bool = False              # republish /<veh>/autobot_info
+    emergency_stop: Optional[bool] = None   # publish /<veh>/toggleEmergencyStop
+    stop_now: bool = False                  # publish one zero command on lane_recovery car_cmd
+    others: dict = field(default_factory=dict)   # bot -> Actions of other bots (crash partner)
+
+    def of(self, bot):
+        """The Actions of another bot, created on first use."""
+        return self.others.setdefault(bot, Actions())
 
 
 class RescueMonitor:
     def __init__(self, city_map, distress_params, monitored, cslam_fallback_after=2.0,
-                 names=naming.veh_name):
+                 names=naming.veh_name, out_of_sight_action=STOP):
         """names: bot number -> vehicle name (the tag database's name_for_number)."""
+        if out_of_sight_action not in (STOP, ALERT):
+            raise ValueError("out_of_sight_action must be %s or %s, got %r"
+                             % (STOP, ALERT, out_of_sight_action))
         self.map = city_map
         self.names = names
         self.params = distress_params
         self.monitored = monitored
         self.cslam_fallback_after = cslam_fallback_after
+        self.out_of_sight_action = out_of_sight_action
         self.bots = {}
 
     def record(self, bot):
@@ -188,14 +226,188 @@ class RescueMonitor:
         if record.pose is not None and stamp < record.pose[3]:
             return actions
         record.history.add(x, y, heading_deg, stamp, now)
+        record.last_seen = now
         record.on_road = self.map.is_on_road(x, y)
         actions.pose_updated = True
+        if record.out_of_sight:
+            self._back_in_sight(record, now, actions)
+        self._check_contacts(record, now, actions)
         self._classify(record, now, actions)
         return actions
 
-    def _classify(self, record, now, actions):
-        if not record.monitored or record.in_rescue:
+    def tick(self, now):
+        """Time-driven checks (no pose arrives for a bot out of sight): {bot: Actions}."""
+        result = {}
+        for record in self.bots.values():
+            if record.monitored and not record.out_of_sight and record.last_seen is not None \
+                    and now - record.last_seen > self.params.out_of_sight_time:
+                actions = result.setdefault(record.bot, Actions())
+                self._lost_sight(record, now, actions)
+        return result
+
+    # ---------------------------------------------------------------- out of sight
+
+    def _lost_sight(self, record, now, actions):
+        record.out_of_sight = True
+        record.left_map = self._near_map_edge(record.pose[0], record.pose[1])
+        record.distress_class = distress.OUT_OF_SIGHT
+        record.trigger = False
+        actions.status_changed = actions.pose_updated = True
+        # A bot in rescue or held is in LANE_RECOVERY already: it stays stopped in any mode.
+        record.sight_stopped = self.out_of_sight_action == STOP or record.in_rescue or record.held
+        record.in_rescue = False            # its agent stops the bot and ends that rescue
+        self._leave_pair(record, now, actions)
+        if record.sight_stopped:
+            record.recovery_sent = True
+            actions.classification = distress.OUT_OF_SIGHT
+            actions.recovery_mode = True
+            actions.emergency_stop = True
+            actions.stop_now = True
+
+    def _back_in_sight(self, record, now, actions):
+        """Seen again: normal monitoring (this pose is classified next)."""
+        record.out_of_sight = record.left_map = False
+        record.distress_class = distress.NORMAL_OPERATION
+        record.history.mark_moved(now)      # it stood still on purpose meanwhile
+        actions.status_changed = True
+        if record.sight_stopped:
+            record.sight_stopped = record.held = record.rescue_failed = False
+            actions.emergency_stop = False
+            actions.recovery_mode = False   # overridden by the classification if in distress
+
+    def _near_map_edge(self, x, y):
+        width = self.map.width * self.map.tile_size
+        height = self.map.height * self.map.tile_size
+        margin = self.params.map_edge_margin
+        return not (margin <= x <= width - margin and margin <= y <= height - margin)
+
+    # ---------------------------------------------------------------- crashes
+
+    def _check_contacts(self, record, now, actions):
+        """Start or end the contact clocks of this bot with every other; a contact held for
+        crash_contact_time makes a crash pair. Cheap for far bots (one box test each)."""
+        pose, margin = record.pose, self.params.crash_margin
+        reach = 2.0 * REACH + margin
+        for other in self.bots.values():
+            other_pose = other.pose
+            if other is record or other_pose is None or not (record.monitored or other.monitored):
+                continue
+            touching = abs(other_pose[0] - pose[0]) <= reach and abs(other_pose[1] - pose[1]) <= reach \
+                and not other.out_of_sight and footprints_touch(pose, other_pose, margin)
+            if not touching:
+                if record.contacts:
+                    record.contacts.pop(other.bot, None)
+                    other.contacts.pop(record.bot, None)
+                continue
+            since = record.contacts.setdefault(other.bot, other.contacts.setdefault(record.bot, now))
+            if since is not None and now - since >= self.params.crash_contact_time \
+                    and self._may_crash(record) and self._may_crash(other):
+                self._start_pair(record, other, now, actions)
+
+    @staticmethod
+    def _may_crash(record):
+        """Free for a new crash pair: not held, out of sight or in a pair already. A bot in a
+        rescue of another class may be: bots that drive into each other often leave the lane
+        or turn first, and a rescue may push into a parked bot."""
+        return not (record.held or record.out_of_sight or record.crash_partner is not None)
+
+    def _start_pair(self, record, other, now, actions):
+        pair = [r for r in (record, other) if r.monitored]
+        if not pair:
             return
+        pair.sort(key=lambda r: (-self.free_path(r), r.bot))
+        for member in pair:
+            partner = other if member is record else record
+            member.crash_partner = partner.bot if len(pair) == 2 else None
+            member.crash_partner_veh = partner.veh if len(pair) == 2 else ""
+            member.distress_class = distress.CRASHED
+            member.trigger = False
+            member_actions = actions if member is record else actions.of(member.bot)
+            member_actions.classification = distress.CRASHED
+            member_actions.recovery_mode = True
+            member.recovery_sent = True
+            member_actions.stop_now = True
+            member_actions.status_changed = member_actions.pose_updated = True
+        self._begin_rescue(pair[0], now)
+        if len(pair) == 2:
+            pair[1].in_rescue = False       # its agent, if rescuing, stops it and ends that rescue
+            pair[1].held = True
+            pair[1].crash_turn = NEXT
+            pair[1].history.mark_moved(now)
+
+    def free_path(self, record):
+        """How far (m, up to 0.3) the bot can reverse before touching another bot or leaving
+        the map: the rescue drives backwards, so the freer bot goes first."""
+        x, y, heading = record.pose[0], record.pose[1], math.radians(record.pose[2])
+        others = [o.pose for o in self.bots.values() if o is not record and o.pose is not None]
+        free = 0.0
+        for step in FREE_PATH_STEPS:
+            px, py = x - step * math.cos(heading), y - step * math.sin(heading)
+            moved = (px, py, record.pose[2])
+            if any(self.map.tile_at(cx, cy) is None for cx, cy in footprint_corners(px, py, heading)):
+                break
+            if any(footprints_touch(moved, o, 0.0) and not footprints_touch(record.pose, o, 0.0)
+                   for o in others):
+                break
+            free = step
+        return free
+
+    def _begin_rescue(self, record, now):
+        record.recovery_sent = True
+        record.in_rescue = True
+        record.held = record.rescue_failed = False
+        record.crash_turn = ""
+        record.rescue_since = now
+
+    def _rescue_partner(self, partner, now, actions):
+        self._begin_rescue(partner, now)
+        partner_actions = actions.of(partner.bot)
+        partner_actions.recovery_mode = True
+        partner_actions.classification = distress.CRASHED
+        partner_actions.status_changed = partner_actions.pose_updated = True
+
+    def _pair_rescue_ended(self, record, now, actions):
+        """A pair member's rescue ended (done or failed): rescue the partner next, holding
+        this one (True), or, after the second rescue, dissolve the pair (False)."""
+        partner = self.bots.get(record.crash_partner)
+        if partner is not None and partner.crash_turn == NEXT and not partner.in_rescue \
+                and not partner.out_of_sight:
+            record.held = True
+            record.crash_turn = RESCUED
+            self._rescue_partner(partner, now, actions)
+            return True
+        self._leave_pair(record, now, actions)
+        return False
+
+    def _leave_pair(self, record, now, actions):
+        """The record leaves its pair (second rescue over, or out of sight): a partner still
+        to be rescued is rescued now; one rescued and held for this one is released."""
+        partner = self.bots.get(record.crash_partner)
+        record.crash_partner, record.crash_turn = None, ""
+        if partner is None or partner.crash_partner != record.bot:
+            return
+        turn = partner.crash_turn
+        partner.crash_partner, partner.crash_turn = None, ""
+        if partner.bot in record.contacts:      # released touching: no new pair until apart
+            record.contacts[partner.bot] = partner.contacts[record.bot] = None
+        if turn == NEXT and not partner.in_rescue:
+            self._rescue_partner(partner, now, actions)
+        elif turn == RESCUED and partner.held and not partner.rescue_failed:
+            partner.held = False
+            partner.distress_class = distress.NORMAL_OPERATION
+            partner.history.mark_moved(now)
+            partner_actions = actions.of(partner.bot)
+            partner_actions.recovery_mode = False
+            partner_actions.status_changed = partner_actions.pose_updated = True
+
+    # ---------------------------------------------------------------- classification
+
+    def _classify(self, record, now, actions):
+        if not record.monitored or record.in_rescue or record.out_of_sight \
+                or record.crash_partner is not None:
+            return
+        if not record.trigger and any(since is not None for since in record.contacts.values()):
+            return      # touching another bot: a crash pair in the making, not OUT_OF_LANE & co.
         if record.held:
             record.history.mark_moved(now)      # held bots stand still on purpose
         result = classify(record.history, record.fsm_state, now, self.map, self.params,
@@ -216,11 +428,7 @@ class RescueMonitor:
             return
         if record.rescue_failed and result != distress.DEBUG:
             return
-        record.in_rescue = True
-        record.held = False
-        record.rescue_failed = False
-        record.rescue_since = now
-        record.recovery_sent = True
+        self._begin_rescue(record, now)
         actions.recovery_mode = True
         actions.classification = result
         actions.status_changed = True
@@ -240,15 +448,17 @@ class RescueMonitor:
         if record is None or not record.in_rescue:
             return actions
         record.in_rescue = False
-        record.held = False
         record.rescue_failed = False
         record.trigger = False
+        actions.status_changed = True
+        actions.pose_updated = True
+        if record.crash_partner is not None and self._pair_rescue_ended(record, now, actions):
+            return actions      # held in LANE_RECOVERY until its partner is back too
+        record.held = False
         record.distress_class = distress.NORMAL_OPERATION
         record.history.mark_moved(now)
         record.recovery_sent = True
         actions.recovery_mode = False
-        actions.status_changed = True
-        actions.pose_updated = True
         return actions
 
     def on_rescue_stopped(self, bot, now):
@@ -263,6 +473,8 @@ class RescueMonitor:
         record.trigger = False
         actions.status_changed = True
         actions.pose_updated = True
+        if record.crash_partner is not None:
+            self._pair_rescue_ended(record, now, actions)
         return actions
 
     def set_trigger(self, bot, value):

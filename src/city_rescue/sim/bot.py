@@ -8,6 +8,7 @@ import math
 from dataclasses import dataclass
 
 from city_rescue.common.duckiebot_body import BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
+from city_rescue.common.footprint import boxes_overlap, footprint_corners  # noqa: F401
 from city_rescue.duckiebot.kinematics import KinematicsParams, forward
 
 
@@ -73,26 +74,3 @@ class BotBody:
 
     def place(self, x, y, theta):
         self.x, self.y, self.theta = x, y, math.atan2(math.sin(theta), math.cos(theta))
-
-
-def footprint_corners(x, y, theta, margin=0.0):
-    """The four corners of the footprint box (grown by margin) of a bot whose wheel axis is at (x, y)."""
-    c, s = math.cos(theta), math.sin(theta)
-    cx, cy = x - BOX_CENTRE_BEHIND_AXIS * c, y - BOX_CENTRE_BEHIND_AXIS * s
-    hl, hw = BOT_LENGTH / 2.0 + margin, BOT_WIDTH / 2.0 + margin
-    return [(cx + a * hl * c - b * hw * s, cy + a * hl * s + b * hw * c)
-            for a, b in ((1, 1), (1, -1), (-1, -1), (-1, 1))]
-
-
-def boxes_overlap(corners_a, corners_b):
-    """Separating-axis test of two convex quadrilaterals."""
-    for poly in (corners_a, corners_b):
-        for k in range(4):
-            x1, y1 = poly[k]
-            x2, y2 = poly[(k + 1) % 4]
-            nx, ny = y2 - y1, x1 - x2
-            proj_a = [nx * px + ny * py for px, py in corners_a]
-            proj_b = [nx * px + ny * py for px, py in corners_b]
-            if max(proj_a) < min(proj_b) or max(proj_b) < min(proj_a):
-                return False
-    return True

@@ -62,6 +62,7 @@ class PlannedFault:
 
 
 MIN_SPEED = 0.05     # m/s: a bot standing still (queued behind another) is not driving normally
+CRASH_PARTNER_MAX_M = 1.0   # bots that drive into each other are neighbours, not across the city
 
 
 def suits(kind, tile, truth):
@@ -147,7 +148,8 @@ class FaultScript:
         partner_of = {}
         for truth in candidates:
             others = [t for t in free if t.veh != truth.veh and suits("crash", "any", t)
-                      and (not planned.other_bot or t.veh == planned.other_bot)]
+                      and (not planned.other_bot or t.veh == planned.other_bot)
+                      and math.hypot(t.x - truth.x, t.y - truth.y) <= CRASH_PARTNER_MAX_M]
             if others:
                 nearest = min(others, key=lambda t: math.hypot(t.x - truth.x, t.y - truth.y))
                 partner_of[truth.veh] = nearest.veh

@@ -16,9 +16,10 @@ fsm_state, fault, v), status objects the BotStatus ones (veh, distress_class, in
 """
 from dataclasses import dataclass, field
 
-from city_rescue.rescue.distress import (INTERSECTION_FSM_STATES, NORMAL_OPERATION, OUT_OF_LANE,
-                                  STUCK_AT_INTERSECTION, STUCK_GENERAL, STUCK_IN_INTERSECTION,
-                                  WRONG_HEADING, class_name)
+from city_rescue.rescue.distress import (CRASHED, INTERSECTION_FSM_STATES, NORMAL_OPERATION,
+                                         OUT_OF_LANE, OUT_OF_SIGHT, STUCK_AT_INTERSECTION,
+                                         STUCK_GENERAL, STUCK_IN_INTERSECTION, WRONG_HEADING,
+                                         class_name)
 from city_rescue.common.duckiebot_body import BOT_LENGTH
 FAULT_KINDS = ("off_road", "turn_around", "stall", "freeze_in_intersection", "hold_at_stop_line",
                "crash", "hide")
@@ -40,12 +41,14 @@ def tile_class(tile_kind):
 
 
 def expected_class(kind, tile_kind, fsm_state):
-    """The distress class the report's rules give for a fault, from the truth at injection.
+    """The distress class the rules give for a fault, from the truth at injection.
 
-    None for `hide`: a bot seen by no tower is not in distress, nothing should be rescued.
+    `hide`: OUT_OF_SIGHT, which stops the bot but must never start a rescue; `crash`: CRASHED.
     """
     if kind == "hide":
-        return None
+        return OUT_OF_SIGHT
+    if kind == "crash":
+        return CRASHED
     if kind == "off_road":
         return OUT_OF_LANE
     if kind == "turn_around":
@@ -85,10 +88,13 @@ class FaultRecord:
     distance_m: float = 0.0             # travelled between injection and detection
     rescue_started_at: float = None
     rescue_ended_at: float = None
+    revealed_at: float = None           # hide: the watch ended, the bot is shown to the towers again
+    contact_at: float = None            # crash: the truth first shows the footprints touching
+    crashed_at: float = None            # crash: the centre first says CRASHED
     lane_following_since: float = None  # start of the current good stretch after detection
     succeeded_at: float = None          # time the bot was back in lane following for good
     result: str = "pending"             # pending, success, failed, not_detected, not_in_effect,
-                                        # no_action (hide: right), rescued_hidden (hide: wrong),
+                                        # rescued_hidden (hide: a rescue started),
                                         # not_applicable (the map or the sim cannot have it here),
                                         # not_injected (no free bot in its situation in time)
                                         # out_of_time (the run ended within the fault's timeouts)
@@ -149,6 +155,9 @@ class FaultRecord:
             "success": self.result == "success", "result": self.result, "reason": self.reason,
             "time_to_lane_following_s": self.rescue_time, "commands": self.commands,
             "collisions_during_rescue": self.collisions,
+            "contact_at": self.contact_at, "crashed_at": self.crashed_at,
+            "crashed_delay_s": self.crashed_at - self.contact_at
+            if self.crashed_at is not None and self.contact_at is not None else None,
         }
 
 
@@ -163,7 +172,8 @@ class ScoringParams:
     effect_timeout_s: float = 60.0    # an armed fault (next intersection) must take effect by then
     detect_timeout_s: float = 60.0    # after the effect (STUCK_AT_INTERSECTION needs 30 s + pose lag)
     rescue_timeout_s: float = 120.0   # after detection
-    hide_watch_s: float = 30.0        # a hidden bot is watched this long for unwanted rescues
+    hide_watch_s: float = 30.0        # a hidden bot is watched this long for unwanted rescues,
+                                      # then shown again: success when it drives on normally
 
 
 class Scoreboard:
@@ -220,6 +230,8 @@ class Scoreboard:
                 if truth.fault != record.kind:
                     continue
                 events.append(self._take_effect(now, record, truth))
+            if record.kind == "crash" and truth.in_collision and record.contact_at is None:
+                record.contact_at = now
             self._track_motion(record, truth)
             events.extend(self._tell_rescue_end(now, record, truth))
             events.extend(self._check_outcome(now, record, truth))
@@ -234,6 +246,11 @@ class Scoreboard:
         for status in statuses:
             previous_class, previous_rescue = self._status.get(status.veh, (NORMAL_OPERATION, False))
             self._status[status.veh] = (status.distress_class, status.in_rescue)
+            # A crash pair's first bot, held after its rescue until the partner is back, is
+            # still in the pair's rescue.
+            rescuing = status.in_rescue or bool(
+                getattr(status, "held", False) and getattr(status, "crash_partner", "")
+                and not getattr(status, "rescue_failed", False))
             alarm = status.distress_class != NORMAL_OPERATION or status.in_rescue
             was_alarm = previous_class != NORMAL_OPERATION or previous_rescue
             record = self._open_record(status.veh)
@@ -251,17 +268,40 @@ class Scoreboard:
                     now, status.veh, "detected", "distress detected: %s (%s) after %.1f s, %.1f bot lengths"
                     % (_name(status.distress_class), verdict, record.detection_delay,
                        record.distance_bot_lengths)))
-            if status.in_rescue and not record._in_rescue:
+            if record.kind == "hide":
+                events.extend(self._hidden_status(now, record, status, alarm))
+                continue
+            if record.kind == "crash" and status.distress_class == CRASHED and record.crashed_at is None:
+                record.crashed_at = now
+            if rescuing and not record._in_rescue:
                 if record.rescue_started_at is None:
                     record.rescue_started_at = now
                 record._latest_start = now
                 events.append(self._event(now, status.veh, "rescue_started", "rescue started"))
                 record.lane_following_since = None
-            if record._in_rescue and not status.in_rescue:
+            if record._in_rescue and not rescuing:
                 record.rescue_ended_at = now
                 record._end_told = False       # finished or failed: the truth's FSM will tell
-            record._in_rescue = status.in_rescue
+            record._in_rescue = rescuing
         return events
+
+    def _hidden_status(self, now, record, status, alarm):
+        """hide: never a rescue; once shown again, the centre's release is the 'rescue end'."""
+        if status.in_rescue and record.rescue_started_at is None:
+            record.rescue_started_at = now
+            return [self._close(now, record, "rescued_hidden", "a rescue started on a hidden bot")]
+        if record.revealed_at is not None and not alarm and record.rescue_ended_at is None:
+            record.rescue_ended_at = record._latest_start = now
+            record._end_told = False
+            return [self._event(now, record.veh, "detected", "back in sight: released by the centre")]
+        return []
+
+    def to_clear(self):
+        """Records whose fault the simulator should drop now: closed ones it still holds
+        (hide after a failure, armed faults that never took effect) and hidden bots whose
+        watch is over."""
+        return [r for r in self.records if r.result in ("no_action", "not_in_effect")
+                or (r.kind == "hide" and (r.revealed_at is not None or not r.open))]
 
     def state_forced(self, now, veh, fsm_state):
         """The script forced the FSM of a bot whose fault is in effect: the expected class follows."""
@@ -350,8 +390,8 @@ class Scoreboard:
             return []
         took = "after %.1f s (%d commands so far)" % (record.rescue_ended_at - record._latest_start,
                                                       record.commands)
-        if truth.fsm_state == "LANE_FOLLOWING":
-            record._end_told = True
+        if truth.fsm_state == "LANE_FOLLOWING" or truth.fsm_state in INTERSECTION_FSM_STATES:
+            record._end_told = True     # handed back (and maybe at a stop line already)
             return [self._event(now, record.veh, "rescue_finished", "rescue finished %s" % took)]
         if now - record.rescue_ended_at >= END_GRACE_S:
             # The centre gave up and holds the bot (rescueStopped): that rescue is over.
@@ -363,8 +403,6 @@ class Scoreboard:
 
     def _check_outcome(self, now, record, truth):
         if record.expected is None:
-            if record.rescue_started_at is not None:
-                return [self._close(now, record, "rescued_hidden", "a rescue started on a hidden bot")]
             return []
         if record.rescue_ended_at is None or record._in_rescue:
             return []
@@ -393,10 +431,15 @@ class Scoreboard:
             if now - record.injected_at > p.effect_timeout_s:
                 return [self._close(now, record, "not_in_effect", "the fault never took effect")]
             return []
-        if record.expected is None:
-            if now - record.effective_at >= p.hide_watch_s:
-                return [self._close(now, record, "no_action", "no rescue while hidden")]
-            return []
+        if record.kind == "hide" and record.revealed_at is None:
+            if now - record.effective_at < p.hide_watch_s:
+                return []
+            if record.detected_at is None:
+                return [self._close(now, record, "not_detected",
+                                    "not reported OUT_OF_SIGHT within %.0f s" % p.hide_watch_s)]
+            record.revealed_at = now
+            return [self._event(now, record.veh, "effect", "no rescue while hidden for %.0f s: shown "
+                                "to the towers again" % p.hide_watch_s)]
         if record.detected_at is None and now - record.effective_at > p.detect_timeout_s:
             return [self._close(now, record, "not_detected",
                                 "not detected within %.0f s" % p.detect_timeout_s)]

@@ -1,38 +1,154 @@
-"""bench_center_load: CPU load of rescue_center_node with many bots at the localization rate.
+"""bench_center_load: CPU and memory of the rescue server with many bots at the localization rate.
 
 Starts a private roscore (free port) and rescue_center_node (all bots monitored), publishes
 synthetic /simple_loc_bots for --bots bots at --rate Hz each (bots driving along the lab map's
-lanes, every tenth one parked so it gets classified STUCK_GENERAL and rescued), and samples the
-centre's CPU time from /proc/<pid>/stat. Rescue agents are stood in for by one
-/<veh>/autobot_info subscriber per bot in this process (the centre's publishing load is the
-same; real agents, --agents, add 50 processes competing for the 2 cores). The subscribers'
-message counts show that the centre kept up. Prints the figures and writes
-reports/rescue_center_cpu.md.
+lanes, every tenth one parked so it gets classified STUCK_GENERAL and rescued: 10 rescues at
+once for 100 bots), and samples CPU time (utime + stime) and memory (RSS and PSS) of the
+centre and every process it started (its agents) from /proc over the measured window.
+--agents none: agents stood in for by one /<veh>/autobot_info subscriber per bot in this
+process (their counts show that the centre kept up); processes: one real rescue_agent_node per
+bot (2019); in_process: all real agents inside the centre. The window starts once every agent
+is up and the parked bots are in rescue. Prints the figures with the load average and writes
+reports/rescue_center_cpu.md (or --report).
 """
 import argparse
 import math
 import os
-import sys
-import time
-from city_rescue.common.paths import PACKAGE_ROOT
-from city_rescue.ros.master import PrivateMaster
-from city_rescue.ros.processes import cpu_seconds, start as start_process, stop_group
-from city_rescue.ros.waiting import WaitTimeout, wait_for_subscribers
-from city_rescue.common import topics
-from city_rescue.common.naming import veh_name
-from city_rescue.tools.bench_report import write_report
+CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 
-REPO = PACKAGE_ROOT
+
+def free_port():
+    with socket.socket() as sock:
+        sock.bind(("localhost", 0))
+        return sock.getsockname()[1]
+
+
+def cpu_seconds(pid):
+    """utime + stime of a process, in seconds (0 once it is gone)."""
+    try:
+        with open("/proc/%d/stat" % pid) as stream:
+            fields = stream.read().rsplit(")", 1)[1].split()
+    except OSError:
+        return 0.0
+    return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
+
+
+def process_tree(root):
+    """root and all its descendants (pids), from /proc/<pid>/stat parent links."""
+    children = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open("/proc/%s/stat" % entry) as stream:
+                parent = int(stream.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+        children.setdefault(parent, []).append(int(entry))
+    tree, todo = [], [root]
+    while todo:
+        pid = todo.pop()
+        tree.append(pid)
+        todo.extend(children.get(pid, []))
+    return tree
+
+
+def _cmdline(pid):
+    try:
+        with open("/proc/%d/cmdline" % pid, "rb") as stream:
+            return stream.read().decode(errors="replace")
+    except OSError:
+        return ""
+
+
+def memory_mb(pids):
+    """(RSS, PSS) summed over pids, MB; PSS shares libraries fairly between processes."""
+    rss = pss = 0
+    for pid in pids:
+        try:
+            with open("/proc/%d/smaps_rollup" % pid) as stream:
+                for line in stream:
+                    if line.startswith("Rss:"):
+                        rss += int(line.split()[1])
+                    elif line.startswith("Pss:"):
+                        pss += int(line.split()[1])
+        except OSError:
+            continue
+    return rss / 1024.0, pss / 1024.0
+
+
+def wait_for_master(env, timeout=120.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if subprocess.run(["rostopic", "list"], env=env, stdout=subprocess.DEVNULL,
+                          stderr=subprocess.DEVNULL).returncode == 0:
+            return True
+        time.sleep(0.3)
+    return False
+
+
+TILE = 0.585
+ROW_TILES = 20          # a synthetic city of east-west streets, ten bots per street
+BOTS_PER_ROW = 10
+SPEED = 0.2             # m/s
+
+
+def city_map_file(bots, directory):
+    """A gd1 map with one horizontal street (two lanes) per ten bots: the lab map holds 49 bots
+    at most, and synthetic bots must not drive through each other (that is a crash)."""
+    rows = max(1, math.ceil(bots / BOTS_PER_ROW))
+    path = os.path.join(directory, "bench_city_%d_streets.yaml" % rows)
+    with open(path, "w") as stream:
+        stream.write("tile_size: %g\ntiles:\n" % TILE)
+        for _ in range(rows):
+            stream.write("- [%s]\n" % ", ".join(["straight/E"] * ROW_TILES))
+    return path
 
 
 def lane_pose(index, t):
-    """A bot driving on the lab map's column-0 / row-5 lanes, parked ones for index % 10 == 0."""
-    speed = 0.0 if index % 10 == 0 else 0.2
-    lap = 2.9
-    s = (index * 0.37 + speed * t) % lap
-    if s < 1.45:
-        return 0.4387, 1.8 + s * 0.7, 90.0
-    return 0.1462, 2.8 - (s - 1.45) * 0.7, -90.0
+    """Bot index's pose at t: nine of ten drive east in their street's south lane, 1.3 m apart;
+    the tenth is parked in the north lane (STUCK_GENERAL after 10 s, then rescued)."""
+    row, slot = divmod(index, BOTS_PER_ROW)
+    length = ROW_TILES * TILE
+    if slot == 0:
+        return 0.5 * length, (row + 0.75) * TILE, 180.0
+    x = (slot * length / (BOTS_PER_ROW - 1) + SPEED * t) % length
+    return x, (row + 0.25) * TILE, 0.0
+
+
+def core_cost(bots, rate, duration, directory):
+    """CPU s per sim s of the ROS-free core (classification, crash and sight checks, every
+    in-process agent's logic at 20 Hz) for the same traffic, without ROS transport: the part
+    of the centre's load that does not depend on how busy the machine is."""
+    from city_rescue.common.city_map import CityMap
+    from city_rescue.rescue.distress import DistressParams
+    from city_rescue.rescue.rescue_agent_logic import BotView, RescueAgentLogic, RescueAgentParams
+    from city_rescue.rescue.rescue_monitor import MonitoredSet, RescueMonitor
+    from city_rescue.rescue.stuck_controller import StuckController, StuckControllerParams
+    city_map = CityMap.load(city_map_file(bots, directory))
+    monitor = RescueMonitor(city_map, DistressParams(), MonitoredSet.parse("all"))
+    agents = {bot: RescueAgentLogic(city_map, RescueAgentParams(), StuckController(StuckControllerParams()))
+              for bot in range(1, bots + 1)}
+    started = time.process_time()
+    steps = int(duration * rate)
+    tick_every = max(1, int(round(rate / 20.0)))
+    for step in range(steps):
+        t = 100.0 + step / rate
+        for index in range(bots):
+            x, y, heading = lane_pose(index, t - 100.0)
+            monitor.on_pose(index + 1, x, y, heading, t, t)
+        if step % tick_every == 0:
+            monitor.tick(t)
+            for bot, logic in agents.items():
+                record = monitor.record(bot)
+                if record.in_rescue or logic.active:
+                    logic.update(BotView(monitored=True, in_rescue=record.in_rescue,
+                                         distress_class=record.distress_class,
+                                         rescue_since=record.rescue_since,
+                                         pose=record.pose[:3], pose_stamp=record.pose[3]))
+                    logic.step(t)
+    used = time.process_time() - started
+    return used / duration, sum(r.in_rescue for r in monitor.bots.values())
 
 
 def main():
@@ -40,32 +156,37 @@ def main():
     parser.add_argument("--bots", type=int, default=50)
     parser.add_argument("--rate", type=float, default=20.0, help="poses per second per bot")
     parser.add_argument("--duration", type=float, default=20.0, help="measured seconds")
-    parser.add_argument("--warmup", type=float, default=5.0)
-    parser.add_argument("--agents", action="store_true",
-                        help="let the centre spawn one rescue agent per bot (heavy)")
+    parser.add_argument("--warmup", type=float, default=12.0,
+                        help="s of poses before measuring (parked bots are rescued after 10 s)")
+    parser.add_argument("--agents", choices=("none", "processes", "in_process"), default="none",
+                        help="rescue agents: stand-in subscribers, one process each, or in the centre")
+    parser.add_argument("--agent-timeout", type=float, default=900.0,
+                        help="wall s for every agent to come up")
     parser.add_argument("--report", default=os.path.join(REPO, "reports", "rescue_center_cpu.md"))
+    parser.add_argument("--core", action="store_true",
+                        help="only the ROS-free core for the same traffic (no master, no nodes)")
     args = parser.parse_args()
+    if args.core:
+        with tempfile.TemporaryDirectory(prefix="bench_center_load_") as work:
+            cpu, rescues = core_cost(args.bots, args.rate, args.duration, work)
+        print("core of the centre and its agents, %d bots at %g Hz, %g sim s: %.1f %% of one core "
+              "(%.0f us per pose), %d in rescue at the end; load average %.1f"
+              % (args.bots, args.rate, args.duration, 100.0 * cpu, 1e6 * cpu / (args.bots * args.rate),
+                 rescues, os.getloadavg()[0]))
+        return
 
+    import rosgraph
     import rospy
     from std_msgs.msg import Float64MultiArray
 
-    from city_rescue.msg import BotStatus
+    from city_rescue.msg import BotStatus, BotStatusArray
 
-    try:
-        master = PrivateMaster()
-    except WaitTimeout as error:
-        sys.exit("bench_center_load: %s" % error)
-    env = master.env
-    os.environ["ROS_MASTER_URI"] = master.uri
-    centre = None
-    try:
-        centre_cmd = [
-            sys.executable, os.path.join(REPO, "nodes", "rescue_center_node"),
-            "__name:=rescue_center", "__ns:=/rescue",
-            "_map_file:=%s" % os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml"),
-            "_monitored:=all", "_spawn_agents:=%s" % ("true" if args.agents else "false"),
-        ]
-        centre = start_process(centre_cmd, env=env)
+        agent_file = os.path.join(REPO, "config", "rescue_agent.yaml")
+        subprocess.run(["rosparam", "load", agent_file, "/rescue/rescue_center/agent"], env=env,
+                       check=True)
+        centre = subprocess.Popen(centre_cmd, env=env, stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL, start_new_session=True)
+        processes.append(centre)
 
         rospy.init_node("bench_center_load", disable_signals=True)
         received = [0] * args.bots
@@ -76,28 +197,65 @@ def main():
                 if measuring[0]:
                     received[index] += 1
             return on_info
-        if not args.agents:
-            for index in range(args.bots):
-                rospy.Subscriber(topics.autobot_info(veh_name(index + 1)), BotStatus,
-                                 count(index), queue_size=100)
-        pub = rospy.Publisher(topics.SIMPLE_LOC_BOTS, Float64MultiArray, queue_size=1000)
-        if not wait_for_subscribers(pub, timeout=20.0):
+        in_rescue = []          # bots in rescue, one sample per /rescue/status in the window
+        lag = [0.0]             # s: oldest pose in the centre's view (poses are stamped now)
+
+        def on_status(msg):
+            if measuring[0] and msg.bots:
+                in_rescue.append(sum(b.in_rescue for b in msg.bots))
+                lag[0] = max(lag[0], time.time() - min(b.header.stamp.to_sec() for b in msg.bots))
+        rospy.Subscriber("/rescue/status", BotStatusArray, on_status, queue_size=5)
+        # Every bot's autobot_info stands in for its agent; with real agents a sample of ten
+        # bots tells how many poses the centre processed (one autobot_info per pose).
+        listened = range(args.bots) if args.agents == "none" else \
+            range(0, args.bots, max(1, args.bots // 10))
+        for index in listened:
+            rospy.Subscriber("/autobot%02d/autobot_info" % (index + 1), BotStatus,
+                             count(index), queue_size=100)
+        pub = rospy.Publisher("/simple_loc_bots", Float64MultiArray, queue_size=1000)
+        deadline = time.monotonic() + 120.0      # a loaded machine starts nodes slowly
+        while pub.get_num_connections() == 0 and time.monotonic() < deadline:
+            time.sleep(0.1)
+        if pub.get_num_connections() == 0:
             sys.exit("bench_center_load: rescue_center_node never subscribed")
+
+        master = rosgraph.Master("/bench_center_load")
+        agents_up = [args.agents == "none"]
+
+        def all_agents_up():
+            """Every bot's rescueDone has a publisher (its agent, either mode)."""
+            if not agents_up[0]:
+                publishers = master.getSystemState()[0]
+                done = [t for t, nodes in publishers if t.endswith("/rescueDone") and nodes]
+                agents_up[0] = len(done) >= args.bots
+            return agents_up[0]
 
         period = 1.0 / args.rate
         start = time.monotonic()
         next_tick = start
         sent = 0
         sample_start = None
-        measured_from = start + args.warmup
-        end = measured_from + args.duration
+        measured_from = end = None
+        agents_ready_s = None
         cpu_start = wall_start = None
+        next_check = start
         while True:
             now = time.monotonic()
-            if now >= end:
+            if measured_from is None and now >= next_check:
+                next_check = now + 2.0
+                if all_agents_up():
+                    agents_ready_s = now - start
+                    measured_from = now + args.warmup
+                    end = measured_from + args.duration
+                elif now - start > args.agent_timeout:
+                    sys.exit("bench_center_load: agents not up after %.0f s" % args.agent_timeout)
+            if end is not None and now >= end:
                 break
-            if sample_start is None and now >= measured_from:
-                cpu_start, wall_start, sample_start = cpu_seconds(centre.pid), now, sent
+            if sample_start is None and measured_from is not None and now >= measured_from:
+                tree = process_tree(centre.pid)
+                cpu_start = sum(cpu_seconds(pid) for pid in tree)
+                wall_start, sample_start = now, sent
+                load_start = os.getloadavg()
                 measuring[0] = True
             stamp = time.time()
             secs = math.floor(stamp)
@@ -110,34 +268,61 @@ def main():
             delay = next_tick - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
-        cpu_used = cpu_seconds(centre.pid) - cpu_start
+        tree_end = process_tree(centre.pid)
+        cpu_used = sum(cpu_seconds(pid) for pid in tree_end) - cpu_start
         wall = time.monotonic() - wall_start
         measuring[0] = False
+        rss, pss = memory_mb(tree_end)
+        load_end = os.getloadavg()
         achieved = (sent - sample_start) / wall
+        processed = sum(received) / wall * args.bots / len(listened)
         cpu_percent = 100.0 * cpu_used / wall
+        # CPU per pose does not depend on how much CPU the loaded machine granted:
+        projected = cpu_percent * args.bots * args.rate / processed if processed > 0 else float("nan")
     finally:
-        if centre is not None:
-            stop_group(centre)
-        master.stop()
+        agents = [pid for pid in process_tree(centre.pid) if pid != centre.pid] if centre else []
+        for process in reversed(processes):
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGINT)
+        for process in reversed(processes):
+            try:
+                process.wait(timeout=60)      # 100 agent processes take a while to stop
+            except subprocess.TimeoutExpired:
+                os.killpg(process.pid, signal.SIGKILL)
+        for pid in agents:                    # agents in their own process groups
+            if "rescue_agent" in _cmdline(pid):
+                os.kill(pid, signal.SIGKILL)
+        shutil.rmtree(work, ignore_errors=True)
 
+    rescues = "%d-%d" % (min(in_rescue), max(in_rescue)) if in_rescue else "-"
     lines = [
-        "# rescue_center CPU load",
+        "# rescue server CPU and memory",
         "",
-        "Command: `./scripts/ros scripts/bench_center_load --bots %d --rate %g --duration %g%s`"
-        % (args.bots, args.rate, args.duration, " --agents" if args.agents else ""),
+        "Command: `nice -n 10 ./scripts/ros scripts/bench_center_load --bots %d --rate %g --duration %g "
+        "--agents %s`" % (args.bots, args.rate, args.duration, args.agents),
         "",
-        "| bots | rate per bot (Hz) | poses/s sent | autobot_info/s received | measured (s) "
-        "| centre CPU (% of one core) |",
-        "|---|---|---|---|---|---|",
-        "| %d | %g | %.0f | %s | %.1f | %.1f |" % (
-            args.bots, args.rate, achieved,
-            "%.0f" % (sum(received) / wall) if not args.agents else "(agents)", wall, cpu_percent),
+        "| bots | agents | processes | rate per bot (Hz) | poses/s sent | poses/s processed "
+        "| in rescue | oldest pose seen (s) | measured (s) | CPU (% of one core) | CPU at full rate "
+        "(% of one core) | RSS (MB) | PSS (MB) | load average (start, end) | agents up after (s) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| %d | %s | %d | %g | %.0f | %.0f | %s | %.2f | %.1f | %.1f | %.1f | %.0f | %.0f | %.1f, %.1f "
+        "| %.0f |" % (
+            args.bots, args.agents, len(tree_end), args.rate, achieved, processed, rescues, lag[0],
+            wall, cpu_percent, projected, rss, pss, load_start[0], load_end[0], agents_ready_s),
         "",
-        "All bots monitored, every tenth parked (rescued as STUCK_GENERAL after 10 s); %s. "
-        "CPU = (utime + stime) of the rescue_center_node process from /proc/<pid>/stat over the "
-        "measured window, after %.0f s warm-up; %d CPUs on this machine."
-        % ("one real rescue agent per bot" if args.agents
-           else "agents stood in for by one autobot_info subscriber per bot", args.warmup,
+        "A synthetic city of one street per ten bots (the lab map holds 49); all bots monitored, "
+        "every tenth parked (rescued as STUCK_GENERAL after 10 s; the synthetic "
+        "bots do not move, so those rescues last for the whole window); %s. CPU = (utime + stime) "
+        "of rescue_center_node and every process it started, from /proc over the measured window; "
+        "memory at its end (PSS counts shared libraries once). 'Oldest pose seen': the largest age "
+        "of a bot's pose in /rescue/status over the window (the centre keeping up: about the "
+        "status period 0.5 s). 'CPU at full rate' = CPU / poses processed * poses sent per "
+        "second of the target (bots x rate): what the centre needs when it gets the CPU it asks "
+        "for (autobot_info of every tenth bot counts the poses processed). %d CPUs on this machine, shared with "
+        "other work: the load average says how much."
+        % ({"none": "agents stood in for by one autobot_info subscriber per bot",
+            "processes": "one real rescue_agent_node process per bot",
+            "in_process": "every real rescue agent inside the centre's process"}[args.agents],
            os.cpu_count()),
     ]
     write_report(args.report, lines)

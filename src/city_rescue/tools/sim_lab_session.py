@@ -276,8 +276,8 @@ class Referee:
         """Faults the simulator still holds although their record is closed are cleared: a
         hidden bot is shown again after its watch period, an armed fault that never took
         effect is disarmed."""
-        for record in self.board.records:
-            if record.result in ("no_action", "not_in_effect") and record.index not in self.cleared:
+        for record in self.board.to_clear():
+            if record.index not in self.cleared:
                 self.cleared.add(record.index)
                 try:
                     self.inject(bot=record.veh, kind="clear", other_bot="",

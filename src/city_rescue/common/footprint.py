@@ -1,0 +1,40 @@
+"""The Duckiebot footprint (common.duckiebot_body) as a box posed at the wheel axis, and the
+overlap test of two footprints: one definition for the simulator's collisions and the rescue
+centre's crash detection."""
+import math
+
+from city_rescue.common.duckiebot_body import BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
+
+# Farthest footprint point from the wheel axis, for cheap distance pre-checks.
+REACH = BOX_CENTRE_BEHIND_AXIS + math.hypot(BOT_LENGTH / 2.0, BOT_WIDTH / 2.0)
+
+
+def footprint_corners(x, y, theta, margin=0.0):
+    """The four corners of the footprint box (grown by margin) of a bot whose wheel axis is at (x, y)."""
+    c, s = math.cos(theta), math.sin(theta)
+    cx, cy = x - BOX_CENTRE_BEHIND_AXIS * c, y - BOX_CENTRE_BEHIND_AXIS * s
+    hl, hw = BOT_LENGTH / 2.0 + margin, BOT_WIDTH / 2.0 + margin
+    return [(cx + a * hl * c - b * hw * s, cy + a * hl * s + b * hw * c)
+            for a, b in ((1, 1), (1, -1), (-1, -1), (-1, 1))]
+
+
+def boxes_overlap(corners_a, corners_b):
+    """Separating-axis test of two convex quadrilaterals."""
+    for poly in (corners_a, corners_b):
+        for k in range(4):
+            x1, y1 = poly[k]
+            x2, y2 = poly[(k + 1) % 4]
+            nx, ny = y2 - y1, x1 - x2
+            proj_a = [nx * px + ny * py for px, py in corners_a]
+            proj_b = [nx * px + ny * py for px, py in corners_b]
+            if max(proj_a) < min(proj_b) or max(proj_b) < min(proj_a):
+                return False
+    return True
+
+
+def footprints_touch(pose_a, pose_b, margin):
+    """Whether two bots at (x, y, heading_deg) are closer than `margin` (each box grown by half)."""
+    if math.hypot(pose_a[0] - pose_b[0], pose_a[1] - pose_b[1]) > 2.0 * REACH + margin:
+        return False
+    return boxes_overlap(footprint_corners(pose_a[0], pose_a[1], math.radians(pose_a[2]), margin / 2.0),
+                         footprint_corners(pose_b[0], pose_b[1], math.radians(pose_b[2]), margin / 2.0))
