@@ -159,10 +159,10 @@ def centre_saw(uri, bots):
 
 
 def agents_ready(uri, bots):
-    """Every bot's lane_recovery_node/car_cmd has a rescue agent among its publishers."""
+    """Every bot's rescue agent publishes its rescueDone: an agent node of its own, or the
+    centre that hosts the agents (agent_mode in_process)."""
     publishers = master_state(uri)[0]
-    return all(any(node.startswith(RESCUE_AGENTS_NS + "/") for node in
-                   publishers.get(recovery_car_cmd(veh_name(bot)), []))
+    return all(publishers.get("%s/%s/rescueDone" % (RESCUE_AGENTS_NS, veh_name(bot)))
                for bot in bots)
 
 
