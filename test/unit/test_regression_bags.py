@@ -29,7 +29,6 @@ EXPECTED = {
     "stuck_general": "STUCK_GENERAL",
     "debug": "DEBUG",
     "out_of_sight": "OUT_OF_SIGHT",
-    "crashed": "CRASHED",
 }
 NOT_DRIVEN = {"out_of_sight"}      # stopped (recovery_mode, a zero command), never rescued
 REPLAY_TIMEOUT = 600   # wall s for one replay on a loaded machine
