@@ -14,6 +14,16 @@ reports/rescue_center_cpu.md (or --report).
 import argparse
 import math
 import os
+import signal
+import socket
+import subprocess
+import shutil
+import sys
+import tempfile
+import time
+from city_rescue.common.paths import PACKAGE_ROOT
+
+REPO = PACKAGE_ROOT
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 
 
@@ -127,7 +137,9 @@ def core_cost(bots, rate, duration, directory):
     from city_rescue.rescue.stuck_controller import StuckController, StuckControllerParams
     city_map = CityMap.load(city_map_file(bots, directory))
     monitor = RescueMonitor(city_map, DistressParams(), MonitoredSet.parse("all"))
-    agents = {bot: RescueAgentLogic(city_map, RescueAgentParams(), StuckController(StuckControllerParams()))
+    from city_rescue.rescue.closed_loop import ClosedLoopController, ClosedLoopParams
+    agents = {bot: RescueAgentLogic(city_map, RescueAgentParams(), StuckController(StuckControllerParams()),
+                                    ClosedLoopController(city_map, ClosedLoopParams()))
               for bot in range(1, bots + 1)}
     started = time.process_time()
     steps = int(duration * rate)
@@ -181,6 +193,25 @@ def main():
 
     from city_rescue.msg import BotStatus, BotStatusArray
 
+    work = tempfile.mkdtemp(prefix="bench_center_load_")
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port)
+    os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
+    processes = []
+    centre = None
+    try:
+        processes.append(subprocess.Popen(["roscore", "-p", str(port)], env=env,
+                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                          start_new_session=True))
+        if not wait_for_master(env):
+            sys.exit("bench_center_load: roscore did not start")
+        centre_cmd = [
+            sys.executable, os.path.join(REPO, "nodes", "rescue_center_node"),
+            "__name:=rescue_center", "__ns:=/rescue",
+            "_map_file:=%s" % city_map_file(args.bots, work),
+            "_monitored:=all", "_spawn_agents:=%s" % ("false" if args.agents == "none" else "true"),
+            "_agent_mode:=%s" % ("processes" if args.agents == "none" else args.agents),
+        ]
         agent_file = os.path.join(REPO, "config", "rescue_agent.yaml")
         subprocess.run(["rosparam", "load", agent_file, "/rescue/rescue_center/agent"], env=env,
                        check=True)
@@ -325,4 +356,9 @@ def main():
             "in_process": "every real rescue agent inside the centre's process"}[args.agents],
            os.cpu_count()),
     ]
-    write_report(args.report, lines)
+    text = "\n".join(lines) + "\n"
+    print(text)
+    os.makedirs(os.path.dirname(args.report), exist_ok=True)
+    with open(args.report, "w") as stream:
+        stream.write(text)
+    print("written to %s" % args.report)
