@@ -1,6 +1,6 @@
 """Profile the whole simulated lab: CPU seconds per process and the real-time factor.
 
-  bench_lab_profile [--bots 3 10 20] [--duration 60] [--map maps/ethz_amod_lab_k31.yaml] [--seed 1]
+  bench_lab_profile [--bots 3 10 20] [--duration 60] [--map maps/ethz_amod_lab_k31.yaml] [--seed 1] [--bot-nodes]
 
 Each count runs the demo's lab (launch/demo.launch through `sim_lab_session run`, rtf 0, no
 faults) and samples /proc every 0.5 s: CPU seconds of every process below it once the lab is
@@ -54,10 +54,10 @@ def group_of(command):
     return next((p for p in programs if not p.startswith("python")), "other")
 
 
-def profile_run(bots, duration, map_path, seed):
-    """(result dict of the run, {group: cpu s}, wall s, load average at the end)."""
+def profile_run(bots, duration, map_path, seed, bot_nodes=False):
+    """(result dict of the run, {group: cpu s}, start-up cpu s, wall s, load average at the end)."""
     spec = {"name": "profile", "map": map_path, "bots": bots, "duration": duration, "seed": seed,
-            "rtf": 0.0, "faults": []}
+            "rtf": 0.0, "faults": [], "bot_nodes": bot_nodes}
     with tempfile.TemporaryDirectory() as tmp:
         out, log = os.path.join(tmp, "result.json"), os.path.join(tmp, "lab.log")
         ready = os.path.join(tmp, "ready")
@@ -94,11 +94,14 @@ def main():
     parser.add_argument("--duration", type=float, default=60.0, help="sim s per run")
     parser.add_argument("--map", default=os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml"))
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--bot-nodes", action="store_true",
+                        help="every bot's real fsm / car_cmd_switch / kinematics nodes (default: in process)")
     args = parser.parse_args()
-    lines = ["# Whole simulated lab: CPU per process (%s, %.0f sim s per run, rtf 0, %d CPUs)\n"
-             % (os.path.basename(args.map), args.duration, os.cpu_count())]
+    lines = ["# Whole simulated lab: CPU per process (%s, %.0f sim s per run, rtf 0, bot side %s, %d CPUs)\n"
+             % (os.path.basename(args.map), args.duration, "nodes" if args.bot_nodes else "in process",
+                os.cpu_count())]
     for bots in args.bots:
-        result, groups, startup, wall, load = profile_run(bots, args.duration, args.map, args.seed)
+        result, groups, startup, wall, load = profile_run(bots, args.duration, args.map, args.seed, args.bot_nodes)
         total = sum(groups.values())
         sim_s = result["sim_time_s"]
         head = ("%d bots: real-time factor %.2f (%.0f sim s refereed), %.0f s wall with start-up; running lab "
