@@ -24,7 +24,7 @@ from city_rescue.tools.sim_lab_session import _descendants
 
 REPO = PACKAGE_ROOT
 TICKS = os.sysconf("SC_CLK_TCK")
-PER_BOT = ("fsm_node", "car_cmd_switch_node", "kinematics_node", "rescue_agent")
+PER_BOT = ("fsm_node", "car_cmd_switch_node", "kinematics_node", "fsm_mode_relay")
 
 
 def _cpu_and_cmdline(pid):
@@ -46,6 +46,8 @@ def group_of(command):
         for per_bot in PER_BOT:
             if node.startswith(per_bot):
                 return per_bot + " (all bots)"
+        if re.fullmatch(r"autobot\d+|rescue_agent_\d+", node):
+            return "rescue agents (all bots)"     # the centre names its agents after their bot
         return node
     if "sim_lab_session" in command:
         return "referee (sim_lab_session)"
