@@ -20,7 +20,7 @@ import tempfile
 import time
 
 from city_rescue.common.paths import PACKAGE_ROOT
-from city_rescue.tools.sim_lab_session import _descendants
+from city_rescue.ros.processes import descendants
 
 REPO = PACKAGE_ROOT
 TICKS = os.sysconf("SC_CLK_TCK")
@@ -69,7 +69,7 @@ def profile_run(bots, duration, map_path, seed, bot_nodes=False):
         child = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT)
         seen, at_ready = {}, None
         while child.poll() is None:
-            for pid in {child.pid} | _descendants({child.pid}):
+            for pid in {child.pid} | descendants({child.pid}):
                 sample = _cpu_and_cmdline(pid)
                 if sample is not None:      # a zombie's cmdline is empty: keep the first one
                     cpu, known = seen.get(pid, (0.0, ""))
