@@ -22,6 +22,7 @@
   <arg name="agent_config" default="$(find city_rescue)/config/rescue_agent.yaml"
        doc="parameters the centre gives every rescue agent it starts"/>
   <arg name="rescue_mode" default="" doc="faithful_2019 | closed_loop; empty: agent_config's rescue/mode"/>
+  <arg name="stuck_rule" default="" doc="motion | 2019; empty: center_config's distress/stuck_rule"/>
 
   <arg name="respawn" default="true"
        doc="true: a dead centre / localization is restarted after 1 s (the new centre stops the old agents and picks up bots left in recovery); false: it ends the launch"/>
@@ -41,6 +42,7 @@
       <param name="config_file" value="$(arg center_config)"/>
       <rosparam command="load" file="$(arg agent_config)" ns="agent"/>
       <param if="$(eval rescue_mode != '')" name="agent/rescue/mode" value="$(arg rescue_mode)"/>
+      <param if="$(eval stuck_rule != '')" name="distress/stuck_rule" type="str" value="$(arg stuck_rule)"/>
       <param name="agent/config_file" value="$(arg agent_config)"/>
       <param name="map_file" value="$(arg map_path)"/>
       <param name="tag_database" value="$(arg tag_database_path)"/>

@@ -33,6 +33,7 @@ EXPECTED = {
 NOT_DRIVEN = {"out_of_sight"}      # stopped (recovery_mode, a zero command), never rescued
 REPLAY_TIMEOUT = 600   # wall s for one replay on a loaded machine
 RECORDED_MODE = "faithful_2019"   # the agents' loop of test/bags/record_bags
+RECORDED_STUCK_RULE = "2019"      # the centre's stuck rule when the bags were recorded
 
 
 def recorded_decisions(path):
@@ -69,7 +70,8 @@ def replay(bag, stage):
     """(exit code, output) of `scripts/replay BAG --stage STAGE --rate 2` with the recorded loop."""
     try:
         result = subprocess.run([str(REPO / "scripts" / "replay"), str(bag), "--stage", stage,
-                                 "--rescue-mode", RECORDED_MODE, "--rate", "2"],
+                                 "--rescue-mode", RECORDED_MODE, "--stuck-rule", RECORDED_STUCK_RULE,
+                                 "--rate", "2"],
                                 capture_output=True, text=True, timeout=REPLAY_TIMEOUT)
     except subprocess.TimeoutExpired as timeout:
         return None, str(timeout.stdout)

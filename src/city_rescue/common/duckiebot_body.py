@@ -1,4 +1,4 @@
-"""The Duckiebot's body (interfaces.md section 7), defined once for the simulator, the camera
+"""The Duckiebot's body (docs/interfaces.md section 7), defined once for the simulator, the camera
 renderer, scoring and the rviz view."""
 BOT_LENGTH = 0.18               # m, footprint along the heading (roof plate)
 BOT_WIDTH = 0.15                # m, footprint across

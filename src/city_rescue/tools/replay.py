@@ -1,7 +1,7 @@
 """Replay a recorded lab into a fresh rescue server and compare its decisions.
 
     replay BAG [--stage full|center] [--map FILE] [--monitored all|"[1, 5]"]
-               [--rescue-mode faithful_2019|closed_loop] [--rate R] [--tolerances FILE] [--keep DIR]
+               [--rescue-mode faithful_2019|closed_loop] [--stuck-rule motion|2019] [--rate R] [--tolerances FILE] [--keep DIR]
 
 Starts its own roscore on a free port with /use_sim_time, launch/rescue_server.launch
 (with simple_localization for --stage full, without it for --stage center), records
@@ -211,7 +211,7 @@ def run_replay(args, recording, map_path, topics, work):
             "roslaunch", "--wait", "city_rescue", "rescue_server.launch", "map:=" + map_path,
             "monitored:=" + recording.monitored, "localization_mode:=" + args.localization_mode,
             "with_localization:=" + ("true" if args.stage == "full" else "false"),
-            "rescue_mode:=" + args.rescue_mode])
+            "rescue_mode:=" + args.rescue_mode, "stuck_rule:=" + args.stuck_rule])
         require(lambda: SIMPLE_LOC_BOTS in master_state(uri)[1], START_TIMEOUT,
                 "the rescue server", watch=[("server", server)])
         recorder = stack.start("recorder", [
@@ -275,6 +275,9 @@ def main():
     parser.add_argument("--rescue-mode", default="", choices=["", "faithful_2019", "closed_loop"],
                         help="the agents' loop the bag was recorded with (default: "
                              "config/rescue_agent.yaml rescue/mode)")
+    parser.add_argument("--stuck-rule", default="", choices=["", "motion", "2019"],
+                        help="the centre's stuck rule the bag was recorded with (default: "
+                             "config/rescue_center.yaml distress/stuck_rule)")
     parser.add_argument("--rate", type=float, default=1.0, help="rosbag play rate")
     parser.add_argument("--topics", help="topic file (default: config/record_topics.yaml)")
     parser.add_argument("--tolerances", help="tolerance file (default: config/replay_tolerances.yaml)")
