@@ -396,17 +396,12 @@ def run_lab(spec, printer, log_path, on_master=None):
         raise RuntimeError("no map file %s" % map_path)
     check_bots(spec.get("bots", 3), bool(spec.get("bot_nodes")))
     map_name = os.path.splitext(os.path.basename(map_path))[0]
-    watchtowers = user_path(spec.get("watchtowers") or os.path.join(REPO, "config", "watchtowers",
-                                                                    map_name + ".yaml"))
-    if not os.path.exists(watchtowers):
-        if spec.get("watchtowers"):
-            raise RuntimeError("no watchtower file %s for map %s" % (watchtowers, map_path))
-        watchtowers = generated_watchtowers(map_path, os.path.dirname(os.path.abspath(log_path)), printer)
     duration = float(spec.get("duration", 300.0))
     seed = int(spec.get("seed", 0))
     faults = spec.get("faults")
     plan = demo_plan(duration) if faults is None else \
         [PlannedFault.from_dict(f, "fault %d" % k) for k, f in enumerate(faults)]
+    # The lanes first: a map without any (field1) has no road a tower layout could watch either.
     graph, bots = check_map_holds_bots(map_path, spec.get("bots", 3), fit=bool(spec.get("fit_bots")),
                                        shown=spec.get("map"))
     if not bots:
@@ -414,6 +409,12 @@ def run_lab(spec, printer, log_path, on_master=None):
     if len(bots) < len(parse_bots(str(spec.get("bots", 3)))):
         printer(0.0, "lab", "the map holds %d bots: running %d" % (len(bots), len(bots)))
         spec = dict(spec, bots=len(bots))
+    watchtowers = user_path(spec.get("watchtowers") or os.path.join(REPO, "config", "watchtowers",
+                                                                    map_name + ".yaml"))
+    if not os.path.exists(watchtowers):
+        if spec.get("watchtowers"):
+            raise RuntimeError("no watchtower file %s for map %s" % (watchtowers, map_path))
+        watchtowers = generated_watchtowers(map_path, os.path.dirname(os.path.abspath(log_path)), printer)
     localization_watchtowers = watchtowers if spec.get("exact_towers") else \
         calibrated_watchtowers(watchtowers, seed, os.path.dirname(os.path.abspath(log_path)))
     launch_args = {"map": map_path, "watchtowers": watchtowers, "localization_watchtowers": localization_watchtowers,
