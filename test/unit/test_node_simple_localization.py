@@ -1,5 +1,6 @@
 """simple_localization's callbacks, driven through city_rescue.nodes.simple_localization
 without a master: a tag detection in -> the bot pose on /simple_loc_bots (the 2019 format)."""
+import dataclasses
 import math
 import os
 
@@ -21,9 +22,10 @@ BOT_TAG = 425            # autobot26 (tag 399 + N)
 
 
 @pytest.fixture
-def node(monkeypatch, tmp_path):
+def node(monkeypatch, tmp_path, request):
     with open(os.path.join(PACKAGE_ROOT, "config", "simple_localization.yaml")) as stream:
         params = yaml.safe_load(stream)
+    params.update(getattr(request, "param", {}))
     params.update(watchtowers_file=TOWERS, offsets_file=str(tmp_path / "offsets.yaml"),
                   config_file="simple_localization.yaml")
     ros = FakeRos(params=params, now=1000.0).install(monkeypatch, "/simple_localization/loc_node")
@@ -69,3 +71,21 @@ def test_a_tower_without_a_pose_is_warned_about_once_per_period(node):
         ros.deliver(topics.TAG_DETECTIONS, msg)
     warnings = [w for w in ros.warnings() if "watchtower77" in w]
     assert len(warnings) == 1 and "dropped 1 detection" in warnings[0]
+
+
+@pytest.mark.parametrize("node", [{"estimator": "kalman"}, {"estimator": "fusion"}], indirect=True)
+def test_tf_gets_each_bot_frame_in_increasing_stamp_order_only(node):
+    """Two towers see the same frame and a detection arrives late: TF listeners (rviz,
+    tf_echo) must get no repeated or older stamp of the bot frame (TF_REPEATED_DATA)."""
+    ros, loc = node
+    sent = []
+    loc.tf_broadcaster.sendTransform = lambda transform: sent.append(transform.header.stamp.to_sec())
+    tower = load_watchtowers(TOWERS).get("watchtower05")
+    twin = dataclasses.replace(tower, name="watchtower06")   # a second tower, the same view
+    loc.localizer.set_tower_pose(twin.name, "config", twin.map_from_camera)
+    t0 = ros.now - 0.4
+    for source, stamp in ((tower, t0), (twin, t0), (tower, t0 + 0.2), (twin, t0 + 0.1),
+                          (twin, t0 + 0.2), (tower, t0 + 0.3)):
+        ros.deliver(topics.TAG_DETECTIONS, detection(source, 1.0, 0.75, 0.0, stamp))
+    assert len(ros.published(topics.SIMPLE_LOC_BOTS)) >= 3
+    assert sent == sorted(set(sent)) and sent[0] == pytest.approx(t0)

@@ -14,6 +14,7 @@ CSLAM_MARKERS = "/cslam_markers"              # MarkerArray of cslam's towers an
 RESCUE_CENTER_NS = "/rescue/rescue_center"
 RESCUE_AGENTS_NS = "/rescue/rescue_agents"
 CLOCK = "/clock"
+DIAGNOSTICS = "/diagnostics"                 # DiagnosticArray: per-input drop rates of each node
 LOCALIZATION_MARKERS = "/simple_loc"         # Marker: simple_localization's bots and towers
 
 # Simulator

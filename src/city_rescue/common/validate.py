@@ -170,6 +170,11 @@ class WarningLimiter:
                   % (count, topic, rejection.reason, rejection))
         return True
 
+    def snapshot(self):
+        """A copy of the counts: (topic, reason) -> rejected so far."""
+        with self._lock:
+            return dict(self.counts)
+
     def total(self, topic=None):
         with self._lock:
             return sum(n for (t, _), n in self.counts.items() if topic is None or t == topic)

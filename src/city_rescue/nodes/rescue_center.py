@@ -23,11 +23,14 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import rospy
+from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Bool, Float64MultiArray, Header, String
 from visualization_msgs.msg import MarkerArray
 
 from city_rescue.rescue import agent_supervisor
 from city_rescue.common import validate
+from city_rescue.monitoring.input_health import RejectionRates
+from city_rescue.ros.conversions import diagnostic_array
 from city_rescue.nodes import rescue_agent
 from city_rescue.rescue.agent_supervisor import AgentPool, AgentSupervisor
 from city_rescue.common.city_map import CityMap, MapError
@@ -43,6 +46,7 @@ from city_rescue.common import topics
 
 AGENTS_NS = topics.RESCUE_AGENTS_NS
 NO_BOT = -1
+DIAGNOSTICS_PERIOD_S = 1.0      # the usual rate of /diagnostics
 
 
 def trigger_param(veh):
@@ -230,6 +234,15 @@ class RescueCenter:
         self.status_dirty = True
         rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray, self.on_simple_loc, queue_size=200)
         rospy.Subscriber(topics.CSLAM_MARKERS, MarkerArray, self.on_cslam_markers, queue_size=2)
+        self.rejection_rates = RejectionRates(rospy.get_name(), [topics.SIMPLE_LOC_BOTS,
+                                                                 topics.CSLAM_MARKERS])
+        self.diagnostics_pub = rospy.Publisher(topics.DIAGNOSTICS, DiagnosticArray, queue_size=2)
+        rospy.Timer(rospy.Duration(DIAGNOSTICS_PERIOD_S), self.publish_diagnostics)
+
+    def publish_diagnostics(self, _event):
+        """Rejected inputs per topic and reason, with their rates, on /diagnostics."""
+        statuses = self.rejection_rates.statuses(self.rejections.snapshot(), rospy.get_time())
+        self.diagnostics_pub.publish(diagnostic_array(statuses, rospy.Time.now()))
 
     # ------------------------------------------------------------------ inputs
 

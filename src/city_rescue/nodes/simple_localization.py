@@ -20,6 +20,7 @@ import numpy as np
 import rospkg
 import rospy
 import tf2_ros
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseWithCovarianceStamped, TransformStamped, TwistStamped
 from std_msgs.msg import ColorRGBA, Float64MultiArray, Header, String
 from std_srvs.srv import Trigger, TriggerResponse
@@ -32,6 +33,8 @@ from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.localization.estimator import BotState, EstimatorParams
 from city_rescue.localization.fusion import FusionParams
 from city_rescue.localization.input_accounting import InputAccounting
+from city_rescue.monitoring.input_health import from_accounting
+from city_rescue.ros.conversions import diagnostic_array
 from city_rescue.localization.localizer import (
     MALFORMED, InputRejected, Localizer, LocalizerParams, heading_sigma)
 from city_rescue.msg import AprilTagDetectionArray, AprilTagExtended, Pose2DStamped
@@ -185,6 +188,7 @@ class SimpleLocalizationNode:
 
         self.inputs = InputAccounting()
         self.input_stats_pub = rospy.Publisher("~input_stats", String, queue_size=1, latch=True)
+        self.diagnostics_pub = rospy.Publisher(topics.DIAGNOSTICS, DiagnosticArray, queue_size=2)
         rospy.Timer(rospy.Duration(float(rospy.get_param("~input_stats_period", 1.0))),
                     self.publish_input_stats)
         queue = int(rospy.get_param("~queue_size", 200))
@@ -281,6 +285,8 @@ class SimpleLocalizationNode:
         as JSON on ~input_stats, and a warning while messages are being lost."""
         report = self.inputs.report(rospy.get_time())
         self.input_stats_pub.publish(String(data=json.dumps(report, sort_keys=True)))
+        self.diagnostics_pub.publish(diagnostic_array(
+            from_accounting(rospy.get_name(), report), rospy.Time.now()))
         lossy = {topic: entry for topic, entry in report.items() if entry.get("lost_per_s")}
         if lossy:
             rospy.logwarn_throttle(self.drops.period, "simple_localization: overloaded, dropping the "
@@ -339,7 +345,9 @@ class SimpleLocalizationNode:
             velocity.twist.linear.x, velocity.twist.linear.y = fused.vx, fused.vy
             velocity.twist.angular.z = fused.yaw_rate
             velocity_pub.publish(velocity)
-        if self.publish_tf and self.last_tf_stamp.get(fused.bot) != stamp:
+        # TF takes each frame's stamps in increasing order only: a second tower's detection of
+        # the same frame, or a late one, would be TF_REPEATED_DATA (or too old) in every listener.
+        if self.publish_tf and stamp > self.last_tf_stamp.get(fused.bot, rospy.Time(0)):
             self.last_tf_stamp[fused.bot] = stamp
             transform = TransformStamped(header=header)
             transform.child_frame_id = "%s/%s" % (veh, self.tf_suffix)

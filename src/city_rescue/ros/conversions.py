@@ -1,4 +1,5 @@
 """Between ROS messages and the core's numbers: one place for each conversion."""
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Quaternion, Vector3
 
 from city_rescue.common.pose_math import matrix_to_quaternion, quaternion_to_matrix, yaw_of, yaw_quaternion
@@ -36,3 +37,14 @@ def yaw_of_orientation(q):
 def yaw_orientation(yaw):
     """geometry_msgs Quaternion of a pure rotation about z by `yaw` radians."""
     return Quaternion(*(float(v) for v in yaw_quaternion(yaw)))
+
+
+def diagnostic_array(statuses, stamp):
+    """monitoring.input_health statuses as the DiagnosticArray of /diagnostics."""
+    array = DiagnosticArray()
+    array.header.stamp = stamp
+    for status in statuses:
+        array.status.append(DiagnosticStatus(
+            level=status.level, name=status.name, message=status.message,
+            hardware_id="", values=[KeyValue(key=k, value=v) for k, v in status.values]))
+    return array

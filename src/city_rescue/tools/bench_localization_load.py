@@ -8,8 +8,11 @@ publish time. Measures, over --duration seconds after a warm-up:
 - per-detection callback time inside the node (thread CPU and wall, callback entry to
   the end of its publishing = receive to publish), median and p95 (~profile_stats);
 - image stamp to /simple_loc_bots received by this process (median, p95, max);
-- the node's process CPU (/proc/<pid>/stat), detections sent vs processed (queue drops),
-  outputs, and the position error against the truth at the image stamp.
+- the node's process CPU (/proc/<pid>/stat), detections sent vs processed, the drops the
+  node itself counted and reported (~input_stats: queue overflow, newest kept), outputs, and
+  the position error against the truth at the image stamp.
+--busy N runs N CPU-bound processes beside it (a busy machine: load shedding under test).
+Messages are built once per tower and bot phase, so the publisher reaches high rates.
 Prints the figures and writes reports/simple_localization.md.
 """
 import argparse
@@ -33,6 +36,9 @@ from city_rescue.tools.bench_report import write_report
 
 REPO = PACKAGE_ROOT
 NODE = "/simple_localization/loc_node"
+
+
+PHASES_PER_TURN = 400     # prebuilt bot positions per 2 pi s circle (1.6 mm apart)
 
 
 def bench_towers(count):
@@ -67,13 +73,15 @@ def main():
     parser.add_argument("--duration", type=float, default=20.0, help="measured seconds")
     parser.add_argument("--warmup", type=float, default=3.0)
     parser.add_argument("--mode", choices=("full_chain", "legacy"), default="full_chain")
+    parser.add_argument("--busy", type=int, default=0,
+                        help="CPU-bound processes started beside the node (a busy machine)")
     parser.add_argument("--report", default=os.path.join(REPO, "reports", "simple_localization.md"))
     args = parser.parse_args()
     if args.towers < 2 or args.towers % 2:
         sys.exit("bench_localization_load: --towers must be even (towers work in pairs)")
 
     import rospy
-    from std_msgs.msg import Float64MultiArray
+    from std_msgs.msg import Float64MultiArray, String
     from std_srvs.srv import Trigger
 
     from city_rescue.localization.bot_pose import camera_from_tag_for
@@ -104,6 +112,7 @@ def main():
         sys.exit("bench_localization_load: %s" % error)
     os.environ["ROS_MASTER_URI"] = master.uri
     node = None
+    burners = []
     try:
         rospy.init_node("bench_localization_load", disable_signals=True)
         rospy.set_param(NODE, node_params)
@@ -122,6 +131,9 @@ def main():
                     received.append((now, int(msg.data[0]), msg.data[1], msg.data[2],
                                      msg.data[4] + msg.data[5] * 1e-9))
         rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray, on_output, queue_size=10000)
+        input_stats = []
+        rospy.Subscriber(NODE + "/input_stats", String,
+                         lambda msg: input_stats.append(json.loads(msg.data)), queue_size=100)
         pub = rospy.Publisher(topics.TAG_DETECTIONS, AprilTagExtended, queue_size=10000)
         if not wait_for_subscribers(pub, timeout=30.0):
             sys.exit("bench_localization_load: the node never subscribed")
@@ -133,6 +145,8 @@ def main():
             a = towers[2 * index].position
             spots[index + 1] = (a[0], a[1] + 0.3)
         truth = {}        # (bot, stamp rounded to us) -> (x, y)
+        pool = {}         # (tower index, phase) -> (message, x, y): built once
+        phases = PHASES_PER_TURN
         frame_period = 1.0 / args.rate
         slot = frame_period / args.towers   # towers' frames interleave
         start = time.monotonic()
@@ -148,16 +162,24 @@ def main():
             if wall_start is None and now >= measured_from:
                 processed_start = json.loads(profile().message)["count"]
                 cpu_start, wall_start, sent_measured = cpu_seconds(node.pid), now, sent
+                stats_start = len(input_stats)
+                burners = [start_process([sys.executable, "-c", "while True: pass"])
+                           for _ in range(args.busy)]
                 measuring[0] = True
-            tower = towers[tick % args.towers]
-            bot = tick % args.towers // 2 + 1
+            tower_index = tick % args.towers
+            bot = tower_index // 2 + 1
+            phase = int((now - start) / (2.0 * math.pi) * phases) % phases
+            if (tower_index, phase) not in pool:
+                tower = towers[tower_index]
+                x, y, heading = bot_truth(bot, 2.0 * math.pi * phase / phases, spots[bot])
+                msg = AprilTagExtended()
+                msg.header.frame_id = tower.name
+                msg.tag_id, msg.tag_family, msg.pose_error = tag_for_bot(bot), "tag36h11", 1e-7
+                set_transform(msg.transform, camera_from_tag_for(tower.map_from_camera, x, y, heading))
+                pool[(tower_index, phase)] = (msg, x, y)
+            msg, x, y = pool[(tower_index, phase)]
             stamp = rospy.Time.from_sec(time.time())
-            x, y, heading = bot_truth(bot, now - start, spots[bot])
-            camera_from_tag = camera_from_tag_for(tower.map_from_camera, x, y, heading)
-            msg = AprilTagExtended()
-            msg.header.stamp, msg.header.frame_id = stamp, tower.name
-            msg.tag_id, msg.tag_family, msg.pose_error = tag_for_bot(bot), "tag36h11", 1e-7
-            set_transform(msg.transform, camera_from_tag)
+            msg.header.stamp = stamp      # publish() serialises at once: the pool can be reused
             truth[(bot, round(stamp.to_sec(), 6))] = (x, y)
             pub.publish(msg)
             sent += 1
@@ -167,11 +189,20 @@ def main():
                 time.sleep(delay)
         wall = time.monotonic() - wall_start
         cpu_used = cpu_seconds(node.pid) - cpu_start
+        for burner in burners:
+            stop_group(burner)
+        burners = []
         sent_measured = sent - sent_measured
         time.sleep(1.0)   # let the last outputs arrive
         measuring[0] = False
         stats = json.loads(profile().message)
+        time.sleep(1.5)   # one more ~input_stats period: the counts of the whole window
+        node_counts = input_stats[-1].get(topics.TAG_DETECTIONS, {}) if input_stats else {}
+        counted_before = (input_stats[stats_start - 1].get(topics.TAG_DETECTIONS, {})
+                          if stats_start else {})
     finally:
+        for burner in burners:
+            stop_group(burner)
         if node is not None:
             stop_group(node)
         master.stop()
@@ -184,11 +215,14 @@ def main():
                        for r in outputs for key in [(r[1], round(r[4], 6))] if key in truth])
     processed = stats["count"] - processed_start
     rate = sent_measured / wall
+    node_received = node_counts.get("received", 0) - counted_before.get("received", 0)
+    node_lost = node_counts.get("lost", 0) - counted_before.get("lost", 0)
     lines = [
         "# simple_localization: per-detection cost and latency",
         "",
         "Command: `./scripts/ros scripts/bench_localization_load --towers %d --rate %g "
-        "--duration %g --mode %s`" % (args.towers, args.rate, args.duration, args.mode),
+        "--duration %g --mode %s --busy %d`" % (args.towers, args.rate, args.duration, args.mode,
+                                                args.busy),
         "",
         "Load: %d towers x %g Hz = %.0f detections/s offered (%.0f achieved by the publisher), "
         "one bot tag per frame, %d bots each seen by 2 towers (fused), mode %s, "
@@ -214,6 +248,15 @@ def main():
         "| %d | %d | %d | %.1f | %.3f |" % (
             sent_measured, processed, len(outputs), 100.0 * cpu_used / wall,
             1e3 * cpu_used / max(processed, 1)),
+        "",
+        "| load shedding: sent in the window | received by the node | lost, counted and "
+        "reported by the node (~input_stats, /diagnostics) | received + lost - sent "
+        "(window edges) | busy processes beside it |",
+        "|---|---|---|---|---|",
+        "| %d | %d | %d (%.1f %%) | %+d | %d |" % (
+            sent_measured, node_received, node_lost,
+            100.0 * node_lost / max(node_received + node_lost, 1),
+            node_received + node_lost - sent_measured, args.busy),
         "",
         "Callback times come from the node's ~profile_stats (time.thread_time / perf_counter "
         "around each detection, over the whole run including warm-up); the node CPU is "
