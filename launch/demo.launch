@@ -51,6 +51,7 @@
   <node pkg="city_rescue" type="sim_watchtowers_node" name="sim_watchtowers" output="$(arg output)"
         required="true">
     <rosparam command="load" file="$(find city_rescue)/config/sim_watchtowers.yaml"/>
+    <param name="config_file" value="$(find city_rescue)/config/sim_watchtowers.yaml"/>
     <param name="watchtowers_file" value="$(arg watchtowers_path)"/>
     <param name="map_file" value="$(arg map_path)"/>
     <param name="seed" value="$(arg seed)"/>

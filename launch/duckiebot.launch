@@ -30,6 +30,7 @@
 
     <node pkg="city_rescue" type="kinematics_node" name="kinematics_node" required="true">
       <rosparam command="load" file="$(find city_rescue)/config/kinematics.yaml"/>
+      <param name="config_file" value="$(find city_rescue)/config/kinematics.yaml"/>
       <param name="calibration_file" value="$(arg calibration_file)"/>
     </node>
 

@@ -14,6 +14,7 @@
 
   <node pkg="city_rescue" type="rescue_viz_node" name="rescue_viz" ns="rescue" output="screen">
     <rosparam file="$(find city_rescue)/config/rescue_viz.yaml" command="load"/>
+    <param name="config_file" value="$(find city_rescue)/config/rescue_viz.yaml"/>
     <param name="map" value="$(arg map_path)"/>
     <param name="watchtowers" value="$(arg watchtowers_path)"/>
   </node>

@@ -22,6 +22,7 @@
 
   <node pkg="city_rescue" type="city_sim_node" name="city_sim" output="$(arg output)" required="true">
     <rosparam command="load" file="$(find city_rescue)/config/sim.yaml"/>
+    <param name="config_file" value="$(find city_rescue)/config/sim.yaml"/>
     <param name="map" value="$(arg map_path)"/>
     <param name="bots" value="$(arg bots)" type="str"/>
     <param name="seed" value="$(arg seed)"/>

@@ -23,6 +23,7 @@
   <node if="$(arg sim)" pkg="city_rescue" type="watchtower_sim_node" name="watchtower_sim"
         output="$(arg output)" required="true">
     <rosparam command="load" file="$(arg config)"/>
+    <param name="config_file" value="$(arg config)"/>
     <param name="sim/fps" value="$(arg fps)"/>
     <param name="map" value="$(arg map_path)"/>
     <param name="watchtowers_file" value="$(arg watchtowers_path)"/>
@@ -32,6 +33,7 @@
   <node pkg="city_rescue" type="apriltag_processor_node" name="apriltag_processor"
         output="$(arg output)" required="true">
     <rosparam command="load" file="$(arg config)"/>
+    <param name="config_file" value="$(arg config)"/>
     <param name="watchtowers_file" value="$(arg watchtowers_path)"/>
     <param name="towers" value="$(arg towers)" type="str"/>
   </node>
@@ -39,6 +41,7 @@
   <node if="$(arg calibrate)" pkg="city_rescue" type="calibrate_towers" name="calibrate_towers"
         output="screen">
     <rosparam command="load" file="$(arg config)"/>
+    <param name="config_file" value="$(arg config)"/>
     <param name="map" value="$(arg map_path)"/>
     <param name="watchtowers_file" value="$(arg watchtowers_path)"/>
     <param name="towers" value="$(arg towers)" type="str"/>

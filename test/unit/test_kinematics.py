@@ -2,7 +2,8 @@
 calibration merge, and forward kinematics undoing inverse kinematics."""
 import pytest
 
-from city_rescue.duckiebot.kinematics import KinematicsParams, forward, inverse
+from city_rescue.common.params import from_dict
+from city_rescue.duckiebot.kinematics import METADATA_KEYS, KinematicsParams, forward, inverse
 
 
 def test_straight_ahead_at_0_3_m_s():
@@ -40,8 +41,9 @@ def test_trim_speeds_up_the_right_wheel():
 
 
 def test_calibration_keeps_defaults_for_missing_keys_and_ignores_metadata():
-    base = KinematicsParams.from_dict({"baseline": 0.102})
-    params = KinematicsParams.from_dict({"gain": 0.9, "calibration_time": "2019-12-01"}, base=base)
+    base = from_dict(KinematicsParams, {"baseline": 0.102}, "kinematics.yaml")
+    params = from_dict(KinematicsParams, {"gain": 0.9, "calibration_time": "2019-12-01"},
+                       "autobot05.yaml", base=base, ignore=METADATA_KEYS)
     assert (params.gain, params.baseline, params.trim, params.k) == (0.9, 0.102, 0.0, 27.0)
 
 
@@ -52,5 +54,5 @@ def test_calibration_keeps_defaults_for_missing_keys_and_ignores_metadata():
     ({"gain": 0.5, "trim": 0.6}, "need gain > |trim|")])
 def test_bad_calibration_is_refused_naming_the_file(values, problem):
     with pytest.raises(ValueError, match=problem) as err:
-        KinematicsParams.from_dict(values, "autobot05.yaml")
+        from_dict(KinematicsParams, values, "autobot05.yaml", ignore=METADATA_KEYS)
     assert "autobot05.yaml" in str(err.value)

@@ -3,6 +3,7 @@ without a master: a tag detection in -> the bot pose on /simple_loc_bots (the 20
 import dataclasses
 import math
 import os
+import re
 
 import pytest
 import yaml
@@ -89,3 +90,26 @@ def test_tf_gets_each_bot_frame_in_increasing_stamp_order_only(node):
         ros.deliver(topics.TAG_DETECTIONS, detection(source, 1.0, 0.75, 0.0, stamp))
     assert len(ros.published(topics.SIMPLE_LOC_BOTS)) >= 3
     assert sent == sorted(set(sent)) and sent[0] == pytest.approx(t0)
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("tag_tll", 2.0, "unknown keys \\['tag_tll'\\]"),
+    ("queue_size", 0, "queue_size must be >= 1"),
+    ("kalman", {"gate_sigmaa": 1.0}, "kalman: unknown keys \\['gate_sigmaa'\\]"),
+])
+def test_a_typo_or_bad_value_stops_the_node_naming_the_file_and_key(monkeypatch, key, value, message):
+    ros = FakeRos(params={"config_file": "simple_localization.yaml", key: value}).install(
+        monkeypatch, "/simple_localization/loc_node")
+    with pytest.raises(SystemExit):
+        simple_localization.SimpleLocalizationNode()
+    [fatal] = [text for level, text in ros.logs if level == "logfatal"]
+    assert "simple_localization.yaml" in fatal
+    assert re.search(message, fatal)
+
+
+def test_a_bad_offset_request_while_running_is_ignored_with_a_warning(node):
+    ros, loc = node
+    ros.params["offset_tower_id"] = "five"
+    loc.poll_calibration_params()
+    assert loc.localizer.measurement is None
+    assert any("offset_tower_id must be a number" in text for text in ros.warnings())

@@ -10,7 +10,17 @@ from city_rescue.common.params import ParamError, from_dict, param, split_from_d
 from city_rescue.common.paths import PACKAGE_ROOT
 from city_rescue.rescue.rescue_agent_logic import AgentConfig
 from city_rescue.nodes.rescue_agent import AgentStart
+from city_rescue.cameras.cameras_config import CamerasSettings
+from city_rescue.duckiebot.bridge import BridgeSettings
+from city_rescue.duckiebot.car_cmd_switch import SwitchOptions, load_switch_file
+from city_rescue.duckiebot.kinematics import KinematicsParams
+from city_rescue.localization.localizer import LocalizerParams
+from city_rescue.nodes.city_sim import CitySimSettings
+from city_rescue.nodes.sim_watchtowers import SimWatchtowersSettings
+from city_rescue.sim.calibration_error import CalibrationError
+from city_rescue.sim.world import WorldParams, world_params_from_config
 from city_rescue.nodes.rescue_center import CenterSettings
+from city_rescue.nodes.simple_localization import NodeSettings, OffsetRequest
 
 
 @dataclass(frozen=True)
@@ -77,3 +87,23 @@ def test_the_shipped_configs_load_and_equal_the_dataclass_defaults():
     start, agent = split_from_dict(_config("rescue_agent.yaml"), "rescue_agent.yaml",
                                    AgentStart, AgentConfig)
     assert (start, agent) == (AgentStart(), AgentConfig())
+    assert split_from_dict(_config("simple_localization.yaml"), "simple_localization.yaml",
+                           NodeSettings, OffsetRequest, LocalizerParams) == (
+        NodeSettings(), OffsetRequest(), LocalizerParams())
+
+
+def test_the_simulator_configs_equal_the_dataclass_defaults():
+    sim = from_dict(CitySimSettings, _config("sim.yaml"), "sim.yaml")
+    assert sim == CitySimSettings(world=sim.world)
+    assert world_params_from_config(sim.world, "sim.yaml: world") == WorldParams()
+    towers = _config("sim_watchtowers.yaml")
+    assert from_dict(SimWatchtowersSettings, towers, "sim_watchtowers.yaml",
+                     ignore=("calibration_error",)) == SimWatchtowersSettings()
+    assert from_dict(CalibrationError, towers["calibration_error"], "x") == CalibrationError()
+    assert from_dict(KinematicsParams, _config("kinematics.yaml"), "kinematics.yaml") == KinematicsParams()
+    switch_config, options = load_switch_file(_config("car_cmd_switch.yaml"), "car_cmd_switch.yaml")
+    assert options == SwitchOptions()
+    assert from_dict(CamerasSettings, _config("watchtower_cameras.yaml"),
+                     "watchtower_cameras.yaml") == CamerasSettings()
+    bridge = from_dict(BridgeSettings, _config("bridge.yaml"), "bridge.yaml")
+    assert bridge == BridgeSettings(to_bot=bridge.to_bot, to_lab=bridge.to_lab)   # the allow-list is the file's

@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from city_rescue.common.params import from_dict
 from city_rescue.common.angles import wrap_angle
 from city_rescue.sim.cslam_emulator import CslamEmulator, CslamParams
 from city_rescue.sim.tower_observer import ObserverParams, TowerObserver, heading_from_tag_rotation
@@ -147,8 +148,10 @@ def test_rates_latency_and_out_of_order_delivery():
 
 def test_unknown_observer_keys_are_refused():
     with pytest.raises(ValueError, match="tag_sise"):
-        ObserverParams.from_dict({"tag_sise": 0.065})
-    assert ObserverParams.from_dict({"rate_hz": [10, 12]}).rate_hz == (10.0, 12.0)
+        from_dict(ObserverParams, {"tag_sise": 0.065}, "observer")
+    assert from_dict(ObserverParams, {"rate_hz": [10, 12]}, "observer").rate_hz == (10.0, 12.0)
+    with pytest.raises(ValueError, match="observer: rate_hz must be \\[low, high\\]"):
+        from_dict(ObserverParams, {"rate_hz": [20, 12]}, "observer")
 
 
 def test_cslam_towers_are_a_few_centimetres_and_degrees_off():

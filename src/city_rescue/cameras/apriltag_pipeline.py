@@ -26,6 +26,7 @@ import cv2
 import numpy as np
 
 from city_rescue.cameras.camera_render import TAG_BLACK_SIZE, tag_corners
+from city_rescue.common.params import param
 from city_rescue.common.pose_math import make_transform
 from city_rescue.cameras.tag_pnp import corner_homography, solve_tag_pose
 from city_rescue.common.watchtowers import CameraModel
@@ -55,11 +56,11 @@ class TagDetection:
 @dataclass(frozen=True)
 class DetectorOptions:
     family: str = "tag36h11"
-    threads: int = 1
-    decimate: float = 1.0
-    blur: float = 0.0
+    threads: int = param(1, low=1)
+    decimate: float = param(1.0, low=0.0, low_open=True)
+    blur: float = param(0.0, low=0.0)
     refine_edges: bool = True
-    max_hamming: int = 1
+    max_hamming: int = param(1, low=0)
 
     def make(self):
         return apriltag.apriltag(self.family, threads=int(self.threads),
@@ -67,20 +68,24 @@ class DetectorOptions:
                                  blur=float(self.blur), refine_edges=bool(self.refine_edges))
 
 
-def pipeline_settings(section):
-    """AprilTagPipeline keyword arguments from a config section (`processor:` of
-    config/watchtower_cameras.yaml); TypeError / ValueError on unknown or bad entries."""
-    section = dict(section or {})
-    unknown = sorted(set(section) - {"detector", "rectify", "tag_size", "tag_sizes"})
-    if unknown:
-        raise ValueError("unknown processor keys %s" % unknown)
-    tag_sizes = {int(k): float(v) for k, v in (section.get("tag_sizes") or {}).items()}
-    rectify = str(section.get("rectify", "corners"))
-    if rectify not in RECTIFY_MODES:
-        raise ValueError("rectify must be one of %s, got %r" % (RECTIFY_MODES, rectify))
-    return {"options": DetectorOptions(**dict(section.get("detector") or {})),
-            "rectify": rectify, "tag_size": float(section.get("tag_size", TAG_BLACK_SIZE)),
-            "tag_sizes": tag_sizes}
+@dataclass(frozen=True)
+class ProcessorParams:
+    """The `processor:` section of config/watchtower_cameras.yaml (common/params.from_dict)."""
+    rectify: str = param("corners", choices=RECTIFY_MODES)   # undistort the corners or the image
+    tag_size: float = param(TAG_BLACK_SIZE, low=0.0, low_open=True)   # m, black-square edge
+    tag_sizes: dict = param(factory=dict)                   # {tag_id: edge m} exceptions
+    detector: DetectorOptions = DetectorOptions()
+
+
+def pipeline_settings(processor):
+    """AprilTagPipeline keyword arguments from ProcessorParams; ValueError on a bad tag size."""
+    try:
+        tag_sizes = {int(k): float(v) for k, v in processor.tag_sizes.items()}
+    except (TypeError, ValueError):
+        raise ValueError("processor: tag_sizes must map tag ids to edges in m, got %r"
+                         % (processor.tag_sizes,))
+    return {"options": processor.detector, "rectify": processor.rectify,
+            "tag_size": processor.tag_size, "tag_sizes": tag_sizes}
 
 
 def camera_for_image(info_camera, width, height):

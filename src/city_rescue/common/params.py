@@ -33,15 +33,16 @@ class ParamError(ValueError):
     """A bad parameter; the message names the source and the key."""
 
 
-def param(default, *, low=None, high=None, low_open=False, choices=None, items=None,
-          finite=True, ordered=False, key=None):
+def param(default=dataclasses.MISSING, *, factory=dataclasses.MISSING, low=None, high=None,
+          low_open=False, choices=None, items=None, finite=True, ordered=False, key=None):
     """A dataclass field with checks: low <= value <= high (low < value with low_open),
     value in choices, every element of a sequence in items, finite numbers (unless
     finite=False), a pair with first <= second (ordered). `key`: its name in the config
-    file when that is not the field's name."""
+    file when that is not the field's name. `factory` instead of `default` for a mutable
+    default (a nested non-frozen dataclass)."""
     metadata = {"low": low, "high": high, "low_open": low_open, "choices": choices,
                 "items": items, "finite": finite, "ordered": ordered, "key": key}
-    return dataclasses.field(default=default, metadata=metadata)
+    return dataclasses.field(default=default, default_factory=factory, metadata=metadata)
 
 
 def _key(spec):

@@ -8,11 +8,11 @@ re-labelling between duckietown_msgs and our md5-identical city_rescue copies, t
 format, the lab master address, and the link watchdog that keeps a bot stopped in
 LANE_RECOVERY while the lab is unreachable or its rescue commands stop coming.
 """
-import math
 import struct
 from dataclasses import dataclass
 
 from city_rescue.common import topics
+from city_rescue.common.params import ParamError, from_dict, param
 
 TO_BOT, TO_LAB = "to_bot", "to_lab"
 RELABEL_PACKAGES = ("duckietown_msgs", "city_rescue")
@@ -50,6 +50,8 @@ class BridgeConfig:
     link_probe_timeout: float  # s before a silent lab master counts as unreachable
     command_timeout: float     # s after the last moving stop_topic command before a zero
     command_check_period: float  # s between command freshness checks
+    lab_master_uri: str = ""     # the ~lab_master_uri param (lab_master_uri() falls back to the environment)
+    fsm_mode_topic: str = "fsm_node/mode"
 
     def rules_from(self, direction):
         return [(index, rule) for index, rule in enumerate(self.rules) if rule.direction == direction]
@@ -86,13 +88,34 @@ def _parse_rule(direction, position, spec, source):
     return RelayRule(direction, topic, target, msg, latch)
 
 
+_POSITIVE = {"low": 0.0, "low_open": True}
+
+
+@dataclass(frozen=True)
+class BridgeSettings:
+    """config/bridge.yaml and the node's launch parameters, every key checked."""
+    to_bot: tuple = ()                   # allow-list: {topic, as, msg, latch} per topic
+    to_lab: tuple = ()
+    bot_msg_package: str = param("duckietown_msgs", choices=RELABEL_PACKAGES)
+    lab_msg_package: str = param("city_rescue", choices=RELABEL_PACKAGES)
+    stop_topic: str = topics.RECOVERY_CAR_CMD_RELATIVE
+    link_check_period: float = param(0.1, **_POSITIVE)      # s
+    link_probe_timeout: float = param(0.3, **_POSITIVE)     # s
+    command_timeout: float = param(0.4, **_POSITIVE)        # s
+    command_check_period: float = param(0.025, **_POSITIVE)  # s
+    lab_master_uri: str = ""             # empty: LAB_ROS_MASTER_IP (lab_master_uri())
+    fsm_mode_topic: str = "fsm_node/mode"
+
+
 def parse_config(params, source="bridge config"):
     """Validate the allow-list and link settings of config/bridge.yaml."""
+    try:
+        settings = from_dict(BridgeSettings, params, source)
+    except ParamError as error:
+        raise BridgeConfigError(str(error)) from None
     rules = []
     for direction in (TO_BOT, TO_LAB):
-        specs = params.get(direction) or []
-        if not isinstance(specs, list):
-            raise BridgeConfigError("%s: %s must be a list of topics" % (source, direction))
+        specs = getattr(settings, direction)
         rules += [_parse_rule(direction, position, spec, source) for position, spec in enumerate(specs)]
     if not rules:
         raise BridgeConfigError("%s: the allow-list (to_bot, to_lab) is empty" % source)
@@ -102,23 +125,10 @@ def parse_config(params, source="bridge config"):
         if key in seen:
             raise BridgeConfigError("%s: %s publishes %s twice" % (source, rule.direction, rule.target))
         seen.add(key)
-    packages = {}
-    for side in ("bot_msg_package", "lab_msg_package"):
-        packages[side] = params.get(side, "city_rescue")
-        if packages[side] not in RELABEL_PACKAGES:
-            raise BridgeConfigError("%s: %s must be one of %s, got %r"
-                                    % (source, side, ", ".join(RELABEL_PACKAGES), packages[side]))
-    periods = {}
-    for key, default in (("link_check_period", 0.1), ("link_probe_timeout", 0.3),
-                         ("command_timeout", 0.4), ("command_check_period", 0.025)):
-        value = params.get(key, default)
-        periods[key] = float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else 0.0
-        if not 0 < periods[key] < math.inf:
-            raise BridgeConfigError("%s: %s must be a positive number of seconds" % (source, key))
-    config = BridgeConfig(tuple(rules), packages["bot_msg_package"], packages["lab_msg_package"],
-                          params.get("stop_topic", topics.RECOVERY_CAR_CMD_RELATIVE),
-                          periods["link_check_period"], periods["link_probe_timeout"],
-                          periods["command_timeout"], periods["command_check_period"])
+    config = BridgeConfig(tuple(rules), settings.bot_msg_package, settings.lab_msg_package,
+                          settings.stop_topic, settings.link_check_period, settings.link_probe_timeout,
+                          settings.command_timeout, settings.command_check_period,
+                          settings.lab_master_uri, settings.fsm_mode_topic)
     stop = config.stop_rule()
     if stop is None or stop[1].msg != "Twist2DStamped":
         raise BridgeConfigError("%s: stop_topic %r must be a to_bot Twist2DStamped topic of the allow-list"

@@ -14,6 +14,8 @@ behaviour back:
 """
 from dataclasses import dataclass
 
+from city_rescue.common.params import from_dict, param
+
 INITIAL_SOURCE = "joystick"
 STOP_SOURCE = "stop"
 RECOVERY_STATE = "LANE_RECOVERY"
@@ -28,6 +30,26 @@ class SwitchConfig:
     mode_topic: str
     source_topics: dict   # source name -> car_cmd topic
     mappings: dict        # FSM state -> source name
+
+
+ROUTING_KEYS = ("mode_topic", "source_topics", "mappings")
+
+
+@dataclass(frozen=True)
+class SwitchOptions:
+    """City Rescue's safety rules (config/car_cmd_switch.yaml besides the upstream routing)."""
+    stop_on_recovery_entry: bool = True
+    recovery_timeout: float = param(0.4, low=0.0)     # s; 0: no watchdog
+    watchdog_period: float = param(0.025, low=0.0, low_open=True)   # s between watchdog checks
+    stop_on_unmapped: bool = True
+
+
+def load_switch_file(values, source):
+    """(SwitchConfig, SwitchOptions) from one car_cmd_switch.yaml mapping: the upstream routing
+    keys and the options; any other key is a typo (ParamError naming `source` and the key)."""
+    values = dict(values or {})
+    routing = {key: values.pop(key) for key in ROUTING_KEYS if key in values}
+    return parse_config(routing, source), from_dict(SwitchOptions, values, source)
 
 
 def parse_config(params, source="car_cmd_switch config"):

@@ -9,6 +9,7 @@ with a message naming the problem instead of misbehaving on the road.
 from dataclasses import dataclass
 
 SUPPORTED_EVENT_TYPES = ("BoolStamped",)
+CONFIG_KEYS = ("initial_state", "events", "nodes", "global_transitions", "states")   # dt-core's schema
 
 
 class FsmConfigError(ValueError):
@@ -89,6 +90,9 @@ def parse_config(params, source="fsm config"):
     for key in ("initial_state", "states", "events"):
         if key not in params:
             raise FsmConfigError("%s: missing '%s'" % (source, key))
+    unknown = sorted(set(params) - set(CONFIG_KEYS), key=str)
+    if unknown:
+        raise FsmConfigError("%s: unknown keys %s (known: %s)" % (source, unknown, sorted(CONFIG_KEYS)))
     raw_states = _mapping(params["states"], "states", source)
     if not raw_states:
         raise FsmConfigError("%s: 'states' declares no state" % source)

@@ -3,46 +3,32 @@
 Inverse: car command (v, omega) -> wheel duty cycles, as dt-car-interface did in
 2019; forward: duty cycles -> (v, omega), used by the simulator and for checks.
 """
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
-from city_rescue.common.param_checks import finite_number, reject_unknown_keys
+from city_rescue.common.params import param
 
 # Keys of a Duckietown calibration file that carry no kinematics parameter.
 METADATA_KEYS = frozenset({"calibration_time"})
+_POSITIVE = {"low": 0.0, "low_open": True}
 
 
 @dataclass(frozen=True)
 class KinematicsParams:
+    """Loaded with common/params.from_dict (config/kinematics.yaml, then the robot's calibration
+    file with ignore=METADATA_KEYS); values that would divide by zero or invert a wheel are refused."""
     gain: float = 1.0
     trim: float = 0.0
-    baseline: float = 0.1     # m, wheel distance
-    radius: float = 0.0318    # m, wheel radius
-    k: float = 27.0           # motor constant: rad/s of the wheel at duty 1 and gain 1
-    limit: float = 1.0        # duty-cycle saturation
-    v_max: float = 1.0        # m/s
-    omega_max: float = 8.0    # rad/s
+    baseline: float = param(0.1, **_POSITIVE)     # m, wheel distance
+    radius: float = param(0.0318, **_POSITIVE)    # m, wheel radius
+    k: float = param(27.0, **_POSITIVE)           # motor constant: rad/s of the wheel at duty 1 and gain 1
+    limit: float = param(1.0, **_POSITIVE)        # duty-cycle saturation
+    v_max: float = param(1.0, **_POSITIVE)        # m/s
+    omega_max: float = param(8.0, **_POSITIVE)    # rad/s
 
-    @classmethod
-    def from_dict(cls, values, source="kinematics parameters", base=None):
-        """Build from a calibration dict; missing keys keep the values of `base` (default: the
-        defaults), unknown keys and values that make the wheels undrivable are refused."""
-        reject_unknown_keys(cls, values, source, also_allowed=METADATA_KEYS)
-        known = {f.name for f in fields(cls)}
-        merged = {f.name: getattr(base or cls(), f.name) for f in fields(cls)}
-        merged.update({key: finite_number(value, key, source)
-                       for key, value in values.items() if key in known})
-        params = cls(**merged)
-        params.check(source)
-        return params
-
-    def check(self, source="kinematics parameters"):
-        """Refuse values that would divide by zero or invert a wheel."""
-        for name in ("baseline", "radius", "k", "limit", "v_max", "omega_max"):
-            if not getattr(self, name) > 0:
-                raise ValueError("%s: %s must be > 0, got %r" % (source, name, getattr(self, name)))
+    def __post_init__(self):
         if not (self.gain - abs(self.trim)) > 0:
-            raise ValueError("%s: gain %r with trim %r drives a wheel backwards (need gain > |trim|)"
-                             % (source, self.gain, self.trim))
+            raise ValueError("gain %r with trim %r drives a wheel backwards (need gain > |trim|)"
+                             % (self.gain, self.trim))
 
 
 def _clip(value, bound):

@@ -29,10 +29,8 @@ import rospy
 from city_rescue.duckiebot.bridge import (DATA, READY, TO_BOT, TO_LAB, BridgeConfigError, FrameDecoder, LinkWatchdog,
                                 encode_frame, lab_master_uri, parse_config)
 from city_rescue.msg import FSMState, Twist2DStamped
-from city_rescue.ros.params import private_values
+from city_rescue.ros.params import private_mapping
 
-CONFIG_KEYS = ("to_bot", "to_lab", "bot_msg_package", "lab_msg_package", "stop_topic",
-               "link_check_period", "link_probe_timeout", "command_timeout", "command_check_period")
 LAB_SIDE_READY_TIMEOUT = 30.0   # s a starting lab side may take before it is restarted
 LAB_SIDE_EXIT_TIMEOUT = 2.0     # s a lab side gets to unregister on shutdown
 
@@ -298,10 +296,10 @@ def lab_side_main(fd, params):
 def bot_side_main():
     """The bot half, on the bot's master; it starts the lab half itself."""
     rospy.init_node("acquisition_bridge_node")
-    source, params = private_values(CONFIG_KEYS)
+    source, params = private_mapping()
     try:
         config = parse_config(params, source)
-        uri = lab_master_uri(rospy.get_param("~lab_master_uri", ""), os.environ)
+        uri = lab_master_uri(config.lab_master_uri, os.environ)
     except BridgeConfigError as err:
         rospy.logfatal("bridge: refusing to start: %s", err)
         sys.exit(1)
@@ -309,7 +307,7 @@ def bot_side_main():
         rospy.logfatal("bridge: refusing to start: the lab master %s is this bot's own master "
                        "(on a single master use topic_relay_node instead)", uri)
         sys.exit(1)
-    BotSide(config, params, uri, rospy.get_param("~fsm_mode_topic", "fsm_node/mode"))
+    BotSide(config, params, uri, config.fsm_mode_topic)
     rospy.loginfo("bridge: relaying %d topics to the bot and %d to the lab master %s",
                   len(config.rules_from(TO_BOT)), len(config.rules_from(TO_LAB)), uri)
     rospy.spin()

@@ -24,6 +24,8 @@ from city_rescue.common.naming import tower_name
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
 from city_rescue.ros.conversions import fill_tag_detection
 from city_rescue.common import topics
+from city_rescue.cameras.cameras_config import CamerasSettings
+from city_rescue.ros.params import private_params
 
 
 class TowerProcessor:
@@ -106,13 +108,12 @@ class TowerProcessor:
         self.array_pub.publish(array)
 
 
-def tower_names():
+def tower_names(config):
     """~towers as hostnames: selected from ~watchtowers_file when given (names, numbers or
     'all'), else the hostnames listed in ~towers (a real lab without a tower file)."""
-    selection = rospy.get_param("~towers", "all")
-    if rospy.has_param("~watchtowers_file"):
-        config = load_watchtowers(rospy.get_param("~watchtowers_file"))
-        return [tower.name for tower in select_towers(config, selection)]
+    selection = config.towers
+    if config.watchtowers_file:
+        return [tower.name for tower in select_towers(load_watchtowers(config.watchtowers_file), selection)]
     items = selection if isinstance(selection, list) else str(selection).replace(",", " ").split()
     names = [tower_name(str(item)) for item in items]
     if not names or None in names:
@@ -123,10 +124,11 @@ def tower_names():
 
 def main():
     rospy.init_node("apriltag_processor")
+    config = private_params(CamerasSettings)
     try:
-        settings = pipeline_settings(rospy.get_param("~processor", {}))
+        settings = pipeline_settings(config.processor)
         settings["options"].make()   # an unknown family stops the node here, not per image
-        names = tower_names()
+        names = tower_names(config)
     except (WatchtowerConfigError, ValueError, TypeError, RuntimeError) as error:
         rospy.logfatal("apriltag_processor: bad configuration: %s", error)
         raise SystemExit(1)

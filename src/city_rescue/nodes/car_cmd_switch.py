@@ -1,17 +1,14 @@
 """car_cmd_switch_node: forwards the car command of the source selected by the FSM mode on
 ~cmd, with City Rescue's stop-on-recovery-entry, recovery watchdog and unmapped-state stop."""
 import math
-import sys
 import threading
 
 import rospy
 
-from city_rescue.common.param_checks import finite_number
-from city_rescue.duckiebot.car_cmd_switch import CarCmdSwitch, SwitchConfigError, parse_config
+from city_rescue.common.params import ParamError
+from city_rescue.duckiebot.car_cmd_switch import CarCmdSwitch, SwitchConfigError, load_switch_file
 from city_rescue.msg import FSMState, Twist2DStamped
-from city_rescue.ros.params import private_values
-
-CONFIG_KEYS = ("mode_topic", "source_topics", "mappings")
+from city_rescue.ros.params import private_mapping
 
 
 class CarCmdSwitchNode:
@@ -63,23 +60,25 @@ class CarCmdSwitchNode:
                 self.publish_zero("recovery source silent")
 
 
+def load_config():
+    """(SwitchConfig, SwitchOptions) from the private parameters; a typo or a bad value stops
+    the node naming the file and the key."""
+    source, values = private_mapping()
+    try:
+        return load_switch_file(values, source)
+    except (SwitchConfigError, ParamError) as err:
+        rospy.logfatal("car_cmd_switch: refusing to start: %s", err)
+        raise SystemExit(1)
+
+
 def main():
     rospy.init_node("car_cmd_switch_node")
-    source, params = private_values(CONFIG_KEYS)
-    try:
-        config = parse_config(params, source)
-        recovery_timeout = finite_number(rospy.get_param("~recovery_timeout", 0.4), "recovery_timeout",
-                                         source, low=0.0)
-        watchdog_period = finite_number(rospy.get_param("~watchdog_period", 0.025), "watchdog_period",
-                                        source, low=0.0, low_open=True)
-    except (SwitchConfigError, TypeError, ValueError) as err:
-        rospy.logfatal("car_cmd_switch: refusing to start: %s", err)
-        sys.exit(1)
-    switch = CarCmdSwitch(config,
-                          stop_on_recovery_entry=bool(rospy.get_param("~stop_on_recovery_entry", True)),
-                          recovery_timeout=recovery_timeout,
-                          stop_on_unmapped=bool(rospy.get_param("~stop_on_unmapped", True)))
-    CarCmdSwitchNode(switch, watchdog_period)
+    config, options = load_config()
+    switch = CarCmdSwitch(config, stop_on_recovery_entry=options.stop_on_recovery_entry,
+                          recovery_timeout=options.recovery_timeout,
+                          stop_on_unmapped=options.stop_on_unmapped)
+    CarCmdSwitchNode(switch, options.watchdog_period)
     rospy.loginfo("car_cmd_switch: started, sources %s, recovery timeout %.2f s checked every %.3f s",
-                  ", ".join(sorted(config.source_topics)), recovery_timeout, watchdog_period)
+                  ", ".join(sorted(config.source_topics)), options.recovery_timeout,
+                  options.watchdog_period)
     rospy.spin()

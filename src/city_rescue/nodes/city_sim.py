@@ -9,6 +9,8 @@ its own ROS time is the simulated time it publishes.
 import math
 import threading
 import time
+from dataclasses import dataclass
+from typing import Any
 
 import rospy
 import yaml
@@ -26,8 +28,10 @@ from city_rescue.sim.world import World, parse_bots, world_params_from_config
 from city_rescue.sim.bot_side import InProcessBotSide
 from city_rescue.srv import InjectFault, InjectFaultResponse, SetFSMState, SetFSMStateResponse
 from city_rescue.common import topics
+from city_rescue.common.params import from_dict, param
 from city_rescue.monitoring import viz_markers as viz
 from city_rescue.ros.markers import marker_array
+from city_rescue.ros.params import private_params, source_of_params
 
 EVENT_TOPICS = {
     AT_STOP_LINE: "stop_line_filter_node/at_stop_line",
@@ -39,46 +43,69 @@ BOT_SIDES = ("nodes", "in_process", "internal")
 LANE_CONTROLLER_TOPIC = topics.LANE_CONTROLLER_CAR_CMD_RELATIVE
 
 
+@dataclass(frozen=True)
+class CitySimSettings:
+    """city_sim's private parameters (config/sim.yaml; map, bots, seed, rtf, duration, bot_side
+    and the bot-side files from launch/sim_lab.launch)."""
+    map: str = ""                        # gd1 map file (required)
+    bots: Any = 3                        # a count, a list of numbers or names, or "5,7" (parse_bots)
+    seed: int = 0
+    rtf: float = 1.0                     # sim s per wall s; <= 0: as fast as possible
+    physics_rate: float = param(50.0, low=0.0, low_open=True)      # Hz of sim time
+    clock_rate: float = param(25.0, low=0.0, low_open=True)
+    control_rate: float = param(25.0, low=0.0, low_open=True)
+    ground_truth_rate: float = param(20.0, low=0.0, low_open=True)
+    marker_rate: float = param(5.0, low=0.0, low_open=True)
+    lane_offset: float = param(PHYSICAL_LANE_OFFSET, low=0.0, low_open=True)   # m
+    start_time: float = param(100.0, low=0.0, low_open=True)       # s: first /clock value
+    duration: float = param(0.0, low=0.0)                          # sim s; 0: run until shut down
+    bot_side: str = param("nodes", choices=BOT_SIDES)
+    start_lane_following: bool = True
+    lockstep: bool = True
+    lockstep_timeout: float = param(0.2, low=0.0)                  # s of wall time
+    tower_lockstep_timeout: float = param(5.0, low=0.0)            # s of wall time
+    driving: dict = param(factory=dict)                            # bot -> driving profile
+    wait_for_bots: float = param(30.0, low=0.0)                    # s of wall time; 0: no wait
+    start_poses: dict = param(factory=dict)                        # bot -> [x, y, heading_deg]
+    world: dict = param(factory=dict)                              # sim/world.WorldParams
+    fsm_config_file: str = ""            # bot_side in_process: the files the bot-side nodes load
+    car_cmd_switch_file: str = ""
+    kinematics_file: str = ""
+
+
 class CitySim:
     def __init__(self):
-        if not rospy.has_param("~map"):
+        settings = self.settings = private_params(CitySimSettings)
+        if not settings.map:
             raise ValueError("~map is not set (path of a gd1 map file)")
-        map_path = rospy.get_param("~map")
-        self.rtf = float(rospy.get_param("~rtf", 1.0))
-        self.dt = 1.0 / float(rospy.get_param("~physics_rate", 50.0))
-        self.control_every = max(1, int(round(float(rospy.get_param("~physics_rate", 50.0))
-                                              / float(rospy.get_param("~control_rate", 25.0)))))
-        self.clock_every = max(1, int(round(float(rospy.get_param("~physics_rate", 50.0))
-                                            / float(rospy.get_param("~clock_rate", 50.0)))))
-        self.truth_every = max(1, int(round(1.0 / (self.dt * float(rospy.get_param("~ground_truth_rate", 20.0))))))
-        self.marker_every = max(1, int(round(1.0 / (self.dt * float(rospy.get_param("~marker_rate", 5.0))))))
-        self.duration = float(rospy.get_param("~duration", 0.0))
-        self.bot_side = str(rospy.get_param("~bot_side", "nodes"))
-        if self.bot_side not in BOT_SIDES:
-            raise ValueError("~bot_side must be one of %s, got %r" % ("/".join(BOT_SIDES), self.bot_side))
+        map_path = settings.map
+        self.rtf = settings.rtf
+        self.dt = 1.0 / settings.physics_rate
+        self.control_every = max(1, int(round(settings.physics_rate / settings.control_rate)))
+        self.clock_every = max(1, int(round(settings.physics_rate / settings.clock_rate)))
+        self.truth_every = max(1, int(round(1.0 / (self.dt * settings.ground_truth_rate))))
+        self.marker_every = max(1, int(round(1.0 / (self.dt * settings.marker_rate))))
+        self.duration = settings.duration
+        self.bot_side = settings.bot_side
         self.bot_nodes = self.bot_side == "nodes"
-        self.lockstep = bool(rospy.get_param("~lockstep", True))
-        self.lockstep_timeout = float(rospy.get_param("~lockstep_timeout", 0.2))
-        self.tower_lockstep_timeout = float(rospy.get_param("~tower_lockstep_timeout", 5.0))
-        self.wait_for_bots = float(rospy.get_param("~wait_for_bots", 30.0))
-        config = rospy.get_param("~world", {})
-        config["internal_bot_side"] = self.bot_side == "internal"
-        params = world_params_from_config(config, "~world")
-        graph = LaneGraph.from_yaml(map_path, float(rospy.get_param("~lane_offset", PHYSICAL_LANE_OFFSET)))
-        self.world = World(graph, params, seed=int(rospy.get_param("~seed", 0)),
-                           start_time=float(rospy.get_param("~start_time", 100.0)))
-        numbers = parse_bots(rospy.get_param("~bots", 3))
-        start_poses = rospy.get_param("~start_poses", {}) or {}
+        self.lockstep = settings.lockstep
+        self.lockstep_timeout = settings.lockstep_timeout
+        self.tower_lockstep_timeout = settings.tower_lockstep_timeout
+        self.wait_for_bots = settings.wait_for_bots
+        config = dict(settings.world, internal_bot_side=self.bot_side == "internal")
+        params = world_params_from_config(config, "%s: world" % source_of_params())
+        graph = LaneGraph.from_yaml(map_path, settings.lane_offset)
+        self.world = World(graph, params, seed=settings.seed, start_time=settings.start_time)
+        numbers = parse_bots(settings.bots)
         placed = []
-        for key, pose in start_poses.items():
+        for key, pose in (settings.start_poses or {}).items():
             number = int(key) if str(key).isdigit() else bot_number(str(key))
             if number not in numbers or len(pose) != 3:
                 raise ValueError("~start_poses: %r must be one of ~bots with [x, y, heading_deg]" % key)
             self.world.add_bot(number, float(pose[0]), float(pose[1]), math.radians(float(pose[2])))
             placed.append(number)
         self.world.place_bots([n for n in numbers if n not in placed], source=map_path)
-        for number, profile in parse_driving(rospy.get_param("~driving", {}) or {}, numbers,
-                                             bot_number).items():
+        for number, profile in parse_driving(settings.driving or {}, numbers, bot_number).items():
             self.world.set_driving(number, profile)
         self.map_path = map_path
 
@@ -112,7 +139,7 @@ class CitySim:
             self.start_in_process_bot_sides(numbers)
         rospy.Service(topics.SIM_INJECT_FAULT, InjectFault, self.on_inject)
         self._logged_faults = self._logged_collisions = 0
-        if self.bot_nodes and rospy.get_param("~start_lane_following", True):
+        if self.bot_nodes and settings.start_lane_following:
             for n in numbers:
                 threading.Thread(target=self.start_lane_following, args=(n,), daemon=True).start()
         rospy.loginfo("city_sim: %d bots %s on %s, seed %d, rtf %s, %s bot side", len(numbers),
@@ -195,14 +222,15 @@ class CitySim:
     def start_in_process_bot_sides(self, numbers):
         """Every bot's FSM, car_cmd_switch and kinematics cores in this process, with the topics and
         services the lab uses of a bot (sim.bot_side)."""
-        fsm_config, switch_config, switch_options, kinematics = load_bot_side_config()
+        fsm_config, switch_config, options, kinematics = load_bot_side_config(self.settings)
         now = self.world.now
         own_events = set(EVENT_TOPICS.values())
         own_sources = {LANE_CONTROLLER_TOPIC}
         self.mode_pubs = {}
         for n in numbers:
             veh = veh_name(n)
-            side = InProcessBotSide(fsm_config, switch_config, kinematics, **switch_options)
+            side = InProcessBotSide(fsm_config, switch_config, kinematics, options.stop_on_recovery_entry,
+                                    options.recovery_timeout, options.stop_on_unmapped)
             self.in_process[n] = side
             self.mode_pubs[n] = [rospy.Publisher("/%s/%s" % (veh, topic), FSMState, queue_size=5, latch=True)
                                  for topic in ("fsm_node/mode", "fsm_mode")]
@@ -218,7 +246,7 @@ class CitySim:
                           lambda request, number=n: self.on_set_state(number, request))
             with self.lock:
                 self.apply_bot_side(n, side.start(now), rospy.Time.from_sec(now))
-            if rospy.get_param("~start_lane_following", True):
+            if self.settings.start_lane_following:
                 with self.lock:
                     self.apply_bot_side(n, side.set_state("LANE_FOLLOWING", now), rospy.Time.from_sec(now))
 
@@ -412,40 +440,36 @@ class CitySim:
             rospy.loginfo("city_sim: t=%.2f collision %s / %s", when, veh_name(a), veh_name(b))
 
 
-def load_bot_side_config():
+def load_bot_side_config(settings):
     """(FSM config, switch config, switch options, kinematics params) of the in-process bot side,
     from the files the bot-side nodes load (~fsm_config_file, ~car_cmd_switch_file, ~kinematics_file)."""
-    from city_rescue.duckiebot import car_cmd_switch, fsm
+    from city_rescue.duckiebot import fsm
+    from city_rescue.duckiebot.car_cmd_switch import load_switch_file
     from city_rescue.duckiebot.kinematics import KinematicsParams
 
-    def load(param):
-        path = rospy.get_param(param, "")
+    def load(path, param):
         if not path:
-            raise ValueError("%s is not set (bot_side in_process needs it)" % param)
+            raise ValueError("~%s is not set (bot_side in_process needs it)" % param)
         try:
             with open(path) as stream:
-                return yaml.safe_load(stream) or {}, path
+                return yaml.safe_load(stream) or {}
         except (OSError, yaml.YAMLError) as err:
             raise ValueError("%s: %s" % (path, err))
 
-    fsm_data, fsm_path = load("~fsm_config_file")
-    switch_data, switch_path = load("~car_cmd_switch_file")
-    kinematics_data, kinematics_path = load("~kinematics_file")
-    fsm_config = fsm.parse_config({k: fsm_data[k] for k in ("initial_state", "events", "nodes", "global_transitions",
-                                                            "states") if k in fsm_data}, fsm_path)
-    switch_config = car_cmd_switch.parse_config({k: switch_data[k] for k in ("mode_topic", "source_topics", "mappings")
-                                                 if k in switch_data}, switch_path)
-    options = {"stop_on_recovery_entry": bool(switch_data.get("stop_on_recovery_entry", True)),
-               "recovery_timeout": float(switch_data.get("recovery_timeout", 0.5)),
-               "stop_on_unmapped": bool(switch_data.get("stop_on_unmapped", True))}
-    return fsm_config, switch_config, options, KinematicsParams.from_dict(kinematics_data, kinematics_path)
+    fsm_path, switch_path = settings.fsm_config_file, settings.car_cmd_switch_file
+    fsm_data = load(fsm_path, "fsm_config_file")
+    fsm_config = fsm.parse_config(fsm_data, fsm_path)
+    switch_config, options = load_switch_file(load(switch_path, "car_cmd_switch_file"), switch_path)
+    kinematics = from_dict(KinematicsParams, load(settings.kinematics_file, "kinematics_file"),
+                           settings.kinematics_file)
+    return fsm_config, switch_config, options, kinematics
 
 
 def main():
     rospy.init_node("city_sim")
     try:
         sim = CitySim()
-    except (ValueError, KeyError) as err:
+    except (ValueError, KeyError) as err:     # ParamError and the map's and bot files' errors
         rospy.logfatal("city_sim: bad configuration: %s", err)
         raise SystemExit(1)
     sim.run()

@@ -11,9 +11,7 @@ import rospy
 from city_rescue.duckiebot.fsm import FsmConfigError, StateMachine, parse_config
 from city_rescue.msg import BoolStamped, FSMState
 from city_rescue.srv import SetFSMState, SetFSMStateResponse
-from city_rescue.ros.params import private_values
-
-CONFIG_KEYS = ("initial_state", "events", "nodes", "global_transitions", "states")
+from city_rescue.ros.params import private_mapping
 
 
 class FsmNode:
@@ -60,7 +58,7 @@ class FsmNode:
 
 def main():
     rospy.init_node("fsm_node")
-    source, params = private_values(CONFIG_KEYS)
+    source, params = private_mapping()
     try:
         config = parse_config(params, source)
     except FsmConfigError as err:

@@ -1,35 +1,48 @@
 """kinematics_node: car command (v, omega) -> wheel duty cycles, with the robot's calibration.
 
-Parameters: the defaults of config/kinematics.yaml as private params, overridden key by key
-by the YAML file ~calibration_file (empty: no calibration file). A missing or invalid file
+Parameters: config/kinematics.yaml as private params (every key checked), overridden key by
+key by the YAML file ~calibration_file (empty: no calibration file). A missing or invalid file
 stops the node: a bot must not drive on a calibration nobody chose.
 """
 import math
-import sys
+from dataclasses import dataclass
 
 import rospy
 import yaml
 
-from city_rescue.duckiebot.kinematics import KinematicsParams, inverse
+from city_rescue.common.params import ParamError, from_dict
+from city_rescue.duckiebot.kinematics import METADATA_KEYS, KinematicsParams, inverse
 from city_rescue.msg import Twist2DStamped, WheelsCmdStamped
+from city_rescue.ros.params import private_params
 
 
-def load_params():
-    """Defaults < private params < calibration file; raises ValueError naming the source."""
-    private = {key: value for key, value in rospy.get_param("~", {}).items()
-               if key in KinematicsParams.__dataclass_fields__}
-    params = KinematicsParams.from_dict(private, "private params of %s" % rospy.get_name())
-    path = rospy.get_param("~calibration_file", "")
-    if not path:
-        return params, "no calibration file"
+@dataclass(frozen=True)
+class KinematicsFiles:
+    calibration_file: str = ""     # the robot's calibration; empty: config/kinematics.yaml alone
+
+
+def load_calibration(path, base):
+    """`base` overridden by the calibration file at `path`; ParamError naming the file."""
     try:
         with open(path) as stream:
             calibration = yaml.safe_load(stream) or {}
     except (OSError, yaml.YAMLError) as err:
-        raise ValueError("calibration file %s: %s" % (path, err))
-    if not isinstance(calibration, dict):
-        raise ValueError("calibration file %s: expected a mapping of parameters" % path)
-    return KinematicsParams.from_dict(calibration, "calibration file %s" % path, base=params), path
+        raise ParamError("calibration file %s: %s" % (path, err))
+    return from_dict(KinematicsParams, calibration, "calibration file %s" % path, base=base,
+                     ignore=METADATA_KEYS)
+
+
+def load_params():
+    """(params, their source): config/kinematics.yaml < the calibration file. A typo or a bad
+    value in either stops the node naming the file and the key."""
+    files, params = private_params(KinematicsFiles, KinematicsParams)
+    if not files.calibration_file:
+        return params, "no calibration file"
+    try:
+        return load_calibration(files.calibration_file, params), files.calibration_file
+    except ParamError as err:
+        rospy.logfatal("kinematics: refusing to start: %s", err)
+        raise SystemExit(1)
 
 
 class KinematicsNode:
@@ -51,11 +64,7 @@ class KinematicsNode:
 
 def main():
     rospy.init_node("kinematics_node")
-    try:
-        params, source = load_params()
-    except ValueError as err:
-        rospy.logfatal("kinematics: refusing to start: %s", err)
-        sys.exit(1)
+    params, source = load_params()
     KinematicsNode(params)
     rospy.loginfo("kinematics: started (%s): gain %.3f trim %.3f baseline %.3f radius %.4f k %.1f limit %.2f",
                   source, params.gain, params.trim, params.baseline, params.radius, params.k, params.limit)

@@ -104,9 +104,7 @@ class AgentHost:
         self.city_map = city_map
         self.pool = AgentPool(on_failure=self._failed)
         self.busy = set()           # bots whose agent is (or is about to be) in a rescue
-        tick_rate = float(agent_params.get("tick_rate", 20.0))
-        if not tick_rate > 0:
-            raise ValueError("~agent/tick_rate must be > 0, got %r" % tick_rate)
+        tick_rate = check_agent_config(agent_params, "~agent")[3]   # checked by load_config already
         self.timer = rospy.Timer(rospy.Duration(1.0 / tick_rate), self._tick)
 
     def spawn(self, bot):

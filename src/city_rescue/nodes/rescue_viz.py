@@ -1,9 +1,6 @@
 """rviz view of the city and every rescue: latched MarkerArrays in frame `map`.
 
-Parameters: ~map (gd1 map file), ~watchtowers (watchtower file; empty: the package's
-config/watchtowers/<map name>.yaml when it exists), ~frame_id (map), ~publish_rate
-(Hz, bots and rescues), ~trail_min_step (m), ~trail_keep_after (s),
-~desired_pose_from_map (show the map's ideal pose while an agent publishes none).
+Parameters: VizSettings (config/rescue_viz.yaml, ~map and ~watchtowers from the launch file).
 Inputs: /rescue/status (BotStatusArray: who is where in which state), /simple_loc_bots
 (fresher poses than the status, and the rescue paths at the localization rate),
 /rescue/rescue_agents/<veh>/desired_pose (Pose2DStamped, theta in rad) of each bot in rescue.
@@ -13,6 +10,7 @@ Outputs: /rescue/viz/map, /rescue/viz/watchtowers, /rescue/viz/watchtower_views,
 import math
 import os
 import threading
+from dataclasses import dataclass
 
 import rospkg
 import rospy
@@ -25,6 +23,8 @@ from city_rescue.msg import BotStatusArray, Pose2DStamped
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
 from city_rescue.ros.markers import marker_array
 from city_rescue.common import topics
+from city_rescue.common.params import param
+from city_rescue.ros.params import private_params
 
 
 def to_bot_state(status):
@@ -38,19 +38,32 @@ def to_bot_state(status):
         last_seen=status.last_seen.to_sec())
 
 
+@dataclass(frozen=True)
+class VizSettings:
+    """rescue_viz's private parameters (config/rescue_viz.yaml; map and watchtowers from
+    launch/rviz.launch)."""
+    map: str = ""                        # gd1 map file (required)
+    watchtowers: str = ""                # empty: config/watchtowers/<map name>.yaml if it exists
+    frame_id: str = "map"
+    publish_rate: float = param(10.0, low=0.0, low_open=True)   # Hz: bots and rescues
+    trail_min_step: float = param(0.01, low=0.0)                # m
+    trail_keep_after: float = param(30.0, low=0.0)              # s
+    desired_pose_from_map: bool = True
+
+
 class RescueVizNode:
     def __init__(self):
-        self.frame_id = rospy.get_param("~frame_id", "map")
-        map_path = rospy.get_param("~map")
+        settings = self.settings = private_params(VizSettings)
+        self.frame_id = settings.frame_id
+        map_path = settings.map
         try:
             self.city_map = CityMap.load(map_path)
         except MapError as error:
             rospy.logfatal("rescue_viz: %s", error)
             raise SystemExit(1)
-        self.towers = self._load_towers(rospy.get_param("~watchtowers", ""))
-        self.desired_from_map = rospy.get_param("~desired_pose_from_map", True)
-        self.trails = viz.RescueTrails(rospy.get_param("~trail_min_step", 0.01),
-                                       rospy.get_param("~trail_keep_after", 30.0))
+        self.towers = self._load_towers(settings.watchtowers)
+        self.desired_from_map = settings.desired_pose_from_map
+        self.trails = viz.RescueTrails(settings.trail_min_step, settings.trail_keep_after)
         self.lock = threading.Lock()     # callbacks run on several threads
         self.bots = []
         self.pose_stamps = {}            # bot number -> image stamp (s) of the pose shown
@@ -74,8 +87,7 @@ class RescueVizNode:
         self._publish(self.rescue_pub, [viz.delete_all()])
         rospy.Subscriber(topics.RESCUE_STATUS, BotStatusArray, self._on_status, queue_size=1)
         rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray, self._on_pose, queue_size=50)
-        rate = rospy.get_param("~publish_rate", 10.0)
-        rospy.Timer(rospy.Duration(1.0 / rate), self._on_timer)
+        rospy.Timer(rospy.Duration(1.0 / settings.publish_rate), self._on_timer)
         rospy.loginfo("rescue_viz: map %s (%d x %d tiles), %d watchtowers", map_path,
                       self.city_map.width, self.city_map.height, len(self.towers))
 

@@ -17,6 +17,7 @@ cslam_emulator do the maths):
 Bots whose ground-truth fault is `hide` are seen by no tower and by no cslam.
 """
 import threading
+from dataclasses import dataclass
 
 import rospy
 from geometry_msgs.msg import Quaternion, Vector3
@@ -32,6 +33,9 @@ from city_rescue.sim.tower_observer import ObserverParams, TowerObserver
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
 from city_rescue.ros.conversions import fill_tag_detection
 from city_rescue.common import topics
+from city_rescue.common.params import param
+from city_rescue.ros.params import private_params
+from city_rescue.sim.calibration_error import CalibrationError
 
 HIDDEN_FAULT = "hide"
 
@@ -40,30 +44,47 @@ def _fill_detection(msg, detection):
     return fill_tag_detection(msg, detection, make_transform(detection.rotation, detection.translation))
 
 
+@dataclass(frozen=True)
+class SimWatchtowersSettings:
+    """sim_watchtowers' private parameters (config/sim_watchtowers.yaml; the files and the seed
+    from the launch file)."""
+    watchtowers_file: str = ""           # config/watchtowers/<map>.yaml (required)
+    map_file: str = ""                   # its floor tags, with floor_tags
+    seed: int = 0
+    publish_detections: bool = True
+    publish_detection_arrays: bool = True
+    marker_rate_hz: float = param(10.0, low=0.0, low_open=True)
+    delivery_rate_hz: float = param(100.0, low=0.0, low_open=True)
+    floor_tags: bool = False
+    observer: ObserverParams = ObserverParams()
+    cslam: CslamParams = CslamParams()
+    calibration_error: CalibrationError = CalibrationError()   # read by the demo and the scenarios
+
+
 class SimWatchtowersNode:
     def __init__(self):
-        path = rospy.get_param("~watchtowers_file", "")
+        settings = private_params(SimWatchtowersSettings)
+        path = settings.watchtowers_file
         if not path:
             rospy.logfatal("sim_watchtowers: ~watchtowers_file is not set (config/watchtowers/<map>.yaml)")
             raise SystemExit(1)
         try:
             self.towers = load_watchtowers(path)
-            self.observer_params = ObserverParams.from_dict(rospy.get_param("~observer", {}), "~observer")
-            self.cslam_params = CslamParams.from_dict(rospy.get_param("~cslam", {}), "~cslam")
-        except (WatchtowerConfigError, ValueError) as error:
+        except WatchtowerConfigError as error:
             rospy.logfatal("sim_watchtowers: %s", error)
             raise SystemExit(1)
-        self.seed = int(rospy.get_param("~seed", 0))
+        self.observer_params = settings.observer
+        self.cslam_params = settings.cslam
+        self.seed = settings.seed
         self.floor_tags = []
-        map_file = rospy.get_param("~map_file", "")
-        if rospy.get_param("~floor_tags", False) and map_file:
+        if settings.floor_tags and settings.map_file:
             try:
-                self.floor_tags = CityMap.load(map_file).floor_tags
+                self.floor_tags = CityMap.load(settings.map_file).floor_tags
             except MapError as error:
                 rospy.logfatal("sim_watchtowers: %s", error)
                 raise SystemExit(1)
-        self.publish_detections = bool(rospy.get_param("~publish_detections", True))
-        self.publish_arrays = self.publish_detections and bool(rospy.get_param("~publish_detection_arrays", True))
+        self.publish_detections = settings.publish_detections
+        self.publish_arrays = self.publish_detections and settings.publish_detection_arrays
         self.observer = None
         self.cslam = None
         self.lock = threading.Lock()   # truth callback and delivery timer share the observer
@@ -82,11 +103,11 @@ class SimWatchtowersNode:
         # city_sim waits for this before its next truth: a fast run cannot outpace the towers.
         self.done_pub = rospy.Publisher(topics.SIM_GROUND_TRUTH_DONE, Time, queue_size=5, tcp_nodelay=True)
         rospy.Subscriber(topics.SIM_GROUND_TRUTH, SimGroundTruth, self.on_truth, queue_size=20)
-        rospy.Timer(rospy.Duration(1.0 / float(rospy.get_param("~marker_rate_hz", 10.0))),
+        rospy.Timer(rospy.Duration(1.0 / settings.marker_rate_hz),
                     self.publish_markers)
         if self.publish_detections:
             # Ground truth comes at ~20 Hz; delivering only then would add up to 50 ms of latency.
-            rospy.Timer(rospy.Duration(1.0 / float(rospy.get_param("~delivery_rate_hz", 100.0))),
+            rospy.Timer(rospy.Duration(1.0 / settings.delivery_rate_hz),
                         self.on_delivery_tick)
         rospy.loginfo("sim_watchtowers: %d towers from %s, seed %d, %s", len(self.towers), path, self.seed,
                       "detections and cslam markers" if self.publish_detections else "cslam markers only")

@@ -15,6 +15,7 @@ import math
 import os
 import threading
 import time
+from dataclasses import dataclass
 
 import numpy as np
 import rospkg
@@ -28,10 +29,8 @@ from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
 from city_rescue.common.angles import wrap_degrees
-from city_rescue.localization.bot_pose import TagMount
 from city_rescue.common.city_map import CityMap, MapError
-from city_rescue.localization.estimator import BotState, EstimatorParams
-from city_rescue.localization.fusion import FusionParams
+from city_rescue.localization.estimator import BotState
 from city_rescue.localization.input_accounting import InputAccounting
 from city_rescue.monitoring.input_health import from_accounting
 from city_rescue.ros.conversions import diagnostic_array
@@ -40,12 +39,14 @@ from city_rescue.localization.localizer import (
 from city_rescue.msg import AprilTagDetectionArray, AprilTagExtended, Pose2DStamped
 from city_rescue.common import topics
 from city_rescue.common.naming import tower_name, tower_number
+from city_rescue.common.params import param
 from city_rescue.localization.offset_calibration import OffsetFileError, load_offsets, save_offsets
 from city_rescue.common.pose_math import (
     quaternion_to_matrix, transform_from_translation_quaternion, yaw_of, yaw_quaternion)
 from city_rescue.srv import StartOffsetCalibration, StartOffsetCalibrationResponse
 from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
+from city_rescue.ros.params import live_params, private_params
 
 CALIBRATING = ColorRGBA(1.0, 1.0, 0.0, 1.0)
 CALIBRATED = ColorRGBA(0.0, 1.0, 0.0, 1.0)
@@ -128,6 +129,41 @@ class Profile:
                 "wall_p95_ms": float(np.percentile(wall, 95) * 1e3)}
 
 
+@dataclass(frozen=True)
+class NodeSettings:
+    """The node's own parameters (config/simple_localization.yaml; the files from the launch
+    file); the localization maths takes LocalizerParams."""
+    watchtowers_file: str = ""           # empty: tower poses from TF / cslam only
+    tag_mapping_file: str = ""           # empty: tag 399 + N is autobotN
+    offsets_file: str = ""               # empty: $ROS_HOME/city_rescue/simple_localization_offsets.yaml
+    map_file: str = ""                   # floor tags that check each tower's pose; empty: no check
+    queue_size: int = param(200, low=1)
+    input_stats_period: float = param(1.0, low=0.0, low_open=True)    # s
+    map_frame: str = "map"
+    tower_frame_format: str = "{tower}/camera_optical_frame"
+    tf_dynamic: bool = False
+    tf_refresh_period: float = param(1.0, low=0.0, low_open=True)     # s
+    towers: tuple = ()                   # extra towers to subscribe detections of
+    detections_topic_format: str = "/{tower}/apriltag_detector_node/detections"
+    offset_match_window: float = param(0.25, low=0.0, low_open=True)  # s
+    cslam_latency: float = param(3.0, low=0.0)                        # s
+    calibration_poll_period: float = param(1.0, low=0.0, low_open=True)   # s
+    tf_child_suffix: str = "simple_loc"
+    publish_tf: bool = True
+    publish_markers: bool = True
+    tower_marker_period: float = param(1.0, low=0.0, low_open=True)   # s
+    warn_period: float = param(10.0, low=0.0, low_open=True)          # s
+    profile: bool = False
+
+
+@dataclass(frozen=True)
+class OffsetRequest:
+    """The 2019 rosparam procedure of the offset calibration, read again while running."""
+    measuring_offset: bool = False
+    offset_tower_id: int = -1            # tower number (101, 5); -1: none
+    offset_bot_id: int = param(26, low=0)
+
+
 def load_or_stop(what, loader, path):
     """Load a config file; a bad one stops the node with a message naming it."""
     try:
@@ -141,38 +177,36 @@ class SimpleLocalizationNode:
     def __init__(self):
         self.lock = threading.Lock()
         self.calibration_lock = threading.Lock()   # param poll vs services
-        self.map_frame = rospy.get_param("~map_frame", "map")
-        self.tower_frame_format = rospy.get_param("~tower_frame_format",
-                                                  "{tower}/camera_optical_frame")
-        self.tf_suffix = rospy.get_param("~tf_child_suffix", "simple_loc")
-        self.publish_tf = rospy.get_param("~publish_tf", True)
-        self.publish_markers = rospy.get_param("~publish_markers", True)
-        self.cslam_latency = float(rospy.get_param("~cslam_latency", 3.0))
-        self.match_window = float(rospy.get_param("~offset_match_window", 0.25))
-        self.drops = DropLog(float(rospy.get_param("~warn_period", 10.0)))
+        settings, _request, params = private_params(NodeSettings, OffsetRequest, LocalizerParams)
+        self.settings = settings
+        self.map_frame = settings.map_frame
+        self.tower_frame_format = settings.tower_frame_format
+        self.tf_suffix = settings.tf_child_suffix
+        self.publish_tf = settings.publish_tf
+        self.publish_markers = settings.publish_markers
+        self.cslam_latency = settings.cslam_latency
+        self.match_window = settings.offset_match_window
+        self.drops = DropLog(settings.warn_period)
         rospy.Timer(rospy.Duration(self.drops.period / 2.0), self.drops.summarise)
-        self.profile = Profile() if rospy.get_param("~profile", False) else None
+        self.profile = Profile() if settings.profile else None
 
-        params = self._localizer_params()
         self.towers_config = None
-        towers_file = rospy.get_param("~watchtowers_file", "")
-        if towers_file:
-            self.towers_config = load_or_stop("watchtower config", load_watchtowers, towers_file)
-        mapping = load_or_stop("tag mapping", load_tag_mapping,
-                               rospy.get_param("~tag_mapping_file", ""))
-        self.offsets_file = rospy.get_param("~offsets_file", "") or os.path.join(
+        if settings.watchtowers_file:
+            self.towers_config = load_or_stop("watchtower config", load_watchtowers,
+                                              settings.watchtowers_file)
+        mapping = load_or_stop("tag mapping", load_tag_mapping, settings.tag_mapping_file)
+        self.offsets_file = settings.offsets_file or os.path.join(
             rospkg.get_ros_home(), "city_rescue", "simple_localization_offsets.yaml")
         offsets = load_or_stop("offsets file", load_offsets, self.offsets_file)
         floor_tags = []
-        map_file = rospy.get_param("~map_file", "")
-        if map_file:
-            floor_tags = load_or_stop("map", CityMap.load, map_file).floor_tags
+        if settings.map_file:
+            floor_tags = load_or_stop("map", CityMap.load, settings.map_file).floor_tags
         self.localizer = Localizer(params, mapping, offsets, floor_tags)
         rospy.Timer(rospy.Duration(self.drops.period), self.warn_floor_misfits)
         for tower in self.towers_config or []:
             self.localizer.set_tower_pose(tower.name, "config", tower.map_from_camera)
         self.towers = [t.name for t in self.towers_config or []]
-        for name in rospy.get_param("~towers", []):
+        for name in settings.towers:
             if tower_name(str(name)) != name:
                 rospy.logfatal("simple_localization: ~towers: %r is not a watchtower name", name)
                 raise SystemExit(1)
@@ -189,14 +223,13 @@ class SimpleLocalizationNode:
         self.inputs = InputAccounting()
         self.input_stats_pub = rospy.Publisher("~input_stats", String, queue_size=1, latch=True)
         self.diagnostics_pub = rospy.Publisher(topics.DIAGNOSTICS, DiagnosticArray, queue_size=2)
-        rospy.Timer(rospy.Duration(float(rospy.get_param("~input_stats_period", 1.0))),
+        rospy.Timer(rospy.Duration(settings.input_stats_period),
                     self.publish_input_stats)
-        queue = int(rospy.get_param("~queue_size", 200))
+        queue = settings.queue_size
         buff = 1 << 22
         rospy.Subscriber(TAG_TOPIC, AprilTagExtended, self.on_tag,
                          queue_size=queue, buff_size=buff)
-        topic_format = self.detections_topic_format = rospy.get_param(
-            "~detections_topic_format", "/{tower}/apriltag_detector_node/detections")
+        topic_format = self.detections_topic_format = settings.detections_topic_format
         for tower in self.towers:
             rospy.Subscriber(topic_format.format(tower=tower), AprilTagDetectionArray,
                              self.on_detections, callback_args=tower, queue_size=queue,
@@ -206,21 +239,21 @@ class SimpleLocalizationNode:
         self.tf_buffer = None
         if "tf" in params.pose_sources:
             self.tf_buffer = tf2_ros.Buffer()
-            if rospy.get_param("~tf_dynamic", False):
+            if settings.tf_dynamic:
                 self.tf_listener = tf2_ros.TransformListener(self.tf_buffer)
             else:
                 rospy.Subscriber("/tf_static", TFMessage, self.on_tf_static, queue_size=100)
-            rospy.Timer(rospy.Duration(float(rospy.get_param("~tf_refresh_period", 1.0))),
+            rospy.Timer(rospy.Duration(settings.tf_refresh_period),
                         self.refresh_tf_poses)
 
         rospy.Service("~start_offset_calibration", StartOffsetCalibration, self.srv_start)
         rospy.Service("~commit_offset_calibration", Trigger, self.srv_commit)
         if self.profile is not None:
             rospy.Service("~profile_stats", Trigger, self.srv_profile)
-        rospy.Timer(rospy.Duration(float(rospy.get_param("~calibration_poll_period", 1.0))),
+        rospy.Timer(rospy.Duration(settings.calibration_poll_period),
                     self.poll_calibration_params)
         if self.publish_markers:
-            rospy.Timer(rospy.Duration(float(rospy.get_param("~tower_marker_period", 1.0))),
+            rospy.Timer(rospy.Duration(settings.tower_marker_period),
                         self.publish_tower_markers)
         rospy.loginfo("simple_localization: mode %s (tag position %s), %d towers with a "
                       "configured pose, tags: %s, offsets: %s (%d calibrated)", params.mode,
@@ -232,38 +265,6 @@ class SimpleLocalizationNode:
         if params.mode == "legacy":
             return "2019 planar recipe"
         return params.tag_position if params.upright else "pnp (upright is false)"
-
-    @staticmethod
-    def _localizer_params():
-        mount = rospy.get_param("~tag_mount", {})
-        fusion = rospy.get_param("~fusion", {})
-        kalman = rospy.get_param("~kalman", {})
-        try:
-            return LocalizerParams(
-                mode=rospy.get_param("~mode", "full_chain"),
-                tag_ttl=float(rospy.get_param("~tag_ttl", 2.0)),
-                max_future=float(rospy.get_param("~max_future", 0.5)),
-                mount=TagMount(**{k: float(v) for k, v in mount.items()}),
-                upright=bool(rospy.get_param("~upright", True)),
-                tag_frame=rospy.get_param("~tag_frame", "apriltag"),
-                tag_position=rospy.get_param("~tag_position", "pnp"),
-                ray_plane_min_angle_deg=float(rospy.get_param("~ray_plane_min_angle_deg", 5.0)),
-                ray_plane_max_shift=float(rospy.get_param("~ray_plane_max_shift", 0.30)),
-                pose_sources=tuple(rospy.get_param("~pose_sources", ["tf", "config", "cslam"])),
-                sigma_at_1m=float(rospy.get_param("~sigma_at_1m", 0.01)),
-                pose_error_gain=float(rospy.get_param("~pose_error_gain", 10.0)),
-                planar_tower_sigma_factor=float(rospy.get_param("~planar_tower_sigma_factor", 3.0)),
-                cslam_tower_height=float(rospy.get_param("~cslam_tower_height", 0.6)),
-                max_height_error=float(rospy.get_param("~max_height_error", 0.10)),
-                max_tilt_deg=float(rospy.get_param("~max_tilt_deg", 45.0)),
-                floor_tolerance=float(rospy.get_param("~floor_tolerance", 0.04)),
-                floor_correction=bool(rospy.get_param("~floor_correction", True)),
-                estimator=rospy.get_param("~estimator", "kalman"),
-                kalman=EstimatorParams(**kalman),
-                fusion=FusionParams(**{k: float(v) for k, v in fusion.items()}))
-        except (TypeError, ValueError) as error:
-            rospy.logfatal("simple_localization: bad parameters: %s", error)
-            raise SystemExit(1)
 
     # ------------------------------------------------------------------ detections
 
@@ -475,9 +476,10 @@ class SimpleLocalizationNode:
             self._apply_calibration_params()
 
     def _apply_calibration_params(self):
-        measuring = bool(rospy.get_param("~measuring_offset", False))
-        tower_id = int(rospy.get_param("~offset_tower_id", -1))
-        bot = int(rospy.get_param("~offset_bot_id", 26))
+        request = live_params(OffsetRequest)
+        if request is None:
+            return
+        measuring, tower_id, bot = request.measuring_offset, request.offset_tower_id, request.offset_bot_id
         with self.lock:
             current = self.localizer.measurement
             running = (current.tower, current.bot) if current else None

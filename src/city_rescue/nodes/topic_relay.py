@@ -6,7 +6,18 @@ as the acquisition bridge does between two masters. The type is taken from the f
 message's connection header, so the relay works for any message; ~latch (default true) keeps
 the last message for late subscribers, as the latched FSM mode needs.
 """
+from dataclasses import dataclass
+
 import rospy
+
+from city_rescue.ros.params import private_params
+
+
+@dataclass(frozen=True)
+class RelaySettings:
+    input: str = ""                  # both required, two different topics
+    output: str = ""
+    latch: bool = True               # keep the last message for late subscribers
 
 
 def relay_class(header):
@@ -36,10 +47,11 @@ class TopicRelay:
 
 def main():
     rospy.init_node("topic_relay_node")
-    input_topic, output_topic = rospy.get_param("~input", ""), rospy.get_param("~output", "")
+    settings = private_params(RelaySettings)
+    input_topic, output_topic = settings.input, settings.output
     if not input_topic or not output_topic or rospy.resolve_name(input_topic) == rospy.resolve_name(output_topic):
         rospy.logfatal("relay: ~input and ~output must name two different topics (got %r, %r)",
                        input_topic, output_topic)
         raise SystemExit(1)
-    TopicRelay(input_topic, output_topic, bool(rospy.get_param("~latch", True)))
+    TopicRelay(input_topic, output_topic, settings.latch)
     rospy.spin()

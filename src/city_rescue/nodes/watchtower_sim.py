@@ -17,11 +17,13 @@ import rospy
 from sensor_msgs.msg import CameraInfo, CompressedImage
 
 from city_rescue.cameras.camera_render import FloorTexture, TowerRenderer, select_towers
+from city_rescue.cameras.cameras_config import CamerasSettings
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.msg import SimGroundTruth
 from city_rescue.common.naming import tag_for_bot
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
 from city_rescue.common import topics
+from city_rescue.ros.params import private_params
 
 HIDDEN_FAULT = "hide"
 
@@ -41,29 +43,23 @@ def camera_info_message(camera, frame_id):
 
 class WatchtowerSim:
     def __init__(self):
-        settings = rospy.get_param("~sim", {})
-        towers_file = rospy.get_param("~watchtowers_file")
-        map_file = rospy.get_param("~map")
+        config = private_params(CamerasSettings)
+        settings = config.sim
         try:
-            config = load_watchtowers(towers_file)
-            city = CityMap.load(map_file)
-            towers = select_towers(config, rospy.get_param("~towers", "all"))
+            towers_config = load_watchtowers(config.watchtowers_file)
+            city = CityMap.load(config.map)
+            towers = select_towers(towers_config, config.towers)
         except (WatchtowerConfigError, MapError, ValueError) as error:
             rospy.logfatal("watchtower_sim: %s", error)
             raise SystemExit(1)
-        width, height = (int(v) for v in settings.get("resolution", [640, 480]))
-        encoding = str(settings.get("encoding", "jpeg"))
-        if encoding not in ("jpeg", "png"):
-            rospy.logfatal("watchtower_sim: ~sim/encoding must be jpeg or png, got %r", encoding)
-            raise SystemExit(1)
+        width, height = settings.resolution
+        encoding = settings.encoding
         self.extension = ".jpg" if encoding == "jpeg" else ".png"
         self.format = encoding
-        self.encode_params = ([cv2.IMWRITE_JPEG_QUALITY, int(settings.get("jpeg_quality", 90))]
-                              if encoding == "jpeg" else [])
-        self.noise_sigma = float(settings.get("noise_sigma", 2.0))
-        self.rng = np.random.default_rng(int(settings.get("seed", 0)))
-        static_fps = float(settings.get("static_fps", 1.0))
-        self.static_period = rospy.Duration(1.0 / static_fps) if static_fps > 0 else None
+        self.encode_params = [cv2.IMWRITE_JPEG_QUALITY, settings.jpeg_quality] if encoding == "jpeg" else []
+        self.noise_sigma = settings.noise_sigma
+        self.rng = np.random.default_rng(settings.seed)
+        self.static_period = rospy.Duration(1.0 / settings.static_fps) if settings.static_fps > 0 else None
         texture = FloorTexture(city)
         self.cameras = []
         self.last_sent = {}
@@ -80,7 +76,7 @@ class WatchtowerSim:
         self.truth = None
         self.rendered_stamp = None
         rospy.Subscriber(topics.SIM_GROUND_TRUTH, SimGroundTruth, self.on_truth, queue_size=1)
-        rospy.Timer(rospy.Duration(1.0 / float(settings.get("fps", 10.0))), self.on_frame)
+        rospy.Timer(rospy.Duration(1.0 / settings.fps), self.on_frame)
         rospy.loginfo("watchtower_sim: %d towers (%s) at %dx%d, %s", len(towers),
                       ", ".join(t.name for t in towers), width, height, encoding)
 

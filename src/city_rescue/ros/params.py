@@ -5,7 +5,7 @@ bad value stops the node naming that file and the key; without it the node's pri
 namespace is named."""
 import rospy
 
-from city_rescue.common.params import ParamError, from_dict, split_from_dict
+from city_rescue.common.params import ParamError, field_names, from_dict, split_from_dict
 
 SOURCE_KEY = "config_file"
 
@@ -30,8 +30,23 @@ def private_params(*classes, ignore=()):
         raise SystemExit(1)
 
 
-def private_values(keys):
-    """(source, {key: value}) of the listed private parameters that are set: for the nodes
-    whose core parses its own config (duckiebot/: fsm, car_cmd_switch, bridge)."""
-    return source_of_params(), {key: rospy.get_param("~" + key) for key in keys
-                                if rospy.has_param("~" + key)}
+def private_mapping():
+    """(source, the node's whole private tree but ~config_file): for the duckiebot nodes whose
+    core checks every key itself (fsm.parse_config, car_cmd_switch.load_switch_file,
+    bridge.parse_config)."""
+    values = dict(rospy.get_param("~", {}))
+    values.pop(SOURCE_KEY, None)
+    return source_of_params(), values
+
+
+def live_params(cls):
+    """`cls` from the node's private parameters as they are now: for the few that a user sets
+    while the node runs (the 2019 rosparam procedures). A bad value is warned about (rate
+    limited) and gives None: the node keeps what it does."""
+    values = {key: rospy.get_param("~" + key) for key in field_names(cls)
+              if rospy.has_param("~" + key)}
+    try:
+        return from_dict(cls, values, source_of_params())
+    except ParamError as error:
+        rospy.logwarn_throttle(10.0, "%s: ignoring %s" % (rospy.get_name(), error))
+        return None

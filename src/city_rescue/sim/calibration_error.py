@@ -6,31 +6,34 @@ several floor tags (docs/watchtowers.md: multi-tag anchoring is what makes cm ac
 a single tag is off by 2-12 cm and 4-12 deg). Localizing simulated detections with the exact
 render poses would make sub-millimetre accuracy look achievable.
 """
+import os
 import random
 from dataclasses import dataclass, replace
 
-from city_rescue.common.param_checks import reject_unknown_keys
+import yaml
+
+from city_rescue.common.params import from_dict
+from city_rescue.common.paths import PACKAGE_ROOT
 from city_rescue.common.watchtowers import WatchtowerConfig
+
+SIM_WATCHTOWERS_CONFIG = os.path.join(PACKAGE_ROOT, "config", "sim_watchtowers.yaml")
 
 
 @dataclass(frozen=True)
 class CalibrationError:
     """Standard deviations of the error of each tower's calibrated pose (0 everywhere: exact)."""
+    PARAM_CHECKS = {"low": 0.0}
     position_m: float = 0.02      # per horizontal axis
     height_m: float = 0.01
     angle_deg: float = 1.0        # per angle: yaw, pitch, roll
 
-    @classmethod
-    def from_dict(cls, values, source="calibration_error"):
-        values = dict(values or {})
-        reject_unknown_keys(cls, values, source)
-        try:
-            params = cls(**{k: float(v) for k, v in values.items()})
-        except (TypeError, ValueError) as error:
-            raise ValueError("%s: bad value (%s)" % (source, error))
-        if min(params.position_m, params.height_m, params.angle_deg) < 0.0:
-            raise ValueError("%s: standard deviations must be >= 0, got %s" % (source, values))
-        return params
+
+def configured_calibration_error(path=SIM_WATCHTOWERS_CONFIG):
+    """The calibration_error section of config/sim_watchtowers.yaml (the demo's, the scenarios'
+    and bench_camera_accuracy's); ParamError naming the file and the key."""
+    with open(path) as stream:
+        section = (yaml.safe_load(stream) or {}).get("calibration_error", {})
+    return from_dict(CalibrationError, section, "%s: calibration_error" % path)
 
 
 def miscalibrated(config, params=CalibrationError(), seed=0):

@@ -9,11 +9,12 @@ once per run, bot poses sampled every `refresh_s`, published `lag` seconds later
 """
 import math
 from dataclasses import dataclass
+from typing import Tuple
 
 import numpy as np
 
 from city_rescue.common.angles import wrap_angle
-from city_rescue.common.param_checks import reject_unknown_keys, value_range
+from city_rescue.common.params import param
 from city_rescue.common.pose_math import rot_x, rot_y, rot_z
 
 
@@ -23,17 +24,8 @@ class CslamParams:
     tower_angle_error_deg: float = 3.0       # std dev per axis
     bot_position_error_m: float = 0.02       # std dev per axis
     bot_heading_error_deg: float = 3.0
-    refresh_s: float = 5.0                   # one optimisation every ...
-    lag_s: tuple = (2.0, 4.0)                # optimisation output this old
-
-    @classmethod
-    def from_dict(cls, values, source="cslam parameters"):
-        reject_unknown_keys(cls, values, source)
-        converted = {key: value_range(value, key, source) if key == "lag_s" else float(value)
-                     for key, value in values.items()}
-        if converted.get("refresh_s", 1.0) <= 0.0:
-            raise ValueError("%s: refresh_s must be positive" % source)
-        return cls(**converted)
+    refresh_s: float = param(5.0, low=0.0, low_open=True)    # one optimisation every ...
+    lag_s: Tuple[float, float] = param((2.0, 4.0), low=0.0, ordered=True)   # output this old
 
 
 @dataclass(frozen=True)

@@ -24,12 +24,13 @@ heading = atan2(R_map_tag[1, 0], R_map_tag[0, 0]) - tag_yaw.
 """
 import math
 from dataclasses import dataclass
+from typing import Tuple
 
 import cv2
 import numpy as np
 
 from city_rescue.common.naming import tag_for_bot
-from city_rescue.common.param_checks import reject_unknown_keys, value_range
+from city_rescue.common.params import param
 from city_rescue.common.pose_math import matrix_to_quaternion, rot_z, yaw_of
 from city_rescue.cameras.tag_pnp import corner_homography, solve_tag_pose
 
@@ -47,16 +48,10 @@ class ObserverParams:
     max_obliquity_deg: float = 70.0      # tag normal vs line of sight: beyond, no detection
     min_side_px: float = 8.0             # smaller tags are not decoded
     border_px: float = 2.0               # every corner this far inside the image
-    rate_hz: tuple = (15.0, 20.0)        # frame rate per tower, drawn once per tower
-    latency_s: tuple = (0.15, 0.25)      # image time -> delivery, drawn per frame
-
-    @classmethod
-    def from_dict(cls, values, source="observer parameters"):
-        """Build from a config dict; unknown keys are refused so typos do not pass silently."""
-        reject_unknown_keys(cls, values, source)
-        return cls(**{key: value_range(value, key, source, positive=True)
-                      if key in ("rate_hz", "latency_s") else float(value)
-                      for key, value in values.items()})
+    rate_hz: Tuple[float, float] = param((15.0, 20.0), low=0.0, low_open=True, ordered=True)
+    # frame rate per tower, drawn once per tower
+    latency_s: Tuple[float, float] = param((0.15, 0.25), low=0.0, low_open=True, ordered=True)
+    # image time -> delivery, drawn per frame
 
 
 @dataclass

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 from city_rescue.common.angles import wrap_angle
 from city_rescue.duckiebot.kinematics import KinematicsParams, inverse
 from city_rescue.common.naming import bot_number, veh_name
-from city_rescue.common.param_checks import reject_unknown_keys
+from city_rescue.common.params import from_dict, param
 from city_rescue.sim import faults, placement
 from city_rescue.sim.driving import DrivingProfile
 from city_rescue.sim.bot import BotBody, MotorParams, boxes_overlap, footprint_corners
@@ -35,10 +35,10 @@ class WorldParams:
     noise_d: float = 0.005            # m, std of the simulated lane-pose d
     noise_phi: float = 0.02           # rad, std of the simulated lane-pose phi
     lane_lost_distance: float = 0.15  # m: farther from the lane the perception gives up (bot stops)
-    lane_lost_heading: float = math.radians(60.0)
+    lane_lost_heading_deg: float = 60.0   # beyond this from the lane direction, too
     relocalize_distance: float = 0.2  # m: farther from the tracked lane, search the nearest lane again
     in_lane_distance: float = 0.115   # m: truth in_lane needs the axis within half a lane width
-    in_lane_heading: float = math.radians(30.0)
+    in_lane_heading_deg: float = 30.0     # ... and the heading within this of the lane direction
     follow_distance: float = 0.30     # m axis to axis: a bot this close ahead makes the follower wait
     follow_half_width: float = 0.13   # m: lateral extent of the "ahead" corridor
     contact_margin: float = 0.02      # m: footprints this close count as touching (truth in_collision)
@@ -48,7 +48,11 @@ class WorldParams:
     motors: MotorParams = field(default_factory=MotorParams)
     follower: LaneFollowerParams = field(default_factory=LaneFollowerParams)
     intersection: IntersectionParams = field(default_factory=IntersectionParams)
-    fault: faults.FaultParams = field(default_factory=faults.FaultParams)
+    fault: faults.FaultParams = param(factory=faults.FaultParams, key="faults")
+
+    def __post_init__(self):
+        self.lane_lost_heading = math.radians(self.lane_lost_heading_deg)   # rad, for the hot loop
+        self.in_lane_heading = math.radians(self.in_lane_heading_deg)
 
 
 @dataclass
@@ -359,33 +363,10 @@ class World:
         return [self.truth(n) for n in sorted(self.bots)]
 
 
-def _dataclass_from(cls, values, source):
-    reject_unknown_keys(cls, values, source)
-    try:
-        return cls(**{k: type(getattr(cls(), k))(v) for k, v in values.items()})
-    except (TypeError, ValueError) as err:
-        raise ValueError("%s: bad value (%s)" % (source, err))
-
-
 def world_params_from_config(config, source="simulator config"):
-    """WorldParams from a config dict (sim.yaml): nested sections follower, intersection,
-    motors, faults, kinematics; angles in degrees (lane_lost_heading_deg, in_lane_heading_deg)."""
-    config = dict(config or {})
-    nested = {"follower": LaneFollowerParams, "intersection": IntersectionParams,
-              "motors": MotorParams, "faults": faults.FaultParams, "kinematics": KinematicsParams}
-    built = {}
-    for key, cls in nested.items():
-        section = config.pop(key, {}) or {}
-        if not isinstance(section, dict):
-            raise ValueError("%s: '%s' must be a mapping" % (source, key))
-        built["fault" if key == "faults" else key] = _dataclass_from(cls, section, "%s: %s" % (source, key))
-    for key in ("lane_lost_heading", "in_lane_heading"):
-        if key + "_deg" in config:
-            config[key] = math.radians(float(config.pop(key + "_deg")))
-    scalars = _dataclass_from(WorldParams, config, source)
-    for key, value in built.items():
-        setattr(scalars, key, value)
-    return scalars
+    """WorldParams from a config dict (sim.yaml's world section): nested sections follower,
+    intersection, motors, faults, kinematics; a typo or a bad value raises ParamError."""
+    return from_dict(WorldParams, config, source)
 
 
 def parse_bots(value):

@@ -32,6 +32,8 @@ import yaml
 
 from city_rescue.common.angles import wrap_angle
 from city_rescue.cameras.apriltag_pipeline import AprilTagPipeline, decode_image, pipeline_settings
+from city_rescue.cameras.cameras_config import CamerasSettings
+from city_rescue.common.params import from_dict
 from city_rescue.localization.bot_pose import TagMount, legacy_pose
 from city_rescue.cameras.camera_render import FloorTexture, TowerRenderer, roof_tag_transform, tag_corners
 from city_rescue.common.city_map import CityMap
@@ -43,7 +45,7 @@ from city_rescue.common.pose_math import matrix_to_quaternion
 from city_rescue.sim.lane_graph import LaneGraph
 from city_rescue.sim.world import World, WorldParams
 from city_rescue.common.watchtowers import load_watchtowers
-from city_rescue.sim.calibration_error import CalibrationError, miscalibrated
+from city_rescue.sim.calibration_error import configured_calibration_error, miscalibrated
 from city_rescue.common.paths import PACKAGE_ROOT
 from city_rescue.ros.conversions import fill_tag_detection
 from city_rescue.ros.master import PrivateMaster
@@ -145,13 +147,6 @@ def legacy_offsets(cameras, rng, known):
     return store
 
 
-def calibration_error():
-    """The calibration error of config/sim_watchtowers.yaml (the demo's and scenarios')."""
-    with open(os.path.join(REPO, "config", "sim_watchtowers.yaml")) as stream:
-        section = (yaml.safe_load(stream) or {}).get("calibration_error", {})
-    return CalibrationError.from_dict(section, "config/sim_watchtowers.yaml: calibration_error")
-
-
 def make_localizer(mode, config, offsets=None):
     localizer = Localizer(LocalizerParams(mode=mode), offsets=offsets)
     for tower in config:
@@ -242,7 +237,7 @@ def timing_frames(config, city, texture, settings, mount, sim, count, bots, size
     cameras = []
     for tower in config:
         camera = Camera(replace(tower, camera=tower.camera.scaled(*size)), city, texture,
-                        settings, mount, sim["noise_sigma"], sim["jpeg_quality"])
+                        settings, mount, sim.noise_sigma, sim.jpeg_quality)
         if any(camera.tag_in_view(x, y, theta) for x, y, theta, _ in bots):
             cameras.append(camera)
     return [(cameras[k % len(cameras)].tower.name, cameras[k % len(cameras)].frame(bots, rng))
@@ -403,19 +398,19 @@ def plot(path, city, config, full, legacy):
 def main():
     args = parse_args()
     with open(CAMERAS_CONFIG) as stream:
-        cameras_config = yaml.safe_load(stream)
-    sim = cameras_config["sim"]
-    settings = pipeline_settings(cameras_config["processor"])
+        cameras_config = from_dict(CamerasSettings, yaml.safe_load(stream), CAMERAS_CONFIG)
+    sim = cameras_config.sim
+    settings = pipeline_settings(cameras_config.processor)
     config = load_watchtowers(args.towers_file)
     city = CityMap.load(args.map)
     texture = FloorTexture(city)
     mount = TagMount()
     rng = np.random.default_rng(args.seed)
-    cameras = [Camera(tower, city, texture, settings, mount, sim["noise_sigma"],
-                      sim["jpeg_quality"]) for tower in config]
+    cameras = [Camera(tower, city, texture, settings, mount, sim.noise_sigma,
+                      sim.jpeg_quality) for tower in config]
     # Images are rendered with the true tower poses; the localizers know them as a lab does,
     # through a calibration with its error (sim.calibration_error), unless --exact-towers.
-    known = config if args.exact_towers else miscalibrated(config, calibration_error(), args.seed)
+    known = config if args.exact_towers else miscalibrated(config, configured_calibration_error(), args.seed)
     known_by_name = {t.name: t for t in known}
     offsets = legacy_offsets(cameras, rng, known_by_name)
     full_loc = make_localizer("full_chain", known)
@@ -519,10 +514,10 @@ def main():
         "following for %g sim s on `%s`, %d towers at %g fps (%s, noise sigma %g, JPEG %d), "
         "detector %s; run took %.0f s wall. Tower poses the localizers use: %s." % (
             args.bots, args.duration, args.fps, args.seed, args.bots, args.duration,
-            os.path.basename(args.map), len(config), args.fps, "640x480", sim["noise_sigma"],
-            sim["jpeg_quality"], settings["options"], run_wall,
+            os.path.basename(args.map), len(config), args.fps, "640x480", sim.noise_sigma,
+            sim.jpeg_quality, settings["options"], run_wall,
             "the exact render poses (--exact-towers)" if args.exact_towers else
-            "the true poses plus a seeded calibration error (%s)" % (calibration_error(),)),
+            "the true poses plus a seeded calibration error (%s)" % (configured_calibration_error(),)),
         "",
         "## Pose error against the ground truth at the image stamp",
         "",
@@ -560,7 +555,7 @@ def main():
         "AprilTagExtended fill + serialisation. Bare detector = `apriltag.detect` on the "
         "decoded image." % settings["rectify"],
         "",
-        *(live_section(args, live, sim["static_fps"]) if live else []),
+        *(live_section(args, live, sim.static_fps) if live else []),
         "![error over the map](%s)" % os.path.basename(args.plot),
         "",
     ])

@@ -28,6 +28,8 @@ from city_rescue.common.pose_math import matrix_to_quaternion
 from city_rescue.cameras.tower_calibration import GroundTagAccumulator, calibrated_config, config_yaml
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
 from city_rescue.common import topics
+from city_rescue.cameras.cameras_config import CamerasSettings
+from city_rescue.ros.params import private_params
 
 
 class TowerCollector:
@@ -91,33 +93,30 @@ def static_transform(tower, map_from_camera, stamp):
 
 def main():
     rospy.init_node("calibrate_towers")
-    towers_file = rospy.get_param("~watchtowers_file")
-    output = rospy.get_param("~output", "")
-    section = rospy.get_param("~calibration", {})
+    config = private_params(CamerasSettings)
+    towers_file, output, section = config.watchtowers_file, config.output, config.calibration
     try:
         if not output:
             raise ValueError("~output (path of the calibrated tower file) is required")
-        if (os.path.exists(output) and os.path.samefile(output, towers_file)
-                and not rospy.get_param("~overwrite", False)):
+        if os.path.exists(output) and os.path.samefile(output, towers_file) and not config.overwrite:
             raise ValueError("~output %s is the shipped tower file; set ~overwrite to replace it"
                              % output)
         base = load_watchtowers(towers_file)
-        city = CityMap.load(rospy.get_param("~map"))
-        towers = select_towers(base, rospy.get_param("~towers", "all"))
-        settings = pipeline_settings(rospy.get_param("~processor", {}))
+        city = CityMap.load(config.map)
+        towers = select_towers(base, config.towers)
+        settings = pipeline_settings(config.processor)
         settings["options"].make()
     except (WatchtowerConfigError, MapError, ValueError, TypeError, RuntimeError) as error:
         rospy.logfatal("calibrate_towers: %s", error)
         raise SystemExit(1)
-    frames = int(section.get("frames", 10))
-    min_tags = int(section.get("min_tags", 2))
+    frames, min_tags = section.frames, section.min_tags
     collectors = [TowerCollector(tower, city, settings, frames) for tower in towers]
     rospy.loginfo("calibrate_towers: %d towers, %d frames each", len(collectors), frames)
     # Under /use_sim_time the clock reads zero until /clock arrives: a deadline taken then
     # would be long past at the first tick.
     while not rospy.is_shutdown() and rospy.Time.now().is_zero():
         time.sleep(0.05)
-    deadline = rospy.Time.now() + rospy.Duration(float(section.get("timeout", 30.0)))
+    deadline = rospy.Time.now() + rospy.Duration(section.timeout)
     rate = rospy.Rate(10.0)
     while not rospy.is_shutdown() and rospy.Time.now() < deadline:
         if all(collector.done for collector in collectors):

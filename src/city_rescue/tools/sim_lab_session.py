@@ -306,11 +306,8 @@ def calibrated_watchtowers(watchtowers, seed, directory):
     """The tower file the lab server localizes with: the true poses plus the seeded calibration
     error of config/sim_watchtowers.yaml (calibration_error), written to directory."""
     from city_rescue.common.watchtowers import load_watchtowers, save_watchtowers
-    from city_rescue.sim.calibration_error import CalibrationError, miscalibrated
-    config_path = os.path.join(REPO, "config", "sim_watchtowers.yaml")
-    with open(config_path) as stream:
-        section = (yaml.safe_load(stream) or {}).get("calibration_error", {})
-    params = CalibrationError.from_dict(section, "%s: calibration_error" % config_path)
+    from city_rescue.sim.calibration_error import configured_calibration_error, miscalibrated
+    params = configured_calibration_error()
     towers = load_watchtowers(watchtowers)
     name = os.path.splitext(os.path.basename(watchtowers))[0]
     path = os.path.join(directory, "%s.calibrated-seed%d.yaml" % (name, seed))
