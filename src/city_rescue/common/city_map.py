@@ -15,6 +15,7 @@ import numpy as np
 import yaml
 
 from city_rescue.common.angles import wrap_degrees
+from city_rescue.common.errors import FileProblem
 
 
 ROAD_KINDS = ("straight", "curve_left", "curve_right", "3way_left", "3way_right", "4way")
@@ -61,13 +62,8 @@ NEAREST_LANE_HEADING_WEIGHT = 0.05
 _SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
-class MapError(ValueError):
-    """A map file that cannot be used; str() names the file and the problem."""
-
-    def __init__(self, source, problem):
-        super().__init__("%s: %s" % (source, problem))
-        self.source = source
-        self.problem = problem
+class MapError(FileProblem, ValueError):
+    """A map file that cannot be used."""
 
 
 
@@ -349,6 +345,16 @@ class CityMap:
 
 
 # ---------------------------------------------------------------------- geometry helpers
+
+def load_maps(paths):
+    """(path, CityMap, None) or (path, None, MapError) per path: the tools that go through many
+    maps report a bad one and go on."""
+    for path in paths:
+        try:
+            yield path, CityMap.load(path), None
+        except MapError as error:
+            yield path, None, error
+
 
 def _angle_between(a, b):
     """Absolute difference of angles in radians, in [0, pi] (numpy-friendly)."""

@@ -19,6 +19,7 @@ import yaml
 
 from city_rescue.common.naming import tower_name, tower_number
 from city_rescue.common.pose_math import invert_transform, make_transform
+from city_rescue.common.errors import FileProblem
 
 OPTICAL_FRAME_FORMAT = "{tower}/camera_optical_frame"
 _TOP_LEVEL_KEYS = {"map", "camera", "towers", "description", "calibration"}
@@ -26,13 +27,8 @@ _TOWER_KEYS = {"position", "yaw_deg", "pitch_deg", "roll_deg", "camera", "calibr
 _CAMERA_KEYS = {"width", "height", "K", "D"}
 
 
-class WatchtowerConfigError(Exception):
-    """A watchtower file that cannot be used; the message names the file and the problem."""
-
-    def __init__(self, source, problem):
-        super().__init__("%s: %s" % (source, problem))
-        self.source = source
-        self.problem = problem
+class WatchtowerConfigError(FileProblem):
+    """A watchtower file that cannot be used."""
 
 
 @dataclass(frozen=True)

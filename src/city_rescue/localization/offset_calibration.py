@@ -24,15 +24,13 @@ import yaml
 
 from city_rescue.common.angles import wrap_angle
 from city_rescue.common.naming import tower_name
+from city_rescue.common.errors import FileProblem
 
 MODES = ("full_chain", "legacy")
 
 
-class OffsetFileError(Exception):
-    """An offsets file that cannot be used; the message names the file and the problem."""
-
-    def __init__(self, source, problem):
-        super().__init__("%s: %s" % (source, problem))
+class OffsetFileError(FileProblem):
+    """An offsets file that cannot be used."""
 
 
 @dataclass(frozen=True)

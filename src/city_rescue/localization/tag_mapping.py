@@ -24,6 +24,7 @@ import yaml
 
 from city_rescue.common.naming import TAG_OFFSET, bot_for_tag, bot_number, veh_name
 from city_rescue.localization.bot_pose import MOUNTS, TagMount
+from city_rescue.common.errors import FileProblem
 
 _TEXT_LINE = re.compile(r"^\s*(\d+)\s*:\s*(\d+)\s*$")
 # A ROS graph name component: the vehicle's namespace.
@@ -31,11 +32,8 @@ _VEHICLE_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _MOUNT_KEYS = set(TagMount.__dataclass_fields__)
 
 
-class TagMappingError(Exception):
-    """A database file that cannot be used; the message names the file and the problem."""
-
-    def __init__(self, source, problem):
-        super().__init__("%s: %s" % (source, problem))
+class TagMappingError(FileProblem):
+    """A tag database file that cannot be used."""
 
 
 @dataclass(frozen=True)

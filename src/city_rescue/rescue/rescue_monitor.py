@@ -441,19 +441,26 @@ class RescueMonitor:
             actions.status_changed = True
         return actions
 
-    def on_rescue_done(self, bot, now):
-        """The agent brought the bot back: release it to lane following, restart its stuck timer."""
-        actions = Actions()
+    def _end_rescue(self, bot, actions, failed):
+        """The record of `bot` with its rescue ended (failed: counted as a failure while
+        monitored), or None when it was in none."""
         record = self.bots.get(bot)
         if record is None or not record.in_rescue:
-            return actions
+            return None
         record.in_rescue = False
-        record.rescue_failed = False
+        record.rescue_failed = failed and record.monitored
         record.trigger = False
         actions.status_changed = True
         actions.pose_updated = True
-        if record.crash_partner is not None and self._pair_rescue_ended(record, now, actions):
-            return actions      # held in LANE_RECOVERY until its partner is back too
+        return record
+
+    def on_rescue_done(self, bot, now):
+        """The agent brought the bot back: release it to lane following, restart its stuck timer."""
+        actions = Actions()
+        record = self._end_rescue(bot, actions, failed=False)
+        if record is None or (record.crash_partner is not None
+                              and self._pair_rescue_ended(record, now, actions)):
+            return actions      # (a crash pair member: held in LANE_RECOVERY until its partner is back too)
         record.held = False
         record.distress_class = distress.NORMAL_OPERATION
         record.history.mark_moved(now)
@@ -464,17 +471,11 @@ class RescueMonitor:
     def on_rescue_stopped(self, bot, now):
         """The agent stopped the bot without success: hold it (see module docstring)."""
         actions = Actions()
-        record = self.bots.get(bot)
-        if record is None or not record.in_rescue:
-            return actions
-        record.in_rescue = False
-        record.held = True
-        record.rescue_failed = record.monitored
-        record.trigger = False
-        actions.status_changed = True
-        actions.pose_updated = True
-        if record.crash_partner is not None:
-            self._pair_rescue_ended(record, now, actions)
+        record = self._end_rescue(bot, actions, failed=True)
+        if record is not None:
+            record.held = True
+            if record.crash_partner is not None:
+                self._pair_rescue_ended(record, now, actions)
         return actions
 
     def set_trigger(self, bot, value):

@@ -104,10 +104,16 @@ def stop_tree(process, grace=8.0):
     process.poll()
 
 
-def cpu_seconds(pid):
-    """utime + stime of a process, in seconds (/proc/<pid>/stat)."""
-    with open("/proc/%d/stat" % pid) as stream:
-        fields = stream.read().rsplit(")", 1)[1].split()
+def cpu_seconds(pid, gone=None):
+    """utime + stime of a process, in seconds (/proc/<pid>/stat); `gone` for a process that has
+    exited (None: OSError)."""
+    try:
+        with open("/proc/%d/stat" % pid) as stream:
+            fields = stream.read().rsplit(")", 1)[1].split()
+    except OSError:
+        if gone is None:
+            raise
+        return gone
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 

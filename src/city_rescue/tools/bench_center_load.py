@@ -15,52 +15,22 @@ import argparse
 import math
 import os
 import signal
-import socket
 import subprocess
 import shutil
 import sys
 import tempfile
 import time
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.ros.master import PrivateMaster
+from city_rescue.ros.processes import cpu_seconds, descendants
+from city_rescue.ros.waiting import WaitTimeout
 
 REPO = PACKAGE_ROOT
-CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
-
-
-def free_port():
-    with socket.socket() as sock:
-        sock.bind(("localhost", 0))
-        return sock.getsockname()[1]
-
-
-def cpu_seconds(pid):
-    """utime + stime of a process, in seconds (0 once it is gone)."""
-    try:
-        with open("/proc/%d/stat" % pid) as stream:
-            fields = stream.read().rsplit(")", 1)[1].split()
-    except OSError:
-        return 0.0
-    return (int(fields[11]) + int(fields[12])) / CLOCK_TICKS
 
 
 def process_tree(root):
-    """root and all its descendants (pids), from /proc/<pid>/stat parent links."""
-    children = {}
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit():
-            continue
-        try:
-            with open("/proc/%s/stat" % entry) as stream:
-                parent = int(stream.read().rsplit(")", 1)[1].split()[1])
-        except (OSError, IndexError, ValueError):
-            continue
-        children.setdefault(parent, []).append(int(entry))
-    tree, todo = [], [root]
-    while todo:
-        pid = todo.pop()
-        tree.append(pid)
-        todo.extend(children.get(pid, []))
-    return tree
+    """root and all its descendants (pids)."""
+    return [root] + sorted(descendants([root]))
 
 
 def _cmdline(pid):
@@ -85,16 +55,6 @@ def memory_mb(pids):
         except OSError:
             continue
     return rss / 1024.0, pss / 1024.0
-
-
-def wait_for_master(env, timeout=120.0):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if subprocess.run(["rostopic", "list"], env=env, stdout=subprocess.DEVNULL,
-                          stderr=subprocess.DEVNULL).returncode == 0:
-            return True
-        time.sleep(0.3)
-    return False
 
 
 TILE = 0.585
@@ -194,17 +154,15 @@ def main():
     from city_rescue.msg import BotStatus, BotStatusArray
 
     work = tempfile.mkdtemp(prefix="bench_center_load_")
-    port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://localhost:%d" % port)
-    os.environ["ROS_MASTER_URI"] = env["ROS_MASTER_URI"]
+    try:
+        roscore = PrivateMaster(timeout=120.0)
+    except WaitTimeout as error:
+        sys.exit("bench_center_load: %s" % error)
+    env = roscore.env
+    os.environ["ROS_MASTER_URI"] = roscore.uri
     processes = []
     centre = None
     try:
-        processes.append(subprocess.Popen(["roscore", "-p", str(port)], env=env,
-                                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                          start_new_session=True))
-        if not wait_for_master(env):
-            sys.exit("bench_center_load: roscore did not start")
         centre_cmd = [
             sys.executable, os.path.join(REPO, "nodes", "rescue_center_node"),
             "__name:=rescue_center", "__ns:=/rescue",
@@ -284,7 +242,7 @@ def main():
                 break
             if sample_start is None and measured_from is not None and now >= measured_from:
                 tree = process_tree(centre.pid)
-                cpu_start = sum(cpu_seconds(pid) for pid in tree)
+                cpu_start = sum(cpu_seconds(pid, gone=0.0) for pid in tree)
                 wall_start, sample_start = now, sent
                 load_start = os.getloadavg()
                 measuring[0] = True
@@ -300,7 +258,7 @@ def main():
             if delay > 0:
                 time.sleep(delay)
         tree_end = process_tree(centre.pid)
-        cpu_used = sum(cpu_seconds(pid) for pid in tree_end) - cpu_start
+        cpu_used = sum(cpu_seconds(pid, gone=0.0) for pid in tree_end) - cpu_start
         wall = time.monotonic() - wall_start
         measuring[0] = False
         rss, pss = memory_mb(tree_end)
@@ -323,6 +281,7 @@ def main():
         for pid in agents:                    # agents in their own process groups
             if "rescue_agent" in _cmdline(pid):
                 os.kill(pid, signal.SIGKILL)
+        roscore.stop()
         shutil.rmtree(work, ignore_errors=True)
 
     rescues = "%d-%d" % (min(in_rescue), max(in_rescue)) if in_rescue else "-"

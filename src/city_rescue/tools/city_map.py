@@ -15,7 +15,7 @@ import json
 import math
 import sys
 
-from city_rescue.common.city_map import ROAD_KINDS, CityMap, MapError
+from city_rescue.common.city_map import ROAD_KINDS, CityMap, MapError, load_maps
 
 BATCH_HELP = """\
 --batch reads lines "X Y" or "X Y HEADING" (whitespace separated numbers) from stdin and
@@ -67,14 +67,12 @@ def _parser():
 
 def _check(args):
     status = 0
-    for path in args.files:
-        try:
-            city_map = CityMap.load(path)
-        except MapError as error:
+    for path, city_map, error in load_maps(args.files):
+        if error is not None:
             print("INVALID %s" % error, file=sys.stderr)
             status = 1
-            continue
-        print("OK %s" % _summary(path, city_map))
+        else:
+            print("OK %s" % _summary(path, city_map))
     return status
 
 

@@ -12,7 +12,7 @@ import os
 import sys
 
 from city_rescue.cameras.tower_layout import generate_layout, layout_yaml
-from city_rescue.common.city_map import CityMap, MapError
+from city_rescue.common.city_map import load_maps
 
 
 def main():
@@ -24,10 +24,8 @@ def main():
     if args.out and len(args.maps) > 1:
         parser.error("--out takes one map; use --out-dir for several")
     status = 0
-    for path in args.maps:
-        try:
-            city_map = CityMap.load(path)
-        except MapError as error:
+    for path, city_map, error in load_maps(args.maps):
+        if error is not None:
             print("tower_layout: %s" % error, file=sys.stderr)
             status = 1
             continue
