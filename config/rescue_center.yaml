@@ -21,6 +21,7 @@ distress:
   map_edge_margin: 0.15         # m: an OUT_OF_SIGHT bot last seen this close to the edge left the map
   crash_margin: 0.05            # m: footprints closer than this touch (queued bots keep ~0.12 m)
   crash_contact_time: 1.0       # s of touching before both bots are CRASHED
+  queue_gap: 0.25               # m (motion): a bot whose nose is this close behind another waits in a queue, not stuck
 
 out_of_sight_action: stop       # stop: recovery_mode, zero commands, remote e-stop | alert: report only
 remote_estop: true              # publish /<veh>/toggleEmergencyStop (True stop, False release)

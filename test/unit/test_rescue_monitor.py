@@ -320,3 +320,31 @@ def test_a_pair_released_while_still_touching_is_not_crashed_again_until_apart()
     assert crash(m, 6.1, 3.0) is None             # still touching: left alone
     pose(m, 2, (LANE_X, 0.8, -90.0), 9.5)          # apart ...
     assert crash(m, 10.0) is not None              # ... and into each other again
+
+
+def test_a_bot_queued_behind_a_stopped_one_is_not_stuck_but_the_one_ahead_is():
+    """The healthy bot waiting behind a stalled (or stop-line-held) one is no false alarm."""
+    m = monitor()
+    for k in range(120):
+        pose(m, 1, (LANE_X, 0.55, 90.0), 0.1 * k)      # stalled
+        pose(m, 2, (LANE_X, 0.25, 90.0), 0.1 * k)      # 0.12 m gap behind it, waiting
+    assert m.record(1).distress_class == distress.STUCK_GENERAL
+    assert m.record(2).distress_class == distress.NORMAL_OPERATION
+
+
+@pytest.mark.parametrize("front", [(LANE_X, 0.55, 90.0),     # 0.32 m ahead: not the reason
+                                   (LANE_X, 0.35, -90.0)])    # nose to nose: no queue
+def test_a_still_bot_with_no_queue_ahead_is_stuck(front):
+    m = monitor()
+    for k in range(120):
+        pose(m, 1, front, 0.1 * k)
+        pose(m, 2, (LANE_X, 0.05, 90.0), 0.1 * k)
+    assert m.record(2).distress_class == distress.STUCK_GENERAL
+
+
+def test_the_2019_stuck_rule_knows_no_queues():
+    m = RescueMonitor(FakeCityMap(), DistressParams(stuck_rule="2019"), MonitoredSet.parse("all"))
+    for k in range(120):
+        pose(m, 1, (LANE_X, 0.55, 90.0), 0.1 * k)
+        pose(m, 2, (LANE_X, 0.25, 90.0), 0.1 * k)
+    assert m.record(2).distress_class == distress.STUCK_GENERAL

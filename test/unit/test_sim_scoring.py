@@ -291,3 +291,15 @@ def test_a_rescue_that_never_gets_the_bot_back_fails_at_the_timeout():
     drive(board, 2.0, 23.0, fault="off_road", on_road=False, in_lane=False, fsm_state="LANE_RECOVERY")
     record, = board.records
     assert record.result == "failed" and "within 20 s" in record.reason
+
+
+def test_a_stalled_bot_hit_by_another_before_the_detection_is_expected_crashed():
+    """The truth decides the class: a stalled bot rear-ended by a healthy one is a crash."""
+    board = Scoreboard()
+    drive(board, 0.0, 5.0)
+    board.fault_injected(5.0, "autobot01", "stall")
+    drive(board, 5.0, 8.0, fault="stall", speed=0.0)
+    events = drive(board, 8.0, 9.0, fault="stall", speed=0.0, in_collision=True)
+    assert [e.kind for e in events] == ["hit"]
+    board.on_status(9.5, [status(distress_class=8, in_rescue=True)])
+    assert board.records[0].class_correct

@@ -73,6 +73,7 @@ class DistressParams:
     map_edge_margin: float = param(0.15, low=0.0)          # m: last pose this close to the map edge = left the map
     crash_margin: float = param(0.05, low=0.0)             # m: footprints closer than this touch
     crash_contact_time: float = param(1.0, low=0.0)        # s of continuous touching before CRASHED
+    queue_gap: float = param(0.25, low=0.0)                # m, stuck_rule motion: a bot this close behind another waits in a queue
 
 
 class PoseHistory:

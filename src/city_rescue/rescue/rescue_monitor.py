@@ -25,6 +25,9 @@ Policy beyond 2019:
   `crash_contact_time` are a crash pair. Both are stopped; the one with the longer free
   path behind it (the rescue reverses) is rescued first while the other is held, then the
   other; when the second rescue ends both are released together.
+- queues (stuck_rule motion): a bot whose front is within `queue_gap` of another bot
+  ahead of it stands still on purpose (behind a bot held at a stop line, or one in
+  distress): its stuck timer does not run; the bot ahead is the one classified.
 """
 import math
 from dataclasses import dataclass, field
@@ -32,6 +35,7 @@ from typing import Optional
 
 from city_rescue.common import naming, validate
 from city_rescue.common.params import param
+from city_rescue.common.duckiebot_body import BOT_LENGTH, BOT_WIDTH
 from city_rescue.common.footprint import REACH, footprint_corners, footprints_touch
 from city_rescue.rescue import distress
 from city_rescue.rescue.distress import PoseHistory, classify
@@ -408,8 +412,8 @@ class RescueMonitor:
             return
         if not record.trigger and any(since is not None for since in record.contacts.values()):
             return      # touching another bot: a crash pair in the making, not OUT_OF_LANE & co.
-        if record.held:
-            record.history.mark_moved(now)      # held bots stand still on purpose
+        if record.held or self._queued_behind(record) is not None:
+            record.history.mark_moved(now)      # held or queued bots stand still on purpose
         result = classify(record.history, record.fsm_state, now, self.map, self.params,
                           record.trigger)
         if result != record.distress_class:
@@ -432,6 +436,25 @@ class RescueMonitor:
         actions.recovery_mode = True
         actions.classification = result
         actions.status_changed = True
+
+    def _queued_behind(self, record):
+        """The bot in front of this one's nose within queue_gap (centres within a body width
+        across its heading, facing the same way: two bots nose to nose block each other and
+        are not a queue), or None; the 2019 stuck rule knows no queues."""
+        gap = self.params.queue_gap
+        if gap <= 0.0 or record.pose is None or self.params.stuck_rule == "2019":
+            return None
+        x, y, heading_deg = record.pose[0], record.pose[1], record.pose[2]
+        cos_h, sin_h = math.cos(math.radians(heading_deg)), math.sin(math.radians(heading_deg))
+        for other in self.bots.values():
+            if other is record or other.pose is None or other.out_of_sight:
+                continue
+            dx, dy = other.pose[0] - x, other.pose[1] - y
+            ahead, across = dx * cos_h + dy * sin_h, -dx * sin_h + dy * cos_h
+            same_way = math.cos(math.radians(other.pose[2] - heading_deg)) > 0.0
+            if 0.0 < ahead <= BOT_LENGTH + gap and abs(across) <= BOT_WIDTH and same_way:
+                return other.bot
+        return None
 
     def on_fsm_state(self, bot, state):
         actions = Actions()

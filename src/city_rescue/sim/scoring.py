@@ -232,6 +232,11 @@ class Scoreboard:
                 events.append(self._take_effect(now, record, truth))
             if record.kind == "crash" and truth.in_collision and record.contact_at is None:
                 record.contact_at = now
+            elif truth.in_collision and record.detected_at is None \
+                    and record.expected not in (None, CRASHED):
+                record.expected = CRASHED     # another bot drove into the faulted one
+                events.append(self._event(now, truth.veh, "hit", "hit by another bot before the "
+                                          "detection: now expect CRASHED"))
             self._track_motion(record, truth)
             events.extend(self._tell_rescue_end(now, record, truth))
             events.extend(self._check_outcome(now, record, truth))

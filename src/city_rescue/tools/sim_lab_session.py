@@ -235,6 +235,9 @@ class Referee:
                 self.planned_of[record.index] = planned
             self._emit(events)
             self.printer(at - self.start, veh, "  (%s)" % response.message)
+            # Each injection sets the bot's pending force, or clears one left by an earlier
+            # fault of that bot that never took effect (it must not apply to this one).
+            self.to_force.pop(veh, None)
             if planned.force_state:
                 self.to_force[veh] = planned.force_state
 
