@@ -34,8 +34,8 @@ class SimBot:
         self.fsm_pub = rospy.Publisher(topics.fsm_mode(self.veh), FSMState, queue_size=1,
                                        latch=True)
         self.set_fsm_state(fsm_state)
-        rospy.Subscriber(topics.recovery_car_cmd(self.veh), Twist2DStamped,
-                         self._on_command, queue_size=20)
+        self.command_sub = rospy.Subscriber(topics.recovery_car_cmd(self.veh), Twist2DStamped,
+                                            self._on_command, queue_size=20)
         rospy.Subscriber(topics.distress_classification(self.veh), String,
                          self._on_classification, queue_size=20)
         rospy.Subscriber(topics.recovery_mode(self.veh), BoolStamped, self._on_recovery,
