@@ -4,7 +4,10 @@
 seed: 0
 publish_detections: true      # false: only /cslam_markers; the rendered cameras detect the tags
                               # (demo.launch cameras:=true, launch/watchtower_cameras.launch)
-publish_detection_arrays: true
+publish_detection_arrays: true   # /<tower>/apriltag_detector_node/detections, one message per frame
+publish_tag_messages: false   # true: also /poses_acquisition/poses, one message per tag (2019); the
+                              # localizer drops the copies, which cost both nodes about as much CPU
+                              # again (scripts/bench_lab_profile)
 marker_rate_hz: 10.0          # /cslam_markers, as the 2019 cslam
 delivery_rate_hz: 100.0       # detections leave on time even between ground-truth messages (20 Hz)
 floor_tags: false             # true: the map's floor tags (~map_file) are detected in the same frames,

@@ -8,36 +8,58 @@ squared reprojection error of the corners in normalised image units.
 import cv2
 import numpy as np
 
+_EYE = np.eye(3)
 IDEAL_CORNERS = np.array([[-1.0, 1.0], [1.0, 1.0], [1.0, -1.0], [-1.0, -1.0]], np.float32)
+# (u, v) = ((x + 1) / 2, (1 - y) / 2): the ideal corners onto (0, 0), (1, 0), (1, 1), (0, 1).
+_IDEAL_TO_UNIT_SQUARE = np.array([[0.5, 0.0, 0.5], [0.0, -0.5, 0.5], [0.0, 0.0, 1.0]])
 
 
 def solve_tag_pose(object_points, normalized):
     """(rvec, tvec, pose_error) of the tag in the camera frame from its undistorted,
     normalised corners (N x 2), or None when IPPE finds no solution."""
     count, rvecs, tvecs, errors = cv2.solvePnPGeneric(
-        object_points, normalized.reshape(-1, 1, 2), np.eye(3), None,
+        object_points, normalized.reshape(-1, 1, 2), _EYE, None,
         flags=cv2.SOLVEPNP_IPPE_SQUARE)
     if not count:
         return None
-    rvec, tvec = _front_facing_solution(rvecs, tvecs, errors)
-    reprojected, _ = cv2.projectPoints(object_points, rvec, tvec, np.eye(3), None)
-    pose_error = float(np.mean(np.sum((reprojected.reshape(-1, 2) - normalized) ** 2, axis=1)))
-    return rvec, tvec, pose_error
+    best = _front_facing_solution(rvecs, tvecs, errors)
+    # solvePnPGeneric's error is the RMS over the 2N pixel coordinates: twice its square is the
+    # mean squared corner distance.
+    return rvecs[best], tvecs[best], 2.0 * float(errors[best][0]) ** 2
 
 
 def corner_homography(corners):
     """(homography, centre pixel) of a tag whose corners are at `corners` (4 x 2 pixels)."""
-    homography = cv2.getPerspectiveTransform(IDEAL_CORNERS, np.asarray(corners, np.float32))
-    centre = homography @ np.array([0.0, 0.0, 1.0])
-    return homography, centre[:2] / centre[2]
+    homographies, centres = corner_homographies(np.asarray(corners, float).reshape(1, 4, 2))
+    return homographies[0], centres[0]
+
+
+def corner_homographies(corners):
+    """corner_homography of M tags at once: (M x 3 x 3 homographies, M x 2 centres) for M x 4 x 2
+    corner pixels. The closed-form square-to-quadrilateral homography (Heckbert 1989) of the unit
+    square, composed with the map from the ideal tag onto it; scaled to h33 = 1."""
+    corners = np.asarray(corners, float)
+    (x0, x1, x2, x3), (y0, y1, y2, y3) = corners[:, :, 0].T, corners[:, :, 1].T
+    dx1, dx2, dy1, dy2 = x1 - x2, x3 - x2, y1 - y2, y3 - y2
+    sx, sy = x0 - x1 + x2 - x3, y0 - y1 + y2 - y3
+    det = dx1 * dy2 - dx2 * dy1
+    g, h = (sx * dy2 - dx2 * sy) / det, (dx1 * sy - sx * dy1) / det
+    square = np.empty((len(corners), 3, 3))
+    square[:, 0] = np.stack([x1 - x0 + g * x1, x3 - x0 + h * x3, x0], axis=1)
+    square[:, 1] = np.stack([y1 - y0 + g * y1, y3 - y0 + h * y3, y0], axis=1)
+    square[:, 2] = np.stack([g, h, np.ones_like(g)], axis=1)
+    homographies = square @ _IDEAL_TO_UNIT_SQUARE
+    homographies /= homographies[:, 2:, 2:]
+    centres = homographies[:, :2, 2] / homographies[:, 2:, 2]
+    return homographies, centres
 
 
 def _front_facing_solution(rvecs, tvecs, errors):
-    """The IPPE solution with the least reprojection error among those showing the tag's
-    front (tag z pointing away from the camera): near-fronto-parallel tags have two
+    """Index of the IPPE solution with the least reprojection error among those showing the
+    tag's front (tag z pointing away from the camera): near-fronto-parallel tags have two
     solutions of almost equal error, and the one seen from behind is impossible."""
     order = np.argsort(np.ravel(errors)) if errors is not None else range(len(rvecs))
-    facing = [k for k in order
-              if cv2.Rodrigues(rvecs[k])[0][:, 2] @ np.ravel(tvecs[k]) > 0.0]
-    best = facing[0] if facing else list(order)[0]
-    return rvecs[best], tvecs[best]
+    for k in order:
+        if cv2.Rodrigues(rvecs[k])[0][:, 2] @ np.ravel(tvecs[k]) > 0.0:
+            return k
+    return order[0]

@@ -54,13 +54,16 @@ def quaternion_to_matrix(quaternion, min_norm=1e-6):
     Raises ValueError for a non-finite or (near) zero quaternion: such input is
     malformed, and silently treating it as identity would place a bot wrongly.
     """
-    q = np.asarray(quaternion, dtype=float)
-    if q.shape != (4,) or not np.all(np.isfinite(q)):
+    try:
+        x, y, z, w = (float(v) for v in quaternion)
+    except (TypeError, ValueError):
         raise ValueError("quaternion is not 4 finite numbers: %s" % (quaternion,))
-    norm = np.linalg.norm(q)
+    if not all(math.isfinite(v) for v in (x, y, z, w)):
+        raise ValueError("quaternion is not 4 finite numbers: %s" % (quaternion,))
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
     if norm < min_norm:
         raise ValueError("zero quaternion")
-    x, y, z, w = q / norm
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
     return np.array([
         [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
@@ -94,8 +97,11 @@ def transform_from_translation_quaternion(translation, quaternion):
 
     Raises ValueError on non-finite numbers or a zero quaternion.
     """
-    t = np.asarray(translation, dtype=float)
-    if t.shape != (3,) or not np.all(np.isfinite(t)):
+    try:
+        t = [float(v) for v in translation]
+    except (TypeError, ValueError):
+        raise ValueError("translation is not 3 finite numbers: %s" % (translation,))
+    if len(t) != 3 or not all(math.isfinite(v) for v in t):
         raise ValueError("translation is not 3 finite numbers: %s" % (translation,))
     return make_transform(quaternion_to_matrix(quaternion), t)
 

@@ -25,6 +25,7 @@ the tag's camera-frame x/y taken as floor offsets (depth ignored), heading = yaw
 R_tag^T * Rz(psi) * Rz(90 deg). Biased by 8-39 cm toward the tower for towers pitched
 80-60 deg; the heading is right for a level tag.
 """
+import functools
 import math
 from dataclasses import dataclass
 
@@ -50,15 +51,20 @@ class TagMount:
     pitch_deg: float = 0.0
     yaw_deg: float = -90.0    # tag x points to the bot's right, tag top forward
 
-    @property
+    @functools.cached_property
     def base_from_tag(self):
+        """T_base_tag (4 x 4, read-only), computed once per mount: every detection uses it."""
         rotation = rotation_from_rpy(*(math.radians(a) for a in
                                        (self.roll_deg, self.pitch_deg, self.yaw_deg)))
-        return make_transform(rotation, (self.x, self.y, self.height))
+        transform = make_transform(rotation, (self.x, self.y, self.height))
+        transform.setflags(write=False)
+        return transform
 
-    @property
+    @functools.cached_property
     def tag_from_base(self):
-        return invert_transform(self.base_from_tag)
+        transform = invert_transform(self.base_from_tag)
+        transform.setflags(write=False)
+        return transform
 
 
 # Roof tag mounts of the Duckietown models, footprint = the wheel axis centre on the floor:

@@ -304,10 +304,11 @@ class Localizer:
         if -age > self.params.max_future:
             raise InputRejected("future", "tag %d from %s is stamped %.2f s in the future"
                                 % (tag_id, tower, -age))
-        if np.all(np.isfinite(quaternion)) and np.linalg.norm(quaternion) < 1e-6:
+        finite = all(math.isfinite(v) for v in quaternion)
+        if finite and math.sqrt(sum(v * v for v in quaternion)) < 1e-6:
             raise InputRejected("zero_quaternion", "tag %d from %s has a zero quaternion"
                                 % (tag_id, tower))
-        if np.all(np.isfinite(quaternion)):
+        if finite:
             try:
                 validate.unit_quaternion(*quaternion)
             except validate.Rejected as rejection:

@@ -2,13 +2,14 @@
 
 Publishes what a real autolab's server receives (city_rescue.sim.tower_observer and
 cslam_emulator do the maths):
-- /poses_acquisition/poses (AprilTagExtended, one message per tag, frame_id = tower
-  hostname, stamp = image time, transform = T_cam_tag in the AprilTag C library's tag
-  frame: x right, y down, z into the tag; a roof tag's z points down, its x to the
-  bot's right, its top forward: city_rescue.localization.bot_pose.TagMount's default mount),
-  0.15 to 0.25 s after the image time, 15 to 20 Hz per tower;
-- /<tower>/apriltag_detector_node/detections (AprilTagDetectionArray, the same
-  detections per frame, for 2020+ consumers) when ~publish_detection_arrays;
+- /<tower>/apriltag_detector_node/detections (AprilTagDetectionArray, one message per tower
+  frame, as a 2020+ tower sends it; frame_id = tower hostname, stamp = image time, transform =
+  T_cam_tag in the AprilTag C library's tag frame: x right, y down, z into the tag; a roof
+  tag's z points down, its x to the bot's right, its top forward:
+  city_rescue.localization.bot_pose.TagMount's default mount), 0.15 to 0.25 s after the
+  image time, 15 to 20 Hz per tower, when ~publish_detection_arrays;
+- /poses_acquisition/poses (AprilTagExtended, the 2019 stream: the same detections one message
+  per tag) when ~publish_tag_messages; the localizer takes either (a copy on both is dropped);
   neither of these two when ~publish_detections is false (the rendered cameras and the
   AprilTag processor of watchtower_cameras.launch publish them instead);
 - /cslam_markers (MarkerArray, frame map): ns `watchtowers` id = tower number with the
@@ -21,13 +22,13 @@ from dataclasses import dataclass
 
 import rospy
 from geometry_msgs.msg import Quaternion, Vector3
-from std_msgs.msg import Time
+from std_msgs.msg import Header, Time
 from visualization_msgs.msg import Marker, MarkerArray
 
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.common.duckiebot_body import BOT_LENGTH
 from city_rescue.msg import AprilTagDetection, AprilTagDetectionArray, AprilTagExtended, SimGroundTruth
-from city_rescue.common.pose_math import make_transform, matrix_to_quaternion, yaw_quaternion
+from city_rescue.common.pose_math import matrix_to_quaternion, yaw_quaternion
 from city_rescue.sim.cslam_emulator import CslamEmulator, CslamParams
 from city_rescue.sim.tower_observer import ObserverParams, TowerObserver
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
@@ -40,10 +41,6 @@ from city_rescue.sim.calibration_error import CalibrationError
 HIDDEN_FAULT = "hide"
 
 
-def _fill_detection(msg, detection):
-    return fill_tag_detection(msg, detection, make_transform(detection.rotation, detection.translation))
-
-
 @dataclass(frozen=True)
 class SimWatchtowersSettings:
     """sim_watchtowers' private parameters (config/sim_watchtowers.yaml; the files and the seed
@@ -53,6 +50,7 @@ class SimWatchtowersSettings:
     seed: int = 0
     publish_detections: bool = True
     publish_detection_arrays: bool = True
+    publish_tag_messages: bool = False
     marker_rate_hz: float = param(10.0, low=0.0, low_open=True)
     delivery_rate_hz: float = param(100.0, low=0.0, low_open=True)
     floor_tags: bool = False
@@ -85,11 +83,12 @@ class SimWatchtowersNode:
                 raise SystemExit(1)
         self.publish_detections = settings.publish_detections
         self.publish_arrays = self.publish_detections and settings.publish_detection_arrays
+        self.publish_tags = self.publish_detections and settings.publish_tag_messages
         self.observer = None
         self.cslam = None
         self.lock = threading.Lock()   # truth callback and delivery timer share the observer
         self.pose_pub = None
-        if self.publish_detections:
+        if self.publish_tags:
             self.pose_pub = rospy.Publisher(topics.TAG_DETECTIONS, AprilTagExtended, queue_size=200)
         self.array_pubs = {}
         if self.publish_arrays:
@@ -138,20 +137,21 @@ class SimWatchtowersNode:
         self.publish(delivered)
 
     def publish(self, delivered):
+        """One AprilTagDetectionArray per tower frame (a frame's detections are delivered
+        together), and with ~publish_tag_messages one AprilTagExtended per tag."""
         frames = {}
         for detection in delivered:
-            tag = _fill_detection(AprilTagExtended(), detection)
-            tag.header.stamp = rospy.Time.from_sec(detection.stamp)
-            tag.header.frame_id = detection.tower
-            self.pose_pub.publish(tag)
             frames.setdefault((detection.tower, detection.stamp), []).append(detection)
         for (tower, stamp), detections in frames.items():
+            header = Header(stamp=rospy.Time.from_sec(stamp), frame_id=tower)
+            if self.pose_pub is not None:
+                for detection in detections:
+                    tag = fill_tag_detection(AprilTagExtended(), detection)
+                    tag.header = header
+                    self.pose_pub.publish(tag)
             if tower in self.array_pubs:
-                array = AprilTagDetectionArray(detections=[_fill_detection(AprilTagDetection(), d)
-                                                           for d in detections])
-                array.header.stamp = rospy.Time.from_sec(stamp)
-                array.header.frame_id = tower
-                self.array_pubs[tower].publish(array)
+                self.array_pubs[tower].publish(AprilTagDetectionArray(
+                    header=header, detections=[fill_tag_detection(AprilTagDetection(), d) for d in detections]))
 
     def publish_markers(self, _event):
         with self.lock:

@@ -12,11 +12,16 @@ def set_transform(transform, matrix):
     return transform
 
 
-def fill_tag_detection(msg, detection, camera_from_tag):
+def fill_tag_detection(msg, detection, camera_from_tag=None):
     """Fill an AprilTagExtended or AprilTagDetection from a detection of the AprilTag pipeline
     or of the simulated towers (same field names); `camera_from_tag` is its 4 x 4 tag pose
-    in the camera optical frame (AprilTag library tag frame)."""
-    set_transform(msg.transform, camera_from_tag)
+    in the camera optical frame (AprilTag library tag frame). Without it, the detection's own
+    `translation` and `quaternion()` (the simulated towers')."""
+    if camera_from_tag is None:
+        msg.transform.translation = Vector3(*(float(v) for v in detection.translation))
+        msg.transform.rotation = Quaternion(*detection.quaternion())
+    else:
+        set_transform(msg.transform, camera_from_tag)
     msg.tag_id = detection.tag_id
     msg.tag_family = detection.family
     msg.hamming = detection.hamming

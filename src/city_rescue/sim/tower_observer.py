@@ -22,6 +22,8 @@ down; with the default tag_yaw -90 deg its x axis points to the bot's right and 
 top (-y) forward, the mount city_rescue.localization.bot_pose.TagMount assumes by default. Hence
 heading = atan2(R_map_tag[1, 0], R_map_tag[0, 0]) - tag_yaw.
 """
+import heapq
+import itertools
 import math
 from dataclasses import dataclass
 from typing import Tuple
@@ -32,9 +34,10 @@ import numpy as np
 from city_rescue.common.naming import tag_for_bot
 from city_rescue.common.params import param
 from city_rescue.common.pose_math import matrix_to_quaternion, rot_z, yaw_of
-from city_rescue.cameras.tag_pnp import corner_homography, solve_tag_pose
+from city_rescue.cameras.tag_pnp import corner_homographies, solve_tag_pose
 
 _RX_180 = np.diag([1.0, -1.0, -1.0])
+_ZERO = np.zeros(3)
 _UNDISTORT_CRITERIA = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 50, 1e-12)
 
 
@@ -69,12 +72,13 @@ class TagDetection:
     homography: np.ndarray        # 3 x 3
     decision_margin: float
     pose_error: float             # mean squared reprojection error, normalised image units
+    orientation: tuple = None     # (x, y, z, w) of `rotation`, w >= 0
     hamming: int = 0
     family: str = "tag36h11"
 
     def quaternion(self):
         """(x, y, z, w) of `rotation`."""
-        return matrix_to_quaternion(self.rotation)
+        return self.orientation if self.orientation is not None else matrix_to_quaternion(self.rotation)
 
 
 def tag_pose_in_map(x, y, theta, params):
@@ -88,12 +92,40 @@ def heading_from_tag_rotation(r_map_tag, params):
     return yaw_of(r_map_tag) - math.radians(params.tag_yaw_deg)
 
 
+def _level_tag_rotations(yaws):
+    """R_map_tag = Rz(yaw) Rx(180 deg) of tags lying face down (roof and floor tags), N x 3 x 3."""
+    c, s = np.cos(yaws), np.sin(yaws)
+    rotations = np.zeros((len(yaws), 3, 3))
+    rotations[:, 0, 0], rotations[:, 0, 1] = c, s
+    rotations[:, 1, 0], rotations[:, 1, 1] = s, -c
+    rotations[:, 2, 2] = -1.0
+    return rotations
+
+
+def _rotations_and_quaternions(rvecs):
+    """Rotation matrices (N x 3 x 3) and (x, y, z, w) quaternions (N x 4, w >= 0) of N Rodrigues
+    vectors."""
+    angles = np.linalg.norm(rvecs, axis=1)
+    safe = np.where(angles > 1e-12, angles, 1.0)
+    axes = rvecs / safe[:, None]
+    axes[angles <= 1e-12] = (1.0, 0.0, 0.0)
+    c, s = np.cos(angles), np.sin(angles)
+    kx, ky, kz = axes[:, 0], axes[:, 1], axes[:, 2]
+    cross = np.zeros((len(rvecs), 3, 3))
+    cross[:, 0, 1], cross[:, 0, 2], cross[:, 1, 2] = -kz, ky, -kx
+    cross[:, 1, 0], cross[:, 2, 0], cross[:, 2, 1] = kz, -ky, kx
+    rotations = (c[:, None, None] * np.eye(3) + (1.0 - c)[:, None, None] * axes[:, :, None] * axes[:, None, :]
+                 + s[:, None, None] * cross)
+    quaternions = np.concatenate([axes * np.sin(angles / 2.0)[:, None], np.cos(angles / 2.0)[:, None]], axis=1)
+    return rotations, quaternions
+
+
 class _TowerState:
     """Per-tower precomputation (field of view) and frame clock."""
 
     def __init__(self, tower, rate_hz, first_frame, tag_height):
         self.name = tower.name
-        camera = tower.camera
+        camera = self.camera = tower.camera
         self.width, self.height = camera.width, camera.height
         self.K, self.D = camera.matrix, camera.distortion
         transform = tower.map_from_camera
@@ -112,7 +144,6 @@ class _TowerState:
         self.corner_radius = float(np.hypot(max(self.centre[0], camera.width - self.centre[0]),
                                             max(self.centre[1], camera.height - self.centre[1])))
 
-
     def _footprint(self, corner_rays, tag_height, margin=0.15):
         """(x, y, radius): a circle on the map holding every tag position this camera can see,
         so the exact test runs only for bots near the view (most tower-bot pairs are far)."""
@@ -127,11 +158,29 @@ class _TowerState:
         centre = points.mean(axis=0)
         return centre[0], centre[1], float(np.max(np.linalg.norm(points - centre, axis=1))) + margin
 
-    def may_see(self, x, y):
-        if self.footprint is None:
-            return True
-        cx, cy, radius = self.footprint
-        return (x - cx) ** 2 + (y - cy) ** 2 <= radius * radius
+
+class _Towers:
+    """Every tower's constants stacked (index = position in the observer's sorted tower list), so
+    one frame set of all due towers is computed with array operations."""
+
+    def __init__(self, states):
+        self.rotation = np.array([t.rotation for t in states]).reshape(-1, 3, 3)       # R_map_cam
+        self.position = np.array([t.position for t in states]).reshape(-1, 3)
+        self.footprint = np.array([t.footprint[:2] if t.footprint else (0.0, 0.0) for t in states]).reshape(-1, 2)
+        self.reach = np.array([t.footprint[2] if t.footprint else np.inf for t in states])
+        self.max_radius = np.array([t.max_normalized_radius for t in states])
+        self.size = np.array([(t.width, t.height) for t in states], float).reshape(-1, 2)
+        self.centre = np.array([t.centre for t in states]).reshape(-1, 2)
+        self.corner_radius = np.array([t.corner_radius for t in states])
+        self.cameras = list(dict.fromkeys(t.camera for t in states))     # distinct models, in order
+        self.camera = np.array([self.cameras.index(t.camera) for t in states], int)
+
+    def may_see(self, towers, xy):
+        """(tower, tag) pairs whose tag position can be in the tower's view at all (footprints):
+        two index arrays, by tower in the order given, then by tag."""
+        distance = np.sum((xy[None, :, :] - self.footprint[towers][:, None, :]) ** 2, axis=2)
+        rows, tags = np.nonzero(distance <= self.reach[towers][:, None] ** 2)
+        return towers[rows], tags
 
 
 class TowerObserver:
@@ -140,7 +189,8 @@ class TowerObserver:
     Call `capture(now, bots)` with each ground-truth snapshot (bots: iterable of
     (bot_number, x, y, theta)) to take the frames that are due, and `deliver(now)` as
     often as possible (at least as often as the truth) for the detections whose
-    delivery time has come; `step` does both.
+    delivery time has come; `step` does both. All due frames' tags are projected, disturbed
+    and undistorted together (array operations); only IPPE runs once per tag.
     """
 
     def __init__(self, towers, params=ObserverParams(), seed=0, start_time=0.0, floor_tags=()):
@@ -148,19 +198,23 @@ class TowerObserver:
         floor_tags: the map's floor tags (CityMap.floor_tags), seen in the same frames as the
         bots (a real lab's stream is mostly floor tags), with bot_number 0."""
         self.params = params
-        self._floor_tags = [(int(t["tag_id"]), float(t["x"]), float(t["y"]),
-                             rot_z(math.radians(float(t["theta_deg"]))) @ _RX_180)
-                            for t in floor_tags]
+        self._floor_tags = [(int(t["tag_id"]), 0) for t in floor_tags]
+        self._floor_xyz = np.array([[float(t["x"]), float(t["y"]), 0.0] for t in floor_tags]).reshape(-1, 3)
+        self._floor_rotations = _level_tag_rotations(
+            np.radians([float(t["theta_deg"]) for t in floor_tags]))
         self._rng = np.random.default_rng(seed)
         self._towers = []
         for tower in sorted(towers, key=lambda t: t.name):
             rate = self._rng.uniform(*params.rate_hz)
             self._towers.append(_TowerState(tower, rate, start_time + self._rng.uniform(0.0, 1.0 / rate),
                                             params.tag_height))
+        self._arrays = _Towers(self._towers)
         half = params.tag_size / 2.0
         self._object_points = np.array([[-half, half, 0.0], [half, half, 0.0],
                                         [half, -half, 0.0], [-half, -half, 0.0]])
-        self._pending = []
+        self._min_facing = math.cos(math.radians(params.max_obliquity_deg))
+        self._pending = []          # heap of (deliver_at, sequence, detection)
+        self._sequence = itertools.count()
 
     @property
     def tower_names(self):
@@ -173,103 +227,113 @@ class TowerObserver:
 
     def capture(self, now, bots):
         """Take the frames due at `now` (image time = now) of the bots (bot_number, x, y, theta)."""
-        bots = list(bots)
-        for tower in self._towers:
-            if tower.next_frame > now:
-                continue
+        due = [k for k, tower in enumerate(self._towers) if tower.next_frame <= now]
+        if not due:
+            return
+        for k in due:
             # A frame clock that fell far behind (sim paused, rtf jump) restarts rather than bursting.
+            tower = self._towers[k]
             tower.next_frame = max(tower.next_frame + tower.period, now)
-            latency = self._rng.uniform(*self.params.latency_s)
-            for bot_number, x, y, theta in bots:
-                if not tower.may_see(x, y):
-                    continue
-                detection = self.observe(tower, bot_number, x, y, theta, now)
-                if detection is not None:
-                    detection.deliver_at = now + latency
-                    self._pending.append(detection)
-            for tag_id, x, y, rotation in self._floor_tags:
-                if not tower.may_see(x, y):
-                    continue
-                detection = self._detect(tower, rotation, np.array([x, y, 0.0]), now)
-                if detection is not None:
-                    detection.tag_id, detection.bot_number = tag_id, 0
-                    detection.deliver_at = now + latency
-                    self._pending.append(detection)
+        latency = dict(zip(due, self._rng.uniform(*self.params.latency_s, size=len(due))))
+        bots = list(bots)
+        poses = np.array([b[1:4] for b in bots], float).reshape(-1, 3)
+        xyz = np.vstack([np.column_stack([poses[:, :2], np.full(len(bots), self.params.tag_height)]),
+                         self._floor_xyz])
+        rotations = np.concatenate([_level_tag_rotations(poses[:, 2] + math.radians(self.params.tag_yaw_deg)),
+                                    self._floor_rotations])
+        tags = [(tag_for_bot(b[0]), int(b[0])) for b in bots] + self._floor_tags
+        for index, detection in self._detect(np.array(due), rotations, xyz, tags, now):
+            detection.deliver_at = now + latency[index]
+            heapq.heappush(self._pending, (detection.deliver_at, next(self._sequence), detection))
 
     def deliver(self, now):
         """The detections whose delivery time has come, in delivery order."""
-        due = [d for d in self._pending if d.deliver_at <= now]
-        self._pending = [d for d in self._pending if d.deliver_at > now]
-        due.sort(key=lambda d: d.deliver_at)
+        due = []
+        while self._pending and self._pending[0][0] <= now:
+            due.append(heapq.heappop(self._pending)[2])
         return due
 
     def visible(self, tower_name, x, y, theta):
         """Whether the tower named `tower_name` would detect a bot tag at this pose (noise-free)."""
-        tower = next(t for t in self._towers if t.name == tower_name)
-        return self._project(tower, x, y, theta) is not None
-
-    def _project(self, tower, x, y, theta):
-        """(R_cam_tag, t_cam_tag, clean pixel corners) when the tag is detectable, else None."""
-        return self._project_tag(tower, *tag_pose_in_map(x, y, theta, self.params))
-
-    def _project_tag(self, tower, r_map_tag, t_map_tag):
-        """_project for a tag at any map pose."""
-        p = self.params
-        r_cam_map = tower.rotation.T
-        r_cam_tag = r_cam_map @ r_map_tag
-        t_cam_tag = r_cam_map @ (t_map_tag - tower.position)
-        points_cam = self._object_points @ r_cam_tag.T + t_cam_tag
-        if np.any(points_cam[:, 2] < 0.05):
-            return None
-        normalized = points_cam[:, :2] / points_cam[:, 2:3]
-        if np.max(np.linalg.norm(normalized, axis=1)) > tower.max_normalized_radius:
-            return None
-        # The tag's front (-z of the tag frame) must face the camera, not too obliquely.
-        line_of_sight = -t_cam_tag / np.linalg.norm(t_cam_tag)
-        facing = float(np.dot(-r_cam_tag[:, 2], line_of_sight))
-        if facing < math.cos(math.radians(p.max_obliquity_deg)):
-            return None
-        rvec, _ = cv2.Rodrigues(r_cam_tag)
-        pixels, _ = cv2.projectPoints(self._object_points, rvec, t_cam_tag, tower.K, tower.D)
-        pixels = pixels.reshape(-1, 2)
-        inside = ((pixels[:, 0] >= p.border_px) & (pixels[:, 0] <= tower.width - p.border_px)
-                  & (pixels[:, 1] >= p.border_px) & (pixels[:, 1] <= tower.height - p.border_px))
-        if not np.all(inside):
-            return None
-        sides = np.linalg.norm(pixels - np.roll(pixels, 1, axis=0), axis=1)
-        if np.min(sides) < p.min_side_px:
-            return None
-        return r_cam_tag, t_cam_tag, pixels
+        index = self.tower_names.index(tower_name)
+        rotation, position = tag_pose_in_map(x, y, theta, self.params)
+        return len(self._project(np.array([index]), np.zeros(1, int), rotation[None], position[None])[0]) == 1
 
     def observe(self, tower, bot_number, x, y, theta, stamp):
-        """The noisy detection of one bot's tag in one tower frame, or None when not detectable."""
-        detection = self._detect(tower, *tag_pose_in_map(x, y, theta, self.params), stamp)
-        if detection is not None:
-            detection.tag_id, detection.bot_number = tag_for_bot(bot_number), int(bot_number)
-        return detection
+        """The noisy detection of one bot's tag in one tower frame (tower: an entry of
+        self._towers), or None when not detectable."""
+        rotation, position = tag_pose_in_map(x, y, theta, self.params)
+        detections = self._detect(np.array([self._towers.index(tower)]), rotation[None], position[None],
+                                  [(tag_for_bot(bot_number), int(bot_number))], stamp)
+        return detections[0][1] if detections else None
 
-    def _detect(self, tower, r_map_tag, t_map_tag, stamp):
-        """The noisy detection of a tag at a map pose in one tower frame, or None."""
-        projected = self._project_tag(tower, r_map_tag, t_map_tag)
-        if projected is None:
-            return None
-        _, _, clean = projected
-        p = self.params
-        edge_fraction = np.linalg.norm(clean - tower.centre, axis=1) / tower.corner_radius
+    def _project(self, towers, tags, r_map_tag, t_map_tag):
+        """The detectable ones of (tower, tag) pairs (towers, tags: index arrays; r_map_tag,
+        t_map_tag: the tags' map poses): (pair indices, clean pixel corners M x 4 x 2)."""
+        p, arrays = self.params, self._arrays
+        rotation = arrays.rotation[towers]
+        r_cam_tag = np.einsum("pji,pjk->pik", rotation, r_map_tag[tags])
+        t_cam_tag = np.einsum("pji,pj->pi", rotation, t_map_tag[tags] - arrays.position[towers])
+        points_cam = np.einsum("kj,pij->pki", self._object_points, r_cam_tag) + t_cam_tag[:, None, :]
+        keep = np.flatnonzero(np.all(points_cam[:, :, 2] >= 0.05, axis=1))
+        normalized = points_cam[keep, :, :2] / points_cam[keep, :, 2:3]
+        keep = keep[np.max(np.linalg.norm(normalized, axis=2), axis=1) <= arrays.max_radius[towers[keep]]]
+        # The tag's front (-z of the tag frame) must face the camera, not too obliquely.
+        sight = -t_cam_tag[keep] / np.linalg.norm(t_cam_tag[keep], axis=1)[:, None]
+        facing = np.einsum("ni,ni->n", -r_cam_tag[keep, :, 2], sight)
+        keep = keep[facing >= self._min_facing]
+        pixels = np.zeros((len(keep), 4, 2))
+        for camera in np.unique(arrays.camera[towers[keep]]):
+            rows = np.flatnonzero(arrays.camera[towers[keep]] == camera)
+            model = arrays.cameras[camera]
+            projected, _ = cv2.projectPoints(points_cam[keep[rows]].reshape(-1, 3), _ZERO, _ZERO,
+                                             model.matrix, model.distortion)
+            pixels[rows] = projected.reshape(-1, 4, 2)
+        size = arrays.size[towers[keep]][:, None, :]
+        inside = np.all((pixels >= p.border_px) & (pixels <= size - p.border_px), axis=(1, 2))
+        sides = np.linalg.norm(pixels - np.roll(pixels, 1, axis=1), axis=2)
+        visible = inside & (np.min(sides, axis=1) >= p.min_side_px)
+        return keep[visible], pixels[visible]
+
+    def _detect(self, towers, r_map_tag, t_map_tag, tags, stamp):
+        """The noisy detections of tags (N map poses; tags: N (tag_id, bot_number)) in frames of
+        the towers (indices), as (tower index, TagDetection) by tower then tag, leaving out those
+        not detectable."""
+        pair_towers, pair_tags = self._arrays.may_see(towers, t_map_tag[:, :2])
+        visible, clean = self._project(pair_towers, pair_tags, r_map_tag, t_map_tag)
+        if not len(visible):
+            return []
+        p, arrays = self.params, self._arrays
+        pair_towers, pair_tags = pair_towers[visible], pair_tags[visible]
+        edge_fraction = (np.linalg.norm(clean - arrays.centre[pair_towers][:, None, :], axis=2)
+                         / arrays.corner_radius[pair_towers][:, None])
         sigma = p.noise_px_centre + (p.noise_px_edge - p.noise_px_centre) * np.clip(edge_fraction, 0.0, 1.0)
-        corners = clean + self._rng.normal(size=clean.shape) * sigma[:, None]
-        normalized = cv2.undistortPointsIter(corners.reshape(-1, 1, 2), tower.K, tower.D, None, None,
-                                             _UNDISTORT_CRITERIA).reshape(-1, 2)
-        solution = solve_tag_pose(self._object_points, normalized)
-        if solution is None:
-            return None
-        rvec, tvec, pose_error = solution
-        homography, centre = corner_homography(corners)
-        side_px = float(np.mean(np.linalg.norm(corners - np.roll(corners, 1, axis=0), axis=1)))
-        return TagDetection(
-            tower=tower.name, tag_id=0, bot_number=0,
-            stamp=stamp, deliver_at=stamp, rotation=cv2.Rodrigues(rvec)[0], translation=tvec.reshape(3),
-            corners=corners, center=centre, homography=homography,
-            # Margin grows with the tag's size in the image, as the decoder's contrast does.
-            decision_margin=float(min(250.0, 4.0 * side_px)), pose_error=pose_error)
-
+        corners = clean + self._rng.normal(size=clean.shape) * sigma[:, :, None]
+        normalized = np.zeros_like(corners)
+        for camera in np.unique(arrays.camera[pair_towers]):
+            rows = np.flatnonzero(arrays.camera[pair_towers] == camera)
+            model = arrays.cameras[camera]
+            normalized[rows] = cv2.undistortPointsIter(corners[rows].reshape(-1, 1, 2), model.matrix,
+                                                       model.distortion, None, None,
+                                                       _UNDISTORT_CRITERIA).reshape(-1, 4, 2)
+        solutions = [solve_tag_pose(self._object_points, points) for points in normalized]
+        solved = [k for k, solution in enumerate(solutions) if solution is not None]
+        if not solved:
+            return []
+        rotations, quaternions = _rotations_and_quaternions(
+            np.array([np.ravel(solutions[k][0]) for k in solved]))
+        homographies, centres = corner_homographies(corners[solved])
+        sides = np.mean(np.linalg.norm(corners[solved] - np.roll(corners[solved], 1, axis=1), axis=2), axis=1)
+        detections = []
+        for row, k in enumerate(solved):
+            _, tvec, pose_error = solutions[k]
+            tag_id, bot_number = tags[pair_tags[k]]
+            tower = int(pair_towers[k])
+            detections.append((tower, TagDetection(
+                tower=self._towers[tower].name, tag_id=tag_id, bot_number=bot_number,
+                stamp=stamp, deliver_at=stamp, rotation=rotations[row], translation=tvec.reshape(3),
+                corners=corners[k], center=centres[row], homography=homographies[row],
+                # Margin grows with the tag's size in the image, as the decoder's contrast does.
+                decision_margin=float(min(250.0, 4.0 * sides[row])), pose_error=pose_error,
+                orientation=tuple(quaternions[row].tolist()))))
+        return detections
