@@ -79,8 +79,6 @@ def test_tf_gets_each_bot_frame_in_increasing_stamp_order_only(node):
     """Two towers see the same frame and a detection arrives late: TF listeners (rviz,
     tf_echo) must get no repeated or older stamp of the bot frame (TF_REPEATED_DATA)."""
     ros, loc = node
-    sent = []
-    loc.tf_broadcaster.sendTransform = lambda transform: sent.append(transform.header.stamp.to_sec())
     tower = load_watchtowers(TOWERS).get("watchtower05")
     twin = dataclasses.replace(tower, name="watchtower06")   # a second tower, the same view
     loc.localizer.set_tower_pose(twin.name, "config", twin.map_from_camera)
@@ -89,6 +87,7 @@ def test_tf_gets_each_bot_frame_in_increasing_stamp_order_only(node):
                           (twin, t0 + 0.2), (tower, t0 + 0.3)):
         ros.deliver(topics.TAG_DETECTIONS, detection(source, 1.0, 0.75, 0.0, stamp))
     assert len(ros.published(topics.SIMPLE_LOC_BOTS)) >= 3
+    sent = [t.header.stamp.to_sec() for message in ros.published("/tf") for t in message.transforms]
     assert sent == sorted(set(sent)) and sent[0] == pytest.approx(t0)
 
 

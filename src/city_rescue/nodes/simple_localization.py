@@ -216,7 +216,8 @@ class SimpleLocalizationNode:
 
         self.bots_pub = rospy.Publisher(topics.SIMPLE_LOC_BOTS, Float64MultiArray, queue_size=100)
         self.marker_pub = rospy.Publisher(topics.LOCALIZATION_MARKERS, Marker, queue_size=100)
-        self.tf_broadcaster = tf2_ros.TransformBroadcaster()
+        # tf2_ros.TransformBroadcaster's publisher, kept to ask whether anyone listens.
+        self.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=100)
         self.bot_pubs = {}
         self.last_tf_stamp = {}
 
@@ -348,16 +349,19 @@ class SimpleLocalizationNode:
             velocity_pub.publish(velocity)
         # TF takes each frame's stamps in increasing order only: a second tower's detection of
         # the same frame, or a late one, would be TF_REPEATED_DATA (or too old) in every listener.
+        # TF and the markers are built only while someone listens (neither is latched: nothing
+        # is lost; the simulated lab runs without rviz).
         if self.publish_tf and stamp > self.last_tf_stamp.get(fused.bot, rospy.Time(0)):
             self.last_tf_stamp[fused.bot] = stamp
-            transform = TransformStamped(header=header)
-            transform.child_frame_id = "%s/%s" % (veh, self.tf_suffix)
-            transform.transform.translation.x = fused.x
-            transform.transform.translation.y = fused.y
-            (transform.transform.rotation.x, transform.transform.rotation.y,
-             transform.transform.rotation.z, transform.transform.rotation.w) = quaternion
-            self.tf_broadcaster.sendTransform(transform)
-        if self.publish_markers:
+            if self.tf_pub.get_num_connections():
+                transform = TransformStamped(header=header)
+                transform.child_frame_id = "%s/%s" % (veh, self.tf_suffix)
+                transform.transform.translation.x = fused.x
+                transform.transform.translation.y = fused.y
+                (transform.transform.rotation.x, transform.transform.rotation.y,
+                 transform.transform.rotation.z, transform.transform.rotation.w) = quaternion
+                self.tf_pub.publish(TFMessage([transform]))
+        if self.publish_markers and self.marker_pub.get_num_connections():
             marker = self.marker(fused.bot, Marker.ARROW, BOT, (0.15, 0.06, 0.06), stamp)
             marker.pose.position.x, marker.pose.position.y = fused.x, fused.y
             (marker.pose.orientation.x, marker.pose.orientation.y,

@@ -7,6 +7,7 @@ leaves through another: a line when the arms face each other, else a quarter
 arc about the corner between them (left turns on the outer radius, right turns
 on the inner one; right-hand traffic).
 """
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -91,24 +92,32 @@ class LaneSegment:
                 self.centre[1] + self.radius * math.sin(angle),
                 wrap_angle(angle + sign * math.pi / 2.0))
 
-    def project(self, x, y):
+    @functools.cached_property
+    def _geometry(self):
+        """project()'s constants: (ux, uy, heading) of a line, (sign, start angle, sweep) of an
+        arc (a segment is fixed once the graph is built; the truth projects every bot on the
+        segments around it 25 times per sim second)."""
         if self.centre is None:
             h = math.radians(self.heading_in)
-            ux, uy = math.cos(h), math.sin(h)
+            return math.cos(h), math.sin(h), wrap_angle(h)
+        return 1.0 if self.turn == "left" else -1.0, self._arc_start_angle(), self.length / self.radius
+
+    def project(self, x, y):
+        if self.centre is None:
+            ux, uy, heading = self._geometry
             dx, dy = x - self.start[0], y - self.start[1]
             along = dx * ux + dy * uy
             s = min(max(along, 0.0), self.length)
             beyond = max(-along, along - self.length, 0.0)
-            return Projection(s, ux * dy - uy * dx, wrap_angle(h), 0.0, beyond)
-        sign = 1.0 if self.turn == "left" else -1.0
+            return Projection(s, ux * dy - uy * dx, heading, 0.0, beyond)
+        sign, start_angle, full = self._geometry
         dx, dy = x - self.centre[0], y - self.centre[1]
         dist = math.hypot(dx, dy)
-        swept = sign * wrap_angle(math.atan2(dy, dx) - self._arc_start_angle())
-        full = self.length / self.radius
+        swept = sign * wrap_angle(math.atan2(dy, dx) - start_angle)
         t = min(max(swept, 0.0), full)
         beyond = max(-swept, swept - full, 0.0) * self.radius
         d = sign * (self.radius - dist)
-        return Projection(t * self.radius, d, wrap_angle(self._arc_start_angle() + sign * (t + math.pi / 2.0)),
+        return Projection(t * self.radius, d, wrap_angle(start_angle + sign * (t + math.pi / 2.0)),
                           self.curvature, beyond)
 
 
