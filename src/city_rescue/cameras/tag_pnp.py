@@ -5,6 +5,8 @@ Conventions: corners in the AprilTag library's order; the homography maps the id
 (corners (-1, 1), (1, 1), (1, -1), (-1, -1)) onto the corner pixels; pose_error is the mean
 squared reprojection error of the corners in normalised image units.
 """
+import math
+
 import cv2
 import numpy as np
 
@@ -58,8 +60,20 @@ def _front_facing_solution(rvecs, tvecs, errors):
     """Index of the IPPE solution with the least reprojection error among those showing the
     tag's front (tag z pointing away from the camera): near-fronto-parallel tags have two
     solutions of almost equal error, and the one seen from behind is impossible."""
-    order = np.argsort(np.ravel(errors)) if errors is not None else range(len(rvecs))
+    order = sorted(range(len(rvecs)), key=lambda k: float(errors[k][0])) if errors is not None \
+        else list(range(len(rvecs)))
     for k in order:
-        if cv2.Rodrigues(rvecs[k])[0][:, 2] @ np.ravel(tvecs[k]) > 0.0:
+        if _tag_z_axis(np.ravel(rvecs[k])) @ np.ravel(tvecs[k]) > 0.0:
             return k
     return order[0]
+
+
+def _tag_z_axis(rvec):
+    """Third column of the rotation of a Rodrigues vector (the tag z axis in the camera frame)."""
+    x, y, z = float(rvec[0]), float(rvec[1]), float(rvec[2])
+    angle = math.sqrt(x * x + y * y + z * z)
+    if angle < 1e-12:
+        return np.array([0.0, 0.0, 1.0])
+    x, y, z = x / angle, y / angle, z / angle
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([x * z * (1.0 - c) + y * s, y * z * (1.0 - c) - x * s, c + z * z * (1.0 - c)])
