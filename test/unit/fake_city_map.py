@@ -5,6 +5,10 @@ tile (0, 1): 4-way north of it; tiles (1, 0) and (1, 1): asphalt. The backwards
 search is faked: asphalt within a quarter tile of the straight answers with the
 north-bound lane, farther asphalt has no answer. Everything else is off the map.
 """
+import math
+
+from city_rescue.common.pose import Pose2D
+
 TS = 0.585
 _KINDS = {(0, 0): "straight", (0, 1): "4way", (1, 0): "asphalt", (1, 1): "asphalt"}
 
@@ -36,12 +40,12 @@ class FakeCityMap:
 
     def ideal_heading(self, x, y):
         if self.is_straight(x, y):
-            return -90.0 if x < TS / 2 else 90.0
+            return -math.pi / 2 if x < TS / 2 else math.pi / 2
         if self.is_intersection(x, y):
-            return 90.0
+            return math.pi / 2
         return None
 
-    def ideal_position(self, x, y, heading_deg=None):
+    def ideal_position(self, x, y, heading_rad=None):
         kind = self.kind_at(x, y)
         if kind == "straight":
             return (0.25 * TS if x < TS / 2 else 0.75 * TS), y
@@ -51,8 +55,8 @@ class FakeCityMap:
             return 0.75 * TS, y
         return None
 
-    def ideal_pose(self, x, y, heading_deg=None):
-        position = self.ideal_position(x, y, heading_deg)
+    def ideal_pose(self, x, y, heading_rad=None):
+        position = self.ideal_position(x, y, heading_rad)
         if position is None:
             return None
-        return position[0], position[1], self.ideal_heading(*position)
+        return Pose2D(position[0], position[1], self.ideal_heading(*position))

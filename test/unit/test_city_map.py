@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from city_rescue.common.angles import heading_difference_deg
+from city_rescue.common.angles import wrap_angle
 from city_rescue.common.city_map import CityMap, MapError
 from public_maps import WHERE, public_map_files
 
@@ -25,6 +25,14 @@ CLI = REPO / "scripts" / "city_map"
 TS = 0.585
 
 SHIPPED_FILES = sorted(MAPS.glob("*.yaml"))
+
+
+def heading_deg(city_map, x, y):
+    """The map's lane heading at (x, y) in degrees (the expectations here are written in
+    degrees), or None."""
+    heading = city_map.ideal_heading(x, y)
+    return None if heading is None else math.degrees(heading)
+
 SHARED_FILES = public_map_files()
 needs_shared = pytest.mark.skipif(len(SHARED_FILES) != 45, reason="the 45 public maps are not in " + WHERE)
 
@@ -101,15 +109,15 @@ def both_lanes(kind, orientation):
 def assert_lane_point(city_map, x, y, heading, where):
     position = city_map.ideal_position(x, y)
     assert position == pytest.approx((x, y), abs=1e-9), where
-    assert angle_diff(city_map.ideal_heading(x, y), heading) < 1e-6, where
+    assert angle_diff(heading_deg(city_map, x, y), heading) < 1e-6, where
     assert city_map.is_on_road(x, y), where
     # a point beside the lane (a tenth of a tile to either side) is pulled back onto it
     normal = unit(heading + 90.0)
     for side in (-0.1, 0.1):
         px, py = x + side * city_map.tile_size * normal[0], y + side * city_map.tile_size * normal[1]
         pose = city_map.ideal_pose(px, py)
-        assert pose[:2] == pytest.approx((x, y), abs=1e-9), where
-        assert angle_diff(pose[2], heading) < 1e-6, where
+        assert (pose.x, pose.y) == pytest.approx((x, y), abs=1e-9), where
+        assert angle_diff(math.degrees(pose.heading_rad), heading) < 1e-6, where
 
 
 def check_all_lanes(path):
@@ -146,20 +154,20 @@ def test_lab_map_is_the_6x6_amod_lab_with_its_tiles_and_tags(lab):
 def test_lab_column_0_lanes_are_x_0_1462_southbound_and_0_4387_northbound(lab, y):
     for x in (0.02, 0.1462, 0.25):
         assert lab.ideal_position(x, y) == pytest.approx((0.1462, y), abs=1e-4)
-        assert lab.ideal_heading(x, y) == -90.0
+        assert heading_deg(lab, x, y) == -90.0
     for x in (0.30, 0.4387, 0.58):
         assert lab.ideal_position(x, y) == pytest.approx((0.4387, y), abs=1e-4)
-        assert lab.ideal_heading(x, y) == 90.0
+        assert heading_deg(lab, x, y) == 90.0
 
 
 @pytest.mark.parametrize("x", [0.6, 1.0, 1.8, 2.3])
 def test_lab_top_row_lanes_are_y_3_0713_eastbound_and_3_3637_westbound(lab, x):
     for y in (2.93, 3.0713, 3.2):
         assert lab.ideal_position(x, y) == pytest.approx((x, 3.0713), abs=1e-4)
-        assert lab.ideal_heading(x, y) == 0.0
+        assert heading_deg(lab, x, y) == 0.0
     for y in (3.22, 3.3637, 3.5):
         assert lab.ideal_position(x, y) == pytest.approx((x, 3.3637), abs=1e-4)
-        assert lab.ideal_heading(x, y) == 180.0
+        assert heading_deg(lab, x, y) == 180.0
 
 
 @pytest.mark.parametrize("angle", [95.0, 120.0, 135.0, 160.0, 175.0])
@@ -171,10 +179,10 @@ def test_lab_curve_0_5_projects_radially_about_its_arc_centre(lab, angle):
         assert lab.tile_at(x, y) == (0, 5)
         assert lab.ideal_position(x, y) == pytest.approx(
             (cx + lane_radius * unit(angle)[0], cy + lane_radius * unit(angle)[1]), abs=1e-9)
-        assert angle_diff(lab.ideal_heading(x, y), heading) < 1e-9
+        assert angle_diff(heading_deg(lab, x, y), heading) < 1e-9
     # outer lane: entered heading west, left turn to south; inner: north then east
-    assert angle_diff(lab.ideal_heading(cx - 0.3, cy + 0.3), -135.0) < 1e-9
-    assert angle_diff(lab.ideal_heading(cx - 0.1, cy + 0.1), 45.0) < 1e-9
+    assert angle_diff(heading_deg(lab, cx - 0.3, cy + 0.3), -135.0) < 1e-9
+    assert angle_diff(heading_deg(lab, cx - 0.1, cy + 0.1), 45.0) < 1e-9
 
 
 def test_lab_curve_is_off_road_farther_than_one_tile_from_its_corner(lab):
@@ -196,9 +204,9 @@ def test_lab_4way_is_tile_2_2_and_pulls_toward_the_nearest_corner(lab):
     assert lab.tile_at(1.5, 1.7551) == (2, 3)
     # near the SW corner (1.170, 1.170): inner arc, radius a quarter tile, clockwise
     pose = lab.ideal_pose(1.17 + 0.1 * math.cos(math.radians(30)), 1.17 + 0.1 * math.sin(math.radians(30)))
-    assert pose[:2] == pytest.approx((1.17 + 0.25 * TS * math.cos(math.radians(30)),
+    assert (pose.x, pose.y) == pytest.approx((1.17 + 0.25 * TS * math.cos(math.radians(30)),
                                       1.17 + 0.25 * TS * math.sin(math.radians(30))))
-    assert angle_diff(pose[2], -60.0) < 1e-9
+    assert angle_diff(math.degrees(pose.heading_rad), -60.0) < 1e-9
 
 
 def test_query_matches_the_single_answers(lab):
@@ -210,10 +218,10 @@ def test_query_matches_the_single_answers(lab):
         assert answer["tile"] == list(tile)
         assert answer["kind"] == lab.tile_kind(*tile)
         assert answer["on_road"] == lab.is_on_road(x, y)
-        position = lab.ideal_position(x, y, heading)
+        position = lab.ideal_position(x, y, None if heading is None else math.radians(heading))
         assert answer["ideal_position"] == (list(position) if position else None)
         if position and answer["kind"] != "4way":
-            assert answer["ideal_heading"] == lab.ideal_heading(*position)
+            assert answer["ideal_heading"] == heading_deg(lab, *position)
     json.dumps(lab.query(0.1, 2.0))
 
 
@@ -253,8 +261,8 @@ def test_intersection_right_turn_lanes_are_their_own_ideal_pose(path):
         for entry in turns:
             for x, y, heading in lane_samples(i, j, ts, entry, -90.0, [0.1 * k for k in range(1, 10)]):
                 pose = city_map.ideal_pose(x, y)
-                assert pose[:2] == pytest.approx((x, y), abs=1e-9), (path.name, i, j)
-                assert angle_diff(pose[2], heading) < 1e-6, (path.name, i, j)
+                assert (pose.x, pose.y) == pytest.approx((x, y), abs=1e-9), (path.name, i, j)
+                assert angle_diff(math.degrees(pose.heading_rad), heading) < 1e-6, (path.name, i, j)
 
 
 def test_lane_centre_lines_run_in_the_driving_direction():
@@ -268,7 +276,7 @@ def test_lane_centre_lines_run_in_the_driving_direction():
                 pose = city_map.ideal_pose(xm, ym)
                 assert pose is not None
                 travel = math.degrees(math.atan2(y1 - y0, x1 - x0))
-                assert angle_diff(pose[2], travel) < 10.0, (path.name, line[0])
+                assert angle_diff(math.degrees(pose.heading_rad), travel) < 10.0, (path.name, line[0])
 
 
 # ---------------------------------------------------------------- backwards search (non-road)
@@ -287,9 +295,9 @@ def test_asphalt_search_finds_the_straight_behind_the_bot(lab):
 
 def test_asphalt_search_gives_none_without_heading_or_road_behind(lab):
     assert lab.ideal_position(1.1, 0.9) is None
-    assert lab.ideal_heading(1.1, 0.9) is None
-    assert lab.ideal_position(1.1, 0.9, heading_deg=0.0) is None    # reversing west: asphalt
-    assert lab.ideal_position(0.3, 0.3, heading_deg=45.0) is None   # corner of asphalt
+    assert heading_deg(lab, 1.1, 0.9) is None
+    assert lab.ideal_position(1.1, 0.9, heading_rad=math.radians(0.0)) is None    # reversing west: asphalt
+    assert lab.ideal_position(0.3, 0.3, heading_rad=math.radians(45.0)) is None   # corner of asphalt
     assert lab.query(1.1, 0.9, 0.0) == {"tile": [1, 1], "kind": "asphalt", "on_road": False,
                                         "ideal_position": None, "ideal_heading": None}
 
@@ -326,8 +334,8 @@ def test_off_map_positions_answer_none_never_raise(lab, x, y):
     assert lab.is_on_road(x, y) is False
     assert not (lab.is_intersection(x, y) or lab.is_straight(x, y) or lab.is_curve(x, y))
     assert lab.ideal_position(x, y) is None
-    assert lab.ideal_position(x, y, heading_deg=90.0) is None
-    assert lab.ideal_heading(x, y) is None
+    assert lab.ideal_position(x, y, heading_rad=math.radians(90.0)) is None
+    assert heading_deg(lab, x, y) is None
     assert lab.query(x, y, 90.0) == NULL_ANSWER
 
 
@@ -337,7 +345,7 @@ def test_off_grid_tile_indices_answer_none(lab):
 
 
 def test_search_near_the_map_edge_ignores_points_off_the_map(lab):
-    assert lab.ideal_position(0.01, 0.01, heading_deg=45.0) is None
+    assert lab.ideal_position(0.01, 0.01, heading_rad=math.radians(45.0)) is None
 
 
 # ---------------------------------------------------------------- loading all kinds of maps
@@ -353,7 +361,7 @@ def test_bare_straight_is_east_and_4way_letter_is_kept():
     city_map = CityMap.from_dict({"tiles": [["straight", "4way/N", "asphalt/E"]], "tile_size": 1,
                                   "version": 2, "~odd": "x", "objects": None})
     assert (city_map.tile_kind(0, 0), city_map.tile_orientation(0, 0)) == ("straight", "E")
-    assert city_map.ideal_heading(0.5, 0.2) == 0.0
+    assert heading_deg(city_map, 0.5, 0.2) == 0.0
     assert city_map.tile_kind(1, 0) == "4way" and city_map.tile_kind(2, 0) == "asphalt"
     assert city_map.floor_tags == [] and city_map.name == "<dict>"
 
@@ -477,18 +485,20 @@ def test_cli_render_writes_a_png(tmp_path):
 def test_nearest_lane_pose_finds_the_road_from_anywhere_off_it(lab):
     size = lab.width * lab.tile_size
     for x, y, heading in [(0.1, 0.1, 0.0), (size - 0.1, size / 2, 90.0), (1.0, 1.3, -90.0)]:
-        px, py, lane_heading = lab.nearest_lane_pose(x, y, heading)
+        lane = lab.nearest_lane_pose(x, y, math.radians(heading))
+        px, py = lane.x, lane.y
         assert lab.is_on_road(px, py) and not lab.is_intersection(px, py)
-        assert lab.ideal_pose(px, py)[:2] == pytest.approx((px, py), abs=0.02)
-        assert abs(heading_difference_deg(lab.ideal_pose(px, py)[2], lane_heading)) < 15.0
+        ideal = lab.ideal_pose(px, py)
+        assert (ideal.x, ideal.y) == pytest.approx((px, py), abs=0.02)
+        assert abs(wrap_angle(ideal.heading_rad - lane.heading_rad)) < math.radians(15.0)
 
 
 def test_nearest_lane_pose_prefers_the_lane_of_the_bots_direction_and_skips_blocked_points(lab):
-    x, y, _ = lab.nearest_lane_pose(0.3, 0.3)
+    nearest = lab.nearest_lane_pose(0.3, 0.3)
+    x, y = nearest.x, nearest.y
     east = lab.nearest_lane_pose(0.3, 0.3, 0.0)
-    west = lab.nearest_lane_pose(0.3, 0.3, 180.0)
-    assert abs(heading_difference_deg(east[2], 0.0)) < abs(heading_difference_deg(west[2], 0.0)) \
-        or east == west
+    west = lab.nearest_lane_pose(0.3, 0.3, math.pi)
+    assert abs(wrap_angle(east.heading_rad)) < abs(wrap_angle(west.heading_rad)) or east == west
     blocked = lab.nearest_lane_pose(0.3, 0.3, blocked=lambda px, py: math.hypot(px - x, py - y) < 0.3)
-    assert math.hypot(blocked[0] - x, blocked[1] - y) >= 0.3
+    assert math.hypot(blocked.x - x, blocked.y - y) >= 0.3
     assert lab.nearest_lane_pose(float("nan"), 0.3) is None

@@ -3,10 +3,12 @@ safety stops, and whole rescues against the simulator's plant and lane graph."""
 import math
 import os
 import random
+from dataclasses import replace
 
 import pytest
 
 from city_rescue.common.city_map import CityMap
+from city_rescue.common.pose import Pose2D
 from city_rescue.rescue import distress
 from city_rescue.rescue.closed_loop import ClosedLoopController, ClosedLoopParams, params_from_dict
 from city_rescue.rescue.path_planner import PathPlanner
@@ -32,6 +34,11 @@ def closed_logic(city_map, **params):
                             StuckController(), ClosedLoopController(city_map))
 
 
+def pose_of(start, stamp=0.0):
+    """The stamped Pose2D of a start (x, y, heading_deg) of run_trial."""
+    return Pose2D(start[0], start[1], math.radians(start[2]), stamp)
+
+
 def distress_starts(path, kind, count, seed, tiles=("straight", "curve_left", "curve_right")):
     """Poses of bots the simulator's own fault put in distress, from random lane points."""
     graph = LaneGraph.from_yaml(path)
@@ -54,19 +61,20 @@ def test_prediction_integrates_the_commands_sent_since_the_image():
     history = CommandHistory()
     history.add(0.0, 0.0, 0.0)
     history.add(1.0, 0.2, 0.0)                   # straight at 0.2 m/s from t = 1
-    x, y, heading = history.predict((0.0, 0.0, 90.0), 1.0, 1.5)
-    assert (x, y, heading) == pytest.approx((0.0, 0.1, 90.0), abs=1e-9)
+    pose = history.predict(Pose2D(0.0, 0.0, math.pi / 2, 1.0), 1.5)
+    assert (pose.x, pose.y, pose.heading_rad, pose.stamp) == pytest.approx((0.0, 0.1, math.pi / 2, 1.5),
+                                                                          abs=1e-9)
     history.add(1.5, 0.0, math.pi)               # then half a turn per second in place
-    x, y, heading = history.predict((0.0, 0.0, 90.0), 1.2, 2.0)
-    assert (x, y) == pytest.approx((0.0, 0.06), abs=1e-9)
-    assert heading == pytest.approx(-180.0 + 0.0, abs=1e-6) or heading == pytest.approx(180.0)
+    pose = history.predict(Pose2D(0.0, 0.0, math.pi / 2, 1.2), 2.0)
+    assert (pose.x, pose.y) == pytest.approx((0.0, 0.06), abs=1e-9)
+    assert abs(pose.heading_rad) == pytest.approx(math.pi, abs=1e-6)
 
 
 def test_prediction_of_an_arc():
     history = CommandHistory()
     history.add(0.0, 0.1, 0.5)
-    x, y, heading = history.predict((0.0, 0.0, 0.0), 0.0, math.pi)     # quarter circle, r = 0.2
-    assert (x, y, heading) == pytest.approx((0.2, 0.2, 90.0), abs=1e-6)
+    pose = history.predict(Pose2D(0.0, 0.0, 0.0, 0.0), math.pi)     # quarter circle, r = 0.2
+    assert (pose.x, pose.y, pose.heading_rad) == pytest.approx((0.2, 0.2, math.pi / 2), abs=1e-6)
 
 
 def test_planner_keeps_clear_of_another_bot_and_of_the_map_edge(lab):
@@ -89,14 +97,16 @@ def test_planner_keeps_clear_of_another_bot_and_of_the_map_edge(lab):
 def test_hand_over_needs_lane_position_and_heading(lab):
     city_map, _ = lab
     controller = ClosedLoopController(city_map)
-    x, y, heading = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
-    while not city_map.is_straight(x, y):
-        x, y, heading = city_map.nearest_lane_pose(x + 0.3, y, heading)
-    assert controller.ready(x, y, heading)
-    normal = math.radians(heading + 90.0)
-    assert controller.ready(x + 0.04 * math.cos(normal), y + 0.04 * math.sin(normal), heading + 10)
-    assert not controller.ready(x + 0.07 * math.cos(normal), y + 0.07 * math.sin(normal), heading)
-    assert not controller.ready(x, y, heading + 20.0)
+    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
+    while not city_map.is_straight(lane.x, lane.y):
+        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    x, y, heading = lane.x, lane.y, lane.heading_rad
+    assert controller.ready(lane)
+    normal = heading + math.pi / 2
+    assert controller.ready(Pose2D(x + 0.04 * math.cos(normal), y + 0.04 * math.sin(normal),
+                                   heading + math.radians(10.0)))
+    assert not controller.ready(Pose2D(x + 0.07 * math.cos(normal), y + 0.07 * math.sin(normal), heading))
+    assert not controller.ready(Pose2D(x, y, heading + math.radians(20.0)))
 
 
 @pytest.mark.parametrize("tiles", [("straight",), ("curve_left", "curve_right")])
@@ -123,8 +133,8 @@ def test_wrong_heading_turns_in_place_and_hands_over_aligned(lab):
 def test_rescue_drives_around_a_bot_standing_in_the_way(lab):
     city_map, graph = lab
     start = distress_starts(LAB, "off_road", 1, seed=11, tiles=("straight",))[0]
-    target = ClosedLoopController(city_map).lane_target(*start)
-    blocker = (target[0], target[1], target[2])      # a bot right where the lane is nearest
+    target = ClosedLoopController(city_map).lane_target(pose_of(start))
+    blocker = (target.x, target.y, math.degrees(target.heading_rad))   # a bot right where the lane is nearest
     result = run_trial(closed_logic(city_map), graph, start, others=[blocker], seed=1)
     assert result.success and result.collisions == 0
 
@@ -135,7 +145,7 @@ def test_far_off_road_bots_need_the_nearest_lane_fallback(lab):
     loop brings every one back."""
     city_map, graph = lab
     far = [s for s in distress_starts(LAB, "off_road", 60, seed=5)
-           if city_map.ideal_pose(*s) is None]
+           if city_map.ideal_pose(s[0], s[1], math.radians(s[2])) is None]
     assert len(far) >= 8, "too few off-road starts beyond the backwards search"
     params = TrialParams(max_time=45.0, physics_dt=0.02)
 
@@ -159,15 +169,15 @@ def test_no_fresh_pose_no_motion(lab):
     logic = closed_logic(city_map)
     start = distress_starts(LAB, "off_road", 1, seed=2)[0]
     view = BotView(monitored=True, in_rescue=True, distress_class=distress.OUT_OF_LANE,
-                   rescue_since=0.0, pose=start, pose_stamp=0.0, pose_received=0.2)
+                   rescue_since=0.0, pose=pose_of(start), pose_received=0.2)
     logic.update(view)
     early = [logic.step(0.05 * k).command for k in range(1, 12)]        # up to 0.55 s
     assert any(c not in (None, STOP) for c in early)
     late = [logic.step(0.6 + 0.05 * k) for k in range(1, 20)]            # 0.45 s after arrival
     assert late[0].command == STOP and all(s.command in (None, STOP) for s in late)
-    view.pose_stamp, view.pose_received = 1.5, 1.7
+    view.pose, view.pose_received = replace(view.pose, stamp=1.5), 1.7
     assert logic.step(1.75).command not in (None, STOP)
-    view.pose_stamp, view.pose_received = 1.8, 2.85                      # arrives 1.05 s old
+    view.pose, view.pose_received = replace(view.pose, stamp=1.8), 2.85   # arrives 1.05 s old
     assert logic.step(2.9).command == STOP
 
 
@@ -178,7 +188,7 @@ def test_old_poses_slow_the_bot_down(lab):
     for age in (0.2, 0.6):
         logic = closed_logic(city_map)
         logic.update(BotView(monitored=True, in_rescue=True, distress_class=distress.OUT_OF_LANE,
-                             rescue_since=0.0, pose=start, pose_stamp=0.0, pose_received=age))
+                             rescue_since=0.0, pose=pose_of(start), pose_received=age))
         commands = [logic.step(age + 0.01 * k).command for k in range(10)]
         speeds[age] = max(max(abs(c[0]), abs(c[1]) / 10.0) for c in commands if c is not None)
     assert speeds[0.6] == pytest.approx(speeds[0.2] * 0.5, rel=0.1)

@@ -1,4 +1,5 @@
 """Every distress class is reached from a constructed pose history (report §III-D)."""
+import math
 import os
 
 import numpy as np
@@ -9,7 +10,13 @@ from city_rescue.rescue import distress
 from city_rescue.common.city_map import CityMap
 from city_rescue.common.params import from_dict
 from city_rescue.rescue.distress import DistressParams, PoseHistory, classify
+from city_rescue.common.pose import Pose2D
 from fake_city_map import TS, FakeCityMap
+
+
+def add(history, x, y, heading_deg, stamp, received=None):
+    """A pose from the degrees these expectations are written in."""
+    history.add(Pose2D(x, y, math.radians(heading_deg), stamp), received)
 
 MAP = FakeCityMap()
 PARAMS = DistressParams()
@@ -20,7 +27,7 @@ ON_ASPHALT = (1.5 * TS, 0.3, 90.0)
 
 def history_at(pose, since=0.0, params=PARAMS):
     history = PoseHistory(params.movement_threshold)
-    history.add(pose[0], pose[1], pose[2], since)
+    add(history, pose[0], pose[1], pose[2], since)
     return history
 
 
@@ -85,14 +92,14 @@ def test_waiting_at_an_intersection_is_allowed_30_s(state):
 def test_small_motions_do_not_reset_the_stuck_timer():
     history = history_at(IN_LANE, since=0.0)
     for step in range(1, 12):
-        history.add(IN_LANE[0], IN_LANE[1] + 0.04 * (step % 2), 90.0, float(step))
+        add(history, IN_LANE[0], IN_LANE[1] + 0.04 * (step % 2), 90.0, float(step))
     assert history.last_moved == 0.0
     assert classify(history, None, 11.0, MAP, PARAMS) == distress.STUCK_GENERAL
 
 
 def test_moving_more_than_the_threshold_resets_the_stuck_timer():
     history = history_at(IN_LANE, since=0.0)
-    history.add(IN_LANE[0], IN_LANE[1] + 0.51, 90.0, 8.0)
+    add(history, IN_LANE[0], IN_LANE[1] + 0.51, 90.0, 8.0)
     assert history.last_moved == 8.0
     assert classify(history, None, 15.0, MAP, PARAMS) == distress.NORMAL_OPERATION
 
@@ -147,7 +154,7 @@ def longest_still(params, poses):
     history = PoseHistory.for_params(params)
     longest = 0.0
     for t, x, y in poses:
-        history.add(x, y, 90.0, t)
+        add(history, x, y, 90.0, t)
         longest = max(longest, t - history.last_moved)
     return longest
 
@@ -190,7 +197,7 @@ def test_motion_rule_times_out_a_still_bot_despite_noise():
     stamps = np.arange(0.0, 12.0, 1.0 / 15.0)
     history = PoseHistory.for_params(MOTION)
     for t, x, y in noisy(stamps, [IN_LANE[:2]] * len(stamps), sigma=0.015):
-        history.add(x, y, 90.0, t)
+        add(history, x, y, 90.0, t)
     assert history.last_moved < 0.5
     assert classify(history, "LANE_FOLLOWING", 11.0, MAP, MOTION) == distress.STUCK_GENERAL
 
@@ -205,6 +212,6 @@ def test_motion_rule_does_not_count_pose_delay_as_standstill():
     """A loaded localization delivers poses 2 s late: a bot that stood 9 s is not stuck."""
     history = PoseHistory.for_params(MOTION)
     for k in range(0, 91):
-        history.add(IN_LANE[0], IN_LANE[1], 90.0, 0.1 * k, 0.1 * k + 2.0)
+        add(history, IN_LANE[0], IN_LANE[1], 90.0, 0.1 * k, 0.1 * k + 2.0)
     assert classify(history, "LANE_FOLLOWING", 11.0, MAP, MOTION) == distress.NORMAL_OPERATION
     assert classify(history, "LANE_FOLLOWING", 11.0, MAP, RULE_2019) == distress.STUCK_GENERAL

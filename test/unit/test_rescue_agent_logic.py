@@ -1,7 +1,11 @@
 """The rescue agent's loop: timing, readiness checks, special cases and safety stops."""
+import math
+from dataclasses import replace
+
 import pytest
 
 from city_rescue.common.params import from_dict
+from city_rescue.common.pose import Pose2D
 from city_rescue.rescue import distress
 from city_rescue.rescue.rescue_agent_logic import (DONE, FAILED, check_agent_config, STOP, STOPPED, BotView,
                                             RescueAgentLogic, RescueAgentParams)
@@ -12,6 +16,11 @@ TICK = 0.05
 LANE_X = 0.75 * TS      # north-bound lane of the fake straight
 
 
+def at(x, y, heading_deg, stamp=0.0):
+    """A stamped Pose2D from the degrees these expectations are written in."""
+    return Pose2D(x, y, math.radians(heading_deg), stamp)
+
+
 class Harness:
     """Agent plus a bot that holds its pose still unless told otherwise; records commands."""
 
@@ -20,14 +29,15 @@ class Harness:
                                       StuckController())
         self.now = 0.0
         self.view = BotView(monitored=True, in_rescue=True, distress_class=distress_class,
-                            rescue_since=0.0, pose=pose, pose_stamp=0.0)
+                            rescue_since=0.0, pose=at(*pose))
         self.fresh_poses = True
         self.log = []      # (time, command, outcome)
 
     def run(self, seconds):
         for _ in range(int(round(seconds / TICK))):
             if self.fresh_poses:
-                self.view.pose_stamp = self.view.pose_received = self.now
+                self.view.pose = replace(self.view.pose, stamp=self.now)
+                self.view.pose_received = self.now
             self.agent.update(self.view)
             step = self.agent.step(self.now)
             if step.command is not None or step.outcome is not None:
@@ -107,7 +117,7 @@ def test_stale_pose_stops_the_bot_and_waits():
     h.run(0.1)                                   # first command is being held
     h.fresh_poses = False
     h.run(3.0)
-    stale_at = h.view.pose_stamp
+    stale_at = h.view.pose.stamp
     after = [(t, c) for t, c, _ in h.log if t > stale_at + 0.4]
     assert after and after[0][1] == STOP
     assert all(c == STOP for _, c in after)
@@ -124,7 +134,7 @@ def test_the_bot_is_stopped_within_the_budget_of_the_last_pose(poses_end_after):
     h = Harness((LANE_X + 0.2, 0.3, 90.0))
     h.run(poses_end_after)
     h.fresh_poses = False
-    last_pose = h.view.pose_stamp
+    last_pose = h.view.pose.stamp
     h.run(3.0)
     timeout = RescueAgentParams().pose_timeout
     moving = [t for t, c, _ in h.log if c is not None and c != STOP]
@@ -139,7 +149,7 @@ def test_poses_that_keep_coming_but_are_too_old_stop_the_bot():
     h.run(0.1)
     h.fresh_poses = False
     for _ in range(40):                          # new poses every tick, 1.2 s after their image
-        h.view.pose_stamp, h.view.pose_received = h.now - 1.2, h.now
+        h.view.pose, h.view.pose_received = replace(h.view.pose, stamp=h.now - 1.2), h.now
         h.run(TICK)
     assert h.log[-1][1] == STOP and h.agent.phase == "wait_pose"
 
@@ -160,9 +170,9 @@ def test_no_desired_pose_reverses_straight_with_the_2019_fallback():
 
 def test_no_desired_pose_steers_to_the_nearest_lane_when_asked():
     h = Harness((1.8 * TS, 0.3, 0.0), no_pose_fallback="nearest_lane")
-    h.agent.map.nearest_lane_pose = lambda x, y, heading: (LANE_X, y, 90.0)
+    h.agent.map.nearest_lane_pose = lambda x, y, heading: Pose2D(LANE_X, y, math.pi / 2)
     h.run(1.0)
-    assert h.agent.desired_pose == (LANE_X, 0.3, 90.0)
+    assert h.agent.desired_pose == Pose2D(LANE_X, 0.3, math.pi / 2)
     assert h.moves()[0][1][1] != 0.0             # a PI command toward it, not a straight reverse
 
 
@@ -176,7 +186,7 @@ def test_entering_an_intersection_relabels_and_never_finishes_there():
 def test_intersection_finishes_when_ready_for_the_previous_desired_pose():
     h = Harness((LANE_X, TS - 0.02, 90.0))
     h.run(0.1)                                   # one command computed on the straight
-    h.view.pose = (LANE_X, TS + 0.02, 90.0)      # then the bot is seen on the 4-way
+    h.view.pose = at(LANE_X, TS + 0.02, 90.0, h.now)   # then the bot is seen on the 4-way
     h.run(1.5)
     assert h.outcomes() == [DONE]
 
@@ -217,13 +227,13 @@ def test_desired_heading_on_a_4way_comes_from_the_same_lane_as_the_position():
                                     "ethz_amod_lab_k31.yaml"))
     agent = RescueAgentLogic(lab, RescueAgentParams(mode="faithful_2019"), StuckController())
     agent.update(BotView(monitored=True, in_rescue=True, distress_class=distress.DEBUG,
-                         rescue_since=0.0, pose=(1.44, 1.44, 135.0), pose_stamp=0.0))
+                         rescue_since=0.0, pose=at(1.44, 1.44, 135.0)))
     now = 0.0
     while agent.desired_pose is None and now < 5.0:
         agent.step(now)
         now += TICK
-    assert agent.desired_pose[2] == pytest.approx(lab.ideal_pose(1.44, 1.44)[2])
-    assert agent.desired_pose[2] == pytest.approx(135.0, abs=1.0)
+    assert agent.desired_pose.heading_rad == pytest.approx(lab.ideal_pose(1.44, 1.44).heading_rad)
+    assert math.degrees(agent.desired_pose.heading_rad) == pytest.approx(135.0, abs=1.0)
 
 
 @pytest.mark.parametrize("config, problem", [

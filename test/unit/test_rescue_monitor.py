@@ -1,10 +1,18 @@
 """Rescue centre bookkeeping: monitoring, rescue start / end, holds after failure."""
+import math
+
 import pytest
 
 from city_rescue.rescue import distress
 from city_rescue.rescue.distress import DistressParams
 from city_rescue.rescue.rescue_monitor import CSLAM, MonitoredSet, RescueMonitor
+from city_rescue.common.pose import Pose2D
 from fake_city_map import TS, FakeCityMap
+
+
+def at(x, y, heading_deg, stamp):
+    """A stamped Pose2D from the degrees these expectations are written in."""
+    return Pose2D(x, y, math.radians(heading_deg), stamp)
 
 IN_LANE = (0.75 * TS, 0.3, 90.0)
 ON_ASPHALT = (1.1 * TS, 0.3, 90.0)
@@ -15,7 +23,7 @@ def monitor(spec="all"):
 
 
 def pose(m, bot, p, t):
-    return m.on_pose(bot, p[0], p[1], p[2], t, t)
+    return m.on_pose(bot, at(*p, t), t)
 
 
 @pytest.mark.parametrize("spec, inside, outside", [
@@ -128,8 +136,8 @@ def test_fsm_state_allows_30_s_at_an_intersection():
 def test_cslam_is_only_a_fallback():
     m = monitor()
     pose(m, 26, IN_LANE, 1.0)
-    assert not m.on_pose(26, *ON_ASPHALT, 1.5, 1.5, source=CSLAM).pose_updated
-    assert m.on_pose(26, *ON_ASPHALT, 4.0, 4.0, source=CSLAM).classification == \
+    assert not m.on_pose(26, at(*ON_ASPHALT, 1.5), 1.5, source=CSLAM).pose_updated
+    assert m.on_pose(26, at(*ON_ASPHALT, 4.0), 4.0, source=CSLAM).classification == \
         distress.OUT_OF_LANE
 
 
@@ -137,7 +145,7 @@ def test_old_and_non_finite_poses_are_dropped():
     m = monitor()
     pose(m, 26, IN_LANE, 5.0)
     assert not pose(m, 26, ON_ASPHALT, 4.0).pose_updated
-    assert not m.on_pose(26, float("nan"), 0.3, 90.0, 6.0, 6.0).pose_updated
+    assert not m.on_pose(26, at(float("nan"), 0.3, 90.0, 6.0), 6.0).pose_updated
     assert not m.record(26).in_rescue
 
 

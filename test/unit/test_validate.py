@@ -11,6 +11,7 @@ from city_rescue.common import validate
 from city_rescue.common.validate import MapBounds, Rejected, StampLimits, WarningLimiter
 from city_rescue.rescue.distress import DistressParams
 from city_rescue.rescue.rescue_monitor import CSLAM, SIMPLE_LOC, MonitoredSet, RescueMonitor
+from city_rescue.ros.conversions import simple_loc_bots_pose
 from fake_city_map import TS, FakeCityMap
 
 NOW = 1000.0
@@ -60,8 +61,8 @@ def test_non_unit_and_non_finite_quaternions_are_refused(quaternion):
 
 def test_cslam_marker_checks_id_map_and_quaternion():
     q = (0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4))
-    pose = validate.cslam_bot_pose(26, 0.4, 0.3, q, NOW - 3.0, NOW, CSLAM_LIMITS, BOUNDS)
-    assert pose.heading_deg == pytest.approx(90.0)
+    bot, pose = validate.cslam_bot_pose(26, 0.4, 0.3, q, NOW - 3.0, NOW, CSLAM_LIMITS, BOUNDS)
+    assert (bot, pose.heading_rad) == (26, pytest.approx(math.pi / 2))
     for marker_id, x, quaternion in ((INT32_MAX, 0.4, q), (10 ** 6, 0.4, q), (26, 50.0, q),
                                      (26, 0.4, (3.0, 1.0, 0.0, 0.0))):
         with pytest.raises(Rejected):
@@ -111,8 +112,8 @@ def test_fuzzed_poses_are_all_rejected_and_start_nothing():
     for kind, data in _malformed_poses(rng, 200):
         kinds.add(kind)
         with pytest.raises(Rejected):
-            pose = validate.simple_loc_pose(data, NOW, LIMITS, BOUNDS)
-            monitor.on_pose(pose.bot, pose.x, pose.y, pose.heading_deg, pose.stamp, NOW, SIMPLE_LOC)
+            bot, pose = simple_loc_bots_pose(data, NOW, LIMITS, BOUNDS)
+            monitor.on_pose(bot, pose, NOW, SIMPLE_LOC)
     assert len(kinds) == 10
     assert monitor.bots == {}
 
@@ -126,9 +127,9 @@ def test_fuzzed_cslam_markers_are_all_rejected_and_start_nothing():
         x, y = rng.uniform(-1e3, 1e3), rng.uniform(-1e3, 1e3)
         garbage = rng.random() < 0.5
         with pytest.raises(Rejected):
-            pose = validate.cslam_bot_pose(marker_id if garbage else 26, x if garbage else 0.4, 0.3,
-                                           quaternion, NOW - 3.0, NOW, CSLAM_LIMITS, BOUNDS)
-            monitor.on_pose(pose.bot, pose.x, pose.y, pose.heading_deg, pose.stamp, NOW, CSLAM)
+            bot, pose = validate.cslam_bot_pose(marker_id if garbage else 26, x if garbage else 0.4, 0.3,
+                                                quaternion, NOW - 3.0, NOW, CSLAM_LIMITS, BOUNDS)
+            monitor.on_pose(bot, pose, NOW, CSLAM)
     assert monitor.bots == {}
 
 

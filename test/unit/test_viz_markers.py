@@ -52,7 +52,7 @@ def test_lane_arrowheads_point_in_the_driving_direction(lab):
         base = (base_left + base_right) / 2
         middle = (tip + base) / 2
         pointing = math.degrees(math.atan2(*(tip - base)[::-1]))
-        lane_heading = lab.ideal_heading(*middle)
+        lane_heading = math.degrees(lab.ideal_heading(*middle))
         assert abs((pointing - lane_heading + 180.0) % 360.0 - 180.0) < 15.0
 
 

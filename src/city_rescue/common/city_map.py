@@ -14,7 +14,8 @@ import os
 import numpy as np
 import yaml
 
-from city_rescue.common.angles import wrap_degrees
+from city_rescue.common.angles import wrap_angle, wrap_degrees
+from city_rescue.common.pose import Pose2D
 from city_rescue.common.errors import FileProblem
 
 
@@ -198,46 +199,48 @@ class CityMap:
     def is_curve(self, x, y):
         return self.kind_at(x, y) in CURVE_KINDS
 
-    def ideal_pose(self, x, y, heading_deg=None):
-        """(x, y, heading_deg) of the lane point the bot should be at, or None.
+    def ideal_pose(self, x, y, heading_rad=None):
+        """The Pose2D (unstamped) of the lane point the bot should be at, or None.
 
-        Road tiles ignore heading_deg; non-road tiles need it for the backwards search.
+        Road tiles ignore heading_rad; non-road tiles need it for the backwards search.
         """
         tile = self._tile_for(x, y)
         if tile is None:
             return None
         if tile.axis != _NO_STRAIGHT:
-            return _straight_pose(tile.axis, x, y, self.tile_size)
+            return Pose2D(*_straight_pose(tile.axis, x, y, self.tile_size))
         if tile.corners:
-            return _arc_pose(_nearest_corner(tile.corners, x, y), x, y, self.tile_size)
-        if heading_deg is None or not math.isfinite(heading_deg):
+            return Pose2D(*_arc_pose(_nearest_corner(tile.corners, x, y), x, y, self.tile_size))
+        if heading_rad is None or not math.isfinite(heading_rad):
             return None
-        return self._backwards_search(x, y, heading_deg)
+        return self._backwards_search(x, y, heading_rad)
 
-    def ideal_position(self, x, y, heading_deg=None):
-        pose = self.ideal_pose(x, y, heading_deg)
-        return (pose[0], pose[1]) if pose else None
+    def ideal_position(self, x, y, heading_rad=None):
+        pose = self.ideal_pose(x, y, heading_rad)
+        return (pose.x, pose.y) if pose else None
 
     def ideal_heading(self, x, y):
-        """Lane heading at (x, y) on a road tile; None off the map and on non-road tiles."""
+        """Lane heading (rad) at (x, y) on a road tile; None off the map and on non-road tiles."""
         tile = self._tile_for(x, y)
         if tile is None or tile.kind not in ROAD_KINDS:
             return None
-        return self.ideal_pose(x, y)[2]
+        return self.ideal_pose(x, y).heading_rad
 
     def query(self, x, y, heading_deg=None):
-        """Everything about a position as the CLI prints it (JSON-ready)."""
+        """Everything about a position as the CLI prints it (JSON-ready; headings in degrees,
+        as the tool reads and writes them)."""
         tile = self.tile_at(x, y)
-        pose = self.ideal_pose(x, y, heading_deg) if tile else None
+        heading_rad = math.radians(heading_deg) if heading_deg is not None else None
+        pose = self.ideal_pose(x, y, heading_rad) if tile else None
         return {
             "tile": list(tile) if tile else None,
             "kind": self._grid[tile[0]][tile[1]].kind if tile else None,
             "on_road": self.is_on_road(x, y),
-            "ideal_position": [pose[0], pose[1]] if pose else None,
-            "ideal_heading": pose[2] if pose else None,
+            "ideal_position": [pose.x, pose.y] if pose else None,
+            "ideal_heading": wrap_degrees(math.degrees(pose.heading_rad)) if pose else None,
         }
 
-    def _backwards_search(self, x, y, heading_deg):
+    def _backwards_search(self, x, y, heading_rad):
         """Cheapest straight-lane point reachable by reversing up to a quarter tile."""
         ts = self.tile_size
         reach = SEARCH_DISTANCE_FRACTIONS[-1] * ts
@@ -245,7 +248,7 @@ class CityMap:
         j0, j1 = max(0, math.floor((y - reach) / ts)), math.floor((y + reach) / ts) + 1
         if not self._straight_axis[i0:i1, j0:j1].any():
             return None   # no straight within reach: skip the grid
-        directions = np.radians(heading_deg + SEARCH_DIRECTIONS_DEG)[:, None]
+        directions = (heading_rad + np.radians(SEARCH_DIRECTIONS_DEG))[:, None]
         distances = (SEARCH_DISTANCE_FRACTIONS * ts)[None, :]
         directions, distances = np.broadcast_arrays(directions, distances)
         directions = directions.ravel()
@@ -267,21 +270,20 @@ class CityMap:
         ideal_y = np.where(horizontal, (j + offset) * ts, py)
         lane_heading = np.where(horizontal, np.where(upper_half, math.pi, 0.0),
                                 np.where(upper_half, math.pi / 2, -math.pi / 2))
-        reverse = math.radians(heading_deg) + math.pi
+        reverse = heading_rad + math.pi
         cost = (SEARCH_DISTANCE_WEIGHT * np.hypot(ideal_x - x, ideal_y - y)
                 + SEARCH_REVERSE_WEIGHT * _angle_between(directions, reverse)
                 + SEARCH_AFTER_WEIGHT * _angle_between(lane_heading, directions + math.pi))
         best = int(np.argmin(cost))
-        return (float(ideal_x[best]), float(ideal_y[best]),
-                wrap_degrees(math.degrees(float(lane_heading[best]))))
+        return Pose2D(float(ideal_x[best]), float(ideal_y[best]), wrap_angle(float(lane_heading[best])))
 
-    def nearest_lane_pose(self, x, y, heading_deg=None, avoid_intersections=True,
+    def nearest_lane_pose(self, x, y, heading_rad=None, avoid_intersections=True,
                           blocked=None):
-        """(x, y, heading_deg) of the cheapest lane centre point anywhere on the map, or None.
+        """The Pose2D (unstamped) of the cheapest lane centre point anywhere on the map, or None.
 
         The fallback when the backwards search finds nothing (a bot far out on a non-road
         tile): cost = distance + NEAREST_LANE_HEADING_WEIGHT per radian of heading change
-        (when heading_deg is given). Intersection lanes are only taken when no other lane
+        (when heading_rad is given). Intersection lanes are only taken when no other lane
         exists (avoid_intersections); `blocked(x, y)` -> True rejects a point (other bots).
         """
         if not (math.isfinite(x) and math.isfinite(y)):
@@ -290,9 +292,8 @@ class CityMap:
         if samples.shape[0] == 0:
             return None
         cost = np.hypot(samples[:, 0] - x, samples[:, 1] - y)
-        if heading_deg is not None and math.isfinite(heading_deg):
-            cost = cost + NEAREST_LANE_HEADING_WEIGHT * _angle_between(
-                samples[:, 2], math.radians(heading_deg))
+        if heading_rad is not None and math.isfinite(heading_rad):
+            cost = cost + NEAREST_LANE_HEADING_WEIGHT * _angle_between(samples[:, 2], heading_rad)
         if avoid_intersections and not samples[:, 3].all():
             cost = np.where(samples[:, 3] > 0, cost, np.inf)
         for index in np.argsort(cost):
@@ -300,7 +301,7 @@ class CityMap:
                 break
             px, py, lane_heading = (float(v) for v in samples[index, :3])
             if blocked is None or not blocked(px, py):
-                return px, py, wrap_degrees(math.degrees(lane_heading))
+                return Pose2D(px, py, wrap_angle(lane_heading))
         return None
 
     def _lane_sample_array(self):
@@ -372,12 +373,12 @@ def _straight_pose(axis, x, y, ts):
     if axis == _HORIZONTAL:
         j = math.floor(y / ts)
         if y / ts - j >= LANE_BOUNDARY:
-            return x, (j + OUTER_LANE) * ts, 180.0
+            return x, (j + OUTER_LANE) * ts, math.pi
         return x, (j + INNER_LANE) * ts, 0.0
     i = math.floor(x / ts)
     if x / ts - i >= LANE_BOUNDARY:
-        return (i + OUTER_LANE) * ts, y, 90.0
-    return (i + INNER_LANE) * ts, y, -90.0
+        return (i + OUTER_LANE) * ts, y, math.pi / 2.0
+    return (i + INNER_LANE) * ts, y, -math.pi / 2.0
 
 
 def _arc_pose(corner, x, y, ts):
@@ -397,7 +398,7 @@ def _arc_pose(corner, x, y, ts):
     else:
         lane, turn = INNER_LANE * ts, -math.pi / 2
     return (corner[0] + lane * math.cos(angle), corner[1] + lane * math.sin(angle),
-            wrap_degrees(math.degrees(angle + turn)))
+            wrap_angle(angle + turn))
 
 
 def _arc_lines(tile, corner, ts, segments):

@@ -33,8 +33,8 @@ def boxes_overlap(corners_a, corners_b):
 
 
 def footprints_touch(pose_a, pose_b, margin):
-    """Whether two bots at (x, y, heading_deg) are closer than `margin` (each box grown by half)."""
-    if math.hypot(pose_a[0] - pose_b[0], pose_a[1] - pose_b[1]) > 2.0 * REACH + margin:
+    """Whether two bots at Pose2D poses are closer than `margin` (each box grown by half)."""
+    if math.hypot(pose_a.x - pose_b.x, pose_a.y - pose_b.y) > 2.0 * REACH + margin:
         return False
-    return boxes_overlap(footprint_corners(pose_a[0], pose_a[1], math.radians(pose_a[2]), margin / 2.0),
-                         footprint_corners(pose_b[0], pose_b[1], math.radians(pose_b[2]), margin / 2.0))
+    return boxes_overlap(footprint_corners(pose_a.x, pose_a.y, pose_a.heading_rad, margin / 2.0),
+                         footprint_corners(pose_b.x, pose_b.y, pose_b.heading_rad, margin / 2.0))

@@ -9,6 +9,8 @@ import math
 import threading
 from dataclasses import dataclass
 
+from city_rescue.common.pose import Pose2D
+
 BOT_NUMBER_MAX = 9999       # autobot0 .. autobot9999 (Duckietown hostnames carry 2-4 digits)
 QUATERNION_NORM_TOLERANCE = 0.01
 HEADING_LIMIT_DEG = 720.0   # a heading beyond two turns is no measurement
@@ -109,7 +111,8 @@ class MapBounds:
 
 
 @dataclass(frozen=True)
-class BotPose:
+class SimpleLocRow:
+    """A checked /simple_loc_bots row, in the message's units (ros/conversions makes the Pose2D)."""
     bot: int
     x: float
     y: float
@@ -118,7 +121,7 @@ class BotPose:
 
 
 def simple_loc_pose(data, now, limits, bounds):
-    """One /simple_loc_bots message [bot, x, y, heading_deg, secs, nsecs] -> BotPose."""
+    """One /simple_loc_bots message [bot, x, y, heading_deg, secs, nsecs] -> SimpleLocRow."""
     if len(data) != 6:
         raise Rejected("bad_length", "expected [bot, x, y, heading_deg, secs, nsecs], got %d values"
                        % len(data))
@@ -126,22 +129,17 @@ def simple_loc_pose(data, now, limits, bounds):
     x, y = bounds.position(data[1], data[2], "bot %d" % bot)
     heading = heading_deg(data[3])
     when = stamp(stamp_from_parts(data[4], data[5]), now, limits)
-    return BotPose(bot, x, y, heading, when)
-
-
-def yaw_deg_of(qx, qy, qz, qw):
-    """Heading of a unit quaternion about z, degrees."""
-    return math.degrees(math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz)))
+    return SimpleLocRow(bot, x, y, heading, when)
 
 
 def cslam_bot_pose(marker_id, x, y, quaternion, marker_stamp, now, limits, bounds):
-    """A /cslam_markers marker of ns duckiebots (id = bot number) -> BotPose.
+    """A /cslam_markers marker of ns duckiebots (id = bot number) -> (bot, Pose2D).
     cslam's bot markers are seconds old by design; a zero stamp is refused (no age known)."""
     bot = bot_number(marker_id, "marker id")
     x, y = bounds.position(x, y, "marker %d" % bot)
-    q = unit_quaternion(*quaternion)
+    qx, qy, qz, qw = unit_quaternion(*quaternion)
     when = stamp(marker_stamp, now, limits)
-    return BotPose(bot, x, y, yaw_deg_of(*q), when)
+    return bot, Pose2D(x, y, math.atan2(2.0 * (qw * qz + qx * qy), 1.0 - 2.0 * (qy * qy + qz * qz)), when)
 
 
 class WarningLimiter:

@@ -21,11 +21,11 @@ def rows(bots, now):
     """One list of cell strings per bot."""
     table = []
     for bot in bots:
-        pose = ("%.2f" % bot.x, "%.2f" % bot.y, "%.0f" % bot.heading_deg) if bot.pose_valid \
-            else ("-", "-", "-")
+        cells = ["%.2f" % bot.x, "%.2f" % bot.y, "%.0f" % bot.heading_deg] if bot.pose_valid \
+            else ["-", "-", "-"]
         table.append([
-            bot.veh, "yes" if bot.monitored else "no", bot.fsm_state or "-", pose[0], pose[1],
-            pose[2], ("yes" if bot.on_road else "no") if bot.pose_valid else "-",
+            bot.veh, "yes" if bot.monitored else "no", bot.fsm_state or "-", *cells,
+            ("yes" if bot.on_road else "no") if bot.pose_valid else "-",
             bot.distress_name, "yes" if bot.in_rescue else "no",
             _age(now, bot.rescue_since) if bot.in_rescue else "-",
             _age(now, bot.last_moved) if bot.pose_valid else "-",

@@ -426,13 +426,13 @@ def rescue_markers(bots, trails, desired_poses):
 def map_desired_pose(city_map, bot):
     """The pose a rescue steers to, from the map as the rescue agent computes it
     (ideal position for the pose, ideal heading there), or None."""
-    position = city_map.ideal_position(bot.x, bot.y, bot.heading_deg)
+    position = city_map.ideal_position(bot.x, bot.y, math.radians(bot.heading_deg))
     if position is None:
         return None
     heading = city_map.ideal_heading(*position)
     if heading is None:
         return None
-    return position[0], position[1], heading
+    return position[0], position[1], math.degrees(heading)   # BotState's unit (BotStatus)
 
 
 # ---------------------------------------------------------------------- simulator ground truth

@@ -102,7 +102,8 @@ class CitySim:
             number = int(key) if str(key).isdigit() else bot_number(str(key))
             if number not in numbers or len(pose) != 3:
                 raise ValueError("~start_poses: %r must be one of ~bots with [x, y, heading_deg]" % key)
-            self.world.add_bot(number, float(pose[0]), float(pose[1]), math.radians(float(pose[2])))
+            x, y, heading_deg = (float(v) for v in pose)      # the config file's unit
+            self.world.add_bot(number, x, y, math.radians(heading_deg))
             placed.append(number)
         self.world.place_bots([n for n in numbers if n not in placed], source=map_path)
         for number, profile in parse_driving(settings.driving or {}, numbers, bot_number).items():

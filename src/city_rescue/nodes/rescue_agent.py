@@ -33,6 +33,7 @@ from city_rescue.rescue.stuck_controller import StuckController
 from city_rescue.common import topics
 from city_rescue.common.params import field_names, from_dict
 from city_rescue.ros.params import private_params
+from city_rescue.ros.conversions import status_pose
 
 PARENT_CHECK_PERIOD = 0.5      # s
 AGENTS_NS = "/rescue/rescue_agents"
@@ -74,13 +75,12 @@ class RescueAgent:
         view = BotView(monitored=msg.monitored, in_rescue=msg.in_rescue,
                        distress_class=msg.distress_class, rescue_since=msg.rescue_since.to_sec())
         if msg.pose_valid:
-            view.pose = (msg.x, msg.y, msg.heading_deg)
-            view.pose_stamp = msg.header.stamp.to_sec()
+            view.pose = status_pose(msg)
         with self.lock:
             previous = self.logic.view
             view.pose_received = previous.pose_received \
-                if view.pose_stamp is not None and view.pose_stamp == previous.pose_stamp \
-                else rospy.Time.now().to_sec()
+                if view.pose is not None and previous.pose is not None \
+                and view.pose.stamp == previous.pose.stamp else rospy.Time.now().to_sec()
             view.others = self.others
             self.logic.update(view)
 
@@ -113,8 +113,7 @@ class RescueAgent:
             return
         self.published_desired = desired
         self.desired_pub.publish(Pose2DStamped(header=Header(stamp=stamp, frame_id="map"),
-                                               x=desired[0], y=desired[1],
-                                               theta=math.radians(desired[2])))
+                                               x=desired.x, y=desired.y, theta=desired.heading_rad))
 
     def finish(self, outcome, stamp):
         """Clear the manual trigger (as 2019) before telling the centre, so it cannot re-fire."""

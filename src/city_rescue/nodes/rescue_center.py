@@ -30,7 +30,7 @@ from visualization_msgs.msg import MarkerArray
 from city_rescue.rescue import agent_supervisor
 from city_rescue.common import validate
 from city_rescue.monitoring.input_health import RejectionRates
-from city_rescue.ros.conversions import diagnostic_array
+from city_rescue.ros.conversions import diagnostic_array, fill_status_pose, simple_loc_bots_pose
 from city_rescue.nodes import rescue_agent
 from city_rescue.rescue.agent_supervisor import AgentPool, AgentSupervisor
 from city_rescue.common.city_map import CityMap, MapError
@@ -247,11 +247,11 @@ class RescueCenter:
     def on_simple_loc(self, msg):
         now = rospy.Time.now().to_sec()
         try:
-            pose = validate.simple_loc_pose(msg.data, now, self.inputs.simple_loc, self.bounds)
+            bot, pose = simple_loc_bots_pose(msg.data, now, self.inputs.simple_loc, self.bounds)
         except validate.Rejected as rejection:
             self.rejections.reject(topics.SIMPLE_LOC_BOTS, rejection, rospy.get_time())
             return
-        self.handle_pose(pose, SIMPLE_LOC)
+        self.handle_pose(bot, pose, SIMPLE_LOC)
 
     def on_cslam_markers(self, msg):
         now = rospy.Time.now().to_sec()
@@ -261,18 +261,17 @@ class RescueCenter:
             p, q = marker.pose.position, marker.pose.orientation
             stamp = marker.header.stamp.to_sec() or now - self.inputs.cslam_latency
             try:
-                pose = validate.cslam_bot_pose(marker.id, p.x, p.y, (q.x, q.y, q.z, q.w), stamp,
-                                               now, self.inputs.cslam, self.bounds)
+                bot, pose = validate.cslam_bot_pose(marker.id, p.x, p.y, (q.x, q.y, q.z, q.w), stamp,
+                                                    now, self.inputs.cslam, self.bounds)
             except validate.Rejected as rejection:
                 self.rejections.reject(topics.CSLAM_MARKERS, rejection, rospy.get_time())
                 continue
-            self.handle_pose(pose, CSLAM)
+            self.handle_pose(bot, pose, CSLAM)
 
-    def handle_pose(self, pose, source):
+    def handle_pose(self, bot, pose, source):
         with self.lock:
             now = rospy.Time.now().to_sec()
-            self.apply(pose.bot, self.monitor.on_pose(pose.bot, pose.x, pose.y, pose.heading_deg,
-                                                      pose.stamp, now, source))
+            self.apply(bot, self.monitor.on_pose(bot, pose, now, source))
 
     def on_fsm_state(self, bot, msg):
         with self.lock:
@@ -313,14 +312,15 @@ class RescueCenter:
         stamp = rospy.Time.now()
         if actions.classification is not None:
             rospy.loginfo("rescue_center: %s in distress: %s at (%.2f, %.2f, %.0f deg): %s",
-                          record.veh, record.distress_name, record.pose[0], record.pose[1],
-                          record.pose[2], "rescue" if record.in_rescue else "held stopped")
+                          record.veh, record.distress_name, record.pose.x, record.pose.y,
+                          math.degrees(record.pose.heading_rad),
+                          "rescue" if record.in_rescue else "held stopped")
             bot_topics.classification.publish(String(data=str(actions.classification)))
         if actions.classification is not None or actions.stop_now:
             bot_topics.car_cmd.publish(Twist2DStamped(header=_header(stamp), v=0.0, omega=0.0))
         elif actions.status_changed and record.out_of_sight:
             rospy.logwarn("rescue_center: %s out of sight at (%.2f, %.2f), %s: alert only",
-                          record.veh, record.pose[0], record.pose[1],
+                          record.veh, record.pose.x, record.pose.y,
                           "left the map" if record.left_map else "lost inside the map")
         if actions.emergency_stop is not None and bot_topics.emergency_stop is not None:
             bot_topics.emergency_stop.publish(Bool(data=actions.emergency_stop))
@@ -342,11 +342,8 @@ class RescueCenter:
                         fsm_state=record.fsm_state, on_road=record.on_road,
                         distress_class=record.distress_class, distress_name=record.distress_name,
                         in_rescue=record.in_rescue)
-        pose = record.pose
-        if pose is not None:
-            msg.pose_valid = True
-            msg.x, msg.y, msg.heading_deg = pose[0], pose[1], pose[2]
-            msg.header.stamp = rospy.Time.from_sec(pose[3])
+        if record.pose is not None:
+            fill_status_pose(msg, record.pose)
             msg.last_moved = rospy.Time.from_sec(record.history.last_moved)
         if record.in_rescue:
             msg.rescue_since = rospy.Time.from_sec(record.rescue_since)

@@ -28,18 +28,18 @@ from std_srvs.srv import Trigger, TriggerResponse
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import Marker, MarkerArray
 
-from city_rescue.common.angles import wrap_degrees
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.localization.estimator import BotState
 from city_rescue.localization.input_accounting import InputAccounting
 from city_rescue.monitoring.input_health import from_accounting
-from city_rescue.ros.conversions import diagnostic_array
+from city_rescue.ros.conversions import diagnostic_array, simple_loc_bots_data
 from city_rescue.localization.localizer import (
     MALFORMED, InputRejected, Localizer, LocalizerParams, heading_sigma)
 from city_rescue.msg import AprilTagDetectionArray, AprilTagExtended, Pose2DStamped
 from city_rescue.common import topics
 from city_rescue.common.naming import tower_name, tower_number
 from city_rescue.common.params import param
+from city_rescue.common.pose import Pose2D
 from city_rescue.localization.offset_calibration import OffsetFileError, load_offsets, save_offsets
 from city_rescue.common.pose_math import (
     quaternion_to_matrix, transform_from_translation_quaternion, yaw_of, yaw_quaternion)
@@ -323,9 +323,8 @@ class SimpleLocalizationNode:
             self.publish(result.fused, stamp)
 
     def publish(self, fused, stamp):
-        heading_deg = wrap_degrees(math.degrees(fused.heading))
-        self.bots_pub.publish(Float64MultiArray(data=[
-            float(fused.bot), fused.x, fused.y, heading_deg, float(stamp.secs), float(stamp.nsecs)]))
+        pose = Pose2D(fused.x, fused.y, fused.heading, stamp.to_sec())
+        self.bots_pub.publish(Float64MultiArray(data=simple_loc_bots_data(fused.bot, pose, stamp)))
         veh = self.localizer.tag_mapping.name_for_number(fused.bot)
         pose_pub, pose2d_pub, velocity_pub = self.publishers_for(veh)
         header = Header(stamp=stamp, frame_id=self.map_frame)

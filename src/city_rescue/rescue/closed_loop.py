@@ -23,7 +23,10 @@ from dataclasses import dataclass, field
 
 from city_rescue.common.angles import wrap_angle
 from city_rescue.common.params import from_dict
+from city_rescue.common.pose import Pose2D
 from city_rescue.rescue.path_planner import PathPlanner, PlannerParams
+
+SUDDEN_TURN = math.radians(30.0)   # the lane turns this much in one step: the walk stops
 
 
 @dataclass
@@ -58,7 +61,7 @@ class Plan:
     lane_start: int       # index of the first point of the lane leg
     backward: bool        # approach leg driven backward
     made_at: float
-    target: tuple         # (x, y, heading_deg) where the path joins the lane
+    target: Pose2D        # where the path joins the lane
 
 
 class ClosedLoopController:
@@ -83,30 +86,31 @@ class ClosedLoopController:
 
     # ------------------------------------------------------------------ hand-over
 
-    def lane_error(self, x, y, heading_deg):
-        """(distance m, heading error deg) to the own lane, or None off straights and curves."""
-        kind = self.map.kind_at(x, y)
+    def lane_error(self, pose):
+        """(distance m, heading error rad) of a Pose2D to its own lane, or None off straights
+        and curves."""
+        kind = self.map.kind_at(pose.x, pose.y)
         if kind not in ("straight", "curve_left", "curve_right"):
             return None
-        lane = self.map.ideal_pose(x, y, heading_deg)
+        lane = self.map.ideal_pose(pose.x, pose.y, pose.heading_rad)
         if lane is None:
             return None
-        return (math.hypot(x - lane[0], y - lane[1]),
-                abs(math.degrees(wrap_angle(math.radians(heading_deg - lane[2])))))
+        return (math.hypot(pose.x - lane.x, pose.y - lane.y),
+                abs(wrap_angle(pose.heading_rad - lane.heading_rad)))
 
-    def ready(self, x, y, heading_deg):
-        error = self.lane_error(x, y, heading_deg)
+    def ready(self, pose):
+        error = self.lane_error(pose)
         return error is not None and error[0] < self.params.ready_distance and \
-            error[1] < self.params.ready_heading_deg
+            error[1] < math.radians(self.params.ready_heading_deg)
 
     # ------------------------------------------------------------------ control
 
     def command(self, pose, now, others=(), pose_age=0.0):
-        """(v, omega) toward the lane from pose = (x, y, heading_deg) at `now`; others = [(x, y)];
+        """(v, omega) toward the lane from the Pose2D `pose` at `now`; others = [(x, y)];
         pose_age: s since the image the pose was predicted from (older: slower)."""
-        x, y, heading_deg = pose
+        x, y, theta = pose.x, pose.y, pose.heading_rad
         if self._needs_plan(x, y, now):
-            self.plan = self._make_plan(x, y, heading_deg, now, others)
+            self.plan = self._make_plan(pose, now, others)
             self._planned_at = now
             self._progress = 0
             self._turn_sign = 0.0
@@ -114,7 +118,6 @@ class ClosedLoopController:
         if self.plan is None:
             return 0.0, 0.0
         carrot, forward = self._carrot(x, y)
-        theta = math.radians(heading_deg)
         facing = theta if forward else theta + math.pi
         alpha = wrap_angle(math.atan2(carrot[1] - y, carrot[0] - x) - facing)
         p = self.params
@@ -188,32 +191,34 @@ class ClosedLoopController:
 
     # ------------------------------------------------------------------ planning
 
-    def lane_target(self, x, y, heading_deg, others=()):
-        """(x, y, heading_deg) of the lane point the rescue heads for, or None."""
+    def lane_target(self, pose, others=()):
+        """The Pose2D of the lane point the rescue heads for from `pose`, or None."""
+        x, y = pose.x, pose.y
         lane = None
         if self.map.kind_at(x, y) in ("straight", "curve_left", "curve_right"):
-            lane = self.map.ideal_pose(x, y, heading_deg)
-        if lane is None or self.planner.blocked(lane[0], lane[1], others):
+            lane = self.map.ideal_pose(x, y, pose.heading_rad)
+        if lane is None or self.planner.blocked(lane.x, lane.y, others):
             lane = self.map.nearest_lane_pose(
-                x, y, heading_deg, blocked=lambda px, py: self.planner.blocked(px, py, others))
+                x, y, pose.heading_rad, blocked=lambda px, py: self.planner.blocked(px, py, others))
         return lane
 
-    def _make_plan(self, x, y, heading_deg, now, others):
+    def _make_plan(self, pose, now, others):
         p = self.params
-        lane = self.lane_target(x, y, heading_deg, others)
+        x, y = pose.x, pose.y
+        lane = self.lane_target(pose, others)
         if lane is None:
             return None
         for join in self._join_candidates(x, y, lane):
-            if self.planner.blocked(join[0], join[1], others):
+            if self.planner.blocked(join.x, join.y, others):
                 continue
-            approach = self.planner.plan((x, y), (join[0], join[1]), others)
+            approach = self.planner.plan((x, y), (join.x, join.y), others)
             if approach is None:
                 continue
             lane_leg = self.lane_walk(join, p.lane_leg)
             points = _resample(approach, 0.03)
             lane_start = len(points) - 1
-            points += _resample([(q[0], q[1]) for q in lane_leg], 0.03)[1:]
-            backward = self._backward_is_better(x, y, heading_deg, points, lane_start, join[2])
+            points += _resample([(q.x, q.y) for q in lane_leg], 0.03)[1:]
+            backward = self._backward_is_better(pose, points, lane_start, join.heading_rad)
             return Plan(points, lane_start, backward, now, join)
         return None
 
@@ -221,7 +226,7 @@ class ClosedLoopController:
         """Where to join the lane, best first: ahead at a merge angle of about 45 deg when
         the lane ahead leaves room to align, else behind, else as far ahead as it goes."""
         p = self.params
-        merge = min(p.max_merge, math.hypot(lane[0] - x, lane[1] - y))
+        merge = min(p.max_merge, math.hypot(lane.x - x, lane.y - y))
         ahead = self.lane_walk(lane, merge + p.min_lane_ahead)
         candidates = []
         if _length(ahead) >= merge + p.min_lane_ahead - 1e-6:
@@ -231,32 +236,32 @@ class ClosedLoopController:
         candidates.extend(_pose_along(ahead, d) for d in (merge, 0.0))
         return candidates
 
-    def _backward_is_better(self, x, y, heading_deg, points, lane_start, lane_heading_deg):
-        """Compare the turning the approach leg needs driven forward and backward."""
+    def _backward_is_better(self, pose, points, lane_start, lane):
+        """Compare the turning the approach leg needs driven forward and backward (lane: the
+        lane's heading at the join, rad)."""
         if lane_start < 2:
             return False
         probe = points[min(lane_start, _index_at_distance(points, 0.15))]
-        leg = math.atan2(probe[1] - y, probe[0] - x)
-        theta = math.radians(heading_deg)
-        lane = math.radians(lane_heading_deg)
+        leg = math.atan2(probe[1] - pose.y, probe[0] - pose.x)
+        theta = pose.heading_rad
         forward = abs(wrap_angle(leg - theta)) + abs(wrap_angle(lane - leg))
         backward = abs(wrap_angle(leg + math.pi - theta)) + abs(wrap_angle(lane - leg - math.pi))
         return backward + math.radians(20.0) < forward
 
     def lane_walk(self, start, length, backward=False, step=0.03):
-        """Lane poses from start = (x, y, heading_deg) along (or against) the driving direction,
-        stopping before an intersection tile, at a sudden turn, or off the road."""
+        """Lane poses (Pose2D) from `start` along (or against) the driving direction, stopping
+        before an intersection tile, at a sudden turn (30 deg), or off the road."""
         poses = [start]
         sign = -1.0 if backward else 1.0
         travelled = 0.0
         while travelled < length:
-            px, py, ph = poses[-1]
-            nx = px + sign * step * math.cos(math.radians(ph))
-            ny = py + sign * step * math.sin(math.radians(ph))
+            last = poses[-1]
+            nx = last.x + sign * step * math.cos(last.heading_rad)
+            ny = last.y + sign * step * math.sin(last.heading_rad)
             if self.map.kind_at(nx, ny) not in ("straight", "curve_left", "curve_right"):
                 break
-            nxt = self.map.ideal_pose(nx, ny, ph)
-            if nxt is None or abs(math.degrees(wrap_angle(math.radians(nxt[2] - ph)))) > 30.0:
+            nxt = self.map.ideal_pose(nx, ny, last.heading_rad)
+            if nxt is None or abs(wrap_angle(nxt.heading_rad - last.heading_rad)) > SUDDEN_TURN:
                 break
             poses.append(nxt)
             travelled += step
@@ -264,13 +269,13 @@ class ClosedLoopController:
 
 
 def _length(poses):
-    return sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(poses[:-1], poses[1:]))
+    return sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in zip(poses[:-1], poses[1:]))
 
 
 def _pose_along(poses, distance):
     travelled = 0.0
     for a, b in zip(poses[:-1], poses[1:]):
-        travelled += math.hypot(b[0] - a[0], b[1] - a[1])
+        travelled += math.hypot(b.x - a.x, b.y - a.y)
         if travelled >= distance:
             return b
     return poses[-1]

@@ -21,7 +21,7 @@ import collections
 import math
 from dataclasses import dataclass
 
-from city_rescue.common.angles import heading_difference_deg
+from city_rescue.common.angles import wrap_angle
 from city_rescue.common.params import param
 
 
@@ -86,7 +86,7 @@ class PoseHistory:
     def __init__(self, movement_threshold, smoothing=0.0):
         self.movement_threshold = movement_threshold
         self.smoothing = smoothing
-        self.latest = None          # (x, y, heading_deg, stamp)
+        self.latest = None          # Pose2D, stamped
         self.anchor = None          # (x, y) where the bot was when it last moved
         self.last_moved = None      # s
         self.lag = 0.0              # s the latest pose arrived after its stamp
@@ -99,11 +99,12 @@ class PoseHistory:
             return cls(params.movement_threshold)
         return cls(params.motion_threshold, params.motion_smoothing)
 
-    def add(self, x, y, heading_deg, stamp, received=None):
-        """A pose at `stamp`, received at `received` (None: at once)."""
-        self.latest = (x, y, heading_deg, stamp)
+    def add(self, pose, received=None):
+        """A stamped Pose2D, received at `received` (None: at once)."""
+        self.latest = pose
+        stamp = pose.stamp
         self.lag = max(0.0, received - stamp) if received is not None else 0.0
-        position = self._smoothed(x, y, stamp)
+        position = self._smoothed(pose.x, pose.y, stamp)
         if self.anchor is None or math.hypot(position[0] - self.anchor[0],
                                              position[1] - self.anchor[1]) \
                 > self.movement_threshold:
@@ -122,7 +123,7 @@ class PoseHistory:
     def mark_moved(self, now):
         """Restart the stuck timer (after a rescue, as 2019 did)."""
         if self.latest is not None:
-            self.anchor = (self.latest[0], self.latest[1])
+            self.anchor = (self.latest.x, self.latest.y)
         self._recent.clear()
         self.last_moved = now
 
@@ -140,13 +141,14 @@ def classify(history, fsm_state, now, city_map, params, manual_trigger=False):
         return DEBUG
     if history.empty:
         return NORMAL_OPERATION
-    x, y, heading_deg, _ = history.latest
+    pose = history.latest
+    x, y = pose.x, pose.y
     if not city_map.is_on_road(x, y):
         return OUT_OF_LANE
     if city_map.is_straight(x, y):
         ideal = city_map.ideal_heading(x, y)
-        if ideal is not None and \
-                abs(heading_difference_deg(heading_deg, ideal)) > params.max_heading_error_deg:
+        if ideal is not None and abs(wrap_angle(pose.heading_rad - ideal)) \
+                > math.radians(params.max_heading_error_deg):
             return WRONG_HEADING
     # The motion rule counts observed time: poses that reach the centre late (a loaded
     # localization) must not add their delay to a bot's standstill.

@@ -8,7 +8,8 @@ until the next one.
 import math
 from collections import deque
 
-from city_rescue.common.angles import wrap_degrees
+from city_rescue.common.angles import wrap_angle
+from city_rescue.common.pose import Pose2D
 
 
 def integrate_arc(x, y, theta, v, omega, dt):
@@ -36,15 +37,15 @@ class CommandHistory:
         while len(self._commands) > 1 and self._commands[1][0] < now - self.keep_s:
             self._commands.popleft()
 
-    def predict(self, pose, stamp, now):
-        """(x, y, heading_deg) at `now` of a bot seen at `pose` = (x, y, heading_deg) at `stamp`."""
-        x, y, theta = pose[0], pose[1], math.radians(pose[2])
-        if now <= stamp:
+    def predict(self, pose, now):
+        """The Pose2D at `now` of a bot seen at the stamped Pose2D `pose`."""
+        if now <= pose.stamp:
             return pose
+        x, y, theta = pose.x, pose.y, pose.heading_rad
         commands = list(self._commands)
         for k, (sent, v, omega) in enumerate(commands):
             until = commands[k + 1][0] if k + 1 < len(commands) else now
-            start, end = max(sent, stamp), min(until, now)
+            start, end = max(sent, pose.stamp), min(until, now)
             if end > start:
                 x, y, theta = integrate_arc(x, y, theta, v, omega, end - start)
-        return x, y, wrap_degrees(math.degrees(theta))
+        return Pose2D(x, y, wrap_angle(theta), now)

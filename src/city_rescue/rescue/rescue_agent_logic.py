@@ -27,7 +27,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Optional, Tuple
 
-from city_rescue.common.angles import heading_difference_deg
+from city_rescue.common.angles import wrap_angle
+from city_rescue.common.pose import Pose2D
 from city_rescue.common.params import from_dict, param
 from city_rescue.rescue import distress
 from city_rescue.rescue.closed_loop import ClosedLoopParams
@@ -73,8 +74,7 @@ class BotView:
     in_rescue: bool = False
     distress_class: int = distress.NORMAL_OPERATION
     rescue_since: float = 0.0
-    pose: Optional[Tuple[float, float, float]] = None    # x, y, heading_deg
-    pose_stamp: Optional[float] = None                   # s, image time
+    pose: Optional[Pose2D] = None                        # stamped with its image time
     pose_received: Optional[float] = None                # s, arrival of that pose (None: stamp)
     others: Tuple[Tuple[float, float], ...] = ()         # (x, y) of every other bot seen
 
@@ -112,7 +112,7 @@ class RescueAgentLogic:
 
     @property
     def desired_pose(self):
-        """(x, y, heading_deg) the rescue is steering to, None before the first command."""
+        """The Pose2D the rescue is steering to, None before the first command."""
         return self._last_desired
 
     def update(self, view):
@@ -153,11 +153,11 @@ class RescueAgentLogic:
         (the stop budget), or the pose is older than `max_pose_age` since its image (closed
         loop: the prediction horizon). Each mode has its own pair of limits."""
         view = self.view
-        if view.pose is None or view.pose_stamp is None:
+        if view.pose is None or view.pose.stamp is None:
             return "no pose"
         limits = self.closed_loop.params if self._closed else self.params
-        age = now - view.pose_stamp
-        received = view.pose_received if view.pose_received is not None else view.pose_stamp
+        age = now - view.pose.stamp
+        received = view.pose_received if view.pose_received is not None else view.pose.stamp
         if now - received > limits.pose_timeout:
             return "no new pose for %.2f s (limit %.2f s)" % (now - received, limits.pose_timeout)
         if age > limits.max_pose_age:
@@ -201,34 +201,36 @@ class RescueAgentLogic:
             return Step()
         self.phase = _DRIVE
         measured = self.view.pose
-        predicted = self.history.predict(measured, self.view.pose_stamp, now)
-        if self.params.everything_ok or (self.closed_loop.ready(*measured) and
-                                         self.closed_loop.ready(*predicted)):
+        predicted = self.history.predict(measured, now)
+        if self.params.everything_ok or (self.closed_loop.ready(measured) and
+                                         self.closed_loop.ready(predicted)):
             return self._finish(DONE, "in lane and aligned: ready for lane following")
         replans = self.closed_loop.replans
         command = self.closed_loop.command(predicted, now, self.view.others,
-                                           now - self.view.pose_stamp)
+                                           now - measured.stamp)
         plan = self.closed_loop.plan
         self._last_desired = plan.target if plan is not None else None
         self.history.add(now, *command)
         note = None
         if self.closed_loop.replans != replans:
-            note = ("no path to a lane from (%.2f, %.2f): stopped" % predicted[:2] if plan is None
-                    else "path of %d points to the lane at (%.2f, %.2f, %.0f deg)%s"
-                    % ((len(plan.points),) + tuple(plan.target) +
-                       (", approach backward" if plan.backward else "",)))
+            target = plan.target if plan is not None else None
+            note = ("no path to a lane from (%.2f, %.2f): stopped" % (predicted.x, predicted.y)
+                    if plan is None else "path of %d points to the lane at (%.2f, %.2f, %.0f deg)%s"
+                    % (len(plan.points), target.x, target.y, math.degrees(target.heading_rad),
+                       ", approach backward" if plan.backward else ""))
         return Step(command, note=note)
 
     def _compute(self, now):
-        x, y, heading = self.view.pose
+        pose = self.view.pose
+        x, y = pose.x, pose.y
         if self.map.is_intersection(x, y) and \
                 self.distress_class != distress.STUCK_IN_INTERSECTION:
             if self._last_desired is not None and self._ready(self._last_desired):
                 return self._finish(DONE, "ready for lane following on entering an intersection")
             self.distress_class = distress.STUCK_IN_INTERSECTION
-        desired = self._desired_pose(x, y, heading)
+        desired = self._desired_pose(pose)
         if desired is None and self.params.no_pose_fallback == "nearest_lane":
-            desired = self.map.nearest_lane_pose(x, y, heading)
+            desired = self.map.nearest_lane_pose(x, y, pose.heading_rad)
         if desired is None:
             return self._hold((-self.controller.params.v_ref, 0.0), now,
                               "no desired pose near (%.2f, %.2f): reversing" % (x, y))
@@ -238,30 +240,31 @@ class RescueAgentLogic:
                 return self._finish(DONE, "ready for lane following")
             self.commands_applied = 0
         self.commands_applied += 1
-        command = self.controller.command(x, y, heading, *desired)
+        command = self.controller.command(pose, desired)
         return self._hold(command, now)
 
-    def _desired_pose(self, x, y, heading):
+    def _desired_pose(self, pose):
         """Desired position and heading taken from the same lane.
 
         2019 looked the heading up again at the desired position; on a 4-way the
         projection can land nearer another corner and flip that heading by 180 deg.
         """
-        pose = self.map.ideal_pose(x, y, heading)
-        if pose is None or not all(math.isfinite(c) for c in pose):
+        desired = self.map.ideal_pose(pose.x, pose.y, pose.heading_rad)
+        if desired is None or not desired.finite:
             return None
-        return pose
+        return desired
 
     def _ready(self, desired):
         if self.params.everything_ok:
             return True
-        x, y, heading = self.view.pose
+        pose = self.view.pose
         if self.distress_class == distress.STUCK_IN_INTERSECTION and \
-                self.map.is_intersection(x, y):
+                self.map.is_intersection(pose.x, pose.y):
             return False
         tolerance = self.params.position_tolerance_tiles * self.map.tile_size
-        return math.hypot(x - desired[0], y - desired[1]) < tolerance and \
-            abs(heading_difference_deg(heading, desired[2])) < self.params.heading_tolerance_deg
+        return math.hypot(pose.x - desired.x, pose.y - desired.y) < tolerance and \
+            abs(wrap_angle(pose.heading_rad - desired.heading_rad)) \
+            < math.radians(self.params.heading_tolerance_deg)
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,7 @@ Policy beyond 2019:
   distress): its stuck timer does not run; the bot ahead is the one classified.
 """
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Optional
 
 from city_rescue.common import naming, validate
@@ -216,10 +216,10 @@ class RescueMonitor:
             actions.status_changed = True
         return record
 
-    def on_pose(self, bot, x, y, heading_deg, stamp, now, source=SIMPLE_LOC):
-        """A localization estimate; classifies the bot unless it is being rescued."""
+    def on_pose(self, bot, pose, now, source=SIMPLE_LOC):
+        """A localization estimate (a stamped Pose2D); classifies the bot unless it is being rescued."""
         actions = Actions()
-        if not all(math.isfinite(v) for v in (x, y, heading_deg, stamp)):
+        if not (pose.finite and pose.stamp is not None and math.isfinite(pose.stamp)):
             return actions
         record = self._ensure(bot, actions)
         if source == CSLAM and record.last_simple_loc is not None and \
@@ -227,11 +227,11 @@ class RescueMonitor:
             return actions
         if source == SIMPLE_LOC:
             record.last_simple_loc = now
-        if record.pose is not None and stamp < record.pose[3]:
+        if record.pose is not None and pose.stamp < record.pose.stamp:
             return actions
-        record.history.add(x, y, heading_deg, stamp, now)
+        record.history.add(pose, now)
         record.last_seen = now
-        record.on_road = self.map.is_on_road(x, y)
+        record.on_road = self.map.is_on_road(pose.x, pose.y)
         actions.pose_updated = True
         if record.out_of_sight:
             self._back_in_sight(record, now, actions)
@@ -253,7 +253,7 @@ class RescueMonitor:
 
     def _lost_sight(self, record, now, actions):
         record.out_of_sight = True
-        record.left_map = self._near_map_edge(record.pose[0], record.pose[1])
+        record.left_map = self._near_map_edge(record.pose.x, record.pose.y)
         record.distress_class = distress.OUT_OF_SIGHT
         record.trigger = False
         actions.status_changed = actions.pose_updated = True
@@ -296,7 +296,7 @@ class RescueMonitor:
             other_pose = other.pose
             if other is record or other_pose is None or not (record.monitored or other.monitored):
                 continue
-            touching = abs(other_pose[0] - pose[0]) <= reach and abs(other_pose[1] - pose[1]) <= reach \
+            touching = abs(other_pose.x - pose.x) <= reach and abs(other_pose.y - pose.y) <= reach \
                 and not other.out_of_sight and footprints_touch(pose, other_pose, margin)
             if not touching:
                 if record.contacts:
@@ -342,13 +342,14 @@ class RescueMonitor:
     def free_path(self, record):
         """How far (m, up to 0.3) the bot can reverse before touching another bot or leaving
         the map: the rescue drives backwards, so the freer bot goes first."""
-        x, y, heading = record.pose[0], record.pose[1], math.radians(record.pose[2])
+        pose = record.pose
         others = [o.pose for o in self.bots.values() if o is not record and o.pose is not None]
         free = 0.0
         for step in FREE_PATH_STEPS:
-            px, py = x - step * math.cos(heading), y - step * math.sin(heading)
-            moved = (px, py, record.pose[2])
-            if any(self.map.tile_at(cx, cy) is None for cx, cy in footprint_corners(px, py, heading)):
+            moved = replace(pose, x=pose.x - step * math.cos(pose.heading_rad),
+                            y=pose.y - step * math.sin(pose.heading_rad))
+            if any(self.map.tile_at(cx, cy) is None
+                   for cx, cy in footprint_corners(moved.x, moved.y, moved.heading_rad)):
                 break
             if any(footprints_touch(moved, o, 0.0) and not footprints_touch(record.pose, o, 0.0)
                    for o in others):

@@ -32,13 +32,14 @@ class StuckControllerParams:
     distance_sign: str = param("coordinate_sum", choices=DISTANCE_SIGN_RULES)
 
 
-def distance_error(x, y, desired_x, desired_y, desired_heading_deg, rule):
-    """delta_d of the selected sign rule, in metres."""
+def distance_error(pose, desired, rule):
+    """delta_d of the selected sign rule from Pose2D `pose` to Pose2D `desired`, in metres."""
+    dx, dy = desired.x - pose.x, desired.y - pose.y
     if rule == "coordinate_sum":
-        distance = math.hypot(desired_x - x, desired_y - y)
-        return -distance if desired_x + desired_y < x + y else distance
-    psi = math.radians(desired_heading_deg)
-    return -math.sin(psi) * (desired_x - x) + math.cos(psi) * (desired_y - y)
+        distance = math.hypot(dx, dy)
+        return -distance if desired.x + desired.y < pose.x + pose.y else distance
+    psi = desired.heading_rad
+    return -math.sin(psi) * dx + math.cos(psi) * dy
 
 
 class StuckController:
@@ -51,12 +52,11 @@ class StuckController:
     def reset(self):
         self.integral = 0.0
 
-    def command(self, x, y, heading_deg, desired_x, desired_y, desired_heading_deg):
-        """(v, omega) in (m/s, rad/s) driving from the current toward the desired pose."""
+    def command(self, pose, desired):
+        """(v, omega) in (m/s, rad/s) driving from the current toward the desired Pose2D."""
         p = self.params
-        delta_d = distance_error(x, y, desired_x, desired_y, desired_heading_deg,
-                                 p.distance_sign)
-        delta_phi = wrap_angle(math.radians(desired_heading_deg - heading_deg))
+        delta_d = distance_error(pose, desired, p.distance_sign)
+        delta_phi = wrap_angle(desired.heading_rad - pose.heading_rad)
         err = p.c1 * delta_d + p.c2 * delta_phi
         omega = p.k_p * err + self.integral
         self.integral += p.dt * p.k_i * err

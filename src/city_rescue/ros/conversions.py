@@ -1,7 +1,13 @@
 """Between ROS messages and the core's numbers: one place for each conversion."""
+import math
+
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+import rospy
 from geometry_msgs.msg import Quaternion, Vector3
 
+from city_rescue.common import validate
+from city_rescue.common.angles import wrap_degrees
+from city_rescue.common.pose import Pose2D
 from city_rescue.common.pose_math import matrix_to_quaternion, quaternion_to_matrix, yaw_of, yaw_quaternion
 
 
@@ -53,3 +59,30 @@ def diagnostic_array(statuses, stamp):
             level=status.level, name=status.name, message=status.message,
             hardware_id="", values=[KeyValue(key=k, value=v) for k, v in status.values]))
     return array
+
+
+def simple_loc_bots_data(bot, pose, stamp):
+    """The /simple_loc_bots row of a pose, [bot, x, y, heading_deg, secs, nsecs] (2019's format):
+    the one place a heading becomes degrees. stamp: the rospy.Time of pose.stamp."""
+    return [float(bot), pose.x, pose.y, wrap_degrees(math.degrees(pose.heading_rad)),
+            float(stamp.secs), float(stamp.nsecs)]
+
+
+def simple_loc_bots_pose(data, now, limits, bounds):
+    """(bot, Pose2D) of a /simple_loc_bots row, checked by common/validate (Rejected names
+    what is wrong): the one place a heading in degrees becomes radians."""
+    row = validate.simple_loc_pose(data, now, limits, bounds)
+    return row.bot, Pose2D(row.x, row.y, math.radians(row.heading_deg), row.stamp)
+
+
+def fill_status_pose(status, pose):
+    """A BotStatus's pose and stamp (heading_deg: the message's unit) from a Pose2D."""
+    status.pose_valid = True
+    status.x, status.y = pose.x, pose.y
+    status.heading_deg = math.degrees(pose.heading_rad)
+    status.header.stamp = rospy.Time.from_sec(pose.stamp)
+
+
+def status_pose(status):
+    """The stamped Pose2D of a BotStatus (pose_valid), heading from the message's degrees."""
+    return Pose2D(status.x, status.y, math.radians(status.heading_deg), status.header.stamp.to_sec())

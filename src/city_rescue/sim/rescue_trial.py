@@ -17,6 +17,7 @@ from city_rescue.duckiebot.kinematics import KinematicsParams, inverse
 from city_rescue.rescue import distress
 from city_rescue.rescue.rescue_agent_logic import DONE, BotView
 from city_rescue.sim.bot import BotBody, boxes_overlap, footprint_corners
+from city_rescue.common.pose import Pose2D
 
 
 @dataclass
@@ -62,15 +63,16 @@ def run_trial(logic, graph, start, others=(), distress_class=distress.OUT_OF_LAN
     outcome = "timeout"
     while now < p.max_time:
         if now >= next_frame - 1e-9:
-            pose = (body.x + rng.gauss(0.0, p.position_noise), body.y + rng.gauss(0.0, p.position_noise),
-                    math.degrees(body.theta) + rng.gauss(0.0, p.heading_noise_deg))
+            pose = Pose2D(body.x + rng.gauss(0.0, p.position_noise),
+                          body.y + rng.gauss(0.0, p.position_noise),
+                          body.theta + math.radians(rng.gauss(0.0, p.heading_noise_deg)), now)
             in_flight.append((now + rng.uniform(*p.latency), now, pose))
             next_frame += 1.0 / p.pose_rate
         arrived = [f for f in in_flight if f[0] <= now + 1e-9]
         if arrived:
             newest = max(arrived, key=lambda f: f[1])
-            if view.pose_stamp is None or newest[1] > view.pose_stamp:
-                view.pose, view.pose_stamp, view.pose_received = newest[2], newest[1], now
+            if view.pose is None or newest[1] > view.pose.stamp:
+                view.pose, view.pose_received = newest[2], now
             in_flight = [f for f in in_flight if f[0] > now + 1e-9]
         if now >= next_tick - 1e-9:
             next_tick += p.tick

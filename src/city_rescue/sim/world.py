@@ -305,10 +305,10 @@ class World:
             car_cmd = None
             if bot.fsm_state in LANE_CONTROLLED_STATES:
                 car_cmd = (0.0, 0.0)
-                pose = self.lane_pose(bot)
-                if pose is not None and not bot.intersection.wants_stop():
+                lane = self.lane_pose(bot)     # (d, phi, curvature) as the lane filter sees it
+                if lane is not None and not bot.intersection.wants_stop():
                     scale = 0.0 if self._blocked_ahead(bot) else self._driving_scale(bot)
-                    car_cmd = bot.follower.command(pose[0], pose[1], pose[2], dt, scale)
+                    car_cmd = bot.follower.command(*lane, dt, scale)
             out = ControlOutput(bot.number, events, car_cmd)
             if self.params.internal_bot_side:
                 self._play_bot_side(bot, out)

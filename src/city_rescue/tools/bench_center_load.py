@@ -21,6 +21,7 @@ import sys
 import tempfile
 import time
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.common.pose import Pose2D
 from city_rescue.ros.master import PrivateMaster
 from city_rescue.ros.processes import cpu_seconds, descendants
 from city_rescue.ros.waiting import WaitTimeout
@@ -108,7 +109,7 @@ def core_cost(bots, rate, duration, directory):
         t = 100.0 + step / rate
         for index in range(bots):
             x, y, heading = lane_pose(index, t - 100.0)
-            monitor.on_pose(index + 1, x, y, heading, t, t)
+            monitor.on_pose(index + 1, Pose2D(x, y, math.radians(heading), t), t)
         if step % tick_every == 0:
             monitor.tick(t)
             for bot, logic in agents.items():
@@ -117,7 +118,7 @@ def core_cost(bots, rate, duration, directory):
                     logic.update(BotView(monitored=True, in_rescue=record.in_rescue,
                                          distress_class=record.distress_class,
                                          rescue_since=record.rescue_since,
-                                         pose=record.pose[:3], pose_stamp=record.pose[3]))
+                                         pose=record.pose))
                     logic.step(t)
     used = time.process_time() - started
     return used / duration, sum(r.in_rescue for r in monitor.bots.values())

@@ -13,9 +13,10 @@ import math
 import os
 import random
 import statistics
-import sys
 
+from city_rescue.common.angles import wrap_angle
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.common.pose import Pose2D
 
 REPO = PACKAGE_ROOT
 
@@ -46,11 +47,10 @@ def sample_starts(city_map, count, offset, turn, rng):
         if lane is None or heading is None:
             continue
         side = rng.uniform(-offset, offset)
-        psi = math.radians(heading)
-        pose = (lane[0] - math.sin(psi) * side, lane[1] + math.cos(psi) * side,
-                heading + rng.uniform(-turn, turn))
+        pose = Pose2D(lane[0] - math.sin(heading) * side, lane[1] + math.cos(heading) * side,
+                      heading + math.radians(rng.uniform(-turn, turn)), 0.0)
         history = PoseHistory(0.5)
-        history.add(pose[0], pose[1], pose[2], 0.0)
+        history.add(pose)
         distress_class = classify(history, "LANE_FOLLOWING", 0.0, city_map, DistressParams())
         if distress_class in (distress.OUT_OF_LANE, distress.WRONG_HEADING):
             starts.append((pose, distress_class))
@@ -61,19 +61,18 @@ def rescue(city_map, start, distress_class, rule, latency, params):
     """(outcome or None, seconds, final pose) of one closed-loop rescue."""
     logic = RescueAgentLogic(city_map, params, StuckController(StuckControllerParams(
         distance_sign=rule)))
-    x, y, heading = start
-    past = []           # (time, pose) for the latency
+    x, y, heading = start.x, start.y, start.heading_rad
+    past = []           # poses, for the latency
     command = (0.0, 0.0)
     t = 0.0
     next_agent = 0.0
     while t < params.max_rescue_time + 1.0:
-        past.append((t, (x, y, heading)))
+        past.append(Pose2D(x, y, heading, t))
         if t >= next_agent:
-            seen = [p for p in past if p[0] <= t - latency]
+            seen = [p for p in past if p.stamp <= t - latency]
             if seen:
-                stamp, pose = seen[-1]
                 past = past[len(seen) - 1:]
-                logic.update(BotView(True, True, distress_class, 0.0, pose, stamp))
+                logic.update(BotView(True, True, distress_class, 0.0, seen[-1]))
             step = logic.step(t)
             if step.command is not None:
                 command = forward(*inverse(step.command[0], step.command[1], KINEMATICS),
@@ -82,9 +81,9 @@ def rescue(city_map, start, distress_class, rule, latency, params):
                 return step.outcome, t, (x, y, heading)
             next_agent += AGENT_DT
         v, omega = command
-        x += v * math.cos(math.radians(heading)) * PHYSICS_DT
-        y += v * math.sin(math.radians(heading)) * PHYSICS_DT
-        heading = (heading + math.degrees(omega * PHYSICS_DT) + 180.0) % 360.0 - 180.0
+        x += v * math.cos(heading) * PHYSICS_DT
+        y += v * math.sin(heading) * PHYSICS_DT
+        heading = wrap_angle(heading + omega * PHYSICS_DT)
         t += PHYSICS_DT
     return None, t, (x, y, heading)
 
