@@ -27,7 +27,7 @@ ON_ASPHALT = (1.5 * TS, 0.3, 90.0)
 
 def history_at(pose, since=0.0, params=PARAMS):
     history = PoseHistory(params.movement_threshold)
-    add(history, pose[0], pose[1], pose[2], since)
+    add(history, *pose, since)
     return history
 
 

@@ -445,14 +445,14 @@ class RescueMonitor:
         gap = self.params.queue_gap
         if gap <= 0.0 or record.pose is None or self.params.stuck_rule == "2019":
             return None
-        x, y, heading_deg = record.pose[0], record.pose[1], record.pose[2]
-        cos_h, sin_h = math.cos(math.radians(heading_deg)), math.sin(math.radians(heading_deg))
+        pose = record.pose
+        cos_h, sin_h = math.cos(pose.heading_rad), math.sin(pose.heading_rad)
         for other in self.bots.values():
             if other is record or other.pose is None or other.out_of_sight:
                 continue
-            dx, dy = other.pose[0] - x, other.pose[1] - y
+            dx, dy = other.pose.x - pose.x, other.pose.y - pose.y
             ahead, across = dx * cos_h + dy * sin_h, -dx * sin_h + dy * cos_h
-            same_way = math.cos(math.radians(other.pose[2] - heading_deg)) > 0.0
+            same_way = math.cos(other.pose.heading_rad - pose.heading_rad) > 0.0
             if 0.0 < ahead <= BOT_LENGTH + gap and abs(across) <= BOT_WIDTH and same_way:
                 return other.bot
         return None
