@@ -18,6 +18,9 @@ lockstep: true            # wait (wall time) for each car_cmd's wheels_cmd, and 
                           # processed the last ground truth (/sim/ground_truth_done), before time runs on
 lockstep_timeout: 0.2     # s of wall time (a bot that misses it is not waited for until it answers again)
 tower_lockstep_timeout: 5.0  # s of wall time for sim_watchtowers (a loaded machine can take seconds)
+server_max_lag: 0.6       # sim s: with lockstep, time runs on only while simple_localization's newest pose is
+                          # at most this old (detections arrive 0.15-0.25 s late); 0: never wait for the server
+server_lockstep_timeout: 2.0  # s of wall time (a server that gives no pose that long is not waited for until it does)
 driving: {}               # bot name or number -> normal | crawl (0.05 m/s) | stop_and_go
                           # (stands 8 s, drives 6 s at 0.07 m/s); others drive normally (0.19 m/s)
 wait_for_bots: 30.0       # s of wall time: /clock stands still until every bot is in LANE_FOLLOWING (0: no wait)

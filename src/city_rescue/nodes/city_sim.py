@@ -15,7 +15,7 @@ from typing import Any
 import rospy
 import yaml
 from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Time
+from std_msgs.msg import Float64MultiArray, Time
 from visualization_msgs.msg import MarkerArray
 
 from city_rescue.msg import (BoolStamped, FSMState, SimBotTruth, SimGroundTruth, Twist2DStamped,
@@ -64,6 +64,8 @@ class CitySimSettings:
     lockstep: bool = True
     lockstep_timeout: float = param(0.2, low=0.0)                  # s of wall time
     tower_lockstep_timeout: float = param(5.0, low=0.0)            # s of wall time
+    server_max_lag: float = param(0.6, low=0.0)                    # sim s; 0: do not wait for the server
+    server_lockstep_timeout: float = param(2.0, low=0.0)           # s of wall time
     driving: dict = param(factory=dict)                            # bot -> driving profile
     wait_for_bots: float = param(30.0, low=0.0)                    # s of wall time; 0: no wait
     start_poses: dict = param(factory=dict)                        # bot -> [x, y, heading_deg]
@@ -117,8 +119,13 @@ class CitySim:
         self.truth_done = -1.0                            # latest truth stamp the towers have processed
         self.truth_sent = -1.0
         self.towers_responsive = False
+        self.server_stamp = -1.0                          # newest pose simple_localization published
+        self.server_responsive = False
         if self.lockstep:
             rospy.Subscriber("/sim/ground_truth_done", Time, self.on_truth_done, queue_size=5, tcp_nodelay=True)
+            if settings.server_max_lag > 0.0:
+                rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray, self.on_server_pose,
+                                 queue_size=50, tcp_nodelay=True)
         self.scheduled = []                              # injections waiting for their sim time
         self.clock_pub = rospy.Publisher(topics.CLOCK, Clock, queue_size=10)
         self.truth_pub = rospy.Publisher(topics.SIM_GROUND_TRUTH, SimGroundTruth, queue_size=5)
@@ -174,6 +181,28 @@ class CitySim:
                 remaining = deadline - time.monotonic()
                 if remaining <= 0.0:
                     self.towers_responsive = False      # until its next answer
+                    return
+                self.answered.wait(remaining)
+
+    def on_server_pose(self, msg):
+        if len(msg.data) >= 6:
+            with self.answered:
+                self.server_stamp = max(self.server_stamp, msg.data[4] + msg.data[5] * 1e-9)
+                self.server_responsive = True
+                self.answered.notify_all()
+
+    def wait_for_server(self, now):
+        """Lockstep with the lab server: time runs on only while simple_localization's newest
+        pose is at most server_max_lag old. As fast as possible would otherwise outrun a loaded
+        server (at 12x its poses came seconds late: false OUT_OF_SIGHT, missed detections).
+        A server that gives no pose for server_lockstep_timeout (all bots unseen, no server) is
+        not waited for until its next pose."""
+        deadline = time.monotonic() + self.settings.server_lockstep_timeout
+        with self.answered:
+            while self.server_responsive and now - self.server_stamp > self.settings.server_max_lag:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0.0:
+                    self.server_responsive = False
                     return
                 self.answered.wait(remaining)
 
@@ -354,6 +383,8 @@ class CitySim:
             if steps % self.truth_every == 0:
                 if self.lockstep:
                     self.wait_for_towers()
+                    if self.settings.server_max_lag > 0.0:
+                        self.wait_for_server(stamp.to_sec())
                 self.publish_truth(stamp)
                 self.truth_sent = stamp.to_sec()
             if steps % self.marker_every == 0:
