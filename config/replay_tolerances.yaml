@@ -12,3 +12,4 @@ command_omega_rel: 0.25      # ... plus this fraction of the recorded |omega|
 command_count_abs: 2         # driving and stop commands per rescue may differ by this many ...
 command_count_rel: 0.25      # ... or by this fraction of the recorded count, if larger
 command_match_fraction: 0.8  # of the recorded driving commands must agree
+commands: true               # compare the commands (false: the decisions only, see replay_tolerances_full.yaml)

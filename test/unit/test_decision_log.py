@@ -170,6 +170,21 @@ def test_tolerances_come_from_the_config_file_and_bad_entries_are_named():
         dl.Tolerances.from_dict({"command_v": -1})
 
 
+def test_the_full_stage_compares_the_decisions_not_the_commands():
+    with open(REPO / "config" / "replay_tolerances_full.yaml") as stream:
+        decisions_only = dl.Tolerances.from_dict(yaml.safe_load(stream))
+    assert not decisions_only.commands
+    recorded = rescue(10.0, omegas=(1.0,) * 4)
+    other_commands = rescue(10.0, omegas=(-1.0, -1.0, -1.0, -1.0), cycle=1.25)   # same end, other commands
+    assert not dl.compare(recorded, other_commands).same
+    assert dl.compare(recorded, other_commands, decisions_only).same
+    # the decisions still count: another class, or an outcome later than the tolerance
+    assert not dl.compare(recorded, rescue(10.0, distress=2), decisions_only).same
+    assert not dl.compare(recorded, shifted(recorded, 2.5), decisions_only).same
+    with pytest.raises(ValueError, match="commands must be true or false"):
+        dl.Tolerances.from_dict({"commands": 1})
+
+
 def test_record_topics_cover_the_server_contract():
     topics = load_topic_config(REPO / "config" / "record_topics.yaml")
     lab = ["/poses_acquisition/poses", "/watchtower101/apriltag_detector_node/detections",

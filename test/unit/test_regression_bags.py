@@ -1,18 +1,22 @@
 """Regression bags (test/bags/, one per distress class, recorded from the simulated lab
-with test/bags/record_bags): each holds the class its name says, and replaying its
-inputs into a fresh rescue server (scripts/replay) gives the recorded decisions again.
+with test/bags/record_bags, the faithful_2019 loop and the 2019 stuck rule): each holds the
+class its name says, and replaying its inputs into a fresh rescue server (scripts/replay)
+gives the recorded decisions again, through both stages:
 
-Each bag is replayed at twice the recorded speed through `--stage center` (the recorded
-/simple_loc_bots and FSM states into the centre); debug.bag also through `--stage full`
-(the recorded tower detections through simple_localization). The other bags' full-stage
-replays differ from the recording beyond the tolerances with today's localization (poses
-a few tenths of a second later or earlier move the stuck timers and the agent's steps):
-they wait for re-recorded bags (test/bags/record_bags). Every replay runs on its own
-roscore and stops all it started. A bag recorded while a rescue was under way (cut from
-out_of_lane.bag as `scripts/record` started then would have written it) replays the same
-too."""
+- `--stage center`: the recorded /simple_loc_bots and FSM states into the centre; the
+  decisions and the commands must agree (config/replay_tolerances.yaml);
+- `--stage full`: the recorded tower detections through today's simple_localization. Its
+  poses are re-estimated, centimetres and tenths of a second off the recorded ones, which
+  moves the stuck timers and every command of the loop; so the full stage judges the
+  decisions a user acts on (which bot, which class, trigger, outcome, release) within the
+  times of config/replay_tolerances_full.yaml, not the commands.
+
+Each bag is replayed at twice the recorded speed, its two stages at once, each on its own
+roscore, stopping all it started. A bag recorded while a rescue was under way (cut from out_of_lane.bag as
+`scripts/record` started then would have written it) replays the same too."""
 import pathlib
 import subprocess
+from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 import rosbag
@@ -63,7 +67,18 @@ def test_bag_holds_a_rescue_of_its_class(name):
         assert rescues[0].drive
 
 
-FULL_STAGE = {"debug"}
+STAGES = ("center", "full")
+_replays = {}      # bag name -> {stage: (exit code, output)}
+
+
+def replayed(name, stage):
+    """Both stages of a bag are replayed at once, each into its own fresh server on its own
+    roscore (independent processes: the pair takes the wall time of the longer one)."""
+    if name not in _replays:
+        with ThreadPoolExecutor(len(STAGES)) as pool:
+            runs = {s: pool.submit(replay, BAGS / (name + ".bag"), s) for s in STAGES}
+        _replays[name] = {s: run.result() for s, run in runs.items()}
+    return _replays[name][stage]
 
 
 def replay(bag, stage):
@@ -78,10 +93,9 @@ def replay(bag, stage):
     return result.returncode, result.stdout + result.stderr
 
 
-@pytest.mark.parametrize("name, stage", [(name, "center") for name in sorted(EXPECTED)] +
-                         [(name, "full") for name in sorted(FULL_STAGE)])
+@pytest.mark.parametrize("name, stage", [(name, stage) for name in sorted(EXPECTED) for stage in STAGES])
 def test_replaying_the_bag_gives_the_recorded_decisions(name, stage):
-    code, output = replay(BAGS / (name + ".bag"), stage)
+    code, output = replayed(name, stage)
     assert code == 0, output
     assert "replay: SAME decisions within tolerances" in output
     assert EXPECTED[name] in output

@@ -22,6 +22,12 @@ says they differ beyond the tolerances when:
   plus `command_omega_rel` of the recorded |omega| (the PI command is proportional to
   the pose error, and a pose a few updates older changes it in proportion).
 
+With `commands: false` only the decisions a user acts on are compared: which bot, which
+class, the trigger, the outcome and the release, at the times above; commands are not.
+That is how a replay through today's localization (`--stage full`) is judged: its poses
+are re-estimated from the recorded detections and differ by centimetres and tenths of a
+second, which moves the stuck timers and every command of the loop, not the decisions.
+
 The replayed server sees the recorded poses open-loop, so it computes its commands
 from the same poses: equal decisions up to timer jitter, which is what these
 tolerances allow.
@@ -71,6 +77,7 @@ class Tolerances:
     command_count_abs: int = 2
     command_count_rel: float = 0.25
     command_match_fraction: float = 0.8
+    commands: bool = True      # compare the commands too (counts, values); false: decisions only
 
     @classmethod
     def from_dict(cls, values):
@@ -81,6 +88,11 @@ class Tolerances:
             if name not in known:
                 raise ValueError("unknown replay tolerance %r (known: %s)"
                                  % (name, ", ".join(sorted(known))))
+            if isinstance(known[name], bool):
+                if not isinstance(value, bool):
+                    raise ValueError("replay tolerance %s must be true or false, got %r" % (name, value))
+                parsed[name] = value
+                continue
             if isinstance(value, bool) or not isinstance(value, (int, float)) or \
                     not math.isfinite(value) or value < 0:
                 raise ValueError("replay tolerance %s must be a number >= 0, got %r"
@@ -265,6 +277,8 @@ def _compare_rescue(mine, theirs, tol, origin):
                 problems.append("%s: %s %.2f s after the start recorded, %.2f s replayed "
                                 "(tolerance %.2f s)" % (where, what, a - mine.start,
                                                         b - theirs.start, allowed))
+    if not tol.commands:
+        return problems
     problems += _count_problems(where, len(mine.drive), len(theirs.drive), "driving commands", tol)
     problems += _count_problems(where, mine.stops, theirs.stops, "stop commands", tol)
     pairs = list(zip(mine.drive, theirs.drive))
@@ -280,9 +294,9 @@ def _compare_rescue(mine, theirs, tol, origin):
 
 
 def _compare_counts(veh, where, mine, theirs, tol, result):
-    for what, select in (("driving commands", lambda d: d.kind == COMMAND and not is_stop(d.value)),
-                         ("stop commands", lambda d: d.kind == COMMAND and is_stop(d.value)),
-                         ("events", lambda d: d.kind != COMMAND)):
+    counted = [("driving commands", lambda d: d.kind == COMMAND and not is_stop(d.value)),
+               ("stop commands", lambda d: d.kind == COMMAND and is_stop(d.value))] if tol.commands else []
+    for what, select in counted + [("events", lambda d: d.kind != COMMAND)]:
         result.problems += _count_problems("%s %s" % (veh, where), sum(map(select, mine)),
                                            sum(map(select, theirs)), what, tol)
 

@@ -8,7 +8,8 @@ Starts its own roscore on a free port with /use_sim_time, launch/rescue_server.l
 the new server's decisions, plays the bag's inputs (`rosbag play --clock`: the
 bag's times drive the server's clock), then prints the recorded and the replayed
 rescues side by side. Exit 0 when they agree within the tolerances
-(config/replay_tolerances.yaml, rules in city_rescue/decision_log.py), 1 when they
+(config/replay_tolerances.yaml; --stage full: config/replay_tolerances_full.yaml, the
+decisions only; rules in city_rescue/decision_log.py), 1 when they
 differ, 2 on bad input or a stack that did not come up. Every process it starts is
 stopped, Ctrl-C too.
 
@@ -280,7 +281,8 @@ def main():
                              "config/rescue_center.yaml distress/stuck_rule)")
     parser.add_argument("--rate", type=float, default=1.0, help="rosbag play rate")
     parser.add_argument("--topics", help="topic file (default: config/record_topics.yaml)")
-    parser.add_argument("--tolerances", help="tolerance file (default: config/replay_tolerances.yaml)")
+    parser.add_argument("--tolerances", help="tolerance file (default: config/replay_tolerances.yaml; "
+                        "--stage full: config/replay_tolerances_full.yaml, the decisions only)")
     parser.add_argument("--keep", help="keep the replayed bag and the logs in this directory")
     args = parser.parse_args()
 
@@ -289,8 +291,8 @@ def main():
     try:
         topics = load_topic_config(args.topics or os.path.join(package, "config",
                                                                "record_topics.yaml"))
-        with open(args.tolerances or os.path.join(package, "config",
-                                                  "replay_tolerances.yaml")) as stream:
+        default_tolerances = "replay_tolerances_full.yaml" if args.stage == "full" else "replay_tolerances.yaml"
+        with open(args.tolerances or os.path.join(package, "config", default_tolerances)) as stream:
             tolerances = decision_log.Tolerances.from_dict(yaml.safe_load(stream))
         recording = Recording(args.bag, topics, args.stage, args.monitored)
     except (TopicConfigError, ValueError, OSError, rosbag.ROSBagException) as error:
