@@ -24,6 +24,8 @@ server_lockstep_timeout: 2.0  # s of wall time (a server that gives no pose that
 driving: {}               # bot name or number -> normal | crawl (0.05 m/s) | stop_and_go
                           # (stands 8 s, drives 6 s at 0.07 m/s); others drive normally (0.19 m/s)
 wait_for_bots: 30.0       # s of wall time: /clock stands still until every bot is in LANE_FOLLOWING (0: no wait)
+start_timeout: 120.0      # s of wall time: with start_param (launch/sim_lab.launch) set, /clock stands still until
+                          # that ROS parameter is true (scripts/demo: its referee is up), at most this long
 world:
   noise_d: 0.005            # m, std of the simulated lane pose d
   noise_phi: 0.02           # rad, std of the simulated lane pose phi

@@ -25,6 +25,8 @@
        doc="nodes: every bot's real fsm/car_cmd_switch/kinematics nodes; in_process: their cores inside city_sim (fast)"/>
   <arg name="cameras" default="false" doc="detections from rendered images (true) or the fast path"/>
   <arg name="camera_fps" default="5.0" doc="with cameras:=true: rendered frames per sim s per tower"/>
+  <arg name="start_param" default=""
+       doc="time stands still until this ROS parameter is true (scripts/demo: once the referee is up); empty: at once"/>
   <!-- roslaunch starts nodes in ROS_HOME: relative paths are resolved here, against $PWD. -->
   <arg name="map_path" value="$(eval arg('map') if arg('map').startswith('/') else optenv('PWD', '.') + '/' + arg('map'))"/>
   <arg name="watchtowers_path" value="$(eval (arg('watchtowers') if arg('watchtowers').startswith('/') else optenv('PWD', '.') + '/' + arg('watchtowers')) if arg('watchtowers') else find('city_rescue') + '/config/watchtowers/' + arg('map').split('/')[-1].rsplit('.', 1)[0] + '.yaml')"/>
@@ -46,6 +48,7 @@
     <arg name="rtf" value="$(arg rtf)"/>
     <arg name="bot_side" value="$(arg bot_side)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="start_param" value="$(arg start_param)"/>
   </include>
 
   <node pkg="city_rescue" type="sim_watchtowers_node" name="sim_watchtowers" output="$(arg output)"

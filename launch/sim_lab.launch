@@ -15,6 +15,7 @@
   <arg name="rtf" default="1.0" doc="sim s per wall s; 0 or negative: as fast as possible"/>
   <arg name="bot_side" default="nodes" doc="nodes | in_process | internal"/>
   <arg name="duration" default="0.0" doc="sim s after which city_sim exits (0: never)"/>
+  <arg name="start_param" default="" doc="time stands still until this ROS parameter is true (empty: runs at once)"/>
   <arg name="fsm_config" default="$(find city_rescue)/config/fsm/indefinite_navigation_recovery.yaml"/>
   <arg name="output" default="log"/>
 
@@ -32,6 +33,7 @@
     <param name="car_cmd_switch_file" value="$(find city_rescue)/config/car_cmd_switch.yaml"/>
     <param name="kinematics_file" value="$(find city_rescue)/config/kinematics.yaml"/>
     <param name="duration" value="$(arg duration)"/>
+    <param name="start_param" value="$(arg start_param)"/>
   </node>
 
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">

@@ -183,6 +183,30 @@ def test_a_rescue_of_a_hidden_bot_fails_the_hide():
     assert board.records[0].result == "rescued_hidden"
 
 
+def test_a_rescue_after_the_hidden_bot_was_shown_and_released_is_a_separate_incident():
+    board = Scoreboard(ScoringParams(hide_watch_s=10.0))
+    drive(board, 0.0, 1.0)
+    board.fault_injected(1.0, "autobot01", "hide")
+    board.on_truth(1.0, [truth(fault="hide")])
+    board.on_status(6.5, [status(distress_class=7)])
+    board.on_truth(11.5, [truth(fault="hide")])
+    board.on_status(12.0, [status()])              # released by the centre
+    board.on_truth(13.0, [truth(fsm_state="INTERSECTION_COORDINATION", v=0.0)])
+    board.on_status(45.0, [status(distress_class=3, in_rescue=True)])
+    hide, = board.records
+    assert hide.result == "no_action" and "separate incident" in hide.reason
+
+
+def test_a_bot_waiting_long_at_a_stop_line_is_a_secondary_incident():
+    board = Scoreboard()
+    for t in range(12):
+        board.on_truth(float(t), [truth("autobot01"), truth("autobot02")])
+    board.on_truth(40.0, [truth("autobot01", fsm_state="INTERSECTION_COORDINATION", v=0.0),
+                          truth("autobot02", fsm_state="INTERSECTION_COORDINATION", v=0.15)])
+    events = board.on_status(40.0, [status("autobot01", 3, True), status("autobot02", 3, True)])
+    assert [e.kind for e in events] == ["secondary", "false_alarm"]
+
+
 def test_the_first_bot_of_a_crash_pair_held_for_its_partner_is_still_in_rescue():
     board = Scoreboard(ScoringParams(settle_s=5.0))
     board.on_truth(0.0, [truth("autobot01"), truth("autobot02", x=0.5)])

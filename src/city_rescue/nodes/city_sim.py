@@ -68,6 +68,8 @@ class CitySimSettings:
     server_lockstep_timeout: float = param(2.0, low=0.0)           # s of wall time
     driving: dict = param(factory=dict)                            # bot -> driving profile
     wait_for_bots: float = param(30.0, low=0.0)                    # s of wall time; 0: no wait
+    start_param: str = ""                # time stands still until this ROS parameter is true ("": at once)
+    start_timeout: float = param(120.0, low=0.0)                   # s of wall time: then it runs anyway
     start_poses: dict = param(factory=dict)                        # bot -> [x, y, heading_deg]
     world: dict = param(factory=dict)                              # sim/world.WorldParams
     fsm_config_file: str = ""            # bot_side in_process: the files the bot-side nodes load
@@ -94,6 +96,8 @@ class CitySim:
         self.lockstep_timeout = settings.lockstep_timeout
         self.tower_lockstep_timeout = settings.tower_lockstep_timeout
         self.wait_for_bots = settings.wait_for_bots
+        self.start_param = settings.start_param
+        self.start_timeout = settings.start_timeout
         config = dict(settings.world, internal_bot_side=self.bot_side == "internal")
         params = world_params_from_config(config, "%s: world" % source_of_params())
         graph = LaneGraph.from_yaml(map_path, settings.lane_offset)
@@ -363,9 +367,26 @@ class CitySim:
         rospy.logwarn("city_sim: starting although %s did not reach LANE_FOLLOWING within %.0f s",
                       waiting, self.wait_for_bots)
 
+    def hold_clock_until_started(self):
+        """Keep time at its start (ticking out /clock) until the ROS parameter `~start_param`
+        is true: a referee that needs its nodes up before time runs (sim_lab_session) gets a run
+        whose sim time does not depend on how long the lab took to start. Runs anyway after
+        `~start_timeout` wall s."""
+        deadline = time.monotonic() + self.start_timeout
+        while not rospy.is_shutdown() and time.monotonic() < deadline:
+            self.publish_clock()
+            if rospy.get_param(self.start_param, False):
+                rospy.loginfo("city_sim: %s is set, time runs", self.start_param)
+                return
+            time.sleep(0.05)
+        rospy.logwarn("city_sim: starting although %s was not set within %.0f s", self.start_param,
+                      self.start_timeout)
+
     def run(self):
         if self.bot_nodes and self.wait_for_bots > 0.0:
             self.hold_clock_until_bots_ready()
+        if self.start_param:
+            self.hold_clock_until_started()
         wall_start, sim_start, steps = time.monotonic(), self.world.now, 0
         self.publish_clock()
         while not rospy.is_shutdown():

@@ -230,6 +230,7 @@ class RescueCenter:
         self.warned_triggers = set()     # trigger_rescue params already warned about
         self.status_pub = rospy.Publisher(topics.RESCUE_STATUS, BotStatusArray, queue_size=2, latch=True)
         self.status_dirty = True
+        self.published_alarm = {}        # bot -> (distress class, in rescue) last on /rescue/status
         rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray, self.on_simple_loc, queue_size=200)
         rospy.Subscriber(topics.CSLAM_MARKERS, MarkerArray, self.on_cslam_markers, queue_size=2)
         self.rejection_rates = RejectionRates(rospy.get_name(), [topics.SIMPLE_LOC_BOTS,
@@ -336,6 +337,10 @@ class RescueCenter:
                 self.host.on_status(bot, status)
         if actions.status_changed:
             self.status_dirty = True
+            if self.published_alarm.get(bot) != (record.distress_class, record.in_rescue):
+                # A rescue's start and end go out at once: a rescue shorter than the
+                # status period (a held bot released at once) would not be seen at all.
+                self.publish_status()
 
     def status_of(self, record):
         msg = BotStatus(veh=record.veh, bot_number=record.bot, monitored=record.monitored,
@@ -366,6 +371,7 @@ class RescueCenter:
     def publish_status(self):
         with self.lock:
             bots = [self.status_of(self.monitor.bots[b]) for b in sorted(self.monitor.bots)]
+            self.published_alarm = {b: (r.distress_class, r.in_rescue) for b, r in self.monitor.bots.items()}
             self.status_dirty = False
         status = BotStatusArray(header=_header(rospy.Time.now()), bots=bots)
         self.status_pub.publish(status)

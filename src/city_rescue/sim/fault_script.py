@@ -158,9 +158,11 @@ class FaultScript:
 
 def demo_plan(duration_s):
     """Every fault kind once, spread over the first half of the run (the demo's default
-    script); a fault waits for a free bot in its situation until the run's last quarter."""
-    kinds = ["off_road", "turn_around", "stall", "hold_at_stop_line", "freeze_in_intersection",
-             "crash", "hide"]
+    script); a fault waits for a free bot in its situation until the run's last quarter.
+    The crash comes first: it needs two free bots driving close to each other, which is
+    likeliest (and has the longest wait) while no other fault holds a bot."""
+    kinds = ["crash", "off_road", "turn_around", "stall", "hold_at_stop_line", "freeze_in_intersection",
+             "hide"]
     tiles = {"off_road": "straight", "stall": "curve"}
     spacing = max(3.0, 0.5 * duration_s / len(kinds))
     return [PlannedFault(at=5.0 + k * spacing, kind=kind, tile=tiles.get(kind, "any"),

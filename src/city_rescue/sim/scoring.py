@@ -25,7 +25,7 @@ FAULT_KINDS = ("off_road", "turn_around", "stall", "freeze_in_intersection", "ho
                "crash", "hide")
 TELEPORT_STEP_M = 0.1        # a larger jump between two truths is a fault's push, not driving
 END_GRACE_S = 2.0            # s for the FSM to follow the centre's recovery_mode False
-BLOCKED_SPEED = 0.02         # m/s: a lane-following bot this slow is standing (queued behind a bot)
+BLOCKED_SPEED = 0.02         # m/s: a lane-following or waiting bot this slow is standing (queued, blocked)
 
 
 def tile_class(tile_kind):
@@ -170,7 +170,9 @@ class ScoringParams:
     settle_s: float = 10.0            # success: lane following this long ...
     min_drive_m: float = 0.3          # ... and driving on (a still-stalled bot has not been rescued)
     effect_timeout_s: float = 60.0    # an armed fault (next intersection) must take effect by then
-    detect_timeout_s: float = 60.0    # after the effect (STUCK_AT_INTERSECTION needs 30 s + pose lag)
+    detect_timeout_s: float = 90.0    # after the effect: STUCK_AT_INTERSECTION needs 30 s of standstill,
+                                      # and an estimate that jumps past the motion threshold (a bot seen
+                                      # by another tower) restarts that timer (measured: 31 to 61 s)
     rescue_timeout_s: float = 120.0   # after detection
     hide_watch_s: float = 30.0        # a hidden bot is watched this long for unwanted rescues,
                                       # then shown again: success when it drives on normally
@@ -294,6 +296,11 @@ class Scoreboard:
         """hide: never a rescue; once shown again, the centre's release is the 'rescue end'."""
         if status.in_rescue and record.rescue_started_at is None:
             record.rescue_started_at = now
+            if record.rescue_ended_at is not None:
+                # Shown again and released: a later alarm (e.g. waiting at a stop line behind a
+                # frozen bot) is an incident of its own, not a rescue of the hidden bot.
+                return [self._close(now, record, "no_action", "no rescue while hidden; shown again and "
+                                    "released, then %s: a separate incident" % _name(status.distress_class))]
             return [self._close(now, record, "rescued_hidden", "a rescue started on a hidden bot")]
         if record.revealed_at is not None and not alarm and record.rescue_ended_at is None:
             record.rescue_ended_at = record._latest_start = now
@@ -492,10 +499,12 @@ class Scoreboard:
             return [self._event(now, status.veh, "secondary", "distress again shortly after trouble: %s "
                                 "(truth: %s on %s)" % (_name(status.distress_class), truth.fsm_state,
                                                        truth.tile_kind))]
-        blocked = truth is not None and truth.fsm_state == "LANE_FOLLOWING" and abs(truth.v) < BLOCKED_SPEED
+        blocked = truth is not None and truth.fsm_state in ("LANE_FOLLOWING", "INTERSECTION_COORDINATION") \
+            and abs(truth.v) < BLOCKED_SPEED
         if truth is not None and (truth.in_collision or not truth.on_road or not truth.in_lane or blocked):
-            # A real secondary incident (hit by a faulty bot, or queued behind a stalled one for
-            # longer than the stuck time): the alarm is right, just not scripted.
+            # A real secondary incident (hit by a faulty bot, queued behind a stalled one for longer
+            # than the stuck time, or waiting at a stop line for an intersection a frozen bot holds,
+            # longer than the intersection wait): the alarm is right, just not scripted.
             return [self._event(now, status.veh, "secondary", "distress detected without a scripted fault: "
                                 "%s (truth: collision %s, on road %s, in lane %s, standing %s)"
                                 % (_name(status.distress_class), truth.in_collision, truth.on_road,

@@ -49,6 +49,8 @@ SILENCE_TIMEOUT_S = 60.0       # wall s without ground truth: the lab is broken,
 READY_TIMEOUT_S = 60.0         # sim s to wait for the centre to localize every bot
 READY_AFTER_S = 20.0           # sim s after the first ground truth the script starts when every
                                # bot is localized by then (a fixed start: same seed, same run)
+START_PARAM = "/sim/start"     # city_sim holds time still until the referee sets it (start_param:=)
+NODES_TIMEOUT_S = 120.0        # wall s for the lab's nodes to advertise before time runs anyway
 INJECT_LEAD_S = 0.5            # sim s between deciding on a fault and its effect in the simulator,
                                # which applies it at that sim time however long the call takes
 
@@ -130,8 +132,28 @@ class Referee:
         self.retried = set()
         self.command_subs = {}
         self.inject = rospy.ServiceProxy(topics.SIM_INJECT_FAULT, InjectFault)
-        rospy.Subscriber(topics.SIM_GROUND_TRUTH, SimGroundTruth, self._queue_msg, "truth", queue_size=50)
+        self.truth_sub = rospy.Subscriber(topics.SIM_GROUND_TRUTH, SimGroundTruth, self._queue_msg, "truth",
+                                          queue_size=50)
         rospy.Subscriber(topics.RESCUE_STATUS, BotStatusArray, self._queue_msg, "status", queue_size=50)
+
+    def start_time_when_ready(self, timeout=NODES_TIMEOUT_S):
+        """Once localization, centre and towers are up and this referee hears the ground truth,
+        let sim time run (START_PARAM): every run of a seed then starts at the same sim time,
+        however long the lab took to come up."""
+        rospy = self.rospy
+        needed = {topics.SIMPLE_LOC_BOTS, topics.RESCUE_STATUS, topics.SIM_GROUND_TRUTH_DONE}
+        deadline = time.monotonic() + timeout
+        missing = needed
+        while time.monotonic() < deadline and not rospy.is_shutdown():
+            missing = needed - {name for name, _ in rospy.get_published_topics()}
+            if not missing and self.truth_sub.get_num_connections() > 0 and rospy.get_time() > 0.0:
+                break
+            time.sleep(0.1)
+        else:
+            self.printer(0.0, "lab", "time runs although %s did not come up within %.0f s"
+                         % (", ".join(sorted(missing)) or "the ground truth", timeout))
+        self.first_truth = rospy.get_time()       # the sim's start: the ready clock counts from here
+        rospy.set_param(START_PARAM, True)
 
     def _queue_msg(self, msg, kind):
         self.queue.put((kind, self.rospy.Time.now().to_sec(), msg))
@@ -423,7 +445,8 @@ def run_lab(spec, printer, log_path, on_master=None):
                    "rviz": "true" if spec.get("rviz") else "false",
                    "cameras": "true" if spec.get("cameras") else "false",
                    "rescue_mode": spec.get("mode", ""),
-                   "bot_side": "nodes" if spec.get("bot_nodes") else "in_process"}
+                   "bot_side": "nodes" if spec.get("bot_nodes") else "in_process",
+                   "start_param": START_PARAM}
     wall_start = time.monotonic()
     lab = LabProcesses(launch_args, log_path)
     try:
@@ -438,6 +461,7 @@ def run_lab(spec, printer, log_path, on_master=None):
         except rospy.ROSException:
             raise RuntimeError("the simulator did not come up within %.0f s%s (log: %s)"
                                % (MASTER_TIMEOUT_S, lab.fatal_lines(), log_path))
+        referee.start_time_when_ready()
         sim_s, rtf = referee.run(duration)
         board = referee.board
         return {

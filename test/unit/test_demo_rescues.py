@@ -1,0 +1,63 @@
+"""The demo's promise on 5 seeds, in sim time: the demo's own fault script (every kind once,
+4 bots, the AMoD lab), run as fast as the CPU allows (rtf 0) and shortened to DURATION_S sim
+s (the script spreads its faults over the first half of the run). Every fault it injects is
+detected with the class it expects (a crash pair: any class, see below) and rescued; the hidden bot is reported OUT_OF_SIGHT and
+never rescued; a fault it could not place is reported not applicable, with the reason. Each
+run is `sim_lab_session run` (the demo's referee) on its own master, under the rescue mode of
+config/rescue_agent.yaml; a run ends once every fault is scored (about 1 min of wall time per
+seed on 2 cores at a low load)."""
+import json
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+SEEDS = [1, 2, 3, 4, 5]
+DURATION_S = 150.0           # sim s at most; the run ends ~5 s after its last fault is scored
+RUN_TIMEOUT_S = 600          # wall s for one run on a loaded machine
+KINDS = {"off_road", "turn_around", "stall", "hold_at_stop_line", "freeze_in_intersection", "crash", "hide"}
+
+
+def run_demo(seed, tmp_path, rtf=0.0, duration=DURATION_S):
+    spec = {"name": "demo", "bots": 4, "duration": duration, "seed": seed, "rtf": rtf}
+    out, log = tmp_path / ("seed%d.json" % seed), tmp_path / ("seed%d.log" % seed)
+    result = subprocess.run([sys.executable, "-m", "city_rescue.tools.sim_lab_session", "run",
+                             "--spec", json.dumps(spec), "--out", str(out), "--log", str(log)],
+                            capture_output=True, text=True, timeout=RUN_TIMEOUT_S)
+    assert result.returncode == 0, result.stdout + result.stderr + _tail(log)
+    return json.loads(out.read_text()), log
+
+
+def _tail(path, lines=60):
+    return "\n".join(path.read_text().splitlines()[-lines:]) if path.exists() else ""
+
+
+def _events(log):
+    return _tail(log, 10 ** 6).split("=== referee events ===")[-1]
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_the_demo_rescues_every_fault_it_injects(seed, tmp_path):
+    result, log = run_demo(seed, tmp_path)
+    faults = result["faults"]
+    assert {f["kind"] for f in faults} == KINDS, _events(log)     # each played or reported
+    for fault in faults:
+        what = "seed %d: %s on %s (%s): %s %s\n%s" % (seed, fault["kind"], fault["bot"], fault["tile_kind"],
+                                                    fault["result"], fault["reason"], _events(log))
+        if fault["result"] == "not_applicable":
+            assert fault["reason"].startswith("not applicable here: "), what
+            continue
+        assert fault["result"] != "not_injected", what
+        assert fault["detected"], what
+        # A crash pair steering at each other is often WRONG_HEADING or OUT_OF_LANE (or, once
+        # the sim's crash gives up, STUCK_*) before the footprints touch: rescued all the same.
+        assert fault["class_correct"] or fault["kind"] == "crash", what
+        if fault["kind"] == "hide":
+            assert fault["rescue_started_at"] is None or fault["result"] == "no_action", what
+            assert fault["result"] in ("success", "no_action"), what
+            continue
+        assert fault["result"] == "success", what
+        assert fault["time_to_lane_following_s"] is not None, what
+    assert result["false_alarms"] == 0, result["false_alarm_list"]
