@@ -44,6 +44,7 @@
       <param if="$(eval rescue_mode != '')" name="agent/rescue/mode" value="$(arg rescue_mode)"/>
       <param if="$(eval stuck_rule != '')" name="distress/stuck_rule" type="str" value="$(arg stuck_rule)"/>
       <param name="agent/config_file" value="$(arg agent_config)"/>
+      <param name="agent/watchtowers_file" value="$(arg watchtowers_path)"/>
       <param name="map_file" value="$(arg map_path)"/>
       <param name="tag_database" value="$(arg tag_database_path)"/>
       <rosparam param="monitored" subst_value="true">$(arg monitored)</rosparam>

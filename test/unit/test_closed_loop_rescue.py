@@ -94,6 +94,69 @@ def test_planner_keeps_clear_of_another_bot_and_of_the_map_edge(lab):
     assert planner.plan(start, (0.05, 0.05)) is None          # a goal at the edge: no path
 
 
+class _HalfBlindTower:
+    """A tower that sees every point except a band of x (the coverage gap of a lab)."""
+
+    class camera:
+        width = 640
+
+    def __init__(self, blind_from, blind_to):
+        self.blind = (blind_from, blind_to)
+
+    def sees(self, points, margin_px=0.0):
+        return ~((points[:, 0] > self.blind[0]) & (points[:, 0] < self.blind[1]))
+
+
+def _samples(path, per_segment=20):
+    return [(a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]))
+            for a, b in zip(path[:-1], path[1:]) for t in [k / float(per_segment) for k in range(per_segment + 1)]]
+
+
+def test_planned_path_stays_inside_the_towers_coverage(lab):
+    """A gap in the towers' view between start and goal: the path goes round it; without
+    towers the planner would cut straight through."""
+    city_map, _ = lab
+    start, goal = (1.0, 1.2), (2.2, 1.2)
+    blind = (1.45, 1.75)
+    straight = PathPlanner(city_map).plan(start, goal)
+    assert any(blind[0] < x < blind[1] and abs(y - 1.2) < 0.1 for x, y in _samples(straight))
+    planner = PathPlanner(city_map, towers=[_GapTower(blind, open_y=(0.35, 0.75))])
+    path = planner.plan(start, goal)
+    assert path is not None and path[0] == start and path[-1] == goal
+    for x, y in _samples(path):
+        assert planner.covered[planner.cell_of(x, y)], "(%.2f, %.2f) is out of the towers' view" % (x, y)
+    assert planner.blocked(1.6, 1.2, ()) and not planner.blocked(1.2, 1.2, ())
+    assert planner.plan(start, (1.6, 1.2)) is None          # a goal nobody sees: no path
+    cut = PathPlanner(city_map, towers=[_HalfBlindTower(*blind)])
+    assert cut.plan(start, goal) is None                     # no seen way across the band: none
+
+
+class _GapTower(_HalfBlindTower):
+    """Blind in a band of x except for a window of y."""
+
+    def __init__(self, blind, open_y):
+        super().__init__(*blind)
+        self.open_y = open_y
+
+    def sees(self, points, margin_px=0.0):
+        window = (points[:, 1] > self.open_y[0]) & (points[:, 1] < self.open_y[1])
+        return super().sees(points, margin_px) | window
+
+
+def test_coverage_of_the_lab_towers_covers_its_lanes(lab):
+    """With the lab's real tower layout, coverage is computed from the cameras: every lane
+    centre point the layout sees is plannable, the far corners outside every view are not."""
+    from city_rescue.common.watchtowers import load_watchtowers
+    city_map, graph = lab
+    towers = load_watchtowers(os.path.join(os.path.dirname(LAB), "..", "config", "watchtowers",
+                                           "ethz_amod_lab_k31.yaml"))
+    planner = PathPlanner(city_map, towers=towers)
+    lane_points = [seg.point_at(s * seg.length) for seg in graph.segments for s in (0.25, 0.5, 0.75)]
+    covered = [planner.covered[planner.cell_of(x, y)] for x, y, _ in lane_points]
+    assert sum(covered) >= 0.9 * len(covered)
+    assert 0.0 < planner.covered.mean() < 1.0
+
+
 def test_hand_over_needs_lane_position_and_heading(lab):
     city_map, _ = lab
     controller = ClosedLoopController(city_map)

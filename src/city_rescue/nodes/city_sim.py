@@ -13,7 +13,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import rospy
-import yaml
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, Time
 from visualization_msgs.msg import MarkerArray
@@ -21,11 +20,10 @@ from visualization_msgs.msg import MarkerArray
 from city_rescue.msg import (BoolStamped, FSMState, SimBotTruth, SimGroundTruth, Twist2DStamped,
                              WheelsCmdStamped)
 from city_rescue.common.naming import bot_number, veh_name
-from city_rescue.sim.intersection import AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO
 from city_rescue.sim.lane_graph import LaneGraph, PHYSICAL_LANE_OFFSET
 from city_rescue.sim.driving import parse_driving
 from city_rescue.sim.world import World, parse_bots, world_params_from_config
-from city_rescue.sim.bot_side import InProcessBotSide
+from city_rescue.sim.bot_side import EVENT_TOPICS, InProcessBotSide, load_bot_side_files
 from city_rescue.srv import InjectFault, InjectFaultResponse, SetFSMState, SetFSMStateResponse
 from city_rescue.common import topics
 from city_rescue.common.params import from_dict, param
@@ -33,11 +31,6 @@ from city_rescue.monitoring import viz_markers as viz
 from city_rescue.ros.markers import marker_array
 from city_rescue.ros.params import private_params, source_of_params
 
-EVENT_TOPICS = {
-    AT_STOP_LINE: "stop_line_filter_node/at_stop_line",
-    INTERSECTION_GO: "coordinator_node/intersection_go",
-    INTERSECTION_DONE: "intersection_navigation_node/intersection_done",
-}
 INJECT_WAIT_S = 30.0     # wall s an injection scheduled in the future may wait for its sim time
 BOT_SIDES = ("nodes", "in_process", "internal")
 LANE_CONTROLLER_TOPIC = topics.LANE_CONTROLLER_CAR_CMD_RELATIVE
@@ -496,26 +489,10 @@ class CitySim:
 def load_bot_side_config(settings):
     """(FSM config, switch config, switch options, kinematics params) of the in-process bot side,
     from the files the bot-side nodes load (~fsm_config_file, ~car_cmd_switch_file, ~kinematics_file)."""
-    from city_rescue.duckiebot import fsm
-    from city_rescue.duckiebot.car_cmd_switch import load_switch_file
-    from city_rescue.duckiebot.kinematics import KinematicsParams
-
-    def load(path, param):
-        if not path:
-            raise ValueError("~%s is not set (bot_side in_process needs it)" % param)
-        try:
-            with open(path) as stream:
-                return yaml.safe_load(stream) or {}
-        except (OSError, yaml.YAMLError) as err:
-            raise ValueError("%s: %s" % (path, err))
-
-    fsm_path, switch_path = settings.fsm_config_file, settings.car_cmd_switch_file
-    fsm_data = load(fsm_path, "fsm_config_file")
-    fsm_config = fsm.parse_config(fsm_data, fsm_path)
-    switch_config, options = load_switch_file(load(switch_path, "car_cmd_switch_file"), switch_path)
-    kinematics = from_dict(KinematicsParams, load(settings.kinematics_file, "kinematics_file"),
-                           settings.kinematics_file)
-    return fsm_config, switch_config, options, kinematics
+    for name in ("fsm_config_file", "car_cmd_switch_file", "kinematics_file"):
+        if not getattr(settings, name):
+            raise ValueError("~%s is not set (bot_side in_process needs it)" % name)
+    return load_bot_side_files(settings.fsm_config_file, settings.car_cmd_switch_file, settings.kinematics_file)
 
 
 def main():

@@ -26,6 +26,7 @@ from std_msgs.msg import Header
 
 from city_rescue.common import naming, validate
 from city_rescue.common.city_map import CityMap, MapError
+from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
 from city_rescue.msg import BoolStamped, BotStatus, BotStatusArray, Pose2DStamped, Twist2DStamped
 from city_rescue.rescue import closed_loop
 from city_rescue.rescue.rescue_agent_logic import DONE, AgentConfig, BotView, RescueAgentLogic
@@ -135,6 +136,8 @@ class AgentStart:
     bot_number: int = -1
     distressed_veh: str = ""             # empty: autobotNN of bot_number
     map_file: str = ""
+    watchtowers_file: str = ""           # the lab's towers: closed-loop paths stay in their view
+                                         # (empty: coverage unknown, no constraint)
     trigger_rescue: bool = False         # 2019 manual trigger, read and reset while running
 
 
@@ -146,7 +149,12 @@ def load_config():
     veh = start.distressed_veh or naming.veh_name(bot)
     city_map = CityMap.load(start.map_file)
     return (veh, city_map, start.map_file, config.rescue, config.controller, config.closed_loop,
-            config.tick_rate)
+            config.tick_rate, load_towers(start.watchtowers_file))
+
+
+def load_towers(path):
+    """The WatchtowerConfig of `path`, None for an empty path (WatchtowerConfigError names the file)."""
+    return load_watchtowers(path) if path else None
 
 
 def config_from(values, source, city_map=None):
@@ -163,7 +171,12 @@ def config_from(values, source, city_map=None):
     if city_map is None:
         city_map = CityMap.load(start.map_file)
     return (veh, city_map, start.map_file, config.rescue, config.controller, config.closed_loop,
-            config.tick_rate)
+            config.tick_rate, load_towers(start.watchtowers_file))
+
+
+def load_towers(path):
+    """The WatchtowerConfig of `path`, None for an empty path (WatchtowerConfigError names the file)."""
+    return load_watchtowers(path) if path else None
 
 
 def exit_with_parent(parent):
@@ -177,8 +190,8 @@ def exit_with_parent(parent):
             rospy.signal_shutdown("parent process gone")
 
 
-def make_logic(city_map, params, controller, closed_loop_params):
-    closed = closed_loop.ClosedLoopController(city_map, closed_loop_params) \
+def make_logic(city_map, params, controller, closed_loop_params, towers=None):
+    closed = closed_loop.ClosedLoopController(city_map, closed_loop_params, towers) \
         if params.mode == "closed_loop" else None
     return RescueAgentLogic(city_map, params, StuckController(controller), closed)
 
@@ -187,14 +200,14 @@ def main():
     parent = os.getppid()
     rospy.init_node("rescue_agent")
     try:
-        veh, city_map, map_file, params, controller, closed_loop_params, tick_rate = load_config()
+        veh, city_map, map_file, params, controller, closed_loop_params, tick_rate, towers = load_config()
     except KeyError as err:
         rospy.logfatal("rescue_agent: refusing to start: parameter %s is not set", err)
         sys.exit(1)
-    except (ValueError, TypeError, MapError, validate.Rejected) as err:
+    except (ValueError, TypeError, MapError, WatchtowerConfigError, validate.Rejected) as err:
         rospy.logfatal("rescue_agent: refusing to start: %s", err)
         sys.exit(1)
-    agent = RescueAgent(veh, make_logic(city_map, params, controller, closed_loop_params), tick_rate)
+    agent = RescueAgent(veh, make_logic(city_map, params, controller, closed_loop_params, towers), tick_rate)
     rospy.on_shutdown(agent.shutdown)
     threading.Thread(target=exit_with_parent, args=(parent,), daemon=True).start()
     rospy.loginfo("rescue_agent: ready for %s (map %s, %s, %s)", veh, map_file, params,

@@ -34,6 +34,7 @@ from city_rescue.ros.conversions import diagnostic_array, fill_status_pose, simp
 from city_rescue.nodes import rescue_agent
 from city_rescue.rescue.agent_supervisor import AgentPool, AgentSupervisor
 from city_rescue.common.city_map import CityMap, MapError
+from city_rescue.common.watchtowers import WatchtowerConfigError
 from city_rescue.rescue.distress import DistressParams
 from city_rescue.msg import BoolStamped, BotStatus, BotStatusArray, FSMState, Twist2DStamped
 from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
@@ -111,9 +112,9 @@ class AgentHost:
         base = set_agent_params(bot, self.names(bot), self.agent_params, self.map_file)
         values = rospy.get_param(base)
         shared_map = self.city_map if values.get("map_file") == self.map_file else None
-        veh, city_map, _, params, controller, closed_loop_params, tick_rate = \
+        veh, city_map, _, params, controller, closed_loop_params, tick_rate, towers = \
             rescue_agent.config_from(values, "params of %s" % base, shared_map)
-        logic = rescue_agent.make_logic(city_map, params, controller, closed_loop_params)
+        logic = rescue_agent.make_logic(city_map, params, controller, closed_loop_params, towers)
         agent = rescue_agent.RescueAgent(veh, logic, tick_rate, trigger_param=base + "/trigger_rescue",
                                          standalone=False)
         return self.pool.add(bot, agent)
@@ -493,6 +494,7 @@ def load_config():
     except TagMappingError as error:
         raise ValueError("~tag_database: %s" % error)
     check_agent_config(settings.agent, "%s: agent (the agents' config)" % source_of_params())
+    rescue_agent.load_towers(settings.agent.get("watchtowers_file", ""))   # a bad file stops the centre once
     monitored = MonitoredSet.parse(settings.monitored, fleet.number_for_name)
     return city_map, monitored, settings, fleet.name_for_number
 
@@ -504,7 +506,7 @@ def main():
     except KeyError as err:
         rospy.logfatal("rescue_center: refusing to start: parameter %s is not set", err)
         sys.exit(1)
-    except (ValueError, MapError) as err:
+    except (ValueError, MapError, WatchtowerConfigError) as err:
         rospy.logfatal("rescue_center: refusing to start: %s", err)
         sys.exit(1)
     try:

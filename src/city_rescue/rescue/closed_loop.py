@@ -67,10 +67,11 @@ class Plan:
 class ClosedLoopController:
     """One instance per agent; reset() at the start of each rescue."""
 
-    def __init__(self, city_map, params=None):
+    def __init__(self, city_map, params=None, towers=None):
+        """towers: the lab's watchtowers; the path stays where they see the bot (None: unknown)."""
         self.map = city_map
         self.params = params or ClosedLoopParams()
-        self.planner = PathPlanner(city_map, self.params.planner)
+        self.planner = PathPlanner(city_map, self.params.planner, towers)
         self.plan = None
         self._planned_at = None
         self._progress = 0

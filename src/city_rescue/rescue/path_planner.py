@@ -1,11 +1,12 @@
-"""Grid A* from a bot's pose to a lane point: inside the map, clear of other bots.
+"""Grid A* from a bot's pose to a lane point: inside the map and the towers' view, clear of other bots.
 
 The map is cut into square cells. A cell is forbidden when its centre is too close
-to the map edge (the footprint would leave the map, where the lab's walls are) or to
-another bot; cells a little farther out, and non-road tiles, cost more, so paths keep
+to the map edge (the footprint would leave the map, where the lab's walls are), to
+another bot, or, when the watchtowers are known, where no tower sees a bot's roof tag
+there (the agent would drive blind and stop on a stale pose); cells a little farther out, and non-road tiles, cost more, so paths keep
 to the road and give the edge and the other bots room. The bot's own start cell and
 its neighbourhood are never forbidden (a bot that starts next to the edge or another
-bot must be able to leave). Paths are 8-connected and then shortened by dropping
+bot must be able to leave). Paths are 8-connected (no diagonal step past a forbidden cell's corner) and then shortened by dropping
 points a straight segment can skip.
 """
 import heapq
@@ -26,6 +27,8 @@ class PlannerParams:
     costly_factor: float = 4.0         # cost per metre in costly cells
     off_road_factor: float = 2.0       # cost per metre on non-road tiles
     start_free_radius: float = 0.10    # m around the start never forbidden
+    coverage_margin_px: float = 40.0   # a tag seen this far inside a 640 px wide image counts as seen
+    tag_height: float = 0.13           # m, roof tag above the floor (coverage is computed there)
 
 
 _NEIGHBOURS = [(di, dj, math.hypot(di, dj)) for di in (-1, 0, 1) for dj in (-1, 0, 1)
@@ -33,7 +36,9 @@ _NEIGHBOURS = [(di, dj, math.hypot(di, dj)) for di in (-1, 0, 1) for dj in (-1, 
 
 
 class PathPlanner:
-    def __init__(self, city_map, params=None):
+    def __init__(self, city_map, params=None, towers=None):
+        """towers: the lab's watchtowers (common.watchtowers objects with sees()); None: the
+        towers' coverage is not known and not a constraint."""
         self.map = city_map
         self.params = params or PlannerParams()
         p = self.params
@@ -50,6 +55,19 @@ class PathPlanner:
         self._base = np.where(road, 1.0, p.off_road_factor)
         self._base = np.where(edge < p.edge_costly, self._base * p.costly_factor, self._base)
         self._base_forbidden = edge < p.edge_forbidden
+        self.covered = None
+        if towers is not None:
+            self.covered = self._coverage(towers)
+            self._base_forbidden = self._base_forbidden | ~self.covered
+
+    def _coverage(self, towers):
+        """Cells whose centre, at roof-tag height, at least one tower sees a whole tag at."""
+        p = self.params
+        points = np.column_stack([self._cx.ravel(), self._cy.ravel(), np.full(self._cx.size, p.tag_height)])
+        seen = np.zeros(self._cx.size, dtype=bool)
+        for tower in towers:
+            seen |= tower.sees(points, p.coverage_margin_px * tower.camera.width / 640.0)
+        return seen.reshape(self._cx.shape)
 
     def cell_of(self, x, y):
         p = self.params
@@ -60,7 +78,8 @@ class PathPlanner:
         return ((cell[0] + 0.5) * self.params.cell, (cell[1] + 0.5) * self.params.cell)
 
     def blocked(self, x, y, others):
-        """A point the planner will not go to: off the map, at its edge, or at another bot."""
+        """A point the planner will not go to: off the map, at its edge, out of the towers' view,
+        or at another bot."""
         if not (0.0 <= x < self.width_m and 0.0 <= y < self.height_m):
             return True
         if self._base_forbidden[self.cell_of(x, y)]:
@@ -110,6 +129,8 @@ class PathPlanner:
                 nxt = (cell[0] + di, cell[1] + dj)
                 if not (0 <= nxt[0] < self.nx and 0 <= nxt[1] < self.ny) or forbidden[nxt]:
                     continue
+                if di and dj and (forbidden[cell[0] + di, cell[1]] or forbidden[cell[0], cell[1] + dj]):
+                    continue        # a diagonal step would cut the corner of a forbidden cell
                 total = so_far + step * length * 0.5 * (cost[cell] + cost[nxt])
                 if total < best.get(nxt, math.inf):
                     best[nxt] = total
@@ -132,7 +153,7 @@ class PathPlanner:
 
     def _segment_clear(self, a, b, forbidden):
         length = math.hypot(b[0] - a[0], b[1] - a[1])
-        samples = max(2, int(length / (0.5 * self.params.cell)) + 1)
+        samples = max(2, int(length / (0.25 * self.params.cell)) + 1)
         start_cost = self._base[self.cell_of(*a)]
         for k in range(samples + 1):
             t = k / samples

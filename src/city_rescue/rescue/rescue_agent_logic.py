@@ -280,5 +280,5 @@ def check_agent_config(values, source="rescue agent config"):
     """The agent's config: (RescueAgentParams, StuckControllerParams, ClosedLoopParams,
     tick_rate). The centre checks it before starting any agent, so a bad file stops the centre
     once, naming the key, instead of agents dying one by one."""
-    config = from_dict(AgentConfig, values, source, ignore=("config_file",))
+    config = from_dict(AgentConfig, values, source, ignore=("config_file", "watchtowers_file"))
     return config.rescue, config.controller, config.closed_loop, config.tick_rate

@@ -10,11 +10,37 @@ kinematics to the wheels; the switch watchdog runs at every control tick.
 """
 from dataclasses import dataclass
 
-from city_rescue.duckiebot.car_cmd_switch import CarCmdSwitch
+import yaml
+
+from city_rescue.common.params import from_dict
+from city_rescue.duckiebot import fsm
+from city_rescue.duckiebot.car_cmd_switch import CarCmdSwitch, load_switch_file
 from city_rescue.duckiebot.fsm import StateMachine
 from city_rescue.duckiebot.kinematics import KinematicsParams, inverse
+from city_rescue.sim.intersection import AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO
 
 ZERO = (0.0, 0.0)
+EVENT_TOPICS = {        # the simulated perception's events -> the FSM's event topics (bot namespace)
+    AT_STOP_LINE: "stop_line_filter_node/at_stop_line",
+    INTERSECTION_GO: "coordinator_node/intersection_go",
+    INTERSECTION_DONE: "intersection_navigation_node/intersection_done",
+}
+
+
+def load_bot_side_files(fsm_path, switch_path, kinematics_path):
+    """(FSM config, switch config, switch options, kinematics params) from the files the
+    bot-side nodes load; ValueError (ParamError) names the file and the problem."""
+    def load(path):
+        try:
+            with open(path) as stream:
+                return yaml.safe_load(stream) or {}
+        except (OSError, yaml.YAMLError) as err:
+            raise ValueError("%s: %s" % (path, err))
+
+    fsm_config = fsm.parse_config(load(fsm_path), fsm_path)
+    switch_config, options = load_switch_file(load(switch_path), switch_path)
+    kinematics = from_dict(KinematicsParams, load(kinematics_path), kinematics_path)
+    return fsm_config, switch_config, options, kinematics
 
 
 @dataclass

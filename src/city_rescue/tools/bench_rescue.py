@@ -1,158 +1,169 @@
-"""bench_rescue: both rescue modes on the same distressed bots, many maps, in seconds.
+"""bench_rescue: both rescue modes on the same seeded scenarios, many maps, the whole lab in process.
 
-For each map, bots are put on random lane points (seeded) and put in distress by the
-simulator's own faults (city_rescue.sim.faults): off_road on straights and curves
-(OUT_OF_LANE), turn_around on straights (WRONG_HEADING), stall on straights and curves
-(STUCK_GENERAL), and a bot stopped 40 % into an intersection turn (STUCK_IN_INTERSECTION).
-With --crowd a second bot stands still near the distressed one (an obstacle: touching it
-is a collision). Every start is rescued by every mode (city_rescue.sim.rescue_trial: the
-real agent logic, poses at 15 Hz arriving 0.15-0.25 s late with noise, the simulator's
-plant and lane graph as the judge). Prints a table and writes a markdown report with PNG
-plots (city_rescue.monitoring.rescue_report), default reports/bench_rescue.md.
+  bench_rescue [--maps FILE ...] [--runs 10] [--seed 1] [--modes faithful_2019,closed_loop]
+               [--bots 6] [--jobs 1] [--out reports/bench_rescue.md]
 
-This isolates the agent: no centre, no detection delay, no lane following after the
-hand-over. scripts/scenarios measures the whole lab.
+Each run (one map, one seed, one mode) is the simulated lab of scripts/scenarios without ROS
+(city_rescue.sim.rescue_lab): the simulator's bots lane-follow with their own FSM and
+car_cmd_switch, the simulated towers see them (PnP on noisy pixels, 15-20 Hz per tower, 0.15-0.25 s
+late), the localizer works from miscalibrated tower poses, the real centre logic detects and
+classifies, the real agents rescue, and the scenario scoreboard judges (success = back in lane
+following in its lane for 10 s and driving on; rescue time = detection to lane following;
+collisions during the rescue; false alarms on healthy bots). A run plays every distress class
+once: off-road on a straight and on a curve, wrong heading, a stall, a bot held at a stop line
+(STUCK_AT_INTERSECTION), one frozen in an intersection (STUCK_IN_INTERSECTION) and a crash pair.
+Every mode gets the same seeds. Prints the summary and writes a markdown report with PNG plots
+(city_rescue.monitoring.rescue_report) and the JSON of every fault beside it.
 """
 import argparse
 import glob
-import math
+import json
+import multiprocessing
 import os
-import random
 import sys
 import time
 
-from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.common.paths import PACKAGE_ROOT
 from city_rescue.monitoring.rescue_report import percentile, write_report
-from city_rescue.rescue import distress
-from city_rescue.rescue.closed_loop import ClosedLoopController
-from city_rescue.rescue.rescue_agent_logic import MODES, RescueAgentLogic, RescueAgentParams
-from city_rescue.rescue.stuck_controller import StuckController
-from city_rescue.sim.lane_graph import LaneGraph
-from city_rescue.sim.rescue_trial import TrialParams, run_trial
-from city_rescue.sim.scoring import tile_class
-from city_rescue.sim.world import World
+from city_rescue.rescue.rescue_agent_logic import MODES
 
-CASES = (  # (fault, lane kinds it starts from, distress class)
-    ("off_road", ("straight", "curve_left", "curve_right"), distress.OUT_OF_LANE),
-    ("turn_around", ("straight",), distress.WRONG_HEADING),
-    ("stall", ("straight", "curve_left", "curve_right"), distress.STUCK_GENERAL),
-    ("freeze_in_intersection", ("3way_left", "3way_right", "4way"), distress.STUCK_IN_INTERSECTION),
+PLAN = (  # one run: every distress class once (scripts/scenarios fault format)
+    {"at": 3, "kind": "off_road", "tile": "straight"},
+    {"at": 3, "kind": "off_road", "tile": "curve"},
+    {"at": 3, "kind": "turn_around", "tile": "straight"},
+    {"at": 3, "kind": "stall", "tile": "any"},
+    {"at": 3, "kind": "hold_at_stop_line"},
+    {"at": 3, "kind": "freeze_in_intersection", "force_state": "LANE_FOLLOWING"},
+    {"at": 3, "kind": "crash"},
 )
+PLANS = {"all": PLAN,
+         # crash pairs only: three at once need six free bots near each other in pairs
+         "crash": tuple({"at": 3, "kind": "crash", "give_up_s": 90} for _ in range(3))}
 
 
-def distressed_starts(graph, fault, kinds, count, rng, crowd):
-    """[(start pose, tile kind, other bots)] of bots the simulator put in distress."""
-    segments = [s for s in graph.segments if s.tile_kind in kinds and
-                (fault != "freeze_in_intersection" or s.turn != "straight")]
-    starts = []
-    attempts = 0
-    while segments and len(starts) < count and attempts < 50 * count:
-        attempts += 1
-        seg = rng.choice(segments)
-        world = World(graph, seed=attempts)
-        try:
-            if fault == "freeze_in_intersection":
-                bot = world.add_bot_on_lane(1, seg.index, 0.4 * seg.length)
-            else:
-                bot = world.add_bot_on_lane(1, seg.index, rng.uniform(0.1, 0.9) * seg.length)
-        except ValueError:
-            continue
-        if fault != "freeze_in_intersection" and not world.inject_fault(fault, 1)[0]:
-            continue
-        start = (bot.body.x, bot.body.y, math.degrees(bot.body.theta))
-        others = []
-        if crowd:
-            other = _bystander(graph, start, rng)
-            if other is None:
+def run_one(job):
+    """One run in a worker: (map path, seed, mode, bots, duration, plan name) -> result dict."""
+    from city_rescue.sim.rescue_lab import RescueLab, plan_from
+    map_path, seed, mode, bots, duration, plan = job
+    started = time.monotonic()
+    try:
+        lab = RescueLab(map_path, bots, seed, mode, plan_from(PLANS[plan]))
+        result = lab.run(duration)
+    except (ValueError, RuntimeError) as error:
+        return {"map": os.path.splitext(os.path.basename(map_path))[0], "mode": mode, "seed": seed,
+                "error": str(error)}
+    result["seed"] = seed
+    result["plan"] = plan
+    result["wall_s"] = time.monotonic() - started
+    return result
+
+
+def trial_rows(results):
+    """One flat trial per fault that expected a rescue (rescue_report's format)."""
+    rows = []
+    for result in results:
+        for f in result.get("faults", []):
+            if f["result"] in ("not_applicable", "not_injected", "not_in_effect") or f["expected_class"] is None:
                 continue
-            others.append(other)
-        starts.append((start, seg.tile_kind, others))
-    return starts
-
-
-def _bystander(graph, start, rng):
-    """A lane point 0.3-0.6 m from the start (a bot standing near the distressed one)."""
-    for _ in range(50):
-        seg = rng.choice(graph.segments)
-        x, y, heading = seg.point_at(rng.uniform(0.0, seg.length))
-        if 0.3 <= math.hypot(x - start[0], y - start[1]) <= 0.6:
-            return x, y, math.degrees(heading)
-    return None
-
-
-def make_logic(city_map, mode, controller):
-    params = RescueAgentParams(mode=mode)
-    return RescueAgentLogic(city_map, params, StuckController(),
-                            controller if mode == "closed_loop" else None)
-
-
-def load_maps(paths):
-    maps = []
-    for path in paths:
-        try:
-            city_map, graph = CityMap.load(path), LaneGraph.from_yaml(path)
-        except (MapError, ValueError, KeyError) as error:
-            print("skipping %s: %s" % (path, error), file=sys.stderr)
-            continue
-        if not graph.segments:
-            print("skipping %s: no lane" % path, file=sys.stderr)
-            continue
-        maps.append((os.path.splitext(os.path.basename(path))[0], city_map, graph))
-    return maps
+            rows.append({"mode": result["mode"], "map": result["map"], "seed": result["seed"],
+                         "class": f["expected_name"], "kind": f["kind"], "tile": f["tile"],
+                         "success": f["success"], "time_s": f["time_to_lane_following_s"],
+                         "handover_s": f["rescue_ended_at"] - f["detected_at"]
+                         if f["success"] and f["rescue_ended_at"] is not None and f["detected_at"] is not None
+                         else None,
+                         "collisions": f["collisions_during_rescue"], "result": f["result"],
+                         "reason": f["reason"], "bot": f["bot"]})
+    return rows
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--maps", nargs="+", default=sorted(glob.glob(os.path.join(PACKAGE_ROOT, "maps",
-                                                                                   "*.yaml"))))
-    parser.add_argument("--trials", type=int, default=20, help="starts per fault kind and map")
-    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--maps", nargs="+", default=sorted(glob.glob(os.path.join(PACKAGE_ROOT, "maps", "*.yaml"))))
+    parser.add_argument("--runs", type=int, default=5, help="seeds per map (each plays every class once)")
+    parser.add_argument("--seed", type=int, default=1, help="first seed")
     parser.add_argument("--modes", default=",".join(MODES))
-    parser.add_argument("--crowd", action="store_true", help="a still bot 0.3-0.6 m from each start")
-    parser.add_argument("--max-time", type=float, default=60.0, help="s per rescue")
+    parser.add_argument("--bots", type=int, default=6)
+    parser.add_argument("--duration", type=float, default=400.0, help="sim s per run at most")
+    parser.add_argument("--jobs", type=int, default=1, help="worker processes")
+    parser.add_argument("--plan", default="all", choices=sorted(PLANS),
+                        help="all: every class once per run; crash: three crash pairs per run")
     parser.add_argument("--out", default=os.path.join(PACKAGE_ROOT, "reports", "bench_rescue.md"))
+    parser.add_argument("--merge", nargs="+", metavar="JSON", default=[],
+                        help="no runs: one report of the results of earlier bench_rescue JSON files")
     args = parser.parse_args(argv)
     modes = args.modes.split(",")
-    unknown = [m for m in modes if m not in MODES]
-    if unknown or args.trials < 1:
-        parser.error("--modes: known %s; --trials >= 1" % ", ".join(MODES))
-    maps = load_maps(args.maps)
-    if not maps:
-        parser.error("no usable map")
-    params = TrialParams(max_time=args.max_time)
-    trials = []
+    if any(m not in MODES for m in modes) or args.runs < 1 or args.bots < 2:
+        parser.error("--modes: known %s; --runs >= 1; --bots >= 2" % ", ".join(MODES))
+    paths = [p for pattern in args.maps for p in sorted(glob.glob(pattern))]
+    jobs = [(path, args.seed + k, mode, args.bots, args.duration, args.plan)
+            for path in paths for k in range(args.runs) for mode in modes]
+    if args.merge:
+        jobs = []
     started = time.monotonic()
-    for name, city_map, graph in maps:
-        controller = ClosedLoopController(city_map)
-        rng = random.Random("%s/%d" % (name, args.seed))
-        for fault, kinds, distress_class in CASES:
-            for k, (start, tile_kind, others) in enumerate(
-                    distressed_starts(graph, fault, kinds, args.trials, rng, args.crowd)):
-                for mode in modes:
-                    result = run_trial(make_logic(city_map, mode, controller), graph, start, others,
-                                       distress_class, seed=k, params=params)
-                    trials.append({"mode": mode, "map": name, "class": distress.class_name(distress_class),
-                                   "tile": tile_class(tile_kind), "success": result.success,
-                                   "time_s": result.time_s if result.success else None,
-                                   "collisions": result.collisions, "left_map": result.left_map,
-                                   "start": start, "outcome": result.outcome})
-        print("%s: %d trials so far, %.0f s wall" % (name, len(trials), time.monotonic() - started),
-              flush=True)
+    results = []
+    for path in args.merge:
+        with open(path) as stream:
+            results.extend(json.load(stream)["results"])
+        modes = sorted({r["mode"] for r in results if "mode" in r})
+    with multiprocessing.Pool(max(1, args.jobs)) as pool:
+        for result in pool.imap_unordered(run_one, jobs):
+            results.append(result)
+            if "error" in result:
+                print("%s seed %d %s: not run: %s" % (result["map"], result["seed"], result["mode"],
+                                                      result["error"]), flush=True)
+                continue
+            print("%s seed %d %s: %s; false alarms %d; %.0f sim s in %.0f s wall" % (
+                result["map"], result["seed"], result["mode"],
+                ", ".join("%s %s" % (f["kind"], f["result"]) for f in result["faults"]),
+                result["false_alarms"], result["sim_time_s"], result["wall_s"]), flush=True)
     wall = time.monotonic() - started
-    notes = ["`bench_rescue --trials %d --seed %d%s`, maps: %s; %.0f s wall (load average %s)."
-             % (args.trials, args.seed, " --crowd" if args.crowd else "", ", ".join(m[0] for m in maps),
-                wall, " ".join("%.1f" % v for v in os.getloadavg())),
-             "The agent alone (city_rescue.sim.rescue_trial): poses at 15 Hz, 0.15-0.25 s late, "
-             "1 cm / 2 deg noise; success = the agent reports done and the simulator's lane graph "
-             "has the bot within 0.115 m and 30 deg of a lane; time = rescue start to done."]
-    write_report(trials, args.out, "Rescue agent benchmark", notes)
+    rows = trial_rows(results)
+    load = " ".join("%.1f" % v for v in os.getloadavg())
+    command = "bench_rescue --merge %s" % " ".join(args.merge) if args.merge else \
+        "bench_rescue --runs %d --seed %d --bots %d --plan %s" % (args.runs, args.seed, args.bots, args.plan)
+    notes = ["`%s`, maps: %s; %d runs, %.0f s wall (load average at the end %s)."
+             % (command, ", ".join(sorted({r["map"] for r in results})), len(results), wall, load),
+             "The whole lab in one process (city_rescue.sim.rescue_lab): simulated towers and the "
+             "localizer from miscalibrated tower poses, the centre logic, the agents, the bots' FSM "
+             "and car_cmd_switch, the scenario scoreboard. Rescue time: detection to the start of the "
+             "10 s of lane following that made the success (a contact with another bot in those 10 s "
+             "starts them again); hand-over: detection to the agent's rescueDone."]
+    lines = summary_lines(rows, results, modes)
+    notes.append("A collision caused by a rescue: a contact that starts while a bot drives under rescue "
+                 "commands. Summary:\n\n```\n%s\n```" % "\n".join(lines))
+    write_report(rows, args.out, "Rescue benchmark (the lab in process)", notes)
+    with open(os.path.splitext(args.out)[0] + ".json", "w") as stream:
+        json.dump({"args": vars(args), "results": results}, stream, indent=1)
+    print("\n".join(lines))
+    print("report: %s (%.0f s wall, load average %s)" % (args.out, wall, load))
+    return 0 if not any("error" in r for r in results) else 1
+
+
+def summary_lines(rows, results, modes):
+    """The summary as text lines: per class and mode, successes, rescue time and hand-over time
+    (median / p95), then false alarms and collisions per mode."""
+    classes = sorted({t["class"] for t in rows})
+    lines = ["%-22s %s" % ("class", "".join("| %-52s" % m for m in modes)),
+             "%-22s %s" % ("", "".join("| %-52s" % "rescued  rate  time med/p95  hand-over med/p95" for _ in modes))]
+    for name in classes + ["all"]:
+        cells = []
+        for mode in modes:
+            mine = [t for t in rows if t["mode"] == mode and (name == "all" or t["class"] == name)]
+            times = [t["time_s"] for t in mine if t["success"] and t["time_s"] is not None]
+            handovers = [t["handover_s"] for t in mine if t.get("handover_s") is not None]
+            ok = sum(t["success"] for t in mine)
+            cells.append("| %4d/%-4d %5.1f %%  %5.1f/%5.1f s  %5.1f/%5.1f s     " % (
+                ok, len(mine), 100.0 * ok / max(1, len(mine)), percentile(times, 50) or 0.0,
+                percentile(times, 95) or 0.0, percentile(handovers, 50) or 0.0, percentile(handovers, 95) or 0.0))
+        lines.append("%-22s %s" % (name, "".join(cells)))
     for mode in modes:
-        mine = [t for t in trials if t["mode"] == mode]
-        times = [t["time_s"] for t in mine if t["success"]]
-        print("%-14s %4d/%4d rescued (%.1f %%), median %.1f s, p95 %.1f s, collisions %d, left map %d"
-              % (mode, len(times), len(mine), 100.0 * len(times) / max(1, len(mine)),
-                 percentile(times, 50) or 0.0, percentile(times, 95) or 0.0,
-                 sum(t["collisions"] for t in mine), sum(t["left_map"] for t in mine)))
-    print("report: %s (%.0f s wall)" % (args.out, wall))
-    return 0
+        mine = [r for r in results if r.get("mode") == mode and "faults" in r]
+        lines.append("%s: false alarms on healthy bots %d, collisions caused by a rescue %d, contacts of "
+                     "rescued bots (any cause) %d" % (
+                         mode, sum(r["false_alarms"] for r in mine), sum(len(r["rescue_collisions"]) for r in mine),
+                         sum(t["collisions"] for t in rows if t["mode"] == mode)))
+    return lines
+
+
+if __name__ == "__main__":
+    sys.exit(main())
