@@ -146,7 +146,6 @@ class RescueLab:
         self._collisions_seen = 0
         self.rescue_collisions = []     # (time, veh a, veh b, [the bots driving under rescue])
         self.start = None
-        self.collisions = 0
 
     # ------------------------------------------------------------------ the bot side
 

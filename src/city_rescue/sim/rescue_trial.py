@@ -6,7 +6,7 @@ with its image time and arriving `latency` later, with noise), its commands move
 BotBody (the simulator's plant, map walls included), and the lane graph (the
 simulator's own, independent of the agent's city map) judges the hand-over. Other
 bots stand still where given: touching one is a collision. Used by the pytest tests
-of both modes and by tools/bench_rescue (many poses, maps and seeds in seconds).
+of both modes (the whole lab in process, for benchmarks: sim.rescue_lab).
 """
 import math
 import random

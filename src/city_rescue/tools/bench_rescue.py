@@ -37,8 +37,14 @@ PLAN = (  # one run: every distress class once (scripts/scenarios fault format)
     {"at": 3, "kind": "crash"},
 )
 PLANS = {"all": PLAN,
-         # crash pairs only: three at once need six free bots near each other in pairs
-         "crash": tuple({"at": 3, "kind": "crash", "give_up_s": 90} for _ in range(3))}
+         # the classes a run of every class has least of: intersections (a hold needs a bot
+         # that reaches a stop line, a freeze one that turns) and crash pairs (two free bots
+         # within 1 m)
+         "intersection": tuple({"at": 3 + 10 * k, "kind": kind, "force_state": state, "give_up_s": 90}
+                               for k, (kind, state) in enumerate(
+                                   (("hold_at_stop_line", ""), ("freeze_in_intersection", "LANE_FOLLOWING"))
+                                   * 2)),
+         "crash": tuple({"at": 3 + 10 * k, "kind": "crash", "give_up_s": 90} for k in range(3))}
 
 
 def run_one(job):
@@ -86,7 +92,8 @@ def main(argv=None):
     parser.add_argument("--duration", type=float, default=400.0, help="sim s per run at most")
     parser.add_argument("--jobs", type=int, default=1, help="worker processes")
     parser.add_argument("--plan", default="all", choices=sorted(PLANS),
-                        help="all: every class once per run; crash: three crash pairs per run")
+                        help="all: every class once per run; intersection: two bots held at a stop "
+                        "line and two frozen in a turn; crash: three crash pairs")
     parser.add_argument("--out", default=os.path.join(PACKAGE_ROOT, "reports", "bench_rescue.md"))
     parser.add_argument("--merge", nargs="+", metavar="JSON", default=[],
                         help="no runs: one report of the results of earlier bench_rescue JSON files")
@@ -95,8 +102,9 @@ def main(argv=None):
     if any(m not in MODES for m in modes) or args.runs < 1 or args.bots < 2:
         parser.error("--modes: known %s; --runs >= 1; --bots >= 2" % ", ".join(MODES))
     paths = [p for pattern in args.maps for p in sorted(glob.glob(pattern))]
+    # Seed-major: every map once before any map twice (an interrupted series covers them all).
     jobs = [(path, args.seed + k, mode, args.bots, args.duration, args.plan)
-            for path in paths for k in range(args.runs) for mode in modes]
+            for k in range(args.runs) for path in paths for mode in modes]
     if args.merge:
         jobs = []
     started = time.monotonic()
@@ -116,6 +124,7 @@ def main(argv=None):
                 result["map"], result["seed"], result["mode"],
                 ", ".join("%s %s" % (f["kind"], f["result"]) for f in result["faults"]),
                 result["false_alarms"], result["sim_time_s"], result["wall_s"]), flush=True)
+            write_json(args, results)       # after every run: an interrupted series keeps its data
     wall = time.monotonic() - started
     rows = trial_rows(results)
     load = " ".join("%.1f" % v for v in os.getloadavg())
@@ -132,11 +141,16 @@ def main(argv=None):
     notes.append("A collision caused by a rescue: a contact that starts while a bot drives under rescue "
                  "commands. Summary:\n\n```\n%s\n```" % "\n".join(lines))
     write_report(rows, args.out, "Rescue benchmark (the lab in process)", notes)
-    with open(os.path.splitext(args.out)[0] + ".json", "w") as stream:
-        json.dump({"args": vars(args), "results": results}, stream, indent=1)
+    write_json(args, results)
     print("\n".join(lines))
     print("report: %s (%.0f s wall, load average %s)" % (args.out, wall, load))
     return 0 if not any("error" in r for r in results) else 1
+
+
+def write_json(args, results):
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(os.path.splitext(args.out)[0] + ".json", "w") as stream:
+        json.dump({"args": vars(args), "results": results}, stream, indent=1)
 
 
 def summary_lines(rows, results, modes):
