@@ -55,8 +55,9 @@ closed_loop:                    # rescue/mode closed_loop (city_rescue.rescue.cl
     cell: 0.04                  # m
     edge_forbidden: 0.14        # m from the map edge: no path
     edge_costly: 0.22           # m: costlier up to here
-    bot_forbidden: 0.26         # m between wheel axes: no path
+    bot_forbidden: 0.32         # m between wheel axes: no path (footprints touch from 0.28 m);
+                                # a bot that starts closer may only move away
     bot_costly: 0.40            # m: costlier up to here
     costly_factor: 4.0
     off_road_factor: 2.0        # non-road tiles cost this much more per metre
-    start_free_radius: 0.10     # m around the start never forbidden
+    start_free_radius: 0.10     # m around the start never forbidden by the edge or coverage

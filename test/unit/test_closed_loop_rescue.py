@@ -94,6 +94,19 @@ def test_planner_keeps_clear_of_another_bot_and_of_the_map_edge(lab):
     assert planner.plan(start, (0.05, 0.05)) is None          # a goal at the edge: no path
 
 
+def test_a_bot_touching_another_may_only_move_away_from_it(lab):
+    """A crash partner 0.2 m away (closer than bot_forbidden): a path exists, and no point of
+    it comes closer to the partner than the start."""
+    city_map, _ = lab
+    planner = PathPlanner(city_map)
+    start, partner, goal = (1.61, 1.0), (1.61, 1.2), (1.61, 0.4)
+    path = planner.plan(start, goal, [partner])
+    assert path is not None and path[-1] == goal
+    distance = math.hypot(start[0] - partner[0], start[1] - partner[1])
+    assert min(math.hypot(x - partner[0], y - partner[1]) for x, y in _samples(path)) >= distance - 0.03
+    assert planner.plan(start, (1.61, 1.35), [partner]) is None     # past it: never closer
+
+
 class _HalfBlindTower:
     """A tower that sees every point except a band of x (the coverage gap of a lab)."""
 

@@ -3,11 +3,12 @@
 The map is cut into square cells. A cell is forbidden when its centre is too close
 to the map edge (the footprint would leave the map, where the lab's walls are), to
 another bot, or, when the watchtowers are known, where no tower sees a bot's roof tag
-there (the agent would drive blind and stop on a stale pose); cells a little farther out, and non-road tiles, cost more, so paths keep
-to the road and give the edge and the other bots room. The bot's own start cell and
-its neighbourhood are never forbidden (a bot that starts next to the edge or another
-bot must be able to leave). Paths are 8-connected (no diagonal step past a forbidden cell's corner) and then shortened by dropping
-points a straight segment can skip.
+(the agent would drive blind and stop on a stale pose); cells a little farther out, and
+non-road tiles, cost more, so paths keep to the road and give the edge and the other bots
+room. The start's neighbourhood is never forbidden by the edge or the coverage (a bot that
+starts there must be able to leave), and a bot that starts closer to another than allowed
+may move away from it, never closer. Paths are 8-connected (no diagonal step past a
+forbidden cell's corner) and then shortened by dropping points a straight segment can skip.
 """
 import heapq
 import math
@@ -22,11 +23,12 @@ class PlannerParams:
     cell: float = 0.04                 # m, grid resolution
     edge_forbidden: float = 0.14       # m from the map edge: no path (footprint half-diagonal)
     edge_costly: float = 0.22          # m: costly up to here
-    bot_forbidden: float = 0.26        # m between wheel axes: no path (two footprints touch)
+    bot_forbidden: float = 0.32        # m between wheel axes: no path (footprints can touch from
+                                       # 2 x REACH = 0.28 m; 4 cm for tracking and pose error)
     bot_costly: float = 0.40           # m: costly up to here
     costly_factor: float = 4.0         # cost per metre in costly cells
     off_road_factor: float = 2.0       # cost per metre on non-road tiles
-    start_free_radius: float = 0.10    # m around the start never forbidden
+    start_free_radius: float = 0.10    # m around the start never forbidden by the edge or coverage
     coverage_margin_px: float = 40.0   # a tag seen this far inside a 640 px wide image counts as seen
     tag_height: float = 0.13           # m, roof tag above the floor (coverage is computed there)
 
@@ -91,11 +93,14 @@ class PathPlanner:
         p = self.params
         cost = self._base.copy()
         forbidden = self._base_forbidden.copy()
+        forbidden &= np.hypot(self._cx - start[0], self._cy - start[1]) > p.start_free_radius
         for ox, oy in others:
             distance = np.hypot(self._cx - ox, self._cy - oy)
             cost = np.where(distance < p.bot_costly, cost * p.costly_factor, cost)
-            forbidden |= distance < p.bot_forbidden
-        forbidden &= np.hypot(self._cx - start[0], self._cy - start[1]) > p.start_free_radius
+            # A bot that starts closer than bot_forbidden (a crash partner, a queue) may move
+            # away, never closer: the limit is its own distance less one cell.
+            limit = min(p.bot_forbidden, math.hypot(start[0] - ox, start[1] - oy) - p.cell)
+            forbidden |= distance < limit
         start_cell, goal_cell = self.cell_of(*start), self.cell_of(*goal)
         if forbidden[goal_cell]:
             return None

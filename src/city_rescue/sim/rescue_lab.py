@@ -39,7 +39,7 @@ from city_rescue.rescue.stuck_controller import StuckController
 from city_rescue.common.params import from_dict
 from city_rescue.sim.applicability import FaultApplicability
 from city_rescue.sim.bot_side import EVENT_TOPICS, InProcessBotSide, load_bot_side_files
-from city_rescue.sim.calibration_error import CalibrationError, miscalibrated
+from city_rescue.sim.calibration_error import configured_calibration_error, miscalibrated
 from city_rescue.sim.fault_script import FaultScript, PlannedFault
 from city_rescue.sim.lane_graph import LaneGraph, PHYSICAL_LANE_OFFSET
 from city_rescue.sim.scoring import Scoreboard
@@ -98,9 +98,10 @@ class RescueLab:
         # Towers and the lab server's localizer.
         true_towers = towers or towers_for(map_path)
         watch_config = load_yaml(os.path.join(CONFIG, "sim_watchtowers.yaml"))
-        observer_params = ObserverParams.from_dict(watch_config.get("observer", {}), "config/sim_watchtowers.yaml")
+        observer_params = from_dict(ObserverParams, watch_config.get("observer", {}),
+                                    "config/sim_watchtowers.yaml: observer")
         self.observer = TowerObserver(true_towers, observer_params, seed=seed, start_time=self.now)
-        calibration = CalibrationError.from_dict(watch_config.get("calibration_error", {}))
+        calibration = configured_calibration_error()
         known = true_towers if p.exact_towers else miscalibrated(
             true_towers, calibration, seed if p.calibration_seed is None else p.calibration_seed)
         self.localizer = Localizer(LocalizerParams(), floor_tags=self.city_map.floor_tags)
@@ -249,7 +250,7 @@ class RescueLab:
         for d in self.observer.deliver(self.now):
             try:
                 result = self.localizer.process(d.tower, d.tag_id, d.stamp, d.translation.tolist(),
-                                                d.quaternion().tolist(), d.pose_error, self.now)
+                                                list(d.quaternion()), d.pose_error, self.now)
             except InputRejected:
                 continue
             fused = result.fused

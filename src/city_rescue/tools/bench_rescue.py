@@ -74,9 +74,8 @@ def trial_rows(results):
             rows.append({"mode": result["mode"], "map": result["map"], "seed": result["seed"],
                          "class": f["expected_name"], "kind": f["kind"], "tile": f["tile"],
                          "success": f["success"], "time_s": f["time_to_lane_following_s"],
-                         "handover_s": f["rescue_ended_at"] - f["detected_at"]
-                         if f["success"] and f["rescue_ended_at"] is not None and f["detected_at"] is not None
-                         else None,
+                         "handover_s": f["rescue_ended_at"] - f["effective_at"] - f["detection_delay_s"]
+                         if f["success"] and f["rescue_ended_at"] is not None else None,
                          "collisions": f["collisions_during_rescue"], "result": f["result"],
                          "reason": f["reason"], "bot": f["bot"]})
     return rows
