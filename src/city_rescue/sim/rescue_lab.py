@@ -17,7 +17,6 @@ Every stage is the code the ROS lab runs, called directly instead of over topics
 What it leaves out: message transport (a few ms in the lab), process scheduling, and the
 centre's input validation. Deterministic for a seed: runs of many maps and seeds in minutes.
 """
-import math
 import os
 from dataclasses import dataclass, field
 from types import SimpleNamespace
@@ -27,6 +26,7 @@ import yaml
 
 from city_rescue.common.city_map import CityMap
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.common.pose import Pose2D
 from city_rescue.common.topics import (LANE_CONTROLLER_CAR_CMD_RELATIVE, RECOVERY_CAR_CMD_RELATIVE,
                                       RECOVERY_MODE_RELATIVE)
 from city_rescue.common.watchtowers import load_watchtowers
@@ -256,12 +256,11 @@ class RescueLab:
             fused = result.fused
             if fused is None:
                 continue
-            heading = math.degrees(math.atan2(math.sin(fused.heading), math.cos(fused.heading)))
-            self._apply_actions(fused.bot, self.monitor.on_pose(fused.bot, fused.x, fused.y, heading,
-                                                                fused.stamp, self.now))
+            self._apply_actions(fused.bot, self.monitor.on_pose(
+                fused.bot, Pose2D(fused.x, fused.y, fused.heading, fused.stamp), self.now))
 
     def _tick_agents(self):
-        others = {n: (r.pose[0], r.pose[1]) for n, r in self.monitor.bots.items() if r.pose is not None}
+        others = {n: (r.pose.x, r.pose.y) for n, r in self.monitor.bots.items() if r.pose is not None}
         for number, logic in self.agents.items():
             record = self.monitor.record(number)
             if record is None:
@@ -271,11 +270,10 @@ class RescueLab:
             view = BotView(monitored=record.monitored, in_rescue=record.in_rescue,
                            distress_class=record.distress_class, rescue_since=record.rescue_since)
             if record.pose is not None:
-                view.pose = record.pose[:3]
-                view.pose_stamp = record.pose[3]
+                view.pose = record.pose
                 previous = self._received.get(number)
-                view.pose_received = previous[1] if previous and previous[0] == view.pose_stamp else self.now
-                self._received[number] = (view.pose_stamp, view.pose_received)
+                view.pose_received = previous[1] if previous and previous[0] == view.pose.stamp else self.now
+                self._received[number] = (view.pose.stamp, view.pose_received)
             view.others = tuple(xy for n, xy in others.items() if n != number)
             logic.update(view)
             step = logic.step(self.now)
