@@ -11,12 +11,12 @@ gives the recorded decisions again, through both stages:
   decisions a user acts on (which bot, which class, trigger, outcome, release) within the
   times of config/replay_tolerances_full.yaml, not the commands.
 
-Each bag is replayed at twice the recorded speed, its two stages at once, each on its own
+Each bag is replayed at twice the recorded speed, one replay at a time (two at once on 2
+cores made the timer-sensitive centre stage of wrong_heading.bag differ), each on its own
 roscore, stopping all it started. A bag recorded while a rescue was under way (cut from out_of_lane.bag as
 `scripts/record` started then would have written it) replays the same too."""
 import pathlib
 import subprocess
-from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 import rosbag
@@ -68,17 +68,6 @@ def test_bag_holds_a_rescue_of_its_class(name):
 
 
 STAGES = ("center", "full")
-_replays = {}      # bag name -> {stage: (exit code, output)}
-
-
-def replayed(name, stage):
-    """Both stages of a bag are replayed at once, each into its own fresh server on its own
-    roscore (independent processes: the pair takes the wall time of the longer one)."""
-    if name not in _replays:
-        with ThreadPoolExecutor(len(STAGES)) as pool:
-            runs = {s: pool.submit(replay, BAGS / (name + ".bag"), s) for s in STAGES}
-        _replays[name] = {s: run.result() for s, run in runs.items()}
-    return _replays[name][stage]
 
 
 def replay(bag, stage):
@@ -109,7 +98,7 @@ def _case(name, stage):
 
 @pytest.mark.parametrize("name, stage", [_case(name, stage) for name in sorted(EXPECTED) for stage in STAGES])
 def test_replaying_the_bag_gives_the_recorded_decisions(name, stage):
-    code, output = replayed(name, stage)
+    code, output = replay(BAGS / (name + ".bag"), stage)
     assert code == 0, output
     assert "replay: SAME decisions within tolerances" in output
     assert EXPECTED[name] in output
