@@ -10,7 +10,7 @@ defaults:
   bots: 5
   rtf: 0.0
   duration: 400.0
-  seed: 1001
+  seed: 2001
   repeat: 2
 runs:
   - name: every_class
