@@ -468,6 +468,10 @@ class CitySim:
         self.last_truths = truths
 
     def publish_markers(self, stamp, with_lanes):
+        """/sim/markers, built only while someone listens (rviz; not latched, the lanes come
+        again every tenth time)."""
+        if not self.marker_pub.get_num_connections():
+            return
         truths = getattr(self, "last_truths", None) or self.world.truths()
         specs = [spec for t in truths for spec in viz.sim_bot_markers(t)]
         if with_lanes:

@@ -6,8 +6,9 @@ Each count runs the demo's lab (launch/demo.launch through `sim_lab_session run`
 faults) and samples /proc every 0.5 s: CPU seconds of every process below it once the lab is
 ready (start-up left out: rospy imports dominate it), grouped by
 node (city_sim, sim_watchtowers, simple_localization, rescue_center, rescue agents, each bot's
-fsm / car_cmd_switch / kinematics, rosmaster, rosout, the referee). Prints a table per count
-and writes reports/bench_lab_profile.md. The machine may be shared: the load average is
+fsm / car_cmd_switch / kinematics, rosmaster, rosout, the referee), and counts the localization's
+warnings that it fell behind (input lost, detections stale): a run faster than its localization
+does not measure the lab. Prints a table per count and writes reports/bench_lab_profile.md. The machine may be shared: the load average is
 printed beside every figure; compare shares and ratios rather than absolute times.
 """
 import argparse
@@ -24,6 +25,9 @@ from city_rescue.ros.processes import descendants
 
 REPO = PACKAGE_ROOT
 TICKS = os.sysconf("SC_CLK_TCK")
+# A lab faster than its localization is no lab: these warnings say the run outpaced it.
+FELL_BEHIND = "overloaded, dropping the oldest detections"
+STALE = "detection(s) [stale]"
 PER_BOT = ("fsm_node", "car_cmd_switch_node", "kinematics_node", "fsm_mode_relay")
 
 
@@ -57,7 +61,8 @@ def group_of(command):
 
 
 def profile_run(bots, duration, map_path, seed, bot_nodes=False):
-    """(result dict of the run, {group: cpu s}, start-up cpu s, wall s, load average at the end)."""
+    """(result dict of the run, {group: cpu s}, start-up cpu s, wall s, load average at the end,
+    warnings of the localization that it fell behind: input lost or detections stale)."""
     spec = {"name": "profile", "map": map_path, "bots": bots, "duration": duration, "seed": seed,
             "rtf": 0.0, "faults": [], "bot_nodes": bot_nodes}
     with tempfile.TemporaryDirectory() as tmp:
@@ -82,12 +87,14 @@ def profile_run(bots, duration, map_path, seed, bot_nodes=False):
             raise SystemExit("bench_lab_profile: the run failed (log: %s)" % open(log).read()[-2000:])
         with open(out) as stream:
             result = json.load(stream)
+        with open(log, errors="replace") as stream:
+            behind = sum(FELL_BEHIND in line or STALE in line for line in stream)
     groups, startup = {}, 0.0
     for pid, (cpu, command) in seen.items():
         before = (at_ready or {}).get(pid, 0.0)
         startup += before
         groups[group_of(command)] = groups.get(group_of(command), 0.0) + cpu - before
-    return result, groups, startup, wall, os.getloadavg()
+    return result, groups, startup, wall, os.getloadavg(), behind
 
 
 def main():
@@ -103,12 +110,14 @@ def main():
              % (os.path.basename(args.map), args.duration, "nodes" if args.bot_nodes else "in process",
                 os.cpu_count())]
     for bots in args.bots:
-        result, groups, startup, wall, load = profile_run(bots, args.duration, args.map, args.seed, args.bot_nodes)
+        result, groups, startup, wall, load, behind = profile_run(bots, args.duration, args.map, args.seed,
+                                                                  args.bot_nodes)
         total = sum(groups.values())
         sim_s = result["sim_time_s"]
         head = ("%d bots: real-time factor %.2f (%.0f sim s refereed), %.0f s wall with start-up; running lab "
-                "%.1f CPU s = %.2f CPU s per sim s (start-up %.0f CPU s); load average %.1f %.1f %.1f"
-                % (bots, result["rtf_reached"], sim_s, wall, total, total / max(sim_s, 1e-9), startup, *load))
+                "%.1f CPU s = %.2f CPU s per sim s (start-up %.0f CPU s); load average %.1f %.1f %.1f; "
+                "localization fell behind: %d warnings"
+                % (bots, result["rtf_reached"], sim_s, wall, total, total / max(sim_s, 1e-9), startup, *load, behind))
         print(head)
         lines += ["## %s\n" % head, "| process | CPU s | share | CPU s per sim s |", "|---|---|---|---|"]
         for name, cpu in sorted(groups.items(), key=lambda item: -item[1]):
