@@ -9,7 +9,6 @@ poses). Outputs per estimator output, stamped with the image time: /simple_loc_b
 TF map -> <veh>/simple_loc, /simple_loc markers. The maths is city_rescue.localization.localizer;
 a detection that arrives on both tag inputs is processed once there.
 """
-import collections
 import json
 import math
 import os
@@ -17,7 +16,6 @@ import threading
 import time
 from dataclasses import dataclass
 
-import numpy as np
 import rospkg
 import rospy
 import tf2_ros
@@ -30,7 +28,9 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.localization.estimator import BotState
+from city_rescue.localization.drop_log import DropLog
 from city_rescue.localization.input_accounting import InputAccounting
+from city_rescue.monitoring.callback_profile import Profile
 from city_rescue.monitoring.input_health import from_accounting
 from city_rescue.ros.conversions import diagnostic_array, simple_loc_bots_data
 from city_rescue.localization.localizer import (
@@ -55,78 +55,6 @@ MISFIT = ColorRGBA(1.0, 0.4, 0.0, 1.0)       # its floor tags disagree with its 
 BOT = ColorRGBA(1.0, 0.0, 0.0, 1.0)
 TAG_TOPIC = topics.TAG_DETECTIONS
 TOWER_MARKER_ID_OFFSET = 1000  # towers and bots share ns simple_loc: keep ids apart
-
-
-class DropLog:
-    """Counts dropped detections; warns about malformed input at most once per period and kind."""
-
-    def __init__(self, period):
-        self.period = period
-        self.counts = collections.Counter()
-        self._unreported = collections.Counter()
-        self._latest = {}
-        self._last_warning = {}
-        self._lock = threading.Lock()
-
-    def drop(self, reason, detail):
-        with self._lock:
-            self.counts[reason] += 1
-            if reason not in MALFORMED:
-                return
-            self._unreported[reason] += 1
-            self._latest[reason] = detail
-            now = rospy.get_time()
-            last = self._last_warning.get(reason)
-            if last is not None and 0.0 <= now - last < self.period:
-                return
-            count = self._take(reason, now)
-        self._warn(count, reason, detail)
-
-    def summarise(self, _event=None):
-        """Warn about drops held back since the last warning (timer: they are never lost)."""
-        now = rospy.get_time()
-        with self._lock:
-            due = [(self._take(reason, now), reason, self._latest[reason])
-                   for reason, count in self._unreported.items()
-                   if count and not 0.0 <= now - self._last_warning.get(reason, -math.inf)
-                   < self.period]
-        for count, reason, detail in due:
-            self._warn(count, reason, detail)
-
-    def _take(self, reason, now):
-        count, self._unreported[reason] = self._unreported[reason], 0
-        self._last_warning[reason] = now
-        return count
-
-    @staticmethod
-    def _warn(count, reason, detail):
-        rospy.logwarn("simple_localization: dropped %d detection(s) [%s] since the last warning; "
-                      "latest: %s", count, reason, detail)
-
-
-class Profile:
-    """Per-detection CPU and wall time of the callbacks (only with ~profile)."""
-
-    def __init__(self):
-        self.cpu = collections.deque(maxlen=200000)
-        self.wall = collections.deque(maxlen=200000)
-        self.lock = threading.Lock()
-
-    def add(self, cpu, wall):
-        with self.lock:
-            self.cpu.append(cpu)
-            self.wall.append(wall)
-
-    def summary(self):
-        with self.lock:
-            cpu, wall = np.array(self.cpu), np.array(self.wall)
-        if not len(cpu):
-            return {"count": 0}
-        return {"count": int(len(cpu)),
-                "cpu_median_ms": float(np.median(cpu) * 1e3),
-                "cpu_p95_ms": float(np.percentile(cpu, 95) * 1e3),
-                "wall_median_ms": float(np.median(wall) * 1e3),
-                "wall_p95_ms": float(np.percentile(wall, 95) * 1e3)}
 
 
 @dataclass(frozen=True)
@@ -186,7 +114,7 @@ class SimpleLocalizationNode:
         self.publish_markers = settings.publish_markers
         self.cslam_latency = settings.cslam_latency
         self.match_window = settings.offset_match_window
-        self.drops = DropLog(settings.warn_period)
+        self.drops = DropLog(settings.warn_period, rospy.get_time, rospy.logwarn)
         rospy.Timer(rospy.Duration(self.drops.period / 2.0), self.drops.summarise)
         self.profile = Profile() if settings.profile else None
 
