@@ -21,8 +21,10 @@ tower_lockstep_timeout: 5.0  # s of wall time for sim_watchtowers (a loaded mach
 server_max_lag: 0.6       # sim s: with lockstep, time runs on only while simple_localization's newest pose is
                           # at most this old (detections arrive 0.15-0.25 s late); 0: never wait for the server
 server_lockstep_timeout: 2.0  # s of wall time (a server that gives no pose that long is not waited for until it does)
-driving: {}               # bot name or number -> normal | crawl (0.05 m/s) | stop_and_go
-                          # (stands 8 s, drives 6 s at 0.07 m/s); others drive normally (0.19 m/s)
+driving: {'4': stop_and_go, '7': crawl}   # bot name or number -> normal | crawl (0.05 m/s) | stop_and_go
+                          # (stands 8 s, drives 6 s at 0.07 m/s); others drive normally (0.19 m/s).
+                          # Labs have slow and stopping bots: the demo's 4th bot stops and goes, a
+                          # 7th crawls (bots not simulated are skipped); {} for all normal
 wait_for_bots: 30.0       # s of wall time: /clock stands still until every bot is in LANE_FOLLOWING (0: no wait)
 start_timeout: 120.0      # s of wall time: with start_param (launch/sim_lab.launch) set, /clock stands still until
                           # that ROS parameter is true (scripts/demo: its referee is up), at most this long

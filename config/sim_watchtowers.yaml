@@ -10,11 +10,13 @@ publish_tag_messages: false   # true: also /poses_acquisition/poses, one message
                               # again (scripts/bench_lab_profile)
 marker_rate_hz: 10.0          # /cslam_markers, as the 2019 cslam
 delivery_rate_hz: 100.0       # detections leave on time even between ground-truth messages (20 Hz)
-floor_tags: false             # true: the map's floor tags (~map_file) are detected in the same frames,
-                              # as in a real lab (most of its stream); false keeps loaded machines fast
+floor_tags: true              # the map's floor tags (~map_file) are detected in the same frames, as in
+                              # a real lab (most of its stream; the localization refines each tower's
+                              # pose from them); false: only the bots (cheaper on a loaded machine)
 observer:
   tag_size: 0.065             # black-square edge, m
-  tag_height: 0.13            # above the floor, m (DB19: 0.130; DB21: 0.120 and 8.4 cm behind the axle)
+  tag_height: 0.13            # above the floor, m, of a bot without a model in ~tag_database (the
+                              # fleet's models give theirs: DB19 0.130, DB21 0.120 and 8.4 cm behind the axle)
   tag_yaw_deg: -90.0          # tag x to the bot's right, top forward (bot_pose.TagMount)
   noise_px_centre: 0.2        # corner noise std dev, px, at the image centre ...
   noise_px_edge: 0.5          # ... growing to this in the image corners
@@ -23,6 +25,7 @@ observer:
   border_px: 2.0              # every corner at least this far inside the image
   rate_hz: [15.0, 20.0]       # frames per second, drawn per tower
   latency_s: [0.15, 0.25]     # image time -> server, drawn per frame
+  floor_tag_every: 4          # floor tags in every 4th frame (the localization uses ~5/s of each)
 cslam:
   tower_position_error_m: 0.04
   tower_angle_error_deg: 3.0

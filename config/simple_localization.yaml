@@ -35,20 +35,33 @@ tag_mount:                  # the roof tag on the bot (base footprint: x forward
   yaw_deg: -90.0            # tag x to the bot's right: the mount 2019's "+90 deg" implies
 upright: true               # bots stand on the floor: immune to AprilTag tilt flips
 # Full chain, upright bots: where the tag centre is. ray_plane = where the camera ray
-# through the tag (PnP translation direction) meets z = tag_mount/height: PnP's depth, the
-# weak part for small far tags, no longer counts; the heading still comes from the chain.
-# pnp = the PnP position. upright: false and yaw-only cslam towers always use pnp; legacy
-# mode does not use it.
-tag_position: pnp           # pnp | ray_plane. Measured (scripts/bench_localization_lab: simulated
-                            # lab, towers calibrated 2 cm / 1 deg off): pnp 0.6 cm median error,
-                            # 1.8 cm tower agreement; ray_plane 1.2 cm and 2.7 cm (with floor tags)
+# through the tag (PnP translation direction) meets z = the mount's height: PnP's depth,
+# the weak part for small far tags, no longer counts; the heading still comes from the
+# chain. pnp = the PnP position. upright: false and yaw-only cslam towers always use pnp;
+# legacy mode does not use it.
+tag_position: auto          # auto | pnp | ray_plane. auto: ray_plane on towers whose pose is refined
+                            # from floor tags (tower_refinement), pnp on the others. Measured
+                            # (scripts/bench_localization_lab, 2 maps x 3 seeds, towers calibrated
+                            # 2 cm / 1 deg off): refined ray_plane 0.2 cm tower agreement (median),
+                            # refined pnp 1.4 cm; unrefined (no floor tags) pnp 5.2 cm, ray_plane 6.0 cm
 ray_plane_min_angle_deg: 5.0   # rays flatter than this to the floor fall back to pnp
 ray_plane_max_shift: 0.30   # m: an intersection farther than this from PnP's falls back to pnp
 
 # Quality checks (full chain).
 max_height_error: 0.10      # m: footprint this far off the floor = wrong tower pose / mount
-floor_correction: true      # full chain: a tower's estimate of a bot minus the misfit of the floor
-                            # tags around it (weights 1 / (d^2 + 0.3^2)): the map corrects calibration errors
+tower_refinement:           # full chain: each tower's pose refined online from the map's floor tags
+  enabled: true             # it sees (localization/tower_refinement: their averaged corners, one PnP)
+  min_tags: 2               # floor tags a tower must see, each in min_samples frames
+  min_samples: 5
+  samples: 100              # frames per tag averaged (20 s at floor_tag_period; older ones fade)
+  period: 0.5               # s of image time between two fits of a tower
+  max_shift: 0.30           # m / deg: a fit this far from the configured pose is not used
+  max_angle_deg: 15.0
+  max_rms: 0.004            # normalised image units (about 2 px): a worse fit is not used
+floor_tag_period: 0.2       # s: one detection per floor tag and tower in this much image time is used
+                            # (most of a lab's stream is floor tags; the rest is only counted)
+floor_correction: true      # towers without a refined pose: a tower's estimate of a bot minus the misfit
+                            # of the floor tags around it (weights 1 / (d^2 + 0.3^2))
 floor_tolerance: 0.04       # m: a tower whose floor tags (~map_file's) are further (median) from
                             # the map's is warned about and drawn orange: its pose is off
 max_tilt_deg: 45.0          # upright false only: tag poses tilted more are dropped (upright
@@ -78,6 +91,11 @@ kalman:
   reset_after_outliers: 8   # outliers in a row restart the track (a bot carried elsewhere)
   reset_gap: 1.0            # s without a used estimate restart the track
   output_period: 0.05       # s of image time at least between two outputs of a bot
+  still_window: 0.5         # s: zero-velocity hypothesis (estimator): a least-squares speed of the
+  still_speed: 0.02         # used estimates of the last still_window below still_speed (m/s) ...
+  still_min_estimates: 6
+  still_distance: 0.005     # ... with the filter within still_distance (m) of their mean: standing,
+                            # output at that mean with zero velocity (mixed in smoothly)
 fusion:
   window: 0.06              # s: frames of different towers this close in image time are fused
   outlier_distance: 0.10    # m

@@ -27,6 +27,8 @@
   <arg name="camera_fps" default="5.0" doc="with cameras:=true: rendered frames per sim s per tower"/>
   <arg name="start_param" default=""
        doc="time stands still until this ROS parameter is true (scripts/demo: once the referee is up); empty: at once"/>
+  <arg name="tag_database" default="$(find city_rescue)/config/sim_fleet.yaml"
+       doc="the fleet (names, models: tag mounts) the simulator drives and the server knows; empty: autobotNN"/>
   <!-- roslaunch starts nodes in ROS_HOME: relative paths are resolved here, against $PWD. -->
   <arg name="map_path" value="$(eval arg('map') if arg('map').startswith('/') else optenv('PWD', '.') + '/' + arg('map'))"/>
   <arg name="watchtowers_path" value="$(eval (arg('watchtowers') if arg('watchtowers').startswith('/') else optenv('PWD', '.') + '/' + arg('watchtowers')) if arg('watchtowers') else find('city_rescue') + '/config/watchtowers/' + arg('map').split('/')[-1].rsplit('.', 1)[0] + '.yaml')"/>
@@ -39,9 +41,11 @@
     <arg name="monitored" value="$(arg monitored)"/>
     <arg name="localization_mode" value="$(arg localization_mode)"/>
     <arg name="rescue_mode" value="$(arg rescue_mode)"/>
+    <arg name="tag_database" value="$(arg tag_database)"/>
   </include>
 
   <include file="$(find city_rescue)/launch/sim_lab.launch">
+    <arg name="tag_database" value="$(arg tag_database)"/>
     <arg name="map" value="$(arg map_path)"/>
     <arg name="bots" value="$(arg bots)"/>
     <arg name="seed" value="$(arg seed)"/>
@@ -59,6 +63,7 @@
     <param name="map_file" value="$(arg map_path)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="publish_detections" value="$(eval not arg('cameras'))"/>
+    <param name="tag_database" value="$(eval arg('tag_database') if not arg('tag_database') or arg('tag_database').startswith('/') else optenv('PWD', '.') + '/' + arg('tag_database'))"/>
   </node>
 
   <include if="$(arg cameras)" file="$(find city_rescue)/launch/watchtower_cameras.launch">

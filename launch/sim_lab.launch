@@ -5,7 +5,10 @@
        bot_side:=nodes       every bot's real fsm / car_cmd_switch / kinematics nodes (default);
        bot_side:=in_process  the same cores inside city_sim, with the same topics and services
                              for the lab (fast: no three processes per bot spinning on /clock);
-       bot_side:=internal    city_sim's simplified FSM, no rescue interface (the node alone, benchmarks). -->
+       bot_side:=internal    city_sim's simplified FSM, no rescue interface (the node alone, benchmarks).
+       tag_database:=FILE    the fleet: bot N's name and model (default config/sim_fleet.yaml, named
+                             DB21 and DB19 bots; "" = autobotNN). With bot_side:=nodes and another
+                             file, also pass names:="..." (the names of bots 1..12, in order). -->
 <launch>
   <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml"/>
   <!-- roslaunch starts nodes in ROS_HOME: relative paths are resolved here, against $PWD. -->
@@ -18,6 +21,10 @@
   <arg name="start_param" default="" doc="time stands still until this ROS parameter is true (empty: runs at once)"/>
   <arg name="fsm_config" default="$(find city_rescue)/config/fsm/indefinite_navigation_recovery.yaml"/>
   <arg name="output" default="log"/>
+  <arg name="tag_database" default="$(find city_rescue)/config/sim_fleet.yaml"/>
+  <arg name="tag_database_path" value="$(eval arg('tag_database') if not arg('tag_database') or arg('tag_database').startswith('/') else optenv('PWD', '.') + '/' + arg('tag_database'))"/>
+  <!-- The names of bots 1..12 in config/sim_fleet.yaml (test_sim_fleet checks it), the bot nodes' namespaces. -->
+  <arg name="names" default="$(eval 'bwstod duckie12 quackers mallard pekin teal wigeon gadwall eider scoter pintail smew' if arg('tag_database') else '')"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -34,42 +41,43 @@
     <param name="kinematics_file" value="$(find city_rescue)/config/kinematics.yaml"/>
     <param name="duration" value="$(arg duration)"/>
     <param name="start_param" value="$(arg start_param)"/>
+    <param name="tag_database" value="$(arg tag_database_path)"/>
   </node>
 
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">
-    <arg name="n" value="1"/><arg name="bots" value="$(arg bots)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
+    <arg name="n" value="1"/><arg name="bots" value="$(arg bots)"/><arg name="names" value="$(arg names)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
   </include>
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">
-    <arg name="n" value="2"/><arg name="bots" value="$(arg bots)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
+    <arg name="n" value="2"/><arg name="bots" value="$(arg bots)"/><arg name="names" value="$(arg names)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
   </include>
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">
-    <arg name="n" value="3"/><arg name="bots" value="$(arg bots)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
+    <arg name="n" value="3"/><arg name="bots" value="$(arg bots)"/><arg name="names" value="$(arg names)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
   </include>
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">
-    <arg name="n" value="4"/><arg name="bots" value="$(arg bots)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
+    <arg name="n" value="4"/><arg name="bots" value="$(arg bots)"/><arg name="names" value="$(arg names)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
   </include>
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">
-    <arg name="n" value="5"/><arg name="bots" value="$(arg bots)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
+    <arg name="n" value="5"/><arg name="bots" value="$(arg bots)"/><arg name="names" value="$(arg names)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
   </include>
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">
-    <arg name="n" value="6"/><arg name="bots" value="$(arg bots)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
+    <arg name="n" value="6"/><arg name="bots" value="$(arg bots)"/><arg name="names" value="$(arg names)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
   </include>
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">
-    <arg name="n" value="7"/><arg name="bots" value="$(arg bots)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
+    <arg name="n" value="7"/><arg name="bots" value="$(arg bots)"/><arg name="names" value="$(arg names)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
   </include>
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">
-    <arg name="n" value="8"/><arg name="bots" value="$(arg bots)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
+    <arg name="n" value="8"/><arg name="bots" value="$(arg bots)"/><arg name="names" value="$(arg names)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
   </include>
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">
-    <arg name="n" value="9"/><arg name="bots" value="$(arg bots)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
+    <arg name="n" value="9"/><arg name="bots" value="$(arg bots)"/><arg name="names" value="$(arg names)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
   </include>
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">
-    <arg name="n" value="10"/><arg name="bots" value="$(arg bots)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
+    <arg name="n" value="10"/><arg name="bots" value="$(arg bots)"/><arg name="names" value="$(arg names)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
   </include>
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">
-    <arg name="n" value="11"/><arg name="bots" value="$(arg bots)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
+    <arg name="n" value="11"/><arg name="bots" value="$(arg bots)"/><arg name="names" value="$(arg names)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
   </include>
   <include if="$(eval bot_side == 'nodes')" file="$(find city_rescue)/launch/sim_bot_slot.launch">
-    <arg name="n" value="12"/><arg name="bots" value="$(arg bots)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
+    <arg name="n" value="12"/><arg name="bots" value="$(arg bots)"/><arg name="names" value="$(arg names)"/><arg name="fsm_config" value="$(arg fsm_config)"/>
   </include>
 </launch>

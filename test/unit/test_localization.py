@@ -310,10 +310,10 @@ def test_floor_tags_around_a_bot_correct_a_miscalibrated_towers_estimate():
     t, q = detection(TOWER, 1.1, 1.1, 0.3)
     before = loc.process("watchtower101", 425, NOW, t, q, 0.0, NOW).estimate
     assert before.x == pytest.approx(1.15, abs=0.002)
-    for k in range(3):
+    for k in range(3):          # floor_tag_period apart: each is used
         for tag in floor:
             ft, fq = floor_tag_detection(TOWER, tag["x"], tag["y"], 0.4)
             with pytest.raises(InputRejected):
-                loc.process("watchtower101", tag["tag_id"], NOW + 0.01 * k, ft, fq, 0.0, NOW)
-    after = loc.process("watchtower101", 425, NOW + 0.05, t, q, 0.0, NOW + 0.05).estimate
+                loc.process("watchtower101", tag["tag_id"], NOW + 0.2 * k, ft, fq, 0.0, NOW + 0.2 * k)
+    after = loc.process("watchtower101", 425, NOW + 0.45, t, q, 0.0, NOW + 0.45).estimate
     assert (after.x, after.y) == pytest.approx((1.1, 1.1), abs=0.002)

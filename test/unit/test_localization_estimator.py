@@ -8,10 +8,12 @@ from city_rescue.localization.estimator import EstimatorParams, StateEstimator
 from city_rescue.localization.fusion import TowerEstimate
 
 
-def lab_stream(speed=0.06, duration=20.0, seed=1, sigma=0.008, bias=0.01, turn_rate=0.0):
+def lab_stream(speed=0.06, duration=20.0, seed=1, sigma=0.008, bias=0.01, turn_rate=0.0,
+               claimed=None):
     """Two towers (15 and 20 Hz) see a bot; each estimate arrives 0.15-0.25 s after its image
     time, so the arrival order interleaves the towers out of stamp order. Tower B is biased
-    by `bias` m. Returns (arrival-ordered estimates, truth(t) -> (x, y, heading))."""
+    by `bias` m; estimates claim a sigma of `claimed` (None: sigma). Returns
+    (arrival-ordered estimates, truth(t) -> (x, y, heading))."""
     rng = np.random.default_rng(seed)
 
     def truth(t):
@@ -23,7 +25,8 @@ def lab_stream(speed=0.06, duration=20.0, seed=1, sigma=0.008, bias=0.01, turn_r
         for stamp in np.arange(rng.uniform(0, 0.05), duration, 1.0 / rate):
             x, y, heading = truth(stamp)
             estimate = TowerEstimate(1, tower, float(stamp), x + offset + rng.normal(0, sigma),
-                                     y + rng.normal(0, sigma), heading + rng.normal(0, 0.03), sigma)
+                                     y + rng.normal(0, sigma), heading + rng.normal(0, 0.03),
+                                     claimed or sigma)
             arrivals.append((stamp + rng.uniform(0.15, 0.25), estimate))
     arrivals.sort(key=lambda a: a[0])
     return [e for _, e in arrivals], truth
@@ -107,3 +110,29 @@ def test_a_new_tracks_first_arrival_need_not_be_its_oldest():
     estimator.add(TowerEstimate(1, "watchtower01", 10.10, 0.0, 0.0, 0.0, 0.01))
     assert estimator.add(TowerEstimate(1, "watchtower02", 10.05, 0.0, 0.0, 0.0, 0.01)) == (None,
                                                                                            "late")
+
+
+def implied_speeds(outputs):
+    return [math.hypot(b.x - a.x, b.y - a.y) / (b.stamp - a.stamp)
+            for a, b in zip(outputs[20:], outputs[21:])]
+
+
+def test_a_standing_bot_looks_still_under_the_zero_velocity_hypothesis():
+    """Towers refined from the floor tags see a bot to a few mm (their estimates still claim
+    the 1 cm-at-1 m sigma of PnP): a constant-velocity filter alone makes it creep at
+    centimetres per second; standing, it is output at its mean."""
+    estimates, _ = lab_stream(speed=0.0, sigma=0.002, bias=0.002, claimed=0.015)
+    outputs, _ = run(estimates)
+    assert max(implied_speeds(outputs)) < 0.05
+    assert np.median([s.speed for s in outputs[20:]]) < 0.001
+    without, _ = run(estimates, EstimatorParams(still_speed=1e-6))
+    assert np.median([s.speed for s in without[20:]]) > 0.004
+
+
+def test_a_crawling_bot_is_not_taken_for_standing():
+    estimates, truth = lab_stream(speed=0.05, sigma=0.002, bias=0.002, claimed=0.015)
+    outputs, _ = run(estimates)
+    assert np.median([s.speed for s in outputs[20:]]) == pytest.approx(0.05, abs=0.01)
+    assert max(implied_speeds(outputs)) < 0.15
+    errors = [math.hypot(s.x - truth(s.stamp)[0], s.y - truth(s.stamp)[1]) for s in outputs[20:]]
+    assert np.median(errors) < 0.003

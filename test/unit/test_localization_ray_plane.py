@@ -57,9 +57,10 @@ def test_a_5_percent_depth_error_leaves_the_ray_plane_footprint_within_1mm(tower
 
 
 def test_ray_plane_applies_to_upright_bots_only():
-    """The default is pnp: with calibrated (not exact) tower poses the ray's pitch error costs
-    more than PnP's depth error (bench_localization_lab, README)."""
-    assert LocalizerParams().tag_position == "pnp"
+    """The default is auto: ray-plane on towers whose pose the floor tags refined; with only a
+    calibrated pose the ray's pitch error costs more than PnP's depth error
+    (bench_localization_lab, README)."""
+    assert LocalizerParams().tag_position == "auto"
     tower = TOWERS[0]
     x, y, heading = far_points(tower, count=1)[0]
     t, q = detection_with_depth_error(tower, x, y, heading, 1.05)

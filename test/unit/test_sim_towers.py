@@ -195,7 +195,8 @@ def test_floor_tags_come_in_the_same_frames_as_the_bots():
     floor_seen = [d for d in seen if d.tag_id == 312]
     bots_seen = [d for d in seen if d.tag_id == 406]
     assert floor_seen and bots_seen
-    assert {d.stamp for d in floor_seen} == {d.stamp for d in bots_seen}
+    frames = sorted({d.stamp for d in bots_seen})
+    assert {d.stamp for d in floor_seen} == set(frames[::ObserverParams().floor_tag_every])
     assert all(d.bot_number == 0 for d in floor_seen)
     transform = camera.map_from_camera
     position = transform[:3, :3] @ floor_seen[0].translation + transform[:3, 3]

@@ -11,6 +11,19 @@ at its stamp: outputs per bot are in stamp order and never repeat a stamp, so
 differentiating them gives the bot's speed, not the towers' disagreement. A late
 estimate corrects the next output instead.
 
+Zero-velocity hypothesis: a constant-velocity filter keeps taking the towers' noise for
+motion, so a bot standing still seems to creep at centimetres per second. At each
+output the least-squares speed over the last `still_window` seconds of used estimates
+is tested against `still_speed` (well above that fit's noise, a few mm/s, and below
+the slowest driving, 0.05 m/s). Below it the output mixes what the standing hypothesis
+estimates (the window's mean position, zero velocity) with the filter's state, weighted
+1 - (speed / still_speed)^2, times 1 - (d / still_distance)^2 for the filter's distance
+d from that mean (the filter follows a start at once, the window's fit only after a
+while): a bot surely standing is output at its mean, and the first motion moves the
+output over to the filter within about a tenth of a second, smoothly, not in one jump. The filter
+itself runs on unchanged, so the first motion finds it up to date (no lag to catch
+up when the hypothesis is dropped).
+
 Gating: an estimate farther than `gate_sigma` standard deviations of the innovation
 (and `gate_distance`) from the prediction is an outlier, counted and not used; after
 `reset_after_outliers` outliers in a row, or `reset_gap` seconds without a used
@@ -18,7 +31,7 @@ estimate, the filter restarts from the latest estimate (a bot lifted and put dow
 """
 import bisect
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from city_rescue.common.angles import wrap_angle
 
@@ -36,9 +49,13 @@ class EstimatorParams:
     reset_after_outliers: int = 8         # outliers in a row restart the track
     reset_gap: float = 1.0                # s without a used estimate restart the track
     output_period: float = 0.05           # s of image time at least between two outputs
+    still_window: float = 0.5             # s of used estimates the zero-velocity test fits
+    still_speed: float = 0.02             # m/s: a fitted speed below this means standing still
+    still_min_estimates: int = 6          # fewer in the window: no test
+    still_distance: float = 0.005         # m: the filter this far from the window's mean: moving
 
     def __post_init__(self):
-        numbers = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        numbers = {k: float(getattr(self, k)) for k in self.__dataclass_fields__}
         if not all(math.isfinite(v) and v > 0 for v in numbers.values()):
             raise ValueError("estimator parameters must be finite and > 0, got %r" % numbers)
 
@@ -163,7 +180,16 @@ class StateEstimator:
         if estimate.stamp < track.last_output + self.params.output_period:
             return None, "between_outputs"
         track.last_output = estimate.stamp
-        return self._state(estimate.bot, track, track.states[position]), None
+        state = self._state(estimate.bot, track, track.states[position])
+        standing = self._standing(track, position)
+        if standing is not None:
+            x, y, weight = standing
+            apart = ((state.x - x) ** 2 + (state.y - y) ** 2) / self.params.still_distance ** 2
+            weight *= max(0.0, 1.0 - apart)
+            moving = 1.0 - weight
+            state = replace(state, x=weight * x + moving * state.x, y=weight * y + moving * state.y,
+                            vx=moving * state.vx, vy=moving * state.vy)
+        return state, None
 
     def state_at(self, bot, stamp):
         """The bot's latest filter state predicted to `stamp` (no measurement), or None."""
@@ -211,12 +237,44 @@ class StateEstimator:
             self._predict(candidate, estimate.stamp)
             if self._fits(candidate, estimate):
                 self._update(candidate, estimate)
+                track.used[i] = True
                 state = candidate
                 track.states[i] = candidate.copy()
-                track.used[i] = True
             else:
                 track.states[i] = None
                 track.used[i] = False
+
+    def _standing(self, track, last):
+        """(mean x, mean y, weight) of the used estimates up to `last` within still_window
+        when their least-squares speed v is below still_speed, weight 1 - (v / still_speed)^2
+        (1: surely standing, 0: at the threshold); None otherwise."""
+        p = self.params
+        start = track.stamps[last] - p.still_window
+        points = []
+        for j in range(last, -1, -1):
+            if track.stamps[j] < start:
+                break
+            if track.used[j]:
+                e = track.estimates[j]
+                points.append((e.stamp, e.x, e.y))
+        n = len(points)
+        if n < p.still_min_estimates:
+            return None
+        mean_t = sum(q[0] for q in points) / n
+        mean_x = sum(q[1] for q in points) / n
+        mean_y = sum(q[2] for q in points) / n
+        stt = sxt = syt = 0.0
+        for t, x, y in points:
+            dt = t - mean_t
+            stt += dt * dt
+            sxt += dt * (x - mean_x)
+            syt += dt * (y - mean_y)
+        if stt < (0.25 * p.still_window) ** 2 * n / 3.0:
+            return None           # the estimates bunch in a fraction of the window
+        ratio = (sxt * sxt + syt * syt) / (p.still_speed * stt) ** 2
+        if ratio >= 1.0:
+            return None
+        return mean_x, mean_y, 1.0 - ratio
 
     def _fits(self, state, estimate):
         p = self.params

@@ -33,12 +33,13 @@ from city_rescue.localization.offset_calibration import OffsetMeasurement, Offse
 from city_rescue.common.pose_math import (
     make_transform, quaternion_to_matrix, transform_from_translation_quaternion, yaw_of)
 from city_rescue.localization.tag_mapping import TagMapping
+from city_rescue.localization.tower_refinement import TowerRefinement, TowerRefinementParams
 
 MODES = ("full_chain", "legacy")
 ESTIMATORS = ("kalman", "fusion")
 POSE_SOURCES = ("tf", "config", "cslam")
 TAG_FRAMES = ("apriltag", "apriltag_ros")
-TAG_POSITIONS = ("ray_plane", "pnp")
+TAG_POSITIONS = ("auto", "ray_plane", "pnp")
 # Rejections that mean the input itself is wrong: worth a warning. Others are normal
 # operation (an uncalibrated legacy tower, a late frame, an outlier) and only counted.
 MALFORMED = ("unknown_tower", "unknown_tag", "bad_transform", "zero_quaternion",
@@ -122,7 +123,8 @@ class LocalizerParams:
     mount: TagMount = param(TagMount(), key="tag_mount")   # config files: tag_mount
     upright: bool = True              # bots stand on the floor (see bot_pose)
     tag_frame: str = "apriltag"       # tag frame convention of the detections
-    tag_position: str = "pnp"         # upright full chain: PnP or ray-plane (bench_localization_lab)
+    tag_position: str = "auto"        # upright full chain: ray_plane, pnp, or auto: ray-plane with a
+                                      # pose refined from floor tags, else PnP (bench_localization_lab)
     ray_plane_min_angle_deg: float = 5.0  # rays flatter than this to the floor: PnP
     ray_plane_max_shift: float = 0.30     # m: intersections farther from PnP's: PnP
     pose_sources: tuple = POSE_SOURCES
@@ -133,7 +135,11 @@ class LocalizerParams:
     max_height_error: float = 0.10    # m: |footprint z| beyond this means wrong input
     max_tilt_deg: float = 45.0        # upright false: tag normal this far from vertical is dropped
     floor_tolerance: float = 0.04     # m: median floor-tag misfit beyond this = tower pose is off
-    floor_correction: bool = True     # subtract the misfit of the floor tags around a bot
+    floor_correction: bool = True     # towers without a refined pose: subtract the misfit of
+                                      # the floor tags around a bot
+    tower_refinement: TowerRefinementParams = TowerRefinementParams()
+    floor_tag_period: float = param(0.2, low=0.0)   # s: at most one detection of a floor tag per
+                                      # tower in this much image time is used (the rest only counted)
     estimator: str = "kalman"         # kalman (estimator) | fusion (windowed fusion)
     kalman: EstimatorParams = EstimatorParams()
     fusion: FusionParams = FusionParams()
@@ -220,10 +226,14 @@ class Localizer:
         self.measurement = None
         self.floor_tags = {int(t["tag_id"]): (float(t["x"]), float(t["y"])) for t in floor_tags}
         self.floor_check = FloorCheck(params.floor_tolerance)
+        self.refinement = (TowerRefinement(floor_tags, params.tower_refinement)
+                           if params.tower_refinement.enabled and params.mode == "full_chain"
+                           else None)
         self.recent = RecentDetections(params.tag_ttl)
         self._ray_plane = RayPlaneGuard(params.ray_plane_min_angle_deg,
                                         params.ray_plane_max_shift)
         self._poses = {}          # tower -> {source: TowerPose}
+        self._floor_used = {}     # (tower, floor tag) -> image stamp of its last detection used
 
     # ------------------------------------------------------------------ tower poses
 
@@ -288,7 +298,12 @@ class Localizer:
         if tower is None:
             raise InputRejected("unknown_tower", "frame id %r names no watchtower" % (frame_id,))
         if int(tag_id) in self.floor_tags or int(tag_id) in FLOOR_TAG_RANGE:
-            self._check_floor_tag(tower, int(tag_id), translation, quaternion)
+            key = (tower, int(tag_id))
+            # The floor does not move: a few frames per second of each tag are plenty, and the
+            # stream is mostly floor tags (the rest costs nothing but this look-up).
+            if not stamp < self._floor_used.get(key, -math.inf) + self.params.floor_tag_period:
+                self._floor_used[key] = stamp
+                self._check_floor_tag(tower, int(tag_id), stamp, translation, quaternion)
             raise InputRejected("floor_tag", "floor tag %s from %s" % (tag_id, tower))
         vehicle = self.tag_mapping.vehicle_for(tag_id)
         bot = vehicle.number if vehicle else None
@@ -330,12 +345,17 @@ class Localizer:
         if pose is None:
             raise InputRejected("no_tower_pose", "no pose known for %s (sources: %s)"
                                 % (tower, ", ".join(self.params.pose_sources)))
-        floor = self._floor_pose(tower, pose, camera_from_tag, vehicle.tag_mount(self.params.mount))
+        refined = (self.refinement.pose(tower, pose.map_from_camera)
+                   if self.refinement is not None and pose.six_dof else None)
+        ray_plane = self.params.tag_position == "ray_plane" or (
+            self.params.tag_position == "auto" and refined is not None)
+        floor = self._floor_pose(tower, pose, camera_from_tag, vehicle.tag_mount(self.params.mount),
+                                 pose.map_from_camera if refined is None else refined, ray_plane)
         distance = float(np.linalg.norm(camera_from_tag[:3, 3]))
         x, y = floor.x, floor.y
         correction = (self.floor_check.correction(tower, x, y)
-                      if self.params.floor_correction and self.params.mode == "full_chain"
-                      else None)
+                      if refined is None and self.params.floor_correction
+                      and self.params.mode == "full_chain" else None)
         if correction is not None:
             x, y = x - correction[0], y - correction[1]
         estimate = TowerEstimate(bot, tower, stamp, x, y, floor.heading,
@@ -352,11 +372,11 @@ class Localizer:
         fused, reason = self.fusion.add(estimate)
         return Result(estimate, fused, reason)
 
-    def _check_floor_tag(self, tower, tag_id, translation, quaternion):
-        """Misfit of a map floor tag as `tower` sees it, by the bots' tag position method."""
+    def _check_floor_tag(self, tower, tag_id, stamp, translation, quaternion):
+        """A map floor tag as `tower` sees it: its corners refine the tower's pose; its misfit
+        against the configured pose (by the bots' tag position method) checks that pose."""
         where = self.floor_tags.get(tag_id)
-        pose = self.tower_pose(tower)
-        if where is None or pose is None or not pose.six_dof:
+        if where is None or not math.isfinite(stamp):
             return
         try:
             camera_from_tag = transform_from_translation_quaternion(translation, quaternion)
@@ -364,8 +384,15 @@ class Localizer:
             return
         if not camera_from_tag[2, 3] > 0.0:
             return
+        if self.params.tag_frame == "apriltag_ros":
+            camera_from_tag = camera_from_tag @ APRILTAG_ROS_TO_LIBRARY
+        if self.refinement is not None:
+            self.refinement.add(tower, tag_id, camera_from_tag, stamp)
+        pose = self.tower_pose(tower)
+        if pose is None or not pose.six_dof:
+            return
         point = None
-        if self.params.tag_position == "ray_plane":
+        if self.params.tag_position != "pnp":
             point = ray_plane_tag_position(pose.map_from_camera, camera_from_tag, 0.0,
                                            self._ray_plane)
         if point is None:
@@ -373,15 +400,14 @@ class Localizer:
         vector = (point[0] - where[0], point[1] - where[1])
         self.floor_check.add(tower, math.hypot(*vector), tag_id, where, vector)
 
-    def _floor_pose(self, tower, pose, camera_from_tag, mount):
+    def _floor_pose(self, tower, pose, camera_from_tag, mount, map_from_camera, ray_plane):
         if self.params.mode == "legacy":
             return legacy_pose(*pose.planar, camera_from_tag, math.radians(mount.yaw_deg))
         # A yaw-only cslam tower's stand-in camera has a guessed height: its rays mean nothing.
-        ray_plane = (self._ray_plane if self.params.tag_position == "ray_plane" and pose.six_dof
-                     else None)
-        floor = full_chain_pose(pose.map_from_camera, camera_from_tag, mount,
+        ray_plane = self._ray_plane if ray_plane and pose.six_dof else None
+        floor = full_chain_pose(map_from_camera, camera_from_tag, mount,
                                 self.params.upright, ray_plane)
-        if not faces_camera(pose.map_from_camera, camera_from_tag):
+        if not faces_camera(map_from_camera, camera_from_tag):
             raise InputRejected("implausible", "%s sees a bot tag's back: wrong tag frame "
                                 "convention (~tag_frame %s)?" % (tower, self.params.tag_frame))
         if not self.params.upright and floor.tilt > math.radians(self.params.max_tilt_deg):

@@ -83,10 +83,24 @@ class TagMapping:
         return vehicle.name if vehicle else veh_name(number)
 
     def number_for_name(self, name):
-        """Number of a vehicle name, None when the database holds no such vehicle."""
+        """Number of a vehicle name, None when the database holds no such vehicle (autobotNN
+        names a number the database does not hold, as name_for_number does)."""
         if self._table is None:
             return bot_number(name)
-        return next((v.number for v in self._table.values() if v.name == name), None)
+        number = next((v.number for v in self._table.values() if v.name == name), None)
+        if number is None:
+            number = bot_number(name)
+            if number in self._by_number:
+                return None
+        return number
+
+    def tag_for_number(self, number):
+        """The roof tag of vehicle `number` (tag 399 + N for numbers the database does not hold)."""
+        if self._table is not None:
+            for tag, vehicle in self._table.items():
+                if vehicle.number == int(number):
+                    return tag
+        return TAG_OFFSET + int(number)
 
     def vehicles(self):
         return sorted((self._table or {}).values(), key=lambda v: v.number)

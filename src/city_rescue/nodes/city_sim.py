@@ -19,7 +19,7 @@ from visualization_msgs.msg import MarkerArray
 
 from city_rescue.msg import (BoolStamped, FSMState, SimBotTruth, SimGroundTruth, Twist2DStamped,
                              WheelsCmdStamped)
-from city_rescue.common.naming import bot_number, veh_name
+from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
 from city_rescue.sim.lane_graph import LaneGraph, PHYSICAL_LANE_OFFSET
 from city_rescue.sim.driving import parse_driving
 from city_rescue.sim.world import World, parse_bots, world_params_from_config
@@ -59,7 +59,8 @@ class CitySimSettings:
     tower_lockstep_timeout: float = param(5.0, low=0.0)            # s of wall time
     server_max_lag: float = param(0.6, low=0.0)                    # sim s; 0: do not wait for the server
     server_lockstep_timeout: float = param(2.0, low=0.0)           # s of wall time
-    driving: dict = param(factory=dict)                            # bot -> driving profile
+    driving: dict = param(factory=lambda: {"4": "stop_and_go", "7": "crawl"})   # bot -> driving
+    # profile (sim/driving; bots not simulated are skipped): a lab has slow and stopping bots
     wait_for_bots: float = param(30.0, low=0.0)                    # s of wall time; 0: no wait
     start_param: str = ""                # time stands still until this ROS parameter is true ("": at once)
     start_timeout: float = param(120.0, low=0.0)                   # s of wall time: then it runs anyway
@@ -68,6 +69,7 @@ class CitySimSettings:
     fsm_config_file: str = ""            # bot_side in_process: the files the bot-side nodes load
     car_cmd_switch_file: str = ""
     kinematics_file: str = ""
+    tag_database: str = ""               # the fleet: bot N's name (config/sim_fleet.yaml); "": autobotNN
 
 
 class CitySim:
@@ -91,21 +93,26 @@ class CitySim:
         self.wait_for_bots = settings.wait_for_bots
         self.start_param = settings.start_param
         self.start_timeout = settings.start_timeout
+        # The fleet (a tag database): bot N's name; "" = autobotNN (sim_fleet.yaml: named DB21/DB19).
+        self.fleet = load_tag_mapping(settings.tag_database)
+        self.veh_name = self.fleet.name_for_number
         config = dict(settings.world, internal_bot_side=self.bot_side == "internal")
         params = world_params_from_config(config, "%s: world" % source_of_params())
         graph = LaneGraph.from_yaml(map_path, settings.lane_offset)
-        self.world = World(graph, params, seed=settings.seed, start_time=settings.start_time)
-        numbers = parse_bots(settings.bots)
+        self.world = World(graph, params, seed=settings.seed, start_time=settings.start_time,
+                           names=self.veh_name)
+        numbers = parse_bots(settings.bots, self.fleet.number_for_name)
         placed = []
         for key, pose in (settings.start_poses or {}).items():
-            number = int(key) if str(key).isdigit() else bot_number(str(key))
+            number = int(key) if str(key).isdigit() else self.fleet.number_for_name(str(key))
             if number not in numbers or len(pose) != 3:
                 raise ValueError("~start_poses: %r must be one of ~bots with [x, y, heading_deg]" % key)
             x, y, heading_deg = (float(v) for v in pose)      # the config file's unit
             self.world.add_bot(number, x, y, math.radians(heading_deg))
             placed.append(number)
         self.world.place_bots([n for n in numbers if n not in placed], source=map_path)
-        for number, profile in parse_driving(settings.driving or {}, numbers, bot_number).items():
+        for number, profile in parse_driving(settings.driving or {}, numbers,
+                                             self.fleet.number_for_name).items():
             self.world.set_driving(number, profile)
         self.map_path = map_path
 
@@ -129,7 +136,7 @@ class CitySim:
         self.marker_pub = rospy.Publisher(topics.SIM_MARKERS, MarkerArray, queue_size=2)
         self.cmd_pubs, self.event_pubs = {}, {}
         for n in numbers:
-            veh = veh_name(n)
+            veh = self.veh_name(n)
             self.cmd_pubs[n] = rospy.Publisher(topics.lane_controller_car_cmd(veh), Twist2DStamped,
                                                queue_size=5)
             self.event_pubs[n] = {e: rospy.Publisher("/%s/%s" % (veh, t), BoolStamped, queue_size=5)
@@ -148,14 +155,14 @@ class CitySim:
             for n in numbers:
                 threading.Thread(target=self.start_lane_following, args=(n,), daemon=True).start()
         rospy.loginfo("city_sim: %d bots %s on %s, seed %d, rtf %s, %s bot side", len(numbers),
-                      [veh_name(n) for n in numbers], map_path, self.world.seed,
+                      [self.veh_name(n) for n in numbers], map_path, self.world.seed,
                       self.rtf if self.rtf > 0 else "max", {"nodes": "ROS nodes", "in_process": "in-process",
                                                             "internal": "internal"}[self.bot_side])
 
     # ---- inputs ------------------------------------------------------------------------
     def on_wheels(self, msg, number):
         if not (math.isfinite(msg.vel_left) and math.isfinite(msg.vel_right)):
-            rospy.logwarn_throttle(5.0, "city_sim: non-finite wheels_cmd for %s dropped" % veh_name(number))
+            rospy.logwarn_throttle(5.0, "city_sim: non-finite wheels_cmd for %s dropped" % self.veh_name(number))
             return
         with self.answered:
             self.world.set_wheels(number, msg.vel_left, msg.vel_right)
@@ -208,10 +215,11 @@ class CitySim:
             self.world.set_fsm_state(number, msg.state)
 
     def on_inject(self, request):
-        number = int(request.bot) if request.bot.isdigit() else bot_number(request.bot)
+        number_of = self.fleet.number_for_name
+        number = int(request.bot) if request.bot.isdigit() else number_of(request.bot)
         other = None
         if request.other_bot:
-            other = int(request.other_bot) if request.other_bot.isdigit() else bot_number(request.other_bot)
+            other = int(request.other_bot) if request.other_bot.isdigit() else number_of(request.other_bot)
             if other is None:
                 return InjectFaultResponse(False, "other_bot %r is not a bot name" % request.other_bot)
         if number is None:
@@ -255,7 +263,7 @@ class CitySim:
         own_sources = {LANE_CONTROLLER_TOPIC}
         self.mode_pubs = {}
         for n in numbers:
-            veh = veh_name(n)
+            veh = self.veh_name(n)
             side = InProcessBotSide(fsm_config, switch_config, kinematics, options.stop_on_recovery_entry,
                                     options.recovery_timeout, options.stop_on_unmapped)
             self.in_process[n] = side
@@ -288,7 +296,7 @@ class CitySim:
             for pub in self.mode_pubs[number]:
                 pub.publish(mode)
         for warning in side.warnings:
-            rospy.logwarn("city_sim: %s car_cmd_switch: %s", veh_name(number), warning)
+            rospy.logwarn("city_sim: %s car_cmd_switch: %s", self.veh_name(number), warning)
         side.warnings.clear()
         if output.wheels is not None:
             self.world.set_wheels(number, *output.wheels)
@@ -302,7 +310,7 @@ class CitySim:
     def on_bot_command(self, msg, args):
         number, source = args
         if not (math.isfinite(msg.v) and math.isfinite(msg.omega)):
-            rospy.logwarn_throttle(5.0, "city_sim: non-finite car_cmd for %s dropped" % veh_name(number))
+            rospy.logwarn_throttle(5.0, "city_sim: non-finite car_cmd for %s dropped" % self.veh_name(number))
             return
         with self.lock:
             self.apply_bot_side(number, self.in_process[number].on_command(source, msg.v, msg.omega,
@@ -313,7 +321,7 @@ class CitySim:
             try:
                 output = self.in_process[number].set_state(request.state, self.world.now)
             except ValueError as err:
-                rospy.logwarn("city_sim: %s fsm set_state refused: %s", veh_name(number), err)
+                rospy.logwarn("city_sim: %s fsm set_state refused: %s", self.veh_name(number), err)
                 raise rospy.ServiceException(str(err))
             self.apply_bot_side(number, output, rospy.Time.from_sec(self.world.now))
         return SetFSMStateResponse()
@@ -334,12 +342,12 @@ class CitySim:
 
     def start_lane_following(self, number):
         """The FSM starts in NORMAL_JOYSTICK_CONTROL: force LANE_FOLLOWING once through ~set_state."""
-        name = topics.fsm_set_state(veh_name(number))
+        name = topics.fsm_set_state(self.veh_name(number))
         while not rospy.is_shutdown():
             try:
                 rospy.wait_for_service(name, timeout=1.0)
                 rospy.ServiceProxy(name, SetFSMState)("LANE_FOLLOWING")
-                rospy.loginfo("city_sim: %s set to LANE_FOLLOWING", veh_name(number))
+                rospy.loginfo("city_sim: %s set to LANE_FOLLOWING", self.veh_name(number))
                 return
             except (rospy.ROSException, rospy.ServiceException):
                 continue
@@ -443,7 +451,7 @@ class CitySim:
                 msg = BoolStamped(data=True)
                 msg.header.stamp = stamp
                 self.event_pubs[out.bot_number][event].publish(msg)
-                rospy.logdebug("city_sim: %s %s", veh_name(out.bot_number), event)
+                rospy.logdebug("city_sim: %s %s", self.veh_name(out.bot_number), event)
             if out.car_cmd is not None:
                 cmd = Twist2DStamped(v=out.car_cmd[0], omega=out.car_cmd[1])
                 cmd.header.stamp = stamp
@@ -485,9 +493,9 @@ class CitySim:
             self._logged_faults += len(faults)
             self._logged_collisions += len(collisions)
         for when, number, kind, detail in faults:
-            rospy.loginfo("city_sim: t=%.2f %s fault %s %s", when, veh_name(number), kind, detail)
+            rospy.loginfo("city_sim: t=%.2f %s fault %s %s", when, self.veh_name(number), kind, detail)
         for when, a, b in collisions:
-            rospy.loginfo("city_sim: t=%.2f collision %s / %s", when, veh_name(a), veh_name(b))
+            rospy.loginfo("city_sim: t=%.2f collision %s / %s", when, self.veh_name(a), self.veh_name(b))
 
 
 def load_bot_side_config(settings):
@@ -503,7 +511,7 @@ def main():
     rospy.init_node("city_sim")
     try:
         sim = CitySim()
-    except (ValueError, KeyError) as err:     # ParamError and the map's and bot files' errors
+    except (ValueError, KeyError, TagMappingError) as err:   # ParamError, the map's, bot and fleet files' errors
         rospy.logfatal("city_sim: bad configuration: %s", err)
         raise SystemExit(1)
     sim.run()

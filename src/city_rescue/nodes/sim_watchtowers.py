@@ -32,6 +32,7 @@ from city_rescue.common.pose_math import matrix_to_quaternion, yaw_quaternion
 from city_rescue.sim.cslam_emulator import CslamEmulator, CslamParams
 from city_rescue.sim.tower_observer import ObserverParams, TowerObserver
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
+from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
 from city_rescue.ros.conversions import fill_tag_detection
 from city_rescue.common import topics
 from city_rescue.common.params import param
@@ -53,7 +54,8 @@ class SimWatchtowersSettings:
     publish_tag_messages: bool = False
     marker_rate_hz: float = param(10.0, low=0.0, low_open=True)
     delivery_rate_hz: float = param(100.0, low=0.0, low_open=True)
-    floor_tags: bool = False
+    floor_tags: bool = True              # the map's floor tags in the same frames (a real lab's stream)
+    tag_database: str = ""               # each bot's tag and mount (config/sim_fleet.yaml); "": tag 399+N, DB19
     observer: ObserverParams = ObserverParams()
     cslam: CslamParams = CslamParams()
     calibration_error: CalibrationError = CalibrationError()   # read by the demo and the scenarios
@@ -74,6 +76,11 @@ class SimWatchtowersNode:
         self.observer_params = settings.observer
         self.cslam_params = settings.cslam
         self.seed = settings.seed
+        try:
+            self.fleet = load_tag_mapping(settings.tag_database)
+        except TagMappingError as error:
+            rospy.logfatal("sim_watchtowers: %s", error)
+            raise SystemExit(1)
         self.floor_tags = []
         if settings.floor_tags and settings.map_file:
             try:
@@ -119,7 +126,8 @@ class SimWatchtowersNode:
                 # Seeds are split so cslam draws never change the tower noise sequence.
                 if self.publish_detections:
                     self.observer = TowerObserver(self.towers, self.observer_params, seed=self.seed,
-                                                  start_time=now, floor_tags=self.floor_tags)
+                                                  start_time=now, floor_tags=self.floor_tags,
+                                                  fleet=self.fleet)
                 self.cslam = CslamEmulator(self.towers, self.cslam_params, seed=self.seed + 1, start_time=now)
             self.cslam.step(now, bots)
             delivered = []

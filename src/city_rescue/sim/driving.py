@@ -34,16 +34,19 @@ PROFILES = {
 def parse_driving(value, bot_numbers, number_of, source="~driving"):
     """{bot number: DrivingProfile} from {bot name or number: profile name}; others drive normally.
 
-    number_of: bot name -> number (None when it names no bot)."""
+    number_of: bot name -> number (None when it names no bot). A bot number that is not
+    simulated is skipped (config/sim.yaml's default profiles name bots a small lab does
+    not run); a name that is no bot is an error."""
     if not isinstance(value, dict):
         raise ValueError("%s must be a mapping bot -> profile (%s)" % (source, ", ".join(PROFILES)))
     profiles = {}
     for key, name in value.items():
         number = int(key) if str(key).isdigit() else number_of(str(key))
-        if number not in bot_numbers:
-            raise ValueError("%s: %r is not one of the simulated bots" % (source, key))
+        if number is None:
+            raise ValueError("%s: %r is not a bot number or vehicle name" % (source, key))
         if name not in PROFILES:
             raise ValueError("%s: %s: unknown profile %r (profiles: %s)"
                              % (source, key, name, ", ".join(PROFILES)))
-        profiles[number] = PROFILES[name]
+        if number in bot_numbers:
+            profiles[number] = PROFILES[name]
     return profiles

@@ -16,11 +16,13 @@ the homography maps the ideal tag with corners (-1, 1), (1, 1), (1, -1), (-1, -1
 (distorted) pixels. `rotation` / `translation` are T_cam_tag: the tag pose in the
 camera optical frame (x right, y down, z forward).
 
-A roof tag sits over the wheel axis, 0.13 m up, like a floor tag turned by tag_yaw:
-T_map_tag = Trans(x, y, 0.13) * Rz(theta + tag_yaw) * Rx(180 deg), so its z points
-down; with the default tag_yaw -90 deg its x axis points to the bot's right and its
-top (-y) forward, the mount city_rescue.localization.bot_pose.TagMount assumes by default. Hence
-heading = atan2(R_map_tag[1, 0], R_map_tag[0, 0]) - tag_yaw.
+Without a fleet, a roof tag sits over the wheel axis, 0.13 m up, like a floor tag turned
+by tag_yaw: T_map_tag = Trans(x, y, 0.13) * Rz(theta + tag_yaw) * Rx(180 deg), so its z
+points down; with the default tag_yaw -90 deg its x axis points to the bot's right and
+its top (-y) forward, the mount city_rescue.localization.bot_pose.TagMount assumes by
+default. Hence heading = atan2(R_map_tag[1, 0], R_map_tag[0, 0]) - tag_yaw. With a fleet
+(a tag database, config/sim_fleet.yaml) each bot carries its own tag at its model's
+mount (a DB21's 8.4 cm behind the axis, 0.12 m up), as a real mixed fleet does.
 """
 import heapq
 import itertools
@@ -33,7 +35,7 @@ import numpy as np
 
 from city_rescue.common.naming import tag_for_bot
 from city_rescue.common.params import param
-from city_rescue.common.pose_math import matrix_to_quaternion, rot_z, yaw_of
+from city_rescue.common.pose_math import make_transform, matrix_to_quaternion, rot_z, yaw_of
 from city_rescue.cameras.tag_pnp import corner_homographies, solve_tag_pose
 
 _RX_180 = np.diag([1.0, -1.0, -1.0])
@@ -55,6 +57,9 @@ class ObserverParams:
     # frame rate per tower, drawn once per tower
     latency_s: Tuple[float, float] = param((0.15, 0.25), low=0.0, low_open=True, ordered=True)
     # image time -> delivery, drawn per frame
+    floor_tag_every: int = param(4, low=1)   # floor tags in every Nth frame of a tower (a real
+    # detector reports them in every frame; the localization uses about 5 per second of each,
+    # its floor_tag_period, so the simulator saves the CPU of the rest)
 
 
 @dataclass
@@ -81,10 +86,14 @@ class TagDetection:
         return self.orientation if self.orientation is not None else matrix_to_quaternion(self.rotation)
 
 
-def tag_pose_in_map(x, y, theta, params):
-    """T_map_tag (R, t) of the roof tag of a bot at (x, y, theta rad)."""
-    rotation = rot_z(theta + math.radians(params.tag_yaw_deg)) @ _RX_180
-    return rotation, np.array([x, y, params.tag_height])
+def tag_pose_in_map(x, y, theta, params, mount=None):
+    """T_map_tag (R, t) of the roof tag of a bot at (x, y, theta rad); mount: its
+    bot_pose.TagMount (None: over the axis at params' height and yaw)."""
+    if mount is None:
+        rotation = rot_z(theta + math.radians(params.tag_yaw_deg)) @ _RX_180
+        return rotation, np.array([x, y, params.tag_height])
+    map_from_tag = make_transform(rot_z(theta), (x, y, 0.0)) @ mount.base_from_tag
+    return map_from_tag[:3, :3], map_from_tag[:3, 3]
 
 
 def heading_from_tag_rotation(r_map_tag, params):
@@ -132,6 +141,7 @@ class _TowerState:
         self.rotation, self.position = transform[:3, :3], transform[:3, 3]
         self.period = 1.0 / rate_hz
         self.next_frame = first_frame
+        self.frames = 0             # frames taken (floor tags come in every floor_tag_every-th)
         corners = np.array([[0, 0], [camera.width, 0], [camera.width, camera.height],
                             [0, camera.height]], dtype=np.float64).reshape(-1, 1, 2)
         normalized = cv2.undistortPointsIter(corners, self.K, self.D, None, None,
@@ -193,11 +203,16 @@ class TowerObserver:
     and undistorted together (array operations); only IPPE runs once per tag.
     """
 
-    def __init__(self, towers, params=ObserverParams(), seed=0, start_time=0.0, floor_tags=()):
+    def __init__(self, towers, params=ObserverParams(), seed=0, start_time=0.0, floor_tags=(),
+                 fleet=None):
         """towers: city_rescue.common.watchtowers.Watchtower objects (true poses and calibrations);
-        floor_tags: the map's floor tags (CityMap.floor_tags), seen in the same frames as the
-        bots (a real lab's stream is mostly floor tags), with bot_number 0."""
+        floor_tags: the map's floor tags (CityMap.floor_tags), seen in every
+        params.floor_tag_every-th frame with the bots (a real lab's stream is mostly floor
+        tags), with bot_number 0; fleet: a localization.tag_mapping.TagMapping giving each bot
+        number its tag and mount (None: tag 399 + N over the axis)."""
         self.params = params
+        self.fleet = fleet
+        self._tags = {}             # bot number -> (tag id, TagMount or None)
         self._floor_tags = [(int(t["tag_id"]), 0) for t in floor_tags]
         self._floor_xyz = np.array([[float(t["x"]), float(t["y"]), 0.0] for t in floor_tags]).reshape(-1, 3)
         self._floor_rotations = _level_tag_rotations(
@@ -236,15 +251,37 @@ class TowerObserver:
             tower.next_frame = max(tower.next_frame + tower.period, now)
         latency = dict(zip(due, self._rng.uniform(*self.params.latency_s, size=len(due))))
         bots = list(bots)
-        poses = np.array([b[1:4] for b in bots], float).reshape(-1, 3)
-        xyz = np.vstack([np.column_stack([poses[:, :2], np.full(len(bots), self.params.tag_height)]),
-                         self._floor_xyz])
-        rotations = np.concatenate([_level_tag_rotations(poses[:, 2] + math.radians(self.params.tag_yaw_deg)),
-                                    self._floor_rotations])
-        tags = [(tag_for_bot(b[0]), int(b[0])) for b in bots] + self._floor_tags
-        for index, detection in self._detect(np.array(due), rotations, xyz, tags, now):
+        poses = [tag_pose_in_map(x, y, theta, self.params, self.tag_of(number)[1])
+                 for number, x, y, theta in bots]
+        rotations = np.array([r for r, _ in poses]).reshape(-1, 3, 3)
+        xyz = np.array([t for _, t in poses]).reshape(-1, 3)
+        tags = [(self.tag_of(b[0])[0], int(b[0])) for b in bots]
+        found = self._detect(np.array(due), rotations, xyz, tags, now) if bots else []
+        with_floor = []
+        for k in due:
+            tower = self._towers[k]
+            tower.frames += 1
+            if (tower.frames - 1) % self.params.floor_tag_every == 0:
+                with_floor.append(k)
+        if with_floor and self._floor_tags:
+            found += self._detect(np.array(with_floor), self._floor_rotations, self._floor_xyz,
+                                  self._floor_tags, now)
+        for index, detection in found:
             detection.deliver_at = now + latency[index]
             heapq.heappush(self._pending, (detection.deliver_at, next(self._sequence), detection))
+
+    def tag_of(self, bot_number):
+        """(tag id, TagMount or None) of a bot."""
+        known = self._tags.get(bot_number)
+        if known is None:
+            if self.fleet is None:
+                known = (tag_for_bot(bot_number), None)
+            else:
+                vehicle = self.fleet.vehicle_by_number(bot_number)
+                known = (self.fleet.tag_for_number(bot_number),
+                         vehicle.tag_mount(None) if vehicle is not None else None)
+            self._tags[bot_number] = known
+        return known
 
     def deliver(self, now):
         """The detections whose delivery time has come, in delivery order."""
@@ -253,18 +290,20 @@ class TowerObserver:
             due.append(heapq.heappop(self._pending)[2])
         return due
 
-    def visible(self, tower_name, x, y, theta):
+    def visible(self, tower_name, x, y, theta, bot_number=None):
         """Whether the tower named `tower_name` would detect a bot tag at this pose (noise-free)."""
         index = self.tower_names.index(tower_name)
-        rotation, position = tag_pose_in_map(x, y, theta, self.params)
+        mount = None if bot_number is None else self.tag_of(bot_number)[1]
+        rotation, position = tag_pose_in_map(x, y, theta, self.params, mount)
         return len(self._project(np.array([index]), np.zeros(1, int), rotation[None], position[None])[0]) == 1
 
     def observe(self, tower, bot_number, x, y, theta, stamp):
         """The noisy detection of one bot's tag in one tower frame (tower: an entry of
         self._towers), or None when not detectable."""
-        rotation, position = tag_pose_in_map(x, y, theta, self.params)
+        tag_id, mount = self.tag_of(bot_number)
+        rotation, position = tag_pose_in_map(x, y, theta, self.params, mount)
         detections = self._detect(np.array([self._towers.index(tower)]), rotation[None], position[None],
-                                  [(tag_for_bot(bot_number), int(bot_number))], stamp)
+                                  [(tag_id, int(bot_number))], stamp)
         return detections[0][1] if detections else None
 
     def _project(self, towers, tags, r_map_tag, t_map_tag):

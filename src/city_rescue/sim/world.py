@@ -86,9 +86,9 @@ class ControlOutput:
 
 
 class SimBot:
-    def __init__(self, number, body, segment, rng, params):
+    def __init__(self, number, body, segment, rng, params, veh=None):
         self.number = number
-        self.veh = veh_name(number)
+        self.veh = veh or veh_name(number)
         self.body = body
         self.segment = segment
         self.projection = None
@@ -103,8 +103,10 @@ class SimBot:
 
 
 class World:
-    def __init__(self, graph, params=None, seed=0, start_time=0.0):
+    def __init__(self, graph, params=None, seed=0, start_time=0.0, names=veh_name):
+        """names: bot number -> vehicle name (a tag database's name_for_number)."""
         self.graph = graph
+        self.names = names
         self.params = params or WorldParams()
         self.seed = seed
         self.rng = random.Random(seed)
@@ -126,7 +128,8 @@ class World:
         seg, _ = self.graph.nearest_lane(x, y, theta)
         if seg is None:
             seg, _ = self.graph.nearest_lane(x, y, theta, max_heading_diff=math.pi)
-        bot = SimBot(number, body, seg.index, random.Random("%s/%d" % (self.seed, number)), self.params)
+        bot = SimBot(number, body, seg.index, random.Random("%s/%d" % (self.seed, number)), self.params,
+                     self.names(number))
         bot.projection = seg.project(x, y)
         self.bots[number] = bot
         return bot
@@ -369,9 +372,10 @@ def world_params_from_config(config, source="simulator config"):
     return from_dict(WorldParams, config, source)
 
 
-def parse_bots(value):
+def parse_bots(value, number_of=bot_number):
     """Bot numbers from a launch argument: a count (3 -> bots 1..3), a list of numbers or
-    names, or a string such as '5,7' or 'autobot05 autobot07'."""
+    names, or a string such as '5,7' or 'autobot05 autobot07'; number_of: vehicle name ->
+    number or None (a tag database's number_for_name)."""
     if isinstance(value, int):
         return list(range(1, value + 1))
     items = value if isinstance(value, list) else str(value).replace(",", " ").split()
@@ -379,9 +383,9 @@ def parse_bots(value):
         return list(range(1, int(items[0]) + 1))
     numbers = []
     for item in items:
-        number = int(item) if str(item).isdigit() else bot_number(str(item))
+        number = int(item) if str(item).isdigit() else number_of(str(item))
         if number is None:
-            raise ValueError("bots: %r is neither a bot number nor an autobotNN name" % item)
+            raise ValueError("bots: %r is neither a bot number nor a vehicle name" % item)
         numbers.append(number)
     if not numbers or len(set(numbers)) != len(numbers):
         raise ValueError("bots: %r must name each bot once" % (value,))

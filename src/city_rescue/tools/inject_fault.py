@@ -1,7 +1,7 @@
 """Inject a fault into the simulated lab through /sim/inject_fault.
 
   inject_fault BOT KIND [OTHER]
-    BOT    autobot05 or 5
+    BOT    a vehicle name (bwstod, autobot05) or a bot number (5)
     KIND   off_road | turn_around | stall | freeze_in_intersection | hold_at_stop_line |
            crash | hide | clear
     OTHER  the second bot of a crash (default: the nearest one)
@@ -21,7 +21,7 @@ from city_rescue.common import topics
 @interruptible("inject_fault")
 def main():
     parser = argparse.ArgumentParser(description="Inject a fault into the simulated lab (city_sim).")
-    parser.add_argument("bot", help="autobotNN or a bot number")
+    parser.add_argument("bot", help="a vehicle name (the simulated fleet's, e.g. bwstod) or a bot number")
     parser.add_argument("kind", choices=KINDS)
     parser.add_argument("other", nargs="?", default="", help="second bot of a crash")
     parser.add_argument("--timeout", type=float, default=5.0,

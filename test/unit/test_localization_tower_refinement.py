@@ -1,0 +1,99 @@
+"""Tower poses refined online from the floor tags, and the simulated fleet (names, mounts)."""
+import functools
+import math
+import os
+import re
+
+import numpy as np
+
+from city_rescue.common.city_map import CityMap
+from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.common.watchtowers import load_watchtowers
+from city_rescue.localization.localizer import InputRejected, Localizer, LocalizerParams
+from city_rescue.localization.tag_mapping import load_tag_mapping
+from city_rescue.localization.tower_refinement import TowerRefinementParams
+from city_rescue.sim.calibration_error import CalibrationError, miscalibrated
+from city_rescue.sim.tower_observer import ObserverParams, TowerObserver
+
+LAB_MAP = os.path.join(PACKAGE_ROOT, "maps", "ethz_amod_lab_k31.yaml")
+LAB_TOWERS = os.path.join(PACKAGE_ROOT, "config", "watchtowers", "ethz_amod_lab_k31.yaml")
+FLEET = os.path.join(PACKAGE_ROOT, "config", "sim_fleet.yaml")
+
+
+BOT = (1, 2.0, 3.2, 0.0)       # fleet bot 1 (a DB21), standing
+
+
+@functools.lru_cache(maxsize=1)
+def lab_detections(seconds=3.0):
+    """The lab's towers see the standing DB21 and the floor tags for `seconds`: detections in
+    delivery order."""
+    observer = TowerObserver(load_watchtowers(LAB_TOWERS), ObserverParams(), seed=2,
+                             start_time=100.0, floor_tags=CityMap.load(LAB_MAP).floor_tags,
+                             fleet=load_tag_mapping(FLEET))
+    delivered, now = [], 100.0
+    while now < 100.0 + seconds:
+        observer.capture(now, [BOT])
+        delivered.extend(observer.deliver(now))
+        now = round(now + 0.02, 6)
+    return tuple(delivered)
+
+
+def lab_run(floor, fleet_for_localizer):
+    """lab_detections through a localizer that knows the towers 2 cm / 1 deg off. Returns
+    (localizer, bot estimates after 1.5 s {tower: [(x, y)]}, truth)."""
+    city_map = CityMap.load(LAB_MAP)
+    localizer = Localizer(LocalizerParams(tower_refinement=TowerRefinementParams(enabled=floor),
+                                          floor_correction=False),
+                          tag_mapping=fleet_for_localizer, floor_tags=city_map.floor_tags)
+    for tower in miscalibrated(load_watchtowers(LAB_TOWERS), CalibrationError(), 2):
+        localizer.set_tower_pose(tower.name, "config", tower.map_from_camera)
+    estimates = {}
+    for d in lab_detections():
+        try:
+            result = localizer.process(d.tower, d.tag_id, d.stamp, d.translation.tolist(),
+                                       list(d.quaternion()), d.pose_error, d.deliver_at)
+        except InputRejected:
+            continue
+        if d.stamp > 101.5:
+            estimates.setdefault(d.tower, []).append((result.estimate.x, result.estimate.y))
+    return localizer, estimates, BOT
+
+
+def spread(estimates, bot):
+    """Largest distance of a tower's median estimate from the truth, and the number of towers."""
+    worst = max(math.hypot(*(np.median(np.asarray(v), axis=0) - np.array(bot[1:3])))
+                for v in estimates.values())
+    return worst, len(estimates)
+
+
+def test_floor_tags_refine_the_towers_so_that_they_agree_on_a_bot():
+    localizer, estimates, bot = lab_run(True, load_tag_mapping(FLEET))
+    worst, towers = spread(estimates, bot)
+    assert towers >= 2
+    assert worst < 0.005
+    true_towers = {t.name: t for t in load_watchtowers(LAB_TOWERS)}
+    for tower in estimates:
+        refined = localizer.refinement.pose(tower, localizer.tower_pose(tower).map_from_camera)
+        assert refined is not None
+        assert np.linalg.norm(refined[:3, 3] - true_towers[tower].map_from_camera[:3, 3]) < 0.01
+
+
+def test_without_the_refinement_the_calibration_error_shows():
+    _, estimates, bot = lab_run(False, load_tag_mapping(FLEET))
+    assert spread(estimates, bot)[0] > 0.01
+
+
+def test_the_fleet_mount_puts_a_db21_on_its_axis():
+    """A DB21's tag is 8.4 cm behind the axis: a localizer that takes it for a DB19 is that far off."""
+    _, estimates, bot = lab_run(True, load_tag_mapping(""))   # no database: DB19 mount, tag 400
+    assert spread(estimates, bot)[0] > 0.07
+
+
+def test_sim_lab_launch_names_the_bot_nodes_as_the_fleet_does():
+    with open(os.path.join(PACKAGE_ROOT, "launch", "sim_lab.launch")) as stream:
+        default = re.search(r'<arg name="names" default="\$\(eval \'([^\']*)\'', stream.read()).group(1)
+    fleet = load_tag_mapping(FLEET)
+    assert default.split() == [fleet.name_for_number(n) for n in range(1, 13)]
+    models = {v.model for v in fleet.vehicles()}
+    assert models == {"DB19", "DB21"}
+    assert not any(v.name.startswith("autobot") for v in fleet.vehicles())
