@@ -25,7 +25,7 @@ observer:
   border_px: 2.0              # every corner at least this far inside the image
   rate_hz: [15.0, 20.0]       # frames per second, drawn per tower
   latency_s: [0.15, 0.25]     # image time -> server, drawn per frame
-  floor_tag_every: 4          # floor tags in every 4th frame (the localization uses ~5/s of each)
+  floor_tag_every: 1          # floor tags in every Nth frame (1: as a real detector; 4 saves sim CPU)
 cslam:
   tower_position_error_m: 0.04
   tower_angle_error_deg: 3.0

@@ -53,12 +53,12 @@ tower_refinement:           # full chain: each tower's pose refined online from 
   enabled: true             # it sees (localization/tower_refinement: their averaged corners, one PnP)
   min_tags: 2               # floor tags a tower must see, each in min_samples frames
   min_samples: 5
-  samples: 100              # frames per tag averaged (20 s at floor_tag_period; older ones fade)
+  samples: 300              # frames per tag averaged (15-20 s; older ones fade)
   period: 0.5               # s of image time between two fits of a tower
   max_shift: 0.30           # m / deg: a fit this far from the configured pose is not used
   max_angle_deg: 15.0
   max_rms: 0.004            # normalised image units (about 2 px): a worse fit is not used
-floor_tag_period: 0.2       # s: one detection per floor tag and tower in this much image time is used
+floor_tag_period: 0.0       # s: one detection per floor tag and tower in this much image time is used
                             # (most of a lab's stream is floor tags; the rest is only counted)
 floor_correction: true      # towers without a refined pose: a tower's estimate of a bot minus the misfit
                             # of the floor tags around it (weights 1 / (d^2 + 0.3^2))

@@ -138,7 +138,7 @@ class LocalizerParams:
     floor_correction: bool = True     # towers without a refined pose: subtract the misfit of
                                       # the floor tags around a bot
     tower_refinement: TowerRefinementParams = TowerRefinementParams()
-    floor_tag_period: float = param(0.2, low=0.0)   # s: at most one detection of a floor tag per
+    floor_tag_period: float = param(0.0, low=0.0)   # s: at most one detection of a floor tag per
                                       # tower in this much image time is used (the rest only counted)
     estimator: str = "kalman"         # kalman (estimator) | fusion (windowed fusion)
     kalman: EstimatorParams = EstimatorParams()

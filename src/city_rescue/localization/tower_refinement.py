@@ -28,7 +28,7 @@ class TowerRefinementParams:
     enabled: bool = True          # false: bots are localized with the configured tower poses
     min_tags: int = 2             # floor tags a tower must see (each seen min_samples times)
     min_samples: int = 5          # frames per tag before its averaged corners are used
-    samples: int = 100            # frames per tag averaged (at 5 Hz, localizer floor_tag_period: 20 s;
+    samples: int = 300            # frames per tag averaged (at 15-20 Hz: 15-20 s;
                                   # older ones fade, so a bumped tower is followed)
     period: float = 0.5           # s of image time between two fits of a tower
     max_shift: float = 0.30       # m: a fit farther from the configured pose is not used ...

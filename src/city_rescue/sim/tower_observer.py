@@ -57,7 +57,7 @@ class ObserverParams:
     # frame rate per tower, drawn once per tower
     latency_s: Tuple[float, float] = param((0.15, 0.25), low=0.0, low_open=True, ordered=True)
     # image time -> delivery, drawn per frame
-    floor_tag_every: int = param(4, low=1)   # floor tags in every Nth frame of a tower (a real
+    floor_tag_every: int = param(1, low=1)   # floor tags in every Nth frame of a tower (a real
     # detector reports them in every frame; the localization uses about 5 per second of each,
     # its floor_tag_period, so the simulator saves the CPU of the rest)
 
