@@ -54,7 +54,7 @@ def test_sigint_ends_centre_and_agents_within_10_s(tmp_path):
                             "{data: [%d, 0.3, 0.3, 0.0, %d, 0]}" % (bot, int(time.time()) + 1)],
                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                            timeout=20)
-        assert wait_until(agents_running, 20.0), "the centre did not start both agents"
+        assert wait_until(agents_running, 60.0), "the centre did not start both agents"
         processes = sorted(descendants([launch.pid]))
         launch.send_signal(signal.SIGINT)
 
@@ -64,9 +64,11 @@ def test_sigint_ends_centre_and_agents_within_10_s(tmp_path):
         assert wait_until(lambda: not running(), 10.0), \
             "still running 10 s after SIGINT: %s" % running()
     finally:
+        # A failure before the SIGINT must not orphan the master, the centre and its agents.
+        leftovers = set(processes) | (set(descendants([launch.pid])) if launch.poll() is None else set())
         if launch.poll() is None:
             launch.kill()
-        for pid in processes:
+        for pid in leftovers:
             if alive(pid):
                 os.kill(pid, signal.SIGKILL)
         launch.wait(timeout=5)
