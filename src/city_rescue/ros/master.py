@@ -55,7 +55,8 @@ def require_master(tool, timeout, uri=None):
 
 def interruptible(tool):
     """Decorator for a tool's main(): Ctrl-C ends it with exit 130 and one line instead of
-    a traceback."""
+    a traceback. It exits at once (the tool's own finally blocks have run by then): a Ctrl-C
+    that lands inside rospy's start-up can leave rospy threads that would hold the exit."""
     def wrap(main):
         @functools.wraps(main)
         def run(*args, **kwargs):
@@ -63,7 +64,9 @@ def interruptible(tool):
                 return main(*args, **kwargs)
             except KeyboardInterrupt:
                 print("%s: interrupted" % tool, file=sys.stderr)
-                return 130
+                sys.stdout.flush()
+                sys.stderr.flush()
+                os._exit(130)
         return run
     return wrap
 
