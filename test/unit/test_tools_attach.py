@@ -54,8 +54,11 @@ def roscore(tmp_path):
 
 
 def test_ctrl_c_while_waiting_for_the_centre_ends_without_a_traceback(roscore):
+    # A background job (nohup ... &, some CI runners) starts with SIGINT ignored, and Python then
+    # never raises KeyboardInterrupt: give the tool the terminal's default, as a user's shell does.
     tool = subprocess.Popen([str(REPO / "scripts" / "rescue_status"), "--timeout", "120"], env=roscore,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         # The tool is waiting once it has registered its subscription with the master.
         wait_until(lambda: _subscribed(roscore["ROS_MASTER_URI"], topics.RESCUE_STATUS), 60.0)
