@@ -445,15 +445,17 @@ class RescueMonitor:
         gap = self.params.queue_gap
         if gap <= 0.0 or record.pose is None or self.params.stuck_rule == "2019":
             return None
-        pose = record.pose
+        pose, reach = record.pose, BOT_LENGTH + gap
         cos_h, sin_h = math.cos(pose.heading_rad), math.sin(pose.heading_rad)
-        for other in self.bots.values():
+        for other in self.bots.values():   # every pose of every bot: far bots cost one box test
             if other is record or other.pose is None or other.out_of_sight:
                 continue
             dx, dy = other.pose.x - pose.x, other.pose.y - pose.y
+            if abs(dx) > reach or abs(dy) > reach:
+                continue
             ahead, across = dx * cos_h + dy * sin_h, -dx * sin_h + dy * cos_h
             same_way = math.cos(other.pose.heading_rad - pose.heading_rad) > 0.0
-            if 0.0 < ahead <= BOT_LENGTH + gap and abs(across) <= BOT_WIDTH and same_way:
+            if 0.0 < ahead <= reach and abs(across) <= BOT_WIDTH and same_way:
                 return other.bot
         return None
 
