@@ -45,6 +45,8 @@ closed_loop:                    # rescue/mode closed_loop (city_rescue.rescue.cl
   max_merge: 0.35               # m along the lane past the nearest lane point where the path joins
   lane_leg: 0.6                 # m of lane in the path after the join
   min_lane_ahead: 0.25          # m of lane needed before an intersection, else join behind
+  exit_reach: 0.6               # m: in an intersection, head for a lane point ahead this close (finish
+                                # the crossing) before any other lane point
   replan_distance: 0.10         # m off the path: plan again
   replan_period: 2.0            # s: plan again anyway (other bots move)
   retry_period: 0.5             # s between attempts while no path exists (bot stopped)

@@ -22,6 +22,8 @@ distress:
   crash_margin: 0.05            # m: footprints closer than this touch (queued bots keep ~0.12 m)
   crash_contact_time: 1.0       # s of touching before both bots are CRASHED
   queue_gap: 0.25               # m (motion): a bot whose nose is this close behind another waits in a queue, not stuck
+  rescue_spacing: 0.36          # m between footprints (two body lengths): a bot in distress this close to a
+                                # bot in rescue is held stopped until that rescue is over; 0: no hold (2019)
 
 out_of_sight_action: stop       # stop: recovery_mode, zero commands, remote e-stop | alert: report only
 remote_estop: true              # publish /<veh>/toggleEmergencyStop (True stop, False release)

@@ -18,7 +18,7 @@ from city_rescue.rescue.rescue_agent_logic import (DONE, STOP, BotView, RescueAg
 from city_rescue.rescue.stuck_controller import StuckController
 from city_rescue.sim.lane_graph import LaneGraph
 from city_rescue.sim.rescue_trial import TrialParams, run_trial
-from city_rescue.sim.world import World
+from city_rescue.sim.world import World, WorldParams
 
 MAPS = os.path.join(os.path.dirname(__file__), "..", "..", "maps")
 LAB = os.path.join(MAPS, "ethz_amod_lab_k31.yaml")
@@ -213,6 +213,46 @@ def test_rescue_drives_around_a_bot_standing_in_the_way(lab):
     blocker = (target.x, target.y, math.degrees(target.heading_rad))   # a bot right where the lane is nearest
     result = run_trial(closed_logic(city_map), graph, start, others=[blocker], seed=1)
     assert result.success and result.collisions == 0
+
+
+def frozen_in_intersection(path, count):
+    """Poses of bots the simulator's freeze fault stopped part-way through a turn."""
+    graph = LaneGraph.from_yaml(path)
+    starts = []
+    for seed in range(3 * count):
+        world = World(graph, WorldParams(internal_bot_side=True), seed=seed)
+        world.place_bots([1])
+        world.inject_fault("freeze_in_intersection", 1)
+        for k in range(3000):
+            world.step(0.02)
+            if k % 2:
+                world.control(0.04)
+            if world.truth(1).fault == "freeze_in_intersection":
+                body = world.bots[1].body
+                starts.append((body.x, body.y, math.degrees(body.theta)))
+                break
+        if len(starts) == count:
+            break
+    return starts
+
+
+def test_a_bot_frozen_in_an_intersection_finishes_its_crossing(lab):
+    """Backing out to the stop line would mean a new wait and crossing after the hand-over, and
+    reversing toward the bots queued there: the rescue drives on to the exit lane instead."""
+    city_map, graph = lab
+    starts = frozen_in_intersection(LAB, 4)
+    assert len(starts) == 4
+    for k, start in enumerate(starts):
+        heading = math.radians(start[2])
+        target = ClosedLoopController(city_map).lane_target(pose_of(start))
+        assert not city_map.is_intersection(target.x, target.y)
+        assert (target.x - start[0]) * math.cos(heading) + (target.y - start[1]) * math.sin(heading) > 0.0
+        result = run_trial(closed_logic(city_map), graph, start, seed=k,
+                           distress_class=distress.STUCK_IN_INTERSECTION)
+        assert result.success and result.collisions == 0, (start, result)
+        ahead = (result.final_pose[0] - start[0]) * math.cos(heading) + \
+            (result.final_pose[1] - start[1]) * math.sin(heading)
+        assert ahead > 0.1, (start, result.final_pose)
 
 
 def test_far_off_road_bots_need_the_nearest_lane_fallback(lab):

@@ -356,3 +356,73 @@ def test_the_2019_stuck_rule_knows_no_queues():
         pose(m, 1, (LANE_X, 0.55, 90.0), 0.1 * k)
         pose(m, 2, (LANE_X, 0.25, 90.0), 0.1 * k)
     assert m.record(2).distress_class == distress.STUCK_GENERAL
+
+
+# ---- one rescue at a time among close bots (rescue_spacing) ---------------------------
+
+TURNED_IN_LANE = (LANE_X, 0.3, -90.0)        # WRONG_HEADING
+NEAR_ASPHALT = (0.70, 0.3, 90.0)            # OUT_OF_LANE, 0.11 m beside the turned bot's footprint
+FAR_ASPHALT = (1.10, 0.3, 90.0)             # OUT_OF_LANE, 0.51 m away (beyond two body lengths)
+
+
+def test_a_bot_in_distress_next_to_one_in_rescue_is_held_stopped_until_that_rescue_is_over():
+    """Two bots that crash but are detected separately must not be driven at once."""
+    m = monitor()
+    first = pose(m, 1, NEAR_ASPHALT, 1.0)
+    assert first.recovery_mode is True and m.record(1).in_rescue
+    second = pose(m, 2, TURNED_IN_LANE, 1.05)
+    two = m.record(2)
+    assert second.recovery_mode is True and second.stop_now            # stopped at once ...
+    assert second.classification == distress.WRONG_HEADING
+    assert not two.in_rescue and two.waiting_for == 1                    # ... but not driven
+    assert "waiting for the rescue of autobot01" in two.distress_name
+    for k in range(1, 40):                                               # 1's rescue runs on
+        again = pose(m, 2, TURNED_IN_LANE, 1.05 + 0.1 * k)
+        assert not m.record(2).in_rescue and again.recovery_mode is None
+    assert m.record(2).distress_class == distress.WRONG_HEADING          # not STUCK meanwhile
+    m.on_rescue_done(1, 5.5)
+    started = pose(m, 2, TURNED_IN_LANE, 5.6)
+    assert m.record(2).in_rescue and m.record(2).waiting_for is None
+    assert started.recovery_mode is True and started.classification == distress.WRONG_HEADING
+
+
+def test_a_failed_nearby_rescue_also_lets_the_waiting_bot_go():
+    m = monitor()
+    pose(m, 1, NEAR_ASPHALT, 1.0)
+    pose(m, 2, TURNED_IN_LANE, 1.1)
+    m.on_rescue_stopped(1, 61.0)
+    pose(m, 2, TURNED_IN_LANE, 61.1)
+    assert m.record(2).in_rescue and m.record(1).held
+
+
+def test_a_waiting_bot_found_normal_when_the_rescue_nearby_ends_is_released():
+    m = monitor()
+    pose(m, 1, NEAR_ASPHALT, 1.0)
+    pose(m, 2, TURNED_IN_LANE, 1.1)
+    pose(m, 2, (LANE_X, 0.3, 90.0), 1.2)                   # put back by hand meanwhile
+    m.on_rescue_done(1, 3.0)
+    released = pose(m, 2, (LANE_X, 0.3, 90.0), 3.1)
+    assert released.recovery_mode is False and m.record(2).waiting_for is None
+    assert m.record(2).distress_class == distress.NORMAL_OPERATION
+
+
+@pytest.mark.parametrize("spacing, second_at, at_once", [
+    (0.36, FAR_ASPHALT, True),          # farther than two body lengths: rescued at once
+    (0.0, NEAR_ASPHALT, True),          # rescue_spacing 0: no hold (2019)
+    (0.36, NEAR_ASPHALT, False),
+])
+def test_only_bots_within_rescue_spacing_wait(spacing, second_at, at_once):
+    m = RescueMonitor(FakeCityMap(), DistressParams(rescue_spacing=spacing), MonitoredSet.parse("all"))
+    pose(m, 1, TURNED_IN_LANE, 1.0)
+    pose(m, 2, second_at, 1.1)
+    assert m.record(2).in_rescue is at_once and m.record(1).in_rescue
+
+
+def test_a_waiting_bot_lost_from_sight_stays_stopped_and_stops_waiting():
+    m = RescueMonitor(FakeCityMap(), DistressParams(out_of_sight_time=3.0), MonitoredSet.parse("all"))
+    pose(m, 1, NEAR_ASPHALT, 1.0)
+    pose(m, 2, TURNED_IN_LANE, 1.1)
+    pose(m, 1, NEAR_ASPHALT, 4.0)
+    actions = m.tick(4.5)
+    assert m.record(2).out_of_sight and m.record(2).waiting_for is None
+    assert actions[2].recovery_mode is True

@@ -139,3 +139,23 @@ def test_unknown_kinds_and_bots_are_refused(lab):
     assert not ok and "unknown fault kind" in message
     assert not world.inject_fault("stall", 9)[0]
     assert not world.inject_fault("crash", 1)[0]      # nobody to crash into
+
+
+def test_off_road_keeps_the_bot_where_a_tower_sees_it(lab):
+    """A bot pushed out of every tower's view is an OUT_OF_SIGHT case, not an off-road one."""
+    free = make_world(lab)
+    run(free, 5.0)
+    assert free.inject_fault("off_road", 1)[0]
+    nearest = free.truth(1)
+    world = make_world(lab)
+    run(world, 5.0)
+    world.in_view = lambda bot, x, y, theta: math.hypot(x - nearest.x, y - nearest.y) > 0.1
+    ok, message = world.inject_fault("off_road", 1)
+    assert ok, message
+    pushed = world.truth(1)
+    assert not pushed.on_road and math.hypot(pushed.x - nearest.x, pushed.y - nearest.y) > 0.1
+    assert world.off_road_kept_in_view == 1 and "view skipped" in world.fault_log[-1][3]
+    blind = make_world(lab)
+    blind.in_view = lambda bot, x, y, theta: False
+    ok, message = blind.inject_fault("off_road", 1)
+    assert not ok and "in a tower's view" in message

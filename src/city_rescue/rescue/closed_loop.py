@@ -1,7 +1,8 @@
 """Closed-loop rescue: plan a path onto a lane and follow it, one command per tick.
 
 Target: the bot's own lane (the lane of the road half it stands on) when it is on a
-straight or curve; otherwise the cheapest lane point anywhere on the map
+straight or curve; in an intersection the nearest lane point ahead (the crossing
+finished); otherwise the cheapest lane point anywhere on the map
 (CityMap.nearest_lane_pose, intersections only as a last resort). The path joins the
 lane a little ahead of that point (a merge at about 45 deg instead of a right angle)
 and then runs along the lane; where the lane ahead is too short before an
@@ -46,6 +47,8 @@ class ClosedLoopParams:
     max_merge: float = 0.35            # m along the lane beyond the nearest point to join it
     lane_leg: float = 0.6              # m of lane followed after joining
     min_lane_ahead: float = 0.25       # m of lane needed ahead before an intersection
+    exit_reach: float = 0.6            # m: in an intersection, a lane point ahead this close is
+                                       # preferred (the crossing is finished, not backed out of)
     replan_distance: float = 0.10      # m off the path: plan again
     replan_period: float = 2.0         # s: plan again anyway (other bots move)
     retry_period: float = 0.5          # s between attempts while no path exists
@@ -193,8 +196,24 @@ class ClosedLoopController:
     # ------------------------------------------------------------------ planning
 
     def lane_target(self, pose, others=()):
-        """The Pose2D of the lane point the rescue heads for from `pose`, or None."""
+        """The Pose2D of the lane point the rescue heads for from `pose`, or None.
+
+        In an intersection: the nearest lane point ahead (the crossing finished, within
+        `exit_reach`) first. Backing out to the stop line would hand the bot back for a new
+        wait and crossing, and reverse it toward the bots queued at that line.
+        """
         x, y = pose.x, pose.y
+        if self.map.is_intersection(x, y):
+            cos_h, sin_h = math.cos(pose.heading_rad), math.sin(pose.heading_rad)
+            reach = self.params.exit_reach
+
+            def not_ahead(px, py):
+                dx, dy = px - x, py - y
+                return dx * cos_h + dy * sin_h <= 0.0 or math.hypot(dx, dy) > reach or \
+                    self.planner.blocked(px, py, others)
+            exit_lane = self.map.nearest_lane_pose(x, y, pose.heading_rad, blocked=not_ahead)
+            if exit_lane is not None:
+                return exit_lane
         lane = None
         if self.map.kind_at(x, y) in ("straight", "curve_left", "curve_right"):
             lane = self.map.ideal_pose(x, y, pose.heading_rad)

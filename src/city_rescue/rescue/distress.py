@@ -22,6 +22,7 @@ import math
 from dataclasses import dataclass
 
 from city_rescue.common.angles import wrap_angle
+from city_rescue.common.duckiebot_body import BOT_LENGTH
 from city_rescue.common.params import param
 
 
@@ -74,6 +75,9 @@ class DistressParams:
     crash_margin: float = param(0.05, low=0.0)             # m: footprints closer than this touch
     crash_contact_time: float = param(1.0, low=0.0)        # s of continuous touching before CRASHED
     queue_gap: float = param(0.25, low=0.0)                # m, stuck_rule motion: a bot this close behind another waits in a queue
+    rescue_spacing: float = param(2.0 * BOT_LENGTH, low=0.0)   # m between footprints: a bot in distress
+                                    # this close to a bot in rescue is held stopped until that rescue
+                                    # is over (two body lengths); 0: no such hold (2019)
 
 
 class PoseHistory:

@@ -28,6 +28,11 @@ Policy beyond 2019:
 - queues (stuck_rule motion): a bot whose front is within `queue_gap` of another bot
   ahead of it stands still on purpose (behind a bot held at a stop line, or one in
   distress): its stuck timer does not run; the bot ahead is the one classified.
+- one rescue at a time nearby: a bot in distress whose footprint is within `rescue_spacing`
+  (two body lengths) of a bot in rescue is held stopped (recovery_mode True, zero commands)
+  and its rescue starts only when no rescue is running that close (two bots that crash but
+  are detected separately, e.g. one WRONG_HEADING, would otherwise be driven at once into
+  each other).
 """
 import math
 from dataclasses import dataclass, field, replace
@@ -155,6 +160,9 @@ class BotRecord:
     crash_partner_veh: str = ""
     crash_turn: str = ""                    # NEXT: held, rescued after the partner;
                                             # RESCUED: held until the partner is back too
+    waiting_for: Optional[int] = None       # in distress, held stopped while this bot nearby
+                                            # is in rescue (rescue_spacing)
+    waiting_veh: str = ""
 
     @property
     def distress_name(self):
@@ -164,6 +172,8 @@ class BotRecord:
         if self.crash_partner is not None:
             name += ", %s %s" % ({NEXT: "after", RESCUED: "rescued, waiting for"}.get(
                 self.crash_turn, "with"), self.crash_partner_veh)
+        elif self.waiting_for is not None:
+            name += ", waiting for the rescue of %s" % self.waiting_veh
         return name + ", rescue failed" if self.rescue_failed else name
 
     @property
@@ -258,8 +268,10 @@ class RescueMonitor:
         record.trigger = False
         actions.status_changed = actions.pose_updated = True
         # A bot in rescue or held is in LANE_RECOVERY already: it stays stopped in any mode.
-        record.sight_stopped = self.out_of_sight_action == STOP or record.in_rescue or record.held
+        record.sight_stopped = self.out_of_sight_action == STOP or record.in_rescue or record.held \
+            or record.waiting_for is not None
         record.in_rescue = False            # its agent stops the bot and ends that rescue
+        record.waiting_for, record.waiting_veh = None, ""
         self._leave_pair(record, now, actions)
         if record.sight_stopped:
             record.recovery_sent = True
@@ -326,6 +338,7 @@ class RescueMonitor:
             member.crash_partner_veh = partner.veh if len(pair) == 2 else ""
             member.distress_class = distress.CRASHED
             member.trigger = False
+            member.waiting_for, member.waiting_veh = None, ""
             member_actions = actions if member is record else actions.of(member.bot)
             member_actions.classification = distress.CRASHED
             member_actions.recovery_mode = True
@@ -413,6 +426,9 @@ class RescueMonitor:
             return
         if not record.trigger and any(since is not None for since in record.contacts.values()):
             return      # touching another bot: a crash pair in the making, not OUT_OF_LANE & co.
+        waiting = record.waiting_for is not None
+        if waiting and self._keeps_waiting(record, actions):
+            return
         if record.held or self._queued_behind(record) is not None:
             record.history.mark_moved(now)      # held or queued bots stand still on purpose
         result = classify(record.history, record.fsm_state, now, self.map, self.params,
@@ -421,9 +437,10 @@ class RescueMonitor:
             actions.status_changed = True
         record.distress_class = result
         if result == distress.NORMAL_OPERATION:
-            if record.held:
+            if record.held or waiting:
                 record.held = False
                 record.rescue_failed = False
+                record.waiting_for, record.waiting_veh = None, ""
                 actions.recovery_mode = False
                 actions.status_changed = True
             elif record.fsm_state == RECOVERY_STATE and not record.recovery_sent:
@@ -433,10 +450,46 @@ class RescueMonitor:
             return
         if record.rescue_failed and result != distress.DEBUG:
             return
+        nearby = self._rescue_nearby(record)
+        if nearby is not None:                  # stopped now, rescued when that one is over
+            record.recovery_sent = True
+            record.waiting_for, record.waiting_veh = nearby.bot, nearby.veh
+            actions.recovery_mode = True
+            actions.classification = result
+            actions.stop_now = actions.status_changed = True
+            return
+        record.waiting_for, record.waiting_veh = None, ""
         self._begin_rescue(record, now)
         actions.recovery_mode = True
         actions.classification = result
         actions.status_changed = True
+
+    def _keeps_waiting(self, record, actions):
+        """A waiting bot stays held, unclassified (its stuck timer runs: it is in distress
+        already), while a rescue runs nearby; True while it does."""
+        nearby = self._rescue_nearby(record)
+        if nearby is None:
+            return False
+        if nearby.bot != record.waiting_for:
+            record.waiting_for, record.waiting_veh = nearby.bot, nearby.veh
+            actions.status_changed = True
+        return True
+
+    def _rescue_nearby(self, record):
+        """A bot in rescue whose footprint is within rescue_spacing of this one's, or None:
+        one rescue at a time among close bots (their paths would cross)."""
+        spacing = self.params.rescue_spacing
+        if spacing <= 0.0:
+            return None
+        pose, reach = record.pose, 2.0 * REACH + spacing
+        for other in self.bots.values():
+            other_pose = other.pose
+            if other is record or not other.in_rescue or other_pose is None or other.out_of_sight:
+                continue
+            if abs(other_pose.x - pose.x) <= reach and abs(other_pose.y - pose.y) <= reach \
+                    and footprints_touch(pose, other_pose, spacing):
+                return other
+        return None
 
     def _queued_behind(self, record):
         """The bot in front of this one's nose within queue_gap (centres within a body width

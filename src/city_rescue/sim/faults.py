@@ -3,7 +3,9 @@
 - off_road: the bot is pushed sideways off the road, onto the asphalt/floor tile
   beside its lane or beyond a curve's outer edge (right side first; where the road has
   no such side, the nearest non-road spot), its whole footprint off the road, heading
-  kept, wheels stopped.
+  kept, wheels stopped. Where the world knows what the towers see (World.in_view), the
+  spot is one a tower sees: a bot pushed out of every tower's view is an OUT_OF_SIGHT
+  case (stopped, never driven blind; scripts/scenarios' `hide`), not an off-road rescue.
 - turn_around: the bot is turned 180 deg in place, in its lane.
 - stall: the motors deliver nothing, whatever is commanded.
 - freeze_in_intersection: the motors stop 40 % into the bot's turn through the
@@ -71,23 +73,32 @@ def _off_road(world, bot, _other):
     body, p = bot.body, world.params.fault
     heading = bot.projection.heading if bot.projection is not None else body.theta
     others = [(o.body.x, o.body.y) for o in world.bots.values() if o is not bot]
-    push = off_road_push(world.graph, body.x, body.y, body.theta, heading, p, others)
+    seen = None if world.in_view is None else \
+        (lambda x, y, theta: world.in_view(bot.number, x, y, theta))
+    push = off_road_push(world.graph, body.x, body.y, body.theta, heading, p, others, seen)
     if push is None:
-        return False, "%s: no asphalt or floor within %.1f m" % (bot.veh, p.off_road_max_push)
+        return False, "%s: no asphalt or floor%s within %.1f m" % (
+            bot.veh, "" if seen is None else " in a tower's view", p.off_road_max_push)
     dx, dy, how = push
     x, y = body.x + dx, body.y + dy
     body.place(x, y, body.theta)
     body.command(0.0, 0.0)
     detail = "pushed %.2f m %s" % (math.hypot(dx, dy), how)
+    if seen is not None and off_road_push(world.graph, body.x - dx, body.y - dy, body.theta, heading, p,
+                                          others) != push:
+        world.off_road_kept_in_view += 1
+        detail += " (nearer spots out of every tower's view skipped)"
     _record(world, bot, "off_road", detail)
     return True, "%s %s off the road to (%.2f, %.2f)" % (bot.veh, detail, x, y)
 
 
-def off_road_push(graph, x, y, theta, heading, params, others=()):
+def off_road_push(graph, x, y, theta, heading, params, others=(), seen=None):
     """(dx, dy, how) of the nearest push that puts a bot at (x, y, theta) wholly off the
-    road (no other bot at `others` within 0.3 m), or None when there is no such spot."""
+    road (no other bot at `others` within 0.3 m; seen(x, y, theta) True when given), or None
+    when there is no such spot."""
     for dx, dy, how in _off_road_candidates(heading, params):
-        if _off_road_spot_free(graph, x + dx, y + dy, theta, others):
+        if _off_road_spot_free(graph, x + dx, y + dy, theta, others) and \
+                (seen is None or seen(x + dx, y + dy, theta)):
             return dx, dy, how
     return None
 

@@ -101,6 +101,7 @@ class RescueLab:
         observer_params = from_dict(ObserverParams, watch_config.get("observer", {}),
                                     "config/sim_watchtowers.yaml: observer")
         self.observer = TowerObserver(true_towers, observer_params, seed=seed, start_time=self.now)
+        self.world.in_view = self.observer.seen_by_any
         calibration = configured_calibration_error()
         known = true_towers if p.exact_towers else miscalibrated(
             true_towers, calibration, seed if p.calibration_seed is None else p.calibration_seed)
@@ -145,7 +146,8 @@ class RescueLab:
         self._cleared = set()
         self._skipped_told = 0
         self._collisions_seen = 0
-        self.rescue_collisions = []     # (time, veh a, veh b, [the bots driving under rescue])
+        self.rescue_collisions = []     # (time, veh a, veh b, [the bots driving under rescue],
+                                        #  [the bots a crash fault drove into the other])
         self.start = None
 
     # ------------------------------------------------------------------ the bot side
@@ -211,6 +213,7 @@ class RescueLab:
                 "sim_time_s": self.now - (self.start or self.params.start_time),
                 "collisions": [list(c) for c in self.world.collisions],
                 "rescue_collisions": [list(c) for c in self.rescue_collisions],
+                "off_road_kept_in_view": self.world.off_road_kept_in_view,
                 "events": ["%7.2f %s %s: %s" % (e.time - (self.start or 0.0), e.veh, e.kind, e.text)
                            for e in self.board.events]}
 
@@ -222,14 +225,17 @@ class RescueLab:
 
     def _attribute_collisions(self):
         """A contact that starts while a bot drives under rescue commands (LANE_RECOVERY, wheels
-        turning) is a collision caused by a rescue."""
+        turning) involves a rescue; it is caused by the rescue unless the other bot is the one a
+        crash fault is driving into it (the simulator's fault, not a command of the rescue)."""
         for when, a, b in self.world.collisions[self._collisions_seen:]:
             drivers = [self.world.bots[n].veh for n in (a, b)
                        if self.world.bots[n].fsm_state == "LANE_RECOVERY" and
                        (self.world.bots[n].body.v != 0.0 or self.world.bots[n].body.omega != 0.0)]
+            rammers = [self.world.bots[n].veh for n in (a, b)
+                       if self.world.bots[n].fault.crash_partner is not None]
             if drivers:
                 self.rescue_collisions.append((when - (self.start or 0.0), self.world.bots[a].veh,
-                                               self.world.bots[b].veh, drivers))
+                                               self.world.bots[b].veh, drivers, rammers))
         self._collisions_seen = len(self.world.collisions)
 
     def _control(self, dt):

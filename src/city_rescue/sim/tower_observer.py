@@ -297,6 +297,10 @@ class TowerObserver:
         rotation, position = tag_pose_in_map(x, y, theta, self.params, mount)
         return len(self._project(np.array([index]), np.zeros(1, int), rotation[None], position[None])[0]) == 1
 
+    def seen_by_any(self, bot_number, x, y, theta):
+        """Whether at least one tower would detect the bot's tag at this pose (noise-free)."""
+        return any(self.visible(name, x, y, theta, bot_number) for name in self.tower_names)
+
     def observe(self, tower, bot_number, x, y, theta, stamp):
         """The noisy detection of one bot's tag in one tower frame (tower: an entry of
         self._towers), or None when not detectable."""

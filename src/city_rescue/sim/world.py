@@ -114,6 +114,9 @@ class World:
         self.bots = {}
         self.collisions = []   # (time, bot_a, bot_b) at the start of every contact
         self.fault_log = []    # (time, bot, kind, detail)
+        self.in_view = None    # (bot, x, y, theta) -> a tower sees its tag there; set by a lab
+                               # that knows its towers (faults: off_road stays in view)
+        self.off_road_kept_in_view = 0   # off_road pushes that skipped nearer spots out of view
         self._touching = set()  # pairs (a < b) whose footprints touch
         self._map_size = (graph.width * graph.tile_size, graph.height * graph.tile_size)
 

@@ -138,7 +138,8 @@ def main(argv=None):
              "starts them again); hand-over: detection to the agent's rescueDone."]
     lines = summary_lines(rows, results, modes)
     notes.append("A collision caused by a rescue: a contact that starts while a bot drives under rescue "
-                 "commands. Summary:\n\n```\n%s\n```" % "\n".join(lines))
+                 "commands, unless the other bot is one the simulator's crash fault is driving into it "
+                 "(counted apart). Summary:\n\n```\n%s\n```" % "\n".join(lines))
     write_report(rows, args.out, "Rescue benchmark (the lab in process)", notes)
     write_json(args, results)
     print("\n".join(lines))
@@ -171,10 +172,16 @@ def summary_lines(rows, results, modes):
         lines.append("%-22s %s" % (name, "".join(cells)))
     for mode in modes:
         mine = [r for r in results if r.get("mode") == mode and "faults" in r]
-        lines.append("%s: false alarms on healthy bots %d, collisions caused by a rescue %d, contacts of "
-                     "rescued bots (any cause) %d" % (
-                         mode, sum(r["false_alarms"] for r in mine), sum(len(r["rescue_collisions"]) for r in mine),
+        involved = [c for r in mine for c in r["rescue_collisions"]]
+        rammed = [c for c in involved if len(c) > 4 and c[4]]
+        lines.append("%s: false alarms on healthy bots %d, collisions caused by a rescue %d (and %d more "
+                     "where a crash fault drove the other bot into a rescued one), contacts of rescued "
+                     "bots (any cause) %d" % (
+                         mode, sum(r["false_alarms"] for r in mine), len(involved) - len(rammed), len(rammed),
                          sum(t["collisions"] for t in rows if t["mode"] == mode)))
+        lines.append("%s: off-road pushes moved past nearer spots out of every tower's view (those would "
+                     "be OUT_OF_SIGHT cases, stopped, not rescued): %d" % (
+                         mode, sum(r.get("off_road_kept_in_view", 0) for r in mine)))
     return lines
 
 
