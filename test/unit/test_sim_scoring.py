@@ -306,6 +306,35 @@ def test_a_stop_line_after_the_hand_back_does_not_break_the_good_stretch():
     assert record.result == "success" and record.rescue_time == pytest.approx(4.0, abs=0.11)
 
 
+def test_a_bot_handed_back_at_its_stop_line_is_back_from_the_hand_back():
+    """The coordinator's wait and the crossing after it are traffic, not rescue time."""
+    board = Scoreboard()
+    drive(board, 0.0, 2.0)
+    board.fault_injected(2.0, "autobot01", "hold_at_stop_line")
+    drive(board, 2.0, 34.0, fault="hold_at_stop_line", fsm_state="INTERSECTION_COORDINATION", speed=0.0)
+    board.on_status(34.0, [status(distress_class=3, in_rescue=True)])
+    drive(board, 34.0, 34.2, fsm_state="LANE_RECOVERY", speed=0.0)
+    board.on_status(34.2, [status()])
+    drive(board, 34.2, 39.0, fsm_state="INTERSECTION_COORDINATION", speed=0.0)    # waits again
+    drive(board, 39.0, 43.0, fsm_state="INTERSECTION_CONTROL")
+    drive(board, 43.0, 45.0)
+    record, = board.records
+    assert record.result == "success" and record.rescue_time == pytest.approx(0.2, abs=0.11)
+
+
+def test_a_bot_standing_after_the_hand_back_is_not_back_until_it_drives_on():
+    board = Scoreboard()
+    drive(board, 0.0, 2.0)
+    board.fault_injected(2.0, "autobot01", "stall")
+    drive(board, 2.0, 14.0, fault="stall", speed=0.0)
+    board.on_status(14.0, [status(distress_class=5, in_rescue=True)])
+    board.on_status(18.0, [status()])
+    drive(board, 18.0, 30.0, speed=0.0)            # 12 s in lane following without moving
+    drive(board, 30.0, 40.0)
+    record, = board.records
+    assert record.result == "success" and record.rescue_time == pytest.approx(14.0, abs=0.11)
+
+
 def test_a_rescue_that_never_gets_the_bot_back_fails_at_the_timeout():
     board = Scoreboard(ScoringParams(rescue_timeout_s=20.0))
     drive(board, 0.0, 1.0)

@@ -4,11 +4,12 @@ The simulator's ground truth is the judge. Each injected fault opens a record; t
 rescue centre's /rescue/status tells when it noticed (distress class != 0 or
 in_rescue) and when its rescue ended; the truth tells how far the bot travelled
 before that, whether it collided meanwhile, and whether the rescue worked: success
-means that after the rescue ended the bot is back in LANE_FOLLOWING, in its lane (right
-direction), and stays in normal driving (lane following in its lane, or the stop line and
-crossing of indefinite navigation, without collision) for `settle_s` (10 s) in a row, and
-drives on (moves at least `min_drive_m` meanwhile: a bot standing still in its lane has
-not been rescued). Shared by scripts/demo and scripts/scenarios.
+means that after the rescue ended the bot is back in LANE_FOLLOWING (or waiting at a stop
+line in INTERSECTION_COORDINATION), in its lane (right direction), and stays in normal
+driving (lane following in its lane, or the stop line and crossing of indefinite navigation,
+without collision) for `settle_s` (10 s) in a row, and drives on (moves at least
+`min_drive_m` within those 10 s, else the stretch starts again: a bot standing still in its
+lane has not been rescued). Rescue time: detection to the start of that stretch. Shared by scripts/demo and scripts/scenarios.
 
 Inputs are duck-typed so nodes pass their messages straight in: truth objects have
 the SimBotTruth fields (veh, x, y, tile_kind, on_road, in_lane, in_collision,
@@ -418,11 +419,15 @@ class Scoreboard:
             return []
         if record.rescue_ended_at is None or record._in_rescue:
             return []
-        lane_following = truth.fsm_state == "LANE_FOLLOWING" and truth.in_lane and truth.on_road
+        in_lane = truth.in_lane and truth.on_road
+        lane_following = truth.fsm_state == "LANE_FOLLOWING" and in_lane
+        # Handed back at a stop line, the bot is in indefinite navigation's normal wait there: the
+        # stretch starts as it would a few cm before the line (the coordinator's wait and the
+        # crossing are traffic, not rescue; the stretch must still show it driving on).
+        at_stop_line = truth.fsm_state == "INTERSECTION_COORDINATION" and in_lane
         if record.lane_following_since is None:
-            if lane_following:
-                record.lane_following_since = now
-                record._good_start_xy = (truth.x, truth.y)
+            if lane_following or at_stop_line:
+                self._start_stretch(now, record, truth)
             return []
         # Once handed back, normal indefinite navigation (stop line, crossing) keeps the stretch.
         crossing = truth.fsm_state in INTERSECTION_FSM_STATES and truth.on_road
@@ -431,11 +436,19 @@ class Scoreboard:
             return []
         start_x, start_y = record._good_start_xy
         driven = ((truth.x - start_x) ** 2 + (truth.y - start_y) ** 2) ** 0.5
-        if now - record.lane_following_since >= self.params.settle_s and driven >= self.params.min_drive_m:
+        if now - record.lane_following_since >= self.params.settle_s:
+            if driven < self.params.min_drive_m:    # standing, not driving on: not back yet
+                self._start_stretch(now, record, truth)
+                return []
             record.succeeded_at = record.lane_following_since
             return [self._close(now, record, "success", "back in lane following for %.0f s; rescue time "
                                 "%.1f s" % (self.params.settle_s, record.rescue_time))]
         return []
+
+    @staticmethod
+    def _start_stretch(now, record, truth):
+        record.lane_following_since = now
+        record._good_start_xy = (truth.x, truth.y)
 
     def _check_timeouts(self, now, record):
         p = self.params
