@@ -156,6 +156,32 @@ class _GapTower(_HalfBlindTower):
         return super().sees(points, margin_px) | window
 
 
+class _CountingTower(_HalfBlindTower):
+    def __init__(self, *blind):
+        super().__init__(*blind)
+        self.calls = 0
+
+    def sees(self, points, margin_px=0.0):
+        self.calls += 1
+        return super().sees(points, margin_px)
+
+
+def test_agents_of_one_map_and_towers_share_one_coverage_grid(lab):
+    """100 hosted agents on a large map: the coverage (seconds per agent) is built once, and
+    no planner can change what the others plan on; other towers get their own grid."""
+    city_map, _ = lab
+    towers = [_CountingTower(1.45, 1.75)]
+    planners = [PathPlanner(city_map, towers=towers) for _ in range(3)]
+    assert towers[0].calls == 1
+    assert all(p.covered is planners[0].covered for p in planners)
+    with pytest.raises(ValueError):
+        planners[0].covered[0, 0] = not planners[0].covered[0, 0]
+    assert planners[1].plan((1.0, 1.2), (1.2, 1.2)) is not None
+    other = [_CountingTower(0.0, 0.1)]
+    assert PathPlanner(city_map, towers=other).covered is not planners[0].covered
+    assert other[0].calls == 1
+
+
 def test_coverage_of_the_lab_towers_covers_its_lanes(lab):
     """With the lab's real tower layout, coverage is computed from the cameras: every lane
     centre point the layout sees is plannable, the far corners outside every view are not."""

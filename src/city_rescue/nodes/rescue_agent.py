@@ -157,9 +157,11 @@ def load_towers(path):
     return load_watchtowers(path) if path else None
 
 
-def config_from(values, source, city_map=None):
+def config_from(values, source, city_map=None, towers_loader=None):
     """An agent's configuration from its parameter namespace (a dict), as load_config; city_map:
-    reuse a loaded map (hosted agents share the centre's). KeyError / ValueError name the problem."""
+    reuse a loaded map (hosted agents share the centre's); towers_loader: path -> towers, e.g. one
+    that loads each file once (hosted agents then share the towers and their planner's coverage
+    grid). KeyError / ValueError name the problem."""
     start_keys = field_names(AgentStart)
     start = from_dict(AgentStart, {k: v for k, v in values.items() if k in start_keys}, source)
     config = from_dict(AgentConfig, {k: v for k, v in values.items() if k not in start_keys},
@@ -171,12 +173,7 @@ def config_from(values, source, city_map=None):
     if city_map is None:
         city_map = CityMap.load(start.map_file)
     return (veh, city_map, start.map_file, config.rescue, config.controller, config.closed_loop,
-            config.tick_rate, load_towers(start.watchtowers_file))
-
-
-def load_towers(path):
-    """The WatchtowerConfig of `path`, None for an empty path (WatchtowerConfigError names the file)."""
-    return load_watchtowers(path) if path else None
+            config.tick_rate, (towers_loader or load_towers)(start.watchtowers_file))
 
 
 def exit_with_parent(parent):

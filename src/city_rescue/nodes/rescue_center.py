@@ -104,6 +104,7 @@ class AgentHost:
         self.map_file = map_file
         self.city_map = city_map
         self.pool = AgentPool(on_failure=self._failed)
+        self.towers = {}            # watchtowers file -> its towers, loaded once for all agents
         self.busy = set()           # bots whose agent is (or is about to be) in a rescue
         tick_rate = check_agent_config(agent_params, "~agent")[3]   # checked by load_config already
         self.timer = rospy.Timer(rospy.Duration(1.0 / tick_rate), self._tick)
@@ -113,11 +114,16 @@ class AgentHost:
         values = rospy.get_param(base)
         shared_map = self.city_map if values.get("map_file") == self.map_file else None
         veh, city_map, _, params, controller, closed_loop_params, tick_rate, towers = \
-            rescue_agent.config_from(values, "params of %s" % base, shared_map)
+            rescue_agent.config_from(values, "params of %s" % base, shared_map, self.shared_towers)
         logic = rescue_agent.make_logic(city_map, params, controller, closed_loop_params, towers)
         agent = rescue_agent.RescueAgent(veh, logic, tick_rate, trigger_param=base + "/trigger_rescue",
                                          standalone=False)
         return self.pool.add(bot, agent)
+
+    def shared_towers(self, path):
+        if path not in self.towers:
+            self.towers[path] = rescue_agent.load_towers(path)
+        return self.towers[path]
 
     def on_all_status(self, msg):
         """/rescue/status: where the other bots are (the closed loop's obstacles)."""

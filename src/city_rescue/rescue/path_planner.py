@@ -12,7 +12,7 @@ forbidden cell's corner) and then shortened by dropping points a straight segmen
 """
 import heapq
 import math
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
 
 import numpy as np
 
@@ -37,6 +37,29 @@ _NEIGHBOURS = [(di, dj, math.hypot(di, dj)) for di in (-1, 0, 1) for dj in (-1, 
                if (di, dj) != (0, 0)]
 
 
+_LAYER_CACHE = {}          # key -> (city map, towers, layers): both kept, so their ids stay theirs
+_LAYER_CACHE_SIZE = 4
+
+
+def _static_layers(planner, city_map, towers):
+    """The planner's static layers, built once per map, towers and parameters (the same
+    objects): the agents hosted in one process (100 bots) share the centre's map and towers and
+    would otherwise each build the same grid and coverage (seconds each on a large map) and
+    hold a copy of it. The layers are read-only (plan() copies them)."""
+    key = (id(city_map), id(towers), astuple(planner.params))
+    cached = _LAYER_CACHE.get(key)
+    if cached is not None and cached[0] is city_map and cached[1] is towers:
+        return cached[2]
+    layers = planner._layers(city_map, towers)
+    for layer in layers:
+        if layer is not None:
+            layer.setflags(write=False)
+    if len(_LAYER_CACHE) >= _LAYER_CACHE_SIZE:
+        _LAYER_CACHE.pop(next(iter(_LAYER_CACHE)))
+    _LAYER_CACHE[key] = (city_map, towers, layers)
+    return layers
+
+
 class PathPlanner:
     def __init__(self, city_map, params=None, towers=None):
         """towers: the lab's watchtowers (common.watchtowers objects with sees()); None: the
@@ -48,28 +71,35 @@ class PathPlanner:
         self.height_m = city_map.height * city_map.tile_size
         self.nx = max(1, int(math.ceil(self.width_m / p.cell)))
         self.ny = max(1, int(math.ceil(self.height_m / p.cell)))
+        self._cx, self._cy, self._base, self._base_forbidden, self.covered = \
+            _static_layers(self, city_map, towers)
+
+    def _layers(self, city_map, towers):
+        """(cell centres x, y, base cost, forbidden, covered or None): what depends on the map,
+        the towers and the parameters only."""
+        p = self.params
         xs = (np.arange(self.nx) + 0.5) * p.cell
         ys = (np.arange(self.ny) + 0.5) * p.cell
-        self._cx, self._cy = np.meshgrid(xs, ys, indexing="ij")
-        edge = np.minimum.reduce([self._cx, self._cy, self.width_m - self._cx,
-                                  self.height_m - self._cy])
+        cx, cy = np.meshgrid(xs, ys, indexing="ij")
+        edge = np.minimum.reduce([cx, cy, self.width_m - cx, self.height_m - cy])
         road = np.array([[city_map.is_on_road(x, y) for y in ys] for x in xs])
-        self._base = np.where(road, 1.0, p.off_road_factor)
-        self._base = np.where(edge < p.edge_costly, self._base * p.costly_factor, self._base)
-        self._base_forbidden = edge < p.edge_forbidden
-        self.covered = None
+        base = np.where(road, 1.0, p.off_road_factor)
+        base = np.where(edge < p.edge_costly, base * p.costly_factor, base)
+        forbidden = edge < p.edge_forbidden
+        covered = None
         if towers is not None:
-            self.covered = self._coverage(towers)
-            self._base_forbidden = self._base_forbidden | ~self.covered
+            covered = self._coverage(towers, cx, cy)
+            forbidden = forbidden | ~covered
+        return cx, cy, base, forbidden, covered
 
-    def _coverage(self, towers):
+    def _coverage(self, towers, cx, cy):
         """Cells whose centre, at roof-tag height, at least one tower sees a whole tag at."""
         p = self.params
-        points = np.column_stack([self._cx.ravel(), self._cy.ravel(), np.full(self._cx.size, p.tag_height)])
-        seen = np.zeros(self._cx.size, dtype=bool)
+        points = np.column_stack([cx.ravel(), cy.ravel(), np.full(cx.size, p.tag_height)])
+        seen = np.zeros(cx.size, dtype=bool)
         for tower in towers:
             seen |= tower.sees(points, p.coverage_margin_px * tower.camera.width / 640.0)
-        return seen.reshape(self._cx.shape)
+        return seen.reshape(cx.shape)
 
     def cell_of(self, x, y):
         p = self.params
