@@ -85,3 +85,14 @@ def test_models_and_own_mounts_give_each_vehicle_its_tag_mount():
     assert mapping.vehicle_for(403).tag_mount(default) is default
     with pytest.raises(TagMappingError, match="unknown model"):
         parse_tag_database("401: {name: a, model: DB99}\n")
+
+
+def test_bots_a_database_gives_no_tag_of_their_own_are_named():
+    """Beyond a database (or the convention's autobot40) a bot's fallback tag 399 + N is another
+    vehicle's or nobody's: the simulator must refuse such a bot, not run it unseen."""
+    assert TagMapping().untagged([1, 40, 41, 100]) == [41, 100]
+    fleet = load_tag_mapping(os.path.join(os.path.dirname(__file__), "..", "..", "config", "sim_fleet.yaml"))
+    assert fleet.untagged(range(1, 101)) == [] and fleet.untagged([101]) == [101]
+    assert fleet.tag_for_number(41) == 500 and fleet.bot_for(500) == 41
+    small = TagMapping({400: {"name": "bwstod"}, 401: {"name": "duckie12"}})
+    assert small.untagged([1, 2, 3]) == [3]

@@ -38,6 +38,8 @@ def session(*args, env=None, cwd=None):
 @pytest.mark.parametrize("bots, options, says", [("0", [], "at least one bot"),
                                                  ("13", ["--bot-nodes"], "bots 1 to 12 only"),
                                                  ("2,13", ["--bot-nodes"], "not 13"),
+                                                 ("101", [],
+                                                  "names 100 vehicles; bot 101 and on would carry no tag"),
                                                  ("11", ["--map", "maps/two_loops_3way.yaml"],
                                                   "11 bots do not fit on map maps/two_loops_3way.yaml: it "
                                                   "holds at most 10")])

@@ -102,6 +102,12 @@ class TagMapping:
                     return tag
         return TAG_OFFSET + int(number)
 
+    def untagged(self, numbers):
+        """The numbers whose roof tag this mapping does not read back as them: a database that
+        does not hold them gives them tag 399 + N, another vehicle's or no vehicle's (the
+        convention ends at autobot40), so the towers would never localize them."""
+        return [int(n) for n in numbers if self.bot_for(self.tag_for_number(n)) != int(n)]
+
     def vehicles(self):
         return sorted((self._table or {}).values(), key=lambda v: v.number)
 

@@ -102,6 +102,11 @@ class CitySim:
         self.world = World(graph, params, seed=settings.seed, start_time=settings.start_time,
                            names=self.veh_name)
         numbers = parse_bots(settings.bots, self.fleet.number_for_name)
+        untagged = self.fleet.untagged(numbers)
+        if untagged:
+            raise ValueError("~bots: %d bot(s) from bot %d on carry no tag of the fleet (%s, %d "
+                             "vehicles): the towers could not localize them"
+                             % (len(untagged), untagged[0], self.fleet.source, len(self.fleet)))
         placed = []
         for key, pose in (settings.start_poses or {}).items():
             number = int(key) if str(key).isdigit() else self.fleet.number_for_name(str(key))

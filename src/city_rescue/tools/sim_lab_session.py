@@ -34,6 +34,7 @@ import time
 import numpy as np
 import yaml
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.localization.tag_mapping import load_tag_mapping
 from city_rescue.rescue.rescue_agent_logic import MODES
 from city_rescue.ros.master import PrivateMaster
 from city_rescue.ros.processes import free_port
@@ -42,6 +43,7 @@ from city_rescue.common import topics
 
 REPO = PACKAGE_ROOT
 DEFAULT_MAP = os.path.join(REPO, "maps", "ethz_amod_lab_k31.yaml")
+FLEET = os.path.join(REPO, "config", "sim_fleet.yaml")      # launch/sim_lab.launch's tag_database
 DEFAULT_SCENARIOS = os.path.join(REPO, "config", "scenarios", "default.yaml")
 MASTER_TIMEOUT_S = 120.0       # wall s for roslaunch to bring the master and the simulator up
                                # (more than 30 s on a loaded machine)
@@ -364,11 +366,16 @@ def simulated_bot_slots():
 
 
 def check_bots(value, bot_nodes=False):
-    """The bots of a run as numbers; ValueError naming the problem for none, or (with the real
-    bot-side nodes) one without nodes in the simulated lab."""
+    """The bots of a run as numbers; ValueError naming the problem for none, one the simulated
+    fleet gives no tag, or (with the real bot-side nodes) one without nodes in the simulated lab."""
     numbers = parse_bots(value)
     if not numbers:
         raise ValueError("--bots %s: a run needs at least one bot" % value)
+    fleet = load_tag_mapping(FLEET)
+    untagged = fleet.untagged(numbers)
+    if untagged:
+        raise ValueError("--bots %s: the simulated fleet (%s) names %d vehicles; bot %d and on "
+                         "would carry no tag the towers know" % (value, FLEET, len(fleet), untagged[0]))
     if not bot_nodes:
         return numbers          # in process, any bot number has its bot side
     slots = simulated_bot_slots()
