@@ -42,6 +42,7 @@ from city_rescue.common import naming, validate
 from city_rescue.common.params import param
 from city_rescue.common.duckiebot_body import BOT_LENGTH, BOT_WIDTH
 from city_rescue.common.footprint import REACH, footprint_corners, footprints_touch
+from city_rescue.common.spatial_grid import SpatialGrid
 from city_rescue.rescue import distress
 from city_rescue.rescue.distress import PoseHistory, classify
 
@@ -212,6 +213,9 @@ class RescueMonitor:
         self.cslam_fallback_after = cslam_fallback_after
         self.out_of_sight_action = out_of_sight_action
         self.bots = {}
+        # Contacts and queues are checked against the bots around a pose only.
+        self.nearby = SpatialGrid(max(2.0 * REACH + distress_params.crash_margin,
+                                      BOT_LENGTH + distress_params.queue_gap))
 
     def record(self, bot):
         return self.bots.get(bot)
@@ -240,6 +244,7 @@ class RescueMonitor:
         if record.pose is not None and pose.stamp < record.pose.stamp:
             return actions
         record.history.add(pose, now)
+        self.nearby.move(bot, pose.x, pose.y)
         record.last_seen = now
         record.on_road = self.map.is_on_road(pose.x, pose.y)
         actions.pose_updated = True
@@ -301,10 +306,14 @@ class RescueMonitor:
 
     def _check_contacts(self, record, now, actions):
         """Start or end the contact clocks of this bot with every other; a contact held for
-        crash_contact_time makes a crash pair. Cheap for far bots (one box test each)."""
+        crash_contact_time makes a crash pair. Only the bots around it, and those it was
+        touching (their contact ends), are looked at."""
         pose, margin = record.pose, self.params.crash_margin
         reach = 2.0 * REACH + margin
-        for other in self.bots.values():
+        around = self.nearby.near(pose.x, pose.y)
+        if record.contacts:
+            around = sorted(set(around) | set(record.contacts))
+        for other in (self.bots[bot] for bot in around):
             other_pose = other.pose
             if other is record or other_pose is None or not (record.monitored or other.monitored):
                 continue
@@ -500,7 +509,7 @@ class RescueMonitor:
             return None
         pose, reach = record.pose, BOT_LENGTH + gap
         cos_h, sin_h = math.cos(pose.heading_rad), math.sin(pose.heading_rad)
-        for other in self.bots.values():   # every pose of every bot: far bots cost one box test
+        for other in (self.bots[bot] for bot in self.nearby.near(pose.x, pose.y)):
             if other is record or other.pose is None or other.out_of_sight:
                 continue
             dx, dy = other.pose.x - pose.x, other.pose.y - pose.y

@@ -1,14 +1,14 @@
 """bench_center_load: CPU and memory of the rescue server with many bots at the localization rate.
 
 Starts a private roscore (free port) and rescue_center_node (all bots monitored), publishes
-synthetic /simple_loc_bots for --bots bots at --rate Hz each (bots driving along the lab map's
-lanes, every tenth one parked so it gets classified STUCK_GENERAL and rescued: 10 rescues at
+synthetic /simple_loc_bots for --bots bots at --rate Hz each (bots driving along the lanes of a
+synthetic city, every tenth one standing across its lane, in distress and rescued: 10 rescues at
 once for 100 bots), and samples CPU time (utime + stime) and memory (RSS and PSS) of the
 centre and every process it started (its agents) from /proc over the measured window.
 --agents none: agents stood in for by one /<veh>/autobot_info subscriber per bot in this
 process (their counts show that the centre kept up); processes: one real rescue_agent_node per
 bot (2019); in_process: all real agents inside the centre. The window starts once every agent
-is up and the parked bots are in rescue. Prints the figures with the load average and writes
+is up and the bots across their lane are in rescue. Prints the figures with the load average and writes
 reports/rescue_center_cpu.md (or --report).
 """
 import argparse
@@ -78,11 +78,12 @@ def city_map_file(bots, directory):
 
 def lane_pose(index, t):
     """Bot index's pose at t: nine of ten drive east in their street's south lane, 1.3 m apart;
-    the tenth is parked in the north lane (STUCK_GENERAL after 10 s, then rescued)."""
+    the tenth stands across the north lane (in distress at once; it never turns, so its rescue
+    lasts until the agent's max_rescue_time: ten rescues at once for 100 bots)."""
     row, slot = divmod(index, BOTS_PER_ROW)
     length = ROW_TILES * TILE
     if slot == 0:
-        return 0.5 * length, (row + 0.75) * TILE, 180.0
+        return 0.5 * length, (row + 0.75) * TILE, 90.0
     x = (slot * length / (BOTS_PER_ROW - 1) + SPEED * t) % length
     return x, (row + 0.25) * TILE, 0.0
 
@@ -130,7 +131,7 @@ def main():
     parser.add_argument("--rate", type=float, default=20.0, help="poses per second per bot")
     parser.add_argument("--duration", type=float, default=20.0, help="measured seconds")
     parser.add_argument("--warmup", type=float, default=12.0,
-                        help="s of poses before measuring (parked bots are rescued after 10 s)")
+                        help="s of poses before measuring (the bots across their lane get into rescue)")
     parser.add_argument("--agents", choices=("none", "processes", "in_process"), default="none",
                         help="rescue agents: stand-in subscribers, one process each, or in the centre")
     parser.add_argument("--agent-timeout", type=float, default=900.0,
@@ -302,7 +303,7 @@ def main():
             wall, cpu_percent, projected, rss, pss, load_start[0], load_end[0], agents_ready_s),
         "",
         "A synthetic city of one street per ten bots (the lab map holds 49); all bots monitored, "
-        "every tenth parked (rescued as STUCK_GENERAL after 10 s; the synthetic "
+        "every tenth standing across its lane (in distress at once; the synthetic "
         "bots do not move, so those rescues last for the whole window); %s. CPU = (utime + stime) "
         "of rescue_center_node and every process it started, from /proc over the measured window; "
         "memory at its end (PSS counts shared libraries once). 'Oldest pose seen': the largest age "
