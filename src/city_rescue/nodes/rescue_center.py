@@ -18,6 +18,7 @@ import math
 import signal
 import sys
 import threading
+import time
 import traceback
 from dataclasses import dataclass, field
 from typing import Any
@@ -42,10 +43,11 @@ from city_rescue.rescue.rescue_agent_logic import check_agent_config
 from city_rescue.rescue.rescue_monitor import (CSLAM, SIMPLE_LOC, InputParams, MonitoredSet,
                                                RescueMonitor)
 from city_rescue.common.params import param
-from city_rescue.ros.params import private_params, source_of_params
+from city_rescue.ros.params import get_params, private_params, source_of_params
 from city_rescue.common import topics
 
 AGENTS_NS = topics.RESCUE_AGENTS_NS
+AGENT_SCAN_PERIOD = 1.0    # wall s between two looks for trigger params of no bot's agent
 NO_BOT = -1
 DIAGNOSTICS_PERIOD_S = 1.0      # the usual rate of /diagnostics
 
@@ -235,6 +237,8 @@ class RescueCenter:
         self.topics = {}
         self.new_agents = []
         self.warned_triggers = set()     # trigger_rescue params already warned about
+        self.other_agent_names = set()   # names under the agents' namespace that are no bot's
+        self.next_agent_scan = -math.inf
         self.status_pub = rospy.Publisher(topics.RESCUE_STATUS, BotStatusArray, queue_size=2, latch=True)
         self.status_dirty = True
         self.published_alarm = {}        # bot -> (distress class, in rescue) last on /rescue/status
@@ -405,18 +409,34 @@ class RescueCenter:
                     self.new_agents.append(bot)
             rospy.loginfo("rescue_center: bot %d %s; monitored: %s", bot,
                           "added" if monitored else "removed", self.monitor.monitored.describe())
-        agents = rospy.get_param(AGENTS_NS, {})
-        if not isinstance(agents, dict):
-            self.rejections.reject(AGENTS_NS, validate.Rejected(
-                "not_a_namespace", "%s is %r, not a namespace of agents" % (AGENTS_NS, agents)),
-                rospy.get_time())
-            agents = {}
         with self.lock:
-            for bot, record in self.monitor.bots.items():
-                entry = agents.get(record.veh)
-                self.monitor.set_trigger(bot, isinstance(entry, dict) and
-                                         entry.get("trigger_rescue") is True)
+            vehicles = {record.veh: bot for bot, record in self.monitor.bots.items()}
+        self.scan_agent_names(vehicles)
+        trigger = "%s/%%s/trigger_rescue" % AGENTS_NS
+        names = {veh: trigger % veh for veh in set(vehicles) | self.other_agent_names}
+        values = get_params(names.values())
+        agents = {veh: {"trigger_rescue": values[name]} for veh, name in names.items() if name in values}
+        with self.lock:
+            for veh, bot in vehicles.items():
+                self.monitor.set_trigger(bot, agents.get(veh, {}).get("trigger_rescue") is True)
             self.warn_triggers_without_agent(agents)
+
+    def scan_agent_names(self, vehicles):
+        """Now and then, the names under the agents' namespace that are no bot's: a trigger
+        there is warned about. Refuses a namespace that is a value."""
+        now = time.monotonic()
+        if now < self.next_agent_scan:
+            return
+        self.next_agent_scan = now + AGENT_SCAN_PERIOD
+        names = rospy.get_param_names()
+        if AGENTS_NS in names:
+            self.rejections.reject(AGENTS_NS, validate.Rejected(
+                "not_a_namespace", "%s is %r, not a namespace of agents"
+                % (AGENTS_NS, rospy.get_param(AGENTS_NS, None))), rospy.get_time())
+        prefix = AGENTS_NS + "/"
+        self.other_agent_names = {name[len(prefix):].split("/", 1)[0] for name in names
+                                  if name.startswith(prefix) and name.count("/") > prefix.count("/")
+                                  } - set(vehicles)
 
     def warn_triggers_without_agent(self, agents):
         """A trigger_rescue for an agent that does not exist would do nothing, silently:

@@ -101,6 +101,14 @@ class PathPlanner:
             seen |= tower.sees(points, p.coverage_margin_px * tower.camera.width / 640.0)
         return seen.reshape(cx.shape)
 
+    def _window(self, x, y, radius):
+        """Index slices of the grid that hold every cell whose centre is within radius of (x, y)."""
+        cell = self.params.cell
+        return (slice(max(0, int(math.floor((x - radius) / cell))),
+                      max(0, min(self.nx, int(math.ceil((x + radius) / cell)) + 1))),
+                slice(max(0, int(math.floor((y - radius) / cell))),
+                      max(0, min(self.ny, int(math.ceil((y + radius) / cell)) + 1))))
+
     def cell_of(self, x, y):
         p = self.params
         return (min(self.nx - 1, max(0, int(x / p.cell))),
@@ -123,14 +131,16 @@ class PathPlanner:
         p = self.params
         cost = self._base.copy()
         forbidden = self._base_forbidden.copy()
-        forbidden &= np.hypot(self._cx - start[0], self._cy - start[1]) > p.start_free_radius
-        for ox, oy in others:
-            distance = np.hypot(self._cx - ox, self._cy - oy)
-            cost = np.where(distance < p.bot_costly, cost * p.costly_factor, cost)
+        near = self._window(start[0], start[1], p.start_free_radius)
+        forbidden[near] &= np.hypot(self._cx[near] - start[0], self._cy[near] - start[1]) > p.start_free_radius
+        for ox, oy in others:       # each one changes the cells around it only (100 bots: 99 others)
+            near = self._window(ox, oy, max(p.bot_costly, p.bot_forbidden))
+            distance = np.hypot(self._cx[near] - ox, self._cy[near] - oy)
+            cost[near] = np.where(distance < p.bot_costly, cost[near] * p.costly_factor, cost[near])
             # A bot that starts closer than bot_forbidden (a crash partner, a queue) may move
             # away, never closer: the limit is its own distance less one cell.
             limit = min(p.bot_forbidden, math.hypot(start[0] - ox, start[1] - oy) - p.cell)
-            forbidden |= distance < limit
+            forbidden[near] |= distance < limit
         start_cell, goal_cell = self.cell_of(*start), self.cell_of(*goal)
         if forbidden[goal_cell]:
             return None

@@ -3,6 +3,9 @@
 Launch files set ~config_file to the YAML file they load into the node, so that a typo or a
 bad value stops the node naming that file and the key; without it the node's private
 namespace is named."""
+import xmlrpc.client
+
+import rosgraph
 import rospy
 
 from city_rescue.common.params import ParamError, field_names, from_dict, split_from_dict
@@ -50,3 +53,18 @@ def live_params(cls):
     except ParamError as error:
         rospy.logwarn_throttle(10.0, "%s: ignoring %s" % (rospy.get_name(), error))
         return None
+
+
+def get_params(names):
+    """{name: value} of many parameters (names resolved as rospy.get_param does) in one request
+    to the master, an XML-RPC multicall; a name that is not set is left out. Asking for each of
+    100 bots' parameters one request at a time, or for the namespace that also holds every
+    agent's whole configuration, cost the centre most of a core."""
+    names = list(names)
+    if not names:
+        return {}
+    batch = xmlrpc.client.MultiCall(xmlrpc.client.ServerProxy(rosgraph.get_master_uri()))
+    caller = rospy.get_name()
+    for name in names:
+        batch.getParam(caller, rospy.resolve_name(name))
+    return {name: value for name, (code, _, value) in zip(names, batch()) if code == 1}
