@@ -35,7 +35,8 @@ world:
   lane_lost_heading_deg: 60.0
   in_lane_distance: 0.115   # m: truth in_lane needs the axis within half a lane width ...
   in_lane_heading_deg: 30.0 # ... and the heading within this of the lane direction
-  follow_distance: 0.30     # m axis to axis: simulated vehicle detection stops the follower
+  follow_distance: 0.30     # m axis to axis: simulated vehicle detection (straight ahead or along
+                            # the lane) stops the follower
   follower:                 # PI law of docs/interfaces.md section 6 (2020 gains)
     v_bar: 0.19
     k_d: -6.0

@@ -7,6 +7,7 @@ import pytest
 
 from city_rescue.duckiebot.kinematics import inverse
 from city_rescue.sim.bot import BotBody, MotorParams
+from city_rescue.sim.driving import parse_driving
 from city_rescue.sim.intersection import AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO
 from city_rescue.sim.lane_graph import LaneGraph
 from city_rescue.sim.world import World, WorldParams, parse_bots, world_params_from_config
@@ -95,6 +96,24 @@ def test_ten_bots_share_the_lab_without_collisions(lab):
     world.place_bots(list(range(1, 11)))
     start = {n: (b.body.x, b.body.y) for n, b in world.bots.items()}
     run(world, 90.0)
+    assert world.collisions == []
+    moved = [math.dist(start[n], (b.body.x, b.body.y)) > 0.3 for n, b in world.bots.items()]
+    assert sum(moved) >= 8
+
+
+@pytest.mark.parametrize("seed", [0, 3, 5])
+def test_followers_of_slow_bots_keep_their_distance_in_curves_and_intersections(lab, seed):
+    """Bots 4 (stop and go) and 7 (crawl) of config/sim.yaml slow the others down: a follower
+    waits behind them in curves too (it drove into a slow bot that had turned away from its
+    straight corridor, and both stood there for good), and no bot enters an intersection
+    that a slow bot's rear has not left yet. Before, 10 bots gridlocked in 2 to 5 minutes."""
+    world = World(lab, WorldParams(internal_bot_side=True), seed=seed)
+    world.place_bots(list(range(1, 11)))
+    for number, profile in parse_driving({"4": "stop_and_go", "7": "crawl"}, list(range(1, 11)),
+                                         lambda name: None).items():
+        world.set_driving(number, profile)
+    start = {n: (b.body.x, b.body.y) for n, b in world.bots.items()}
+    run(world, 120.0)
     assert world.collisions == []
     moved = [math.dist(start[n], (b.body.x, b.body.y)) > 0.3 for n, b in world.bots.items()]
     assert sum(moved) >= 8

@@ -119,6 +119,8 @@ class World:
         self.off_road_kept_in_view = 0   # off_road pushes that skipped nearer spots out of view
         self._touching = set()  # pairs (a < b) whose footprints touch
         self._map_size = (graph.width * graph.tile_size, graph.height * graph.tile_size)
+        self._lane_reach = 2.0 * self.params.follow_distance   # m along the lane: a bot within
+        # follow_distance in a straight line may be this far along a curve
 
     # ---- setup -------------------------------------------------------------------------
     def add_bot(self, number, x, y, theta):
@@ -278,18 +280,56 @@ class World:
                 phi + bot.rng.gauss(0.0, self.params.noise_phi), proj.curvature)
 
     def _blocked_ahead(self, bot):
-        """A bot in the corridor just ahead (the simulated vehicle detection)."""
-        body = bot.body
+        """A bot within follow_distance (axis to axis) just ahead (the simulated vehicle
+        detection): in the straight corridor ahead, or ahead in this bot's lane. The lane
+        matters where the bot ahead turns (a curve): its axis leaves the straight corridor
+        while its rear is still in this bot's path; a faster follower that saw only the
+        corridor drove into it."""
+        body, p = bot.body, self.params
         c, s = math.cos(body.theta), math.sin(body.theta)
         crossing = bot.intersection.phase not in (STOPPING, WAITING) and bot.fsm_state == "INTERSECTION_CONTROL"
+        path = None
         for other in self.bots.values():
             if other is bot:
                 continue
             if crossing and other.intersection.phase in (STOPPING, WAITING):
                 continue
             dx, dy = other.body.x - body.x, other.body.y - body.y
+            if dx * dx + dy * dy > p.follow_distance ** 2:
+                continue
             ahead, side = dx * c + dy * s, -dx * s + dy * c
-            if 0.0 < ahead < self.params.follow_distance and abs(side) < self.params.follow_half_width:
+            if 0.0 < ahead < p.follow_distance and abs(side) < p.follow_half_width:
+                return True
+            path = self._lane_ahead(bot) if path is None else path
+            if self._in_lane_ahead(other.body, path):
+                return True
+        return False
+
+    def _lane_ahead(self, bot):
+        """[(segment, arc length of its start ahead of the bot)] of the lane the bot follows, up to
+        lane_reach ahead: its segment, then the turn it chose or every possible successor."""
+        seg, reach = self.graph.segments[bot.segment], self._lane_reach
+        path, frontier = [(seg, -bot.projection.s)], [(seg, -bot.projection.s)]
+        while frontier:
+            seg, offset = frontier.pop()
+            if offset + seg.length >= reach:
+                continue
+            following = [bot.intersection.turn_segment] if bot.intersection.turn_segment in seg.successors \
+                else seg.successors
+            for index in following:
+                step = (self.graph.segments[index], offset + seg.length)
+                path.append(step)
+                frontier.append(step)
+        return path
+
+    def _in_lane_ahead(self, body, path):
+        """Whether a wheel axis lies in one of `path`'s segments, driving its way, ahead along it."""
+        for seg, offset in path:
+            proj = seg.project(body.x, body.y)
+            if proj.beyond > 0.0 or abs(proj.d) >= self.params.follow_half_width:
+                continue
+            if abs(wrap_angle(body.theta - proj.heading)) < math.pi / 2.0 and \
+                    0.0 < offset + proj.s < self._lane_reach:
                 return True
         return False
 
@@ -330,12 +370,17 @@ class World:
         return bot.driving.scale_at(self.now - bot.driving_since)
 
     def _occupied_intersections(self):
-        """Intersection tiles with a bot's wheel axis inside: the coordinator keeps them clear."""
+        """Intersection tiles with a bot's wheel axis or the rear of its footprint inside: the
+        coordinator keeps them clear (a slow bot that just left still has its rear in the tile
+        it crossed; the front of a bot at the stop line may reach over the line)."""
         tiles = set()
         for bot in self.bots.values():
-            tile = self.graph.tile_at(bot.body.x, bot.body.y)
-            if tile is not None and self.graph.tile_kind(tile) in INTERSECTION_KINDS:
-                tiles.add(tile)
+            body = bot.body
+            rear = footprint_corners(body.x, body.y, body.theta)[2:]
+            for x, y in [(body.x, body.y)] + rear:
+                tile = self.graph.tile_at(x, y)
+                if tile is not None and self.graph.tile_kind(tile) in INTERSECTION_KINDS:
+                    tiles.add(tile)
         return tiles
 
     def _play_bot_side(self, bot, out):
