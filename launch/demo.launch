@@ -20,6 +20,7 @@
   <arg name="localization_mode" default="full_chain"/>
   <arg name="rviz" default="false"/>
   <arg name="rescue_mode" default="" doc="faithful_2019 | closed_loop; empty: config/rescue_agent.yaml"/>
+  <arg name="stuck_rule" default="" doc="motion | 2019; empty: config/rescue_center.yaml distress/stuck_rule"/>
   <arg name="output" default="log"/>
   <arg name="bot_side" default="nodes"
        doc="nodes: every bot's real fsm/car_cmd_switch/kinematics nodes; in_process: their cores inside city_sim (fast)"/>
@@ -41,6 +42,7 @@
     <arg name="monitored" value="$(arg monitored)"/>
     <arg name="localization_mode" value="$(arg localization_mode)"/>
     <arg name="rescue_mode" value="$(arg rescue_mode)"/>
+    <arg name="stuck_rule" value="$(arg stuck_rule)"/>
     <arg name="tag_database" value="$(arg tag_database)"/>
   </include>
 

@@ -94,3 +94,17 @@ def test_the_per_map_summary_counts_applicable_faults_successes_and_rescue_times
     assert row["success_rate"] == 0.5 and row["median_rescue_time_s"] == 10.0
     assert row["not_applicable_kinds"] == ["hold_at_stop_line"]
     assert "l_loop" in map_table([row]) and "50%" in map_table([row])
+
+
+def test_an_intersection_fault_goes_only_to_a_bot_that_reaches_the_crossing_soon():
+    """A slow bot (a stop-and-go one, 0.07 m/s) far from its next intersection would take longer
+    than the scoring waits for the effect: the fault goes to another bot, or waits."""
+    lab = applicability("ethz_amod_lab_k31")
+    graph = lab.graph
+    far = next(s for s in graph.segments if not s.in_intersection and s.successors
+               and not any(graph.segments[k].in_intersection for k in s.successors))
+    slow, fast = truth_on(graph, far.index), truth_on(graph, far.index)
+    slow.v, fast.v = 0.07, 0.19
+    assert not lab.possible_now("freeze_in_intersection", slow)
+    assert lab.possible_now("freeze_in_intersection", fast)
+

@@ -7,14 +7,19 @@ Every planned fault of a run ends up accounted for: it takes effect, or the run 
   4-way tile (stop lines); a fault planned for a tile kind needs that kind; off_road needs
   ground off the road next to a lane of that kind; crash needs two bots;
 - the bot (`possible_now`): an intersection fault goes to a bot whose lane leads into an
-  intersection within a few tiles (on a dead-end arm it never would), off_road to a bot
-  that has off-road ground beside it.
+  intersection it reaches soon at its speed (on a dead-end arm it never would; a slow bot far
+  from one would take longer than the scoring waits for the effect), off_road to a bot that
+  has off-road ground beside it.
 """
 from city_rescue.sim.faults import FaultParams, off_road_push
 from city_rescue.sim.lane_graph import INTERSECTION_KINDS
 
 INTERSECTION_FAULTS = ("hold_at_stop_line", "freeze_in_intersection")
-LOOKAHEAD_SEGMENTS = 6          # tiles: an intersection fault must take effect soon (< 60 s)
+LOOKAHEAD_SEGMENTS = 6          # tiles: an intersection fault must take effect soon (< 60 s) ...
+REACH_TIME_S = 15.0             # ... so the bot reaches the intersection this soon at its speed: a
+# stop-and-go bot (config/sim.yaml: 0.07 m/s, standing 8 s of every 14) still needs 35 s, while
+# one 6 tiles away took over 60 s and its armed freeze never took effect
+MIN_SPEED = 0.05                # m/s assumed of a bot that stands (fault_script gives none of them)
 _TILE_KINDS = {"straight": ("straight",), "curve": ("curve_left", "curve_right"),
                "intersection": INTERSECTION_KINDS}
 
@@ -83,11 +88,17 @@ class FaultApplicability:
         return True
 
     def _intersection_ahead(self, truth):
-        seg, _ = self.graph.nearest_lane(truth.x, truth.y, truth.theta)
-        for _ in range(LOOKAHEAD_SEGMENTS):
-            if seg is None or not seg.successors:
-                return False
+        """An intersection tile ahead along the bot's lane within LOOKAHEAD_SEGMENTS and
+        REACH_TIME_S at its speed (the distance to that tile's turn segment)."""
+        seg, proj = self.graph.nearest_lane(truth.x, truth.y, truth.theta)
+        if seg is None:
+            return False
+        reach, distance = REACH_TIME_S * max(abs(truth.v), MIN_SPEED), -proj.s
+        for _ in range(LOOKAHEAD_SEGMENTS + 1):
             if seg.in_intersection:
-                return True
+                return distance <= reach
+            if not seg.successors:
+                return False
+            distance += seg.length
             seg = self.graph.segments[seg.successors[0]]
-        return seg.in_intersection
+        return False

@@ -160,8 +160,10 @@ def demo_plan(duration_s):
     """Every fault kind once, spread over the first half of the run (the demo's default
     script); a fault waits for a free bot in its situation until the run's last quarter.
     The crash comes first: it needs two free bots driving close to each other, which is
-    likeliest (and has the longest wait) while no other fault holds a bot."""
-    kinds = ["crash", "off_road", "turn_around", "stall", "hold_at_stop_line", "freeze_in_intersection",
+    likeliest (and has the longest wait) while no other fault holds a bot. The intersection
+    faults come next: they take effect only at the bot's next intersection and are detected
+    30 s later (intersection_wait_time), so late in the run they were still open at its end."""
+    kinds = ["crash", "off_road", "hold_at_stop_line", "freeze_in_intersection", "turn_around", "stall",
              "hide"]
     tiles = {"off_road": "straight", "stall": "curve"}
     spacing = max(3.0, 0.5 * duration_s / len(kinds))
