@@ -340,6 +340,17 @@ def test_a_bot_queued_behind_a_stopped_one_is_not_stuck_but_the_one_ahead_is():
     assert m.record(2).distress_class == distress.NORMAL_OPERATION
 
 
+def test_a_bot_waiting_at_a_stop_line_with_a_bot_ahead_in_the_crossing_is_no_queue():
+    """Held at its stop line (INTERSECTION_COORDINATION) while another stands frozen in the
+    crossing just ahead: STUCK_AT_INTERSECTION once intersection_wait_time has passed."""
+    m = monitor()
+    m.on_fsm_state(2, "INTERSECTION_COORDINATION")
+    for k in range(320):
+        pose(m, 1, (LANE_X, 0.55, 90.0), 0.1 * k)      # frozen in the crossing
+        pose(m, 2, (LANE_X, 0.25, 90.0), 0.1 * k)      # 0.12 m behind it, at the line
+    assert m.record(2).distress_class == distress.STUCK_AT_INTERSECTION
+
+
 @pytest.mark.parametrize("front", [(LANE_X, 0.55, 90.0),     # 0.32 m ahead: not the reason
                                    (LANE_X, 0.35, -90.0)])    # nose to nose: no queue
 def test_a_still_bot_with_no_queue_ahead_is_stuck(front):

@@ -438,8 +438,12 @@ class RescueMonitor:
         waiting = record.waiting_for is not None
         if waiting and self._keeps_waiting(record, actions):
             return
-        if record.held or self._queued_behind(record) is not None:
-            record.history.mark_moved(now)      # held or queued bots stand still on purpose
+        if record.held or (record.fsm_state not in distress.INTERSECTION_FSM_STATES
+                           and self._queued_behind(record) is not None):
+            # Held or queued bots stand still on purpose. A bot at a stop line or crossing is no
+            # queue (its FSM waits, which intersection_wait_time allows): a bot held at the line
+            # with another frozen in the crossing ahead was detected 30-60 s late.
+            record.history.mark_moved(now)
         result = classify(record.history, record.fsm_state, now, self.map, self.params,
                           record.trigger)
         if result != record.distress_class:
