@@ -301,6 +301,16 @@ def test_bots_queued_a_follow_distance_apart_are_not_crashed():
     assert m.record(1).crash_partner is None and not m.record(1).in_rescue
 
 
+def test_the_last_pose_of_a_bot_no_tower_sees_is_no_crash_partner():
+    """A bot hidden from every tower (not OUT_OF_SIGHT yet) has driven on: the bot behind it
+    reaching its last pose touches nothing."""
+    m = monitor()
+    pose(m, 2, FACING_SOUTH, 0.0)                 # last seen at 0 s
+    for k in range(20, 45):
+        assert pose(m, 1, FACING_NORTH, 0.1 * k).classification != distress.CRASHED
+    assert m.record(1).crash_partner is None and m.record(1).distress_class != distress.CRASHED
+
+
 def test_a_crash_partner_out_of_sight_leaves_the_pair():
     m = RescueMonitor(FakeCityMap(), DistressParams(out_of_sight_time=3.0), MonitoredSet.parse("all"))
     crash(m)

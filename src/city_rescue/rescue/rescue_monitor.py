@@ -307,7 +307,10 @@ class RescueMonitor:
     def _check_contacts(self, record, now, actions):
         """Start or end the contact clocks of this bot with every other; a contact held for
         crash_contact_time makes a crash pair. Only the bots around it, and those it was
-        touching (their contact ends), are looked at."""
+        touching (their contact ends), are looked at; only against a pose newer than
+        crash_contact_time: a bot no tower sees any more (not yet OUT_OF_SIGHT) has driven on
+        from its last pose, which the bot behind it then 'touched' (a false CRASHED in the
+        5-seed demo check)."""
         pose, margin = record.pose, self.params.crash_margin
         reach = 2.0 * REACH + margin
         around = self.nearby.near(pose.x, pose.y)
@@ -317,6 +320,8 @@ class RescueMonitor:
             other_pose = other.pose
             if other is record or other_pose is None or not (record.monitored or other.monitored):
                 continue
+            if now - other.last_seen > self.params.crash_contact_time:
+                continue        # not known where it is now: its contact clocks stay as they are
             touching = abs(other_pose.x - pose.x) <= reach and abs(other_pose.y - pose.y) <= reach \
                 and not other.out_of_sight and footprints_touch(pose, other_pose, margin)
             if not touching:
