@@ -108,3 +108,17 @@ def test_an_intersection_fault_goes_only_to_a_bot_that_reaches_the_crossing_soon
     assert not lab.possible_now("freeze_in_intersection", slow)
     assert lab.possible_now("freeze_in_intersection", fast)
 
+
+def test_a_fault_of_a_tile_kind_goes_to_a_bot_that_stays_on_that_kind_until_it_takes_effect():
+    """Near the end of a straight, a bot is on the curve by the time the fault takes effect."""
+    lab = applicability("ethz_amod_lab_k31")
+    graph = lab.graph
+    straight = next(s for s in graph.segments if s.tile_kind == "straight" and s.successors
+                    and graph.segments[s.successors[0]].tile_kind.startswith("curve"))
+    x, y, heading = straight.point_at(straight.length - 0.1)
+    near_the_end = SimpleNamespace(veh="autobot01", x=x, y=y, theta=heading, v=0.19)
+    assert not lab.stays_on("straight", near_the_end)
+    x, y, heading = straight.point_at(0.1)
+    assert lab.stays_on("straight", SimpleNamespace(veh="autobot01", x=x, y=y, theta=heading, v=0.19))
+    assert lab.stays_on("any", near_the_end)
+

@@ -20,6 +20,10 @@ REACH_TIME_S = 15.0             # ... so the bot reaches the intersection this s
 # stop-and-go bot (config/sim.yaml: 0.07 m/s, standing 8 s of every 14) still needs 35 s, while
 # one 6 tiles away took over 60 s and its armed freeze never took effect
 MIN_SPEED = 0.05                # m/s assumed of a bot that stands (fault_script gives none of them)
+STAY_S = 1.5                    # s a bot chosen for a fault of a tile kind stays on that kind of tile:
+# the referee's fault takes effect 0.5 s after its decision (sim_lab_session INJECT_LEAD_S), by
+# when a bot near the end of a straight had turned into the curve (a turn-around there is no
+# WRONG_HEADING: that class is judged on straights)
 _TILE_KINDS = {"straight": ("straight",), "curve": ("curve_left", "curve_right"),
                "intersection": INTERSECTION_KINDS}
 
@@ -85,6 +89,24 @@ class FaultApplicability:
             heading = proj.heading if seg is not None else truth.theta
             near = [(o.x, o.y) for o in others if o.veh != truth.veh]
             return off_road_push(self.graph, truth.x, truth.y, truth.theta, heading, self.params, near) is not None
+        return True
+
+    def stays_on(self, tile, truth, seconds=STAY_S):
+        """Whether the bot is still on a `tile` kind of tile (straight, curve, intersection;
+        any: always) after driving on along its lane for `seconds` at its speed."""
+        if tile == "any":
+            return True
+        seg, proj = self.graph.nearest_lane(truth.x, truth.y, truth.theta)
+        if seg is None:
+            return False
+        ahead = seconds * abs(truth.v) + proj.s
+        for _ in range(LOOKAHEAD_SEGMENTS):
+            if _tile_group(seg.tile_kind) != tile:
+                return False
+            if ahead <= seg.length or not seg.successors:
+                return True
+            ahead -= seg.length
+            seg = self.graph.segments[seg.successors[0]]
         return True
 
     def _intersection_ahead(self, truth):

@@ -117,7 +117,7 @@ class FaultScript:
                 break
             free = [t for t in truths if is_free(t.veh) and t.veh not in taken]
             candidates = [t for t in free if suits(planned.kind, planned.tile, t)
-                          and (not planned.bot or t.veh == planned.bot) and self._possible(planned.kind, t, truths)]
+                          and (not planned.bot or t.veh == planned.bot) and self._possible(planned, t, truths)]
             other = ""
             if planned.kind == "crash":
                 candidates, partner_of = self._with_partner(candidates, free, planned)
@@ -134,8 +134,10 @@ class FaultScript:
                 self.pending.remove(planned)
         return chosen
 
-    def _possible(self, kind, truth, truths):
-        return self._applicability is None or self._applicability.possible_now(kind, truth, truths)
+    def _possible(self, planned, truth, truths):
+        applicability = self._applicability
+        return applicability is None or (applicability.possible_now(planned.kind, truth, truths)
+                                         and applicability.stays_on(planned.tile, truth))
 
     def put_back(self, planned):
         """A fault the simulator refused (the situation changed meanwhile): it waits again."""
