@@ -5,7 +5,8 @@
 # 41-100 at the end carry tags 500-559 and give their number); its model
 # gives the roof tag's mount (bot_pose.MOUNTS: DB21 8.4 cm behind the wheel axis at
 # 0.12 m, DB19 0.8 cm ahead at 0.13 m), which the simulated towers see and the
-# localization assumes. tag_database:="" restores autobotNN with the DB19 mount.
+# localization assumes. tag_database:=.../config/tag_mapping.yaml restores autobotNN with the DB19
+# mount (roslaunch drops an empty tag_database:="").
 # The first 12 names are sim_lab.launch's default `names` (bot_side nodes), in order.
 400: {name: bwstod, model: DB21}
 401: {name: duckie12, model: DB21}
