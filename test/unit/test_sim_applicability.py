@@ -122,3 +122,17 @@ def test_a_fault_of_a_tile_kind_goes_to_a_bot_that_stays_on_that_kind_until_it_t
     assert lab.stays_on("straight", SimpleNamespace(veh="autobot01", x=x, y=y, theta=heading, v=0.19))
     assert lab.stays_on("any", near_the_end)
 
+
+def test_an_intersection_fault_skips_a_bot_with_another_in_its_lane_before_the_crossing():
+    """Queued behind a bot (held at the stop line, say), it reaches the crossing only once that
+    one has gone."""
+    cross = applicability("cross_4way")
+    graph = cross.graph
+    arm = next(s for s in graph.segments if s.tile_kind == "straight" and s.successors)
+    behind = truth_on(graph, arm.index)
+    x, y, heading = arm.point_at(arm.length - 0.05)
+    ahead = SimpleNamespace(veh="autobot02", x=x, y=y, theta=heading, v=0.0)
+    assert cross.possible_now("freeze_in_intersection", behind)
+    assert not cross.possible_now("freeze_in_intersection", behind, [behind, ahead])
+    assert cross.possible_now("freeze_in_intersection", ahead, [behind, ahead])
+

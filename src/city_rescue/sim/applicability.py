@@ -20,6 +20,7 @@ REACH_TIME_S = 15.0             # ... so the bot reaches the intersection this s
 # stop-and-go bot (config/sim.yaml: 0.07 m/s, standing 8 s of every 14) still needs 35 s, while
 # one 6 tiles away took over 60 s and its armed freeze never took effect
 MIN_SPEED = 0.05                # m/s assumed of a bot that stands (fault_script gives none of them)
+LANE_HALF_WIDTH = 0.13          # m: a bot this close to a lane's centre line is in that lane
 STAY_S = 1.5                    # s a bot chosen for a fault of a tile kind stays on that kind of tile:
 # the referee's fault takes effect 0.5 s after its decision (sim_lab_session INJECT_LEAD_S), by
 # when a bot near the end of a straight had turned into the curve (a turn-around there is no
@@ -83,7 +84,7 @@ class FaultApplicability:
         """Whether the fault can take effect on the bot whose ground truth this is (others:
         the truths of the other bots, which an off_road push must not land on)."""
         if kind in INTERSECTION_FAULTS:
-            return self._intersection_ahead(truth)
+            return self._intersection_ahead(truth, [o for o in others if o.veh != truth.veh])
         if kind == "off_road":
             seg, proj = self.graph.nearest_lane(truth.x, truth.y, truth.theta)
             heading = proj.heading if seg is not None else truth.theta
@@ -109,18 +110,26 @@ class FaultApplicability:
             seg = self.graph.segments[seg.successors[0]]
         return True
 
-    def _intersection_ahead(self, truth):
+    def _intersection_ahead(self, truth, others=()):
         """An intersection tile ahead along the bot's lane within LOOKAHEAD_SEGMENTS and
-        REACH_TIME_S at its speed (the distance to that tile's turn segment)."""
+        REACH_TIME_S at its speed (the distance to that tile's turn segment), with no other bot
+        in the lane before it: a bot queued behind one held at the stop line reached its
+        crossing only once that one was rescued (an armed freeze 46 s late, or never)."""
         seg, proj = self.graph.nearest_lane(truth.x, truth.y, truth.theta)
         if seg is None:
             return False
-        reach, distance = REACH_TIME_S * max(abs(truth.v), MIN_SPEED), -proj.s
+        reach, distance, start = REACH_TIME_S * max(abs(truth.v), MIN_SPEED), -proj.s, proj.s
         for _ in range(LOOKAHEAD_SEGMENTS + 1):
             if seg.in_intersection:
                 return distance <= reach
-            if not seg.successors:
+            if not seg.successors or any(self._in_lane(seg, other, start) for other in others):
                 return False
-            distance += seg.length
+            distance, start = distance + seg.length, 0.0
             seg = self.graph.segments[seg.successors[0]]
         return False
+
+    @staticmethod
+    def _in_lane(seg, truth, after):
+        """Whether a bot stands in this lane segment beyond arc length `after`."""
+        proj = seg.project(truth.x, truth.y)
+        return proj.beyond == 0.0 and abs(proj.d) < LANE_HALF_WIDTH and proj.s > after
