@@ -24,6 +24,7 @@ distress:
   queue_gap: 0.25               # m (motion): a bot whose nose is this close behind another waits in a queue, not stuck
   rescue_spacing: 0.36          # m between footprints (two body lengths): a bot in distress this close to a
                                 # bot in rescue is held stopped until that rescue is over; 0: no hold (2019)
+  rescue_wait_max: 10.0         # s: a rescue nearby running longer holds no one (the held bot may block it)
 
 out_of_sight_action: stop       # stop: recovery_mode, zero commands, remote e-stop | alert: report only
 remote_estop: true              # publish /<veh>/toggleEmergencyStop (True stop, False release)

@@ -407,6 +407,16 @@ def test_a_bot_in_distress_next_to_one_in_rescue_is_held_stopped_until_that_resc
     assert started.recovery_mode is True and started.classification == distress.WRONG_HEADING
 
 
+def test_a_nearby_rescue_that_runs_too_long_holds_the_waiting_bot_no_longer():
+    m = monitor()
+    pose(m, 1, NEAR_ASPHALT, 1.0)
+    pose(m, 2, TURNED_IN_LANE, 1.1)
+    pose(m, 2, TURNED_IN_LANE, 10.9)
+    assert not m.record(2).in_rescue
+    pose(m, 2, TURNED_IN_LANE, 11.1)                 # 1's rescue has run for rescue_wait_max
+    assert m.record(2).in_rescue and m.record(1).in_rescue
+
+
 def test_a_failed_nearby_rescue_also_lets_the_waiting_bot_go():
     m = monitor()
     pose(m, 1, NEAR_ASPHALT, 1.0)

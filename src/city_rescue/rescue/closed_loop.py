@@ -15,7 +15,10 @@ Following: pure pursuit on a carrot `lookahead` along the path; a carrot more th
 Poses older than `nominal_pose_age` scale speed and turn rate down by nominal / age.
 The path is planned again when the bot is farther than `replan_distance` from it,
 every `replan_period`, and when it has been driven to its end. Speeds are capped
-near other bots and near the map edge. The bot is handed back to lane following
+near other bots and near the map edge. A bot whose wheel axis is within `clearance` of
+another's (a crash partner, a bot that just drove into it) first drives straight away
+from it, slowly: turning in place there, or following a path that starts along it,
+swings a corner of its footprint into the other bot. The bot is handed back to lane following
 when it stands on a straight or curve within `ready_distance` of its lane centre
 and `ready_heading_deg` of its direction.
 """
@@ -41,6 +44,7 @@ class ClosedLoopParams:
     slow_speed: float = 0.08           # m/s near other bots or the map edge
     slow_near_bot: float = 0.45        # m between wheel axes
     slow_near_edge: float = 0.2        # m from the map edge
+    clearance: float = 0.26            # m between wheel axes: closer, first drive straight away
     turn_in_place_deg: float = 45.0    # carrot farther off the driving direction: turn in place
     turn_gain: float = 4.0             # rad/s per rad of heading error when turning in place
     max_turn_rate: float = 4.0         # rad/s
@@ -121,6 +125,9 @@ class ClosedLoopController:
             self.replans += 1
         if self.plan is None:
             return 0.0, 0.0
+        away = self._away_from_contact(pose, others)
+        if away is not None:
+            return away * self.params.slow_speed * self._age_factor(pose_age), 0.0
         carrot, forward = self._carrot(x, y)
         facing = theta if forward else theta + math.pi
         alpha = wrap_angle(math.atan2(carrot[1] - y, carrot[0] - x) - facing)
@@ -136,6 +143,27 @@ class ClosedLoopController:
         distance = math.hypot(carrot[0] - x, carrot[1] - y)
         omega = 2.0 * speed * math.sin(alpha) / max(distance, 0.05)
         return (speed if forward else -speed), omega
+
+    def _away_from_contact(self, pose, others):
+        """+1 (forward) or -1 (backward) to get clear of the nearest bot closer than
+        `clearance`, whichever increases the distance and does not lead toward the map edge,
+        out of the towers' view or toward a third bot; None when no bot is that close (or
+        neither direction is free: the plan is followed)."""
+        x, y = pose.x, pose.y
+        near = sorted((math.hypot(ox - x, oy - y), ox, oy) for ox, oy in others)
+        if not near or near[0][0] >= self.params.clearance:
+            return None
+        _, ox, oy = near[0]
+        cos_h, sin_h = math.cos(pose.heading_rad), math.sin(pose.heading_rad)
+        first = 1.0 if (x - ox) * cos_h + (y - oy) * sin_h >= 0.0 else -1.0
+        rest = [(px, py) for _, px, py in near[1:]]
+        for sign in (first, -first):
+            px, py = x + sign * 0.08 * cos_h, y + sign * 0.08 * sin_h
+            if not self.planner.blocked(px, py, ()) and \
+                    all(math.hypot(px - qx, py - qy) >= math.hypot(x - qx, y - qy) or
+                        math.hypot(x - qx, y - qy) >= self.params.slow_near_bot for qx, qy in rest):
+                return sign
+        return None
 
     def _needs_plan(self, x, y, now):
         plan = self.plan

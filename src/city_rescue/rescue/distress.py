@@ -78,6 +78,8 @@ class DistressParams:
     rescue_spacing: float = param(2.0 * BOT_LENGTH, low=0.0)   # m between footprints: a bot in distress
                                     # this close to a bot in rescue is held stopped until that rescue
                                     # is over (two body lengths); 0: no such hold (2019)
+    rescue_wait_max: float = param(10.0, low=0.0)          # s: a rescue nearby running longer than
+                                    # this holds no one (it may be blocked by the bot held for it)
 
 
 class PoseHistory:

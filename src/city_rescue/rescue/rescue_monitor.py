@@ -32,7 +32,8 @@ Policy beyond 2019:
   (two body lengths) of a bot in rescue is held stopped (recovery_mode True, zero commands)
   and its rescue starts only when no rescue is running that close (two bots that crash but
   are detected separately, e.g. one WRONG_HEADING, would otherwise be driven at once into
-  each other).
+  each other), or the one nearby has run for `rescue_wait_max` (it may be blocked by the
+  bot held for it).
 """
 import math
 from dataclasses import dataclass, field, replace
@@ -441,7 +442,7 @@ class RescueMonitor:
         if not record.trigger and any(since is not None for since in record.contacts.values()):
             return      # touching another bot: a crash pair in the making, not OUT_OF_LANE & co.
         waiting = record.waiting_for is not None
-        if waiting and self._keeps_waiting(record, actions):
+        if waiting and self._keeps_waiting(record, now, actions):
             return
         if record.held or (record.fsm_state not in distress.INTERSECTION_FSM_STATES
                            and self._queued_behind(record) is not None):
@@ -468,7 +469,7 @@ class RescueMonitor:
             return
         if record.rescue_failed and result != distress.DEBUG:
             return
-        nearby = self._rescue_nearby(record)
+        nearby = self._rescue_nearby(record, now)
         if nearby is not None:                  # stopped now, rescued when that one is over
             record.recovery_sent = True
             record.waiting_for, record.waiting_veh = nearby.bot, nearby.veh
@@ -482,10 +483,10 @@ class RescueMonitor:
         actions.classification = result
         actions.status_changed = True
 
-    def _keeps_waiting(self, record, actions):
+    def _keeps_waiting(self, record, now, actions):
         """A waiting bot stays held, unclassified (its stuck timer runs: it is in distress
         already), while a rescue runs nearby; True while it does."""
-        nearby = self._rescue_nearby(record)
+        nearby = self._rescue_nearby(record, now)
         if nearby is None:
             return False
         if nearby.bot != record.waiting_for:
@@ -493,16 +494,17 @@ class RescueMonitor:
             actions.status_changed = True
         return True
 
-    def _rescue_nearby(self, record):
-        """A bot in rescue whose footprint is within rescue_spacing of this one's, or None:
-        one rescue at a time among close bots (their paths would cross)."""
-        spacing = self.params.rescue_spacing
+    def _rescue_nearby(self, record, now):
+        """A bot in rescue for less than rescue_wait_max whose footprint is within
+        rescue_spacing of this one's, or None: one rescue at a time among close bots."""
+        spacing, since = self.params.rescue_spacing, now - self.params.rescue_wait_max
         if spacing <= 0.0:
             return None
         pose, reach = record.pose, 2.0 * REACH + spacing
         for other in self.bots.values():
             other_pose = other.pose
-            if other is record or not other.in_rescue or other_pose is None or other.out_of_sight:
+            if other is record or not other.in_rescue or other_pose is None or other.out_of_sight \
+                    or other.rescue_since < since:
                 continue
             if abs(other_pose.x - pose.x) <= reach and abs(other_pose.y - pose.y) <= reach \
                     and footprints_touch(pose, other_pose, spacing):

@@ -147,7 +147,8 @@ class RescueLab:
         self._skipped_told = 0
         self._collisions_seen = 0
         self.rescue_collisions = []     # (time, veh a, veh b, [the bots driving under rescue],
-                                        #  [the bots a crash fault drove into the other])
+                                        #  [the bots a crash fault drove into the other],
+                                        #  [the bots driving on their own, e.g. lane following])
         self.start = None
 
     # ------------------------------------------------------------------ the bot side
@@ -233,9 +234,11 @@ class RescueLab:
                        (self.world.bots[n].body.v != 0.0 or self.world.bots[n].body.omega != 0.0)]
             rammers = [self.world.bots[n].veh for n in (a, b)
                        if self.world.bots[n].fault.crash_partner is not None]
+            movers = [self.world.bots[n].veh for n in (a, b)
+                      if self.world.bots[n].fsm_state != "LANE_RECOVERY" and abs(self.world.bots[n].body.v) > 0.02]
             if drivers:
                 self.rescue_collisions.append((when - (self.start or 0.0), self.world.bots[a].veh,
-                                               self.world.bots[b].veh, drivers, rammers))
+                                               self.world.bots[b].veh, drivers, rammers, movers))
         self._collisions_seen = len(self.world.collisions)
 
     def _control(self, dt):

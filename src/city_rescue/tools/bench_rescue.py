@@ -174,11 +174,12 @@ def summary_lines(rows, results, modes):
         mine = [r for r in results if r.get("mode") == mode and "faults" in r]
         involved = [c for r in mine for c in r["rescue_collisions"]]
         rammed = [c for c in involved if len(c) > 4 and c[4]]
-        lines.append("%s: false alarms on healthy bots %d, collisions caused by a rescue %d (and %d more "
-                     "where a crash fault drove the other bot into a rescued one), contacts of rescued "
-                     "bots (any cause) %d" % (
-                         mode, sum(r["false_alarms"] for r in mine), len(involved) - len(rammed), len(rammed),
-                         sum(t["collisions"] for t in rows if t["mode"] == mode)))
+        met = [c for c in involved if len(c) > 5 and not c[4] and c[5]]
+        lines.append("%s: false alarms on healthy bots %d, collisions caused by a rescue %d (%d of them with "
+                     "the other bot driving into it on its own, e.g. lane following; and %d more where a crash "
+                     "fault drove the other bot into a rescued one), contacts of rescued bots (any cause) %d" % (
+                         mode, sum(r["false_alarms"] for r in mine), len(involved) - len(rammed), len(met),
+                         len(rammed), sum(t["collisions"] for t in rows if t["mode"] == mode)))
         lines.append("%s: off-road pushes moved past nearer spots out of every tower's view (those would "
                      "be OUT_OF_SIGHT cases, stopped, not rescued): %d" % (
                          mode, sum(r.get("off_road_kept_in_view", 0) for r in mine)))
