@@ -39,8 +39,8 @@ closed_loop:                    # rescue/mode closed_loop (city_rescue.rescue.cl
   slow_speed: 0.08              # m/s within slow_near_bot of another bot or slow_near_edge of the edge
   slow_near_bot: 0.45           # m between wheel axes
   slow_near_edge: 0.2           # m
-  clearance: 0.26               # m between wheel axes: closer to another bot, no turn in place: drive
-                                # straight away from it at slow_speed (turning swings a corner into it)
+  clearance: 0.26               # m between wheel axes: closer to another bot and no path, drive straight
+                                # away from it at slow_speed (instead of standing until max_rescue_time)
   turn_in_place_deg: 45.0       # carrot farther off the driving direction: turn in place first
   turn_gain: 4.0                # rad/s per rad when turning in place ...
   max_turn_rate: 4.0            # ... at most

@@ -373,20 +373,20 @@ def test_params_from_config_dict():
         params_from_dict({"lookahead": "far"})
 
 
-def test_a_bot_right_next_to_another_drives_straight_away_instead_of_turning_in_place(lab):
-    """Turning in place 0.2 m from another bot swings a footprint corner into it."""
+def test_a_bot_pinned_against_another_without_a_path_backs_off_from_it(lab):
+    """Standing still for want of a path next to a crash partner lasts until the rescue times out."""
     city_map, _ = lab
     controller = ClosedLoopController(city_map)
+    controller._make_plan = lambda pose, now, others: None          # no path anywhere
     lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
     while not city_map.is_straight(lane.x, lane.y):
         lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
-    across = Pose2D(lane.x, lane.y, lane.heading_rad + math.pi / 2, 0.0)     # square to its lane
-    alone = controller.command(across, 0.0)
-    assert alone[0] == 0.0 and alone[1] != 0.0                              # turns in place
-    behind = (lane.x - 0.2 * math.cos(across.heading_rad), lane.y - 0.2 * math.sin(across.heading_rad))
+    pose = Pose2D(lane.x, lane.y, lane.heading_rad, 0.0)
+    behind = (lane.x - 0.2 * math.cos(lane.heading_rad), lane.y - 0.2 * math.sin(lane.heading_rad))
+    assert controller.command(pose, 0.0, others=[behind]) == (controller.params.slow_speed, 0.0)
+    ahead = (lane.x + 0.2 * math.cos(lane.heading_rad), lane.y + 0.2 * math.sin(lane.heading_rad))
     controller.reset()
-    v, omega = controller.command(across, 0.0, others=[behind])
-    assert (v, omega) == (controller.params.slow_speed, 0.0)    # forward: away from the bot behind
-    far = (lane.x - 0.5 * math.cos(across.heading_rad), lane.y - 0.5 * math.sin(across.heading_rad))
+    assert controller.command(pose, 0.0, others=[ahead]) == (-controller.params.slow_speed, 0.0)
+    far = (lane.x - 0.5 * math.cos(lane.heading_rad), lane.y - 0.5 * math.sin(lane.heading_rad))
     controller.reset()
-    assert controller.command(across, 0.0, others=[far]) == alone     # beyond clearance: it turns
+    assert controller.command(pose, 0.0, others=[far]) == (0.0, 0.0)     # nobody that close: it waits

@@ -15,11 +15,10 @@ Following: pure pursuit on a carrot `lookahead` along the path; a carrot more th
 Poses older than `nominal_pose_age` scale speed and turn rate down by nominal / age.
 The path is planned again when the bot is farther than `replan_distance` from it,
 every `replan_period`, and when it has been driven to its end. Speeds are capped
-near other bots and near the map edge. A bot that must turn in place while its wheel
-axis is within `clearance` of another's (a crash partner, a bot that just drove into it)
-first drives straight away from it, slowly: turning there swings a corner of its
-footprint into the other bot (driving along the path is safe: the planner lets it only
-move away from a bot that close); so does one that close for which no path exists. The bot is handed back to lane following
+near other bots and near the map edge. A bot for which no path exists while its wheel
+axis is within `clearance` of another's (pinned against a crash partner or a bot that
+drove into it) drives straight away from it, slowly, instead of standing still until
+the rescue times out. The bot is handed back to lane following
 when it stands on a straight or curve within `ready_distance` of its lane centre
 and `ready_heading_deg` of its direction.
 """
@@ -45,7 +44,7 @@ class ClosedLoopParams:
     slow_speed: float = 0.08           # m/s near other bots or the map edge
     slow_near_bot: float = 0.45        # m between wheel axes
     slow_near_edge: float = 0.2        # m from the map edge
-    clearance: float = 0.26            # m between wheel axes: closer, no turn in place (drive away)
+    clearance: float = 0.26            # m between wheel axes: closer and no path, drive straight away
     turn_in_place_deg: float = 45.0    # carrot farther off the driving direction: turn in place
     turn_gain: float = 4.0             # rad/s per rad of heading error when turning in place
     max_turn_rate: float = 4.0         # rad/s
@@ -132,9 +131,6 @@ class ClosedLoopController:
         alpha = wrap_angle(math.atan2(carrot[1] - y, carrot[0] - x) - facing)
         p = self.params
         if abs(alpha) > math.radians(p.turn_in_place_deg if self._turn_sign == 0.0 else 10.0):
-            away = self._away_from_contact(pose, others)
-            if away is not None:        # no turn in place this close to another bot
-                return away * p.slow_speed * self._age_factor(pose_age), 0.0
             if self._turn_sign == 0.0 or abs(alpha) < math.pi / 2:
                 self._turn_sign = 1.0 if alpha >= 0 else -1.0
             rate = min(p.max_turn_rate, p.turn_gain * abs(alpha))
