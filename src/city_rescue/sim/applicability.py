@@ -21,10 +21,11 @@ REACH_TIME_S = 15.0             # ... so the bot reaches the intersection this s
 # one 6 tiles away took over 60 s and its armed freeze never took effect
 MIN_SPEED = 0.05                # m/s assumed of a bot that stands (fault_script gives none of them)
 LANE_HALF_WIDTH = 0.13          # m: a bot this close to a lane's centre line is in that lane
-STAY_S = 1.5                    # s a bot chosen for a fault of a tile kind stays on that kind of tile:
+STAY_S = 0.75                   # s a bot chosen for a fault of a tile kind stays on that kind of tile:
 # the referee's fault takes effect 0.5 s after its decision (sim_lab_session INJECT_LEAD_S), by
 # when a bot near the end of a straight had turned into the curve (a turn-around there is no
-# WRONG_HEADING: that class is judged on straights)
+# WRONG_HEADING: that class is judged on straights). Short enough for a right turn's 0.26 m
+# arc at 0.19 m/s: with 1.5 s no bot driving a loop of right turns ever got its stall.
 _TILE_KINDS = {"straight": ("straight",), "curve": ("curve_left", "curve_right"),
                "intersection": INTERSECTION_KINDS}
 
