@@ -25,6 +25,7 @@
   <arg name="bot_side" default="nodes"
        doc="nodes: every bot's real fsm/car_cmd_switch/kinematics nodes; in_process: their cores inside city_sim (fast)"/>
   <arg name="cameras" default="false" doc="detections from rendered images (true) or the fast path"/>
+  <arg name="floor_tags" default="true" doc="the simulated towers detect the map's floor tags too (config/sim_watchtowers.yaml)"/>
   <arg name="camera_fps" default="5.0" doc="with cameras:=true: rendered frames per sim s per tower"/>
   <arg name="start_param" default=""
        doc="time stands still until this ROS parameter is true (scripts/demo: once the referee is up); empty: at once"/>
@@ -65,6 +66,7 @@
     <param name="map_file" value="$(arg map_path)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="publish_detections" value="$(eval not arg('cameras'))"/>
+    <param name="floor_tags" value="$(arg floor_tags)"/>
     <param name="tag_database" value="$(eval arg('tag_database') if not arg('tag_database') or arg('tag_database').startswith('/') else optenv('PWD', '.') + '/' + arg('tag_database'))"/>
   </node>
 

@@ -82,21 +82,7 @@ def replay(bag, stage):
     return result.returncode, result.stdout + result.stderr
 
 
-# Known difference (strict: the test fails once it is gone, so the mark must go too): the
-# replayed centre's 2019 stuck timer (0.5 m steps) starts ~4 s later on today's poses of
-# stuck_at_intersection.bag; by then the recorded FSM has left INTERSECTION_COORDINATION (the
-# recorded rescue is over), so it says STUCK_GENERAL at 50.9 s for the recorded
-# STUCK_AT_INTERSECTION at 46.6 s. Wants the bag re-recorded (test/bags/record_bags).
-KNOWN_DIFFERENCES = {("stuck_at_intersection", "full"): "2019 stuck timer ~4 s later on today's poses"}
-
-
-def _case(name, stage):
-    reason = KNOWN_DIFFERENCES.get((name, stage))
-    return pytest.param(name, stage, marks=pytest.mark.xfail(strict=True, reason=reason)) if reason \
-        else pytest.param(name, stage)
-
-
-@pytest.mark.parametrize("name, stage", [_case(name, stage) for name in sorted(EXPECTED) for stage in STAGES])
+@pytest.mark.parametrize("name, stage", [(name, stage) for name in sorted(EXPECTED) for stage in STAGES])
 def test_replaying_the_bag_gives_the_recorded_decisions(name, stage):
     code, output = replay(BAGS / (name + ".bag"), stage)
     assert code == 0, output

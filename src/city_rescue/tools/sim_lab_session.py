@@ -454,9 +454,9 @@ def run_lab(spec, printer, log_path, on_master=None):
                    "rescue_mode": spec.get("mode", ""),
                    "bot_side": "nodes" if spec.get("bot_nodes") else "in_process",
                    "start_param": START_PARAM}
-    for key in ("stuck_rule", "tag_database"):      # the launch file's defaults unless the spec says
-        if key in spec:
-            launch_args[key] = spec[key]
+    for key in ("stuck_rule", "tag_database", "floor_tags"):     # demo.launch's defaults unless the
+        if key in spec:                                            # spec says (test/bags/record_bags)
+            launch_args[key] = str(spec[key]).lower() if isinstance(spec[key], bool) else spec[key]
     wall_start = time.monotonic()
     lab = LabProcesses(launch_args, log_path)
     try:
