@@ -96,6 +96,8 @@ kalman:
   still_min_estimates: 6
   still_distance: 0.005     # ... with the filter within still_distance (m) of their mean: standing,
                             # output at that mean with zero velocity (mixed in smoothly)
+  distrust_sigma: 3.0       # a tower most of whose recent estimates of a bot failed the gate is
+                            # used only within this many sigmas (a biased far PnP tower)
 fusion:
   window: 0.06              # s: frames of different towers this close in image time are fused
   outlier_distance: 0.10    # m

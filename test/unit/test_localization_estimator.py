@@ -136,3 +136,35 @@ def test_a_crawling_bot_is_not_taken_for_standing():
     assert max(implied_speeds(outputs)) < 0.15
     errors = [math.hypot(s.x - truth(s.stamp)[0], s.y - truth(s.stamp)[1]) for s in outputs[20:]]
     assert np.median(errors) < 0.003
+
+
+def towers_stream(towers, duration=12.0, seed=3):
+    """A still bot at the origin seen by towers [(name, rate Hz, (dx, dy) bias, noise m)], each
+    estimate delivered 0.15-0.25 s late (interleaved out of stamp order)."""
+    rng = np.random.default_rng(seed)
+    arrivals = []
+    for name, rate, (dx, dy), noise in towers:
+        for stamp in np.arange(rng.uniform(0, 0.05), duration, 1.0 / rate):
+            arrivals.append((stamp + rng.uniform(0.15, 0.25), TowerEstimate(
+                1, name, float(stamp), dx + rng.normal(0, noise), dy + rng.normal(0, noise),
+                0.3 + rng.normal(0, 0.03), 0.012)))
+    arrivals.sort(key=lambda a: a[0])
+    return [e for _, e in arrivals]
+
+
+def test_a_tower_biased_near_the_gate_does_not_pull_a_still_bot():
+    """An unrefined tower's far PnP estimates, 6-16 cm off a still bot (bench_localization_lab,
+    TTIC_large_loop seed 5): the few that fell inside the gate pulled the bot by centimetres at
+    once (0.24 m/s implied). Mostly outside the gate, the tower is used only within 3 sigmas:
+    the bot is output as the two good towers alone give it."""
+    good = [("watchtower01", 15.0, (0.0, 0.0), 0.004), ("watchtower02", 20.0, (0.0, 0.0), 0.004)]
+    biased = good + [("watchtower12", 18.0, (0.045, -0.09), 0.02)]
+
+    def figures(towers, params=EstimatorParams()):
+        outputs = [s for s in run(towers_stream(towers), params)[0] if s.stamp > 1.0]
+        return max(implied_speeds(outputs)), max(math.hypot(s.x, s.y) for s in outputs)
+    speed, farthest = figures(biased)
+    alone_speed, alone_farthest = figures(good)
+    assert speed <= alone_speed * 1.1 and farthest <= alone_farthest * 1.1 + 0.001
+    speed, farthest = figures(biased, EstimatorParams(distrust_sigma=1e3))   # no distrust
+    assert speed > 3.0 * alone_speed and farthest > 0.03

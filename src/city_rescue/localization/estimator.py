@@ -28,6 +28,10 @@ Gating: an estimate farther than `gate_sigma` standard deviations of the innovat
 (and `gate_distance`) from the prediction is an outlier, counted and not used; after
 `reset_after_outliers` outliers in a row, or `reset_gap` seconds without a used
 estimate, the filter restarts from the latest estimate (a bot lifted and put down).
+A tower most of whose kept estimates of the bot failed the gate is distrusted: its
+estimates are used only within `distrust_sigma` innovation sigmas (no `gate_distance`
+leeway), so a tower biased by about the gate (an unrefined tower's far PnP depths: 6-16 cm
+in bench_localization_lab) cannot pull the bot with the few that happen to fall inside.
 """
 import bisect
 import math
@@ -53,6 +57,8 @@ class EstimatorParams:
     still_speed: float = 0.02             # m/s: a fitted speed below this means standing still
     still_min_estimates: int = 6          # fewer in the window: no test
     still_distance: float = 0.005         # m: the filter this far from the window's mean: moving
+    distrust_sigma: float = 3.0           # a tower most of whose kept estimates failed the
+                                          # gate is used only this close (innovation sigmas)
 
     def __post_init__(self):
         numbers = {k: float(getattr(self, k)) for k in self.__dataclass_fields__}
@@ -127,6 +133,7 @@ class _Track:
         self.estimates = []
         self.states = []       # filter after estimates[i] (None: it was an outlier)
         self.used = []         # whether estimates[i] was used
+        self.passes = []       # whether estimates[i] passed the gate (used unless distrusted)
         self.base = None       # filter before estimates[0]
         self.trimmed = False   # estimates older than estimates[0] were forgotten
         self.outliers_in_row = 0
@@ -164,6 +171,7 @@ class StateEstimator:
         track.estimates.insert(index, estimate)
         track.states.insert(index, None)
         track.used.insert(index, False)
+        track.passes.insert(index, False)
         self._replay(track, index)
         position = index - self._forget_old(track)
         if position < 0:
@@ -231,11 +239,18 @@ class StateEstimator:
 
     def _replay(self, track, start):
         state = self._latest_filter(track, start).copy()
+        tally = {}             # tower -> [estimates failing the gate, passing it] so far
+        for i in range(start):
+            tally.setdefault(track.estimates[i].tower, [0, 0])[track.passes[i]] += 1
         for i in range(start, len(track.estimates)):
             estimate = track.estimates[i]
             candidate = state.copy()
             self._predict(candidate, estimate.stamp)
-            if self._fits(candidate, estimate):
+            passes = track.passes[i] = self._fits(candidate, estimate)
+            verdicts = tally.setdefault(estimate.tower, [0, 0])
+            verdicts[passes] += 1
+            if passes and (verdicts[0] <= verdicts[1]
+                           or self._fits(candidate, estimate, self.params.distrust_sigma)):
                 self._update(candidate, estimate)
                 track.used[i] = True
                 state = candidate
@@ -276,13 +291,15 @@ class StateEstimator:
             return None
         return mean_x, mean_y, 1.0 - ratio
 
-    def _fits(self, state, estimate):
+    def _fits(self, state, estimate, distrust_sigma=None):
+        """Whether the estimate passes the gate (or, with distrust_sigma, that many innovation
+        sigmas without gate_distance's leeway)."""
         p = self.params
         dx, dy = estimate.x - state.x.value, estimate.y - state.y.value
         distance_sq = dx * dx + dy * dy
-        if distance_sq > p.gate_distance ** 2:
+        if distrust_sigma is not None or distance_sq > p.gate_distance ** 2:
             spread = 0.5 * (state.x.a + state.y.a) + estimate.sigma ** 2
-            if distance_sq > p.gate_sigma ** 2 * spread:
+            if distance_sq > (distrust_sigma or p.gate_sigma) ** 2 * spread:
                 return False
         dheading = wrap_angle(estimate.heading - state.heading.value)
         return abs(dheading) <= math.radians(p.gate_heading_deg)
@@ -304,6 +321,7 @@ class StateEstimator:
             track.trimmed = True
             track.base = self._latest_filter(track, drop)
             del track.stamps[:drop], track.estimates[:drop], track.states[:drop], track.used[:drop]
+            del track.passes[:drop]
         return drop
 
     def _state(self, bot, track, state):
