@@ -14,8 +14,9 @@ the localizer knows the towers only as a calibration leaves them (sim.calibratio
 ../shared/duckietown-world-maps/TTIC_large_loop.yaml, which has 17 floor tags).
 Detections are fed in delivery order to the localizer with each estimator (kalman,
 fusion), tag position (auto = ray_plane on refined towers, else pnp; ray_plane; pnp), use
-of the floor tags (refine: each tower's pose refined online, tower_refinement;
-interpolate: FloorCheck's misfit correction; none) and with or without the estimator's
+of the floor tags (refine: each tower's pose refined online, tower_refinement, and
+FloorCheck's misfit correction on the towers not refined, the node's defaults;
+interpolate: FloorCheck's misfit correction only; none) and with or without the estimator's
 zero-velocity hypothesis.
 Figures per configuration, map and seed, and pooled over them (medians of all samples,
 maxima of the speeds):
@@ -117,7 +118,8 @@ def run(config, detections, truth, towers, floor_tags, fleet, kalman=EstimatorPa
     if standing == "no":
         kalman = replace(kalman, still_speed=1e-9)   # the test never finds a bot standing
     localizer = Localizer(LocalizerParams(
-        estimator=estimator, tag_position=tag_position, floor_correction=floor == "interpolate",
+        estimator=estimator, tag_position=tag_position,
+        floor_correction=floor in ("interpolate", "refine"),   # refine: on unrefined towers, as the node
         kalman=kalman, tower_refinement=TowerRefinementParams(enabled=floor == "refine")),
         tag_mapping=fleet, floor_tags=floor_tags)
     for tower in towers:
