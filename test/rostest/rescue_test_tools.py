@@ -18,6 +18,9 @@ CLOCK_STEP = 0.05          # s of sim time per tick
 POSE_EVERY = 2             # ticks between poses (10 Hz sim)
 
 
+QUEUE = 10000       # nothing a test counts may be dropped
+
+
 class SimBot:
     def __init__(self, bot, pose, fsm_state="LANE_FOLLOWING"):
         self.bot = bot
@@ -34,14 +37,16 @@ class SimBot:
         self.fsm_pub = rospy.Publisher(topics.fsm_mode(self.veh), FSMState, queue_size=1,
                                        latch=True)
         self.set_fsm_state(fsm_state)
+        # Sim time runs 10x: an agent's 20 Hz commands come at 200 a wall second, and a queue
+        # of 20 behind a slow callback (a loaded machine) kept only the last ones of a rescue.
         self.command_sub = rospy.Subscriber(topics.recovery_car_cmd(self.veh), Twist2DStamped,
-                                            self._on_command, queue_size=20)
+                                            self._on_command, queue_size=QUEUE)
         rospy.Subscriber(topics.distress_classification(self.veh), String,
-                         self._on_classification, queue_size=20)
+                         self._on_classification, queue_size=QUEUE)
         rospy.Subscriber(topics.recovery_mode(self.veh), BoolStamped, self._on_recovery,
-                         queue_size=20)
+                         queue_size=QUEUE)
         rospy.Subscriber(topics.desired_pose(self.veh), Pose2DStamped,
-                         self._on_desired_pose, queue_size=20)
+                         self._on_desired_pose, queue_size=QUEUE)
 
     def set_fsm_state(self, state):
         self.fsm_pub.publish(FSMState(state=state))
