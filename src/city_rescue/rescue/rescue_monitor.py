@@ -214,9 +214,10 @@ class RescueMonitor:
         self.cslam_fallback_after = cslam_fallback_after
         self.out_of_sight_action = out_of_sight_action
         self.bots = {}
-        # Contacts and queues are checked against the bots around a pose only.
+        # Contacts, queues and rescues nearby are checked against the bots around a pose only.
         self.nearby = SpatialGrid(max(2.0 * REACH + distress_params.crash_margin,
-                                      BOT_LENGTH + distress_params.queue_gap))
+                                      BOT_LENGTH + distress_params.queue_gap,
+                                      2.0 * REACH + distress_params.rescue_spacing))
 
     def record(self, bot):
         return self.bots.get(bot)
@@ -501,7 +502,7 @@ class RescueMonitor:
         if spacing <= 0.0:
             return None
         pose, reach = record.pose, 2.0 * REACH + spacing
-        for other in self.bots.values():
+        for other in (self.bots[bot] for bot in self.nearby.near(pose.x, pose.y)):
             other_pose = other.pose
             if other is record or not other.in_rescue or other_pose is None or other.out_of_sight \
                     or other.rescue_since < since:
