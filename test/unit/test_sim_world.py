@@ -119,6 +119,20 @@ def test_followers_of_slow_bots_keep_their_distance_in_curves_and_intersections(
     assert sum(moved) >= 8
 
 
+@pytest.mark.parametrize("heading_deg", [0.0, 45.0, -90.0])
+def test_a_follower_waits_for_a_bot_sticking_into_its_lane_with_its_axis_outside(lab, heading_deg):
+    """A bot under rescue standing across the lane edge (its wheel axis 0.14 m off the lane
+    centre, outside the axis checks' corridor, its body in the follower's way): the follower's
+    vehicle detection sees the body and waits short of it (it drove into such bots)."""
+    world = World(lab, WorldParams(internal_bot_side=True), seed=0)
+    world.add_bot(1, 0.42, 1.80, math.pi / 2.0)                # northbound lane at x = 0.42
+    world.add_bot(2, 0.42 - 0.14, 2.40, math.radians(heading_deg))
+    world.set_fsm_state(2, "LANE_RECOVERY")
+    run(world, 6.0)
+    assert world.collisions == []
+    assert 1.80 + 0.2 < world.bots[1].body.y < 2.40             # it drove, then waited
+
+
 def test_same_seed_same_trajectory_other_seed_other_trajectory(lab):
     def trajectory(seed):
         world = World(lab, WorldParams(internal_bot_side=True), seed=seed)

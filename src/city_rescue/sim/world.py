@@ -10,6 +10,8 @@ import random
 from dataclasses import dataclass, field
 
 from city_rescue.common.angles import wrap_angle
+from city_rescue.common.duckiebot_body import BOT_LENGTH, BOT_WIDTH, BOX_CENTRE_BEHIND_AXIS
+from city_rescue.common.footprint import REACH
 from city_rescue.duckiebot.kinematics import KinematicsParams, inverse
 from city_rescue.common.naming import bot_number, veh_name
 from city_rescue.common.params import from_dict, param
@@ -41,6 +43,8 @@ class WorldParams:
     in_lane_heading_deg: float = 30.0     # ... and the heading within this of the lane direction
     follow_distance: float = 0.30     # m axis to axis: a bot this close ahead makes the follower wait
     follow_half_width: float = 0.13   # m: lateral extent of the "ahead" corridor
+    follow_body_margin: float = 0.015  # m beside the follower's own width: any part of a bot there,
+                                       # in its lane ahead, makes it wait too
     contact_margin: float = 0.02      # m: footprints this close count as touching (truth in_collision)
     internal_bot_side: bool = False   # play FSM + kinematics inside the world (no ROS bot nodes)
     start_state: str = "LANE_FOLLOWING"  # FSM state of the internal bot side
@@ -295,14 +299,35 @@ class World:
             if crossing and other.intersection.phase in (STOPPING, WAITING):
                 continue
             dx, dy = other.body.x - body.x, other.body.y - body.y
-            if dx * dx + dy * dy > p.follow_distance ** 2:
+            distance2 = dx * dx + dy * dy
+            if distance2 > (p.follow_distance + REACH) ** 2:
                 continue
-            ahead, side = dx * c + dy * s, -dx * s + dy * c
-            if 0.0 < ahead < p.follow_distance and abs(side) < p.follow_half_width:
-                return True
+            if distance2 <= p.follow_distance ** 2:
+                ahead, side = dx * c + dy * s, -dx * s + dy * c
+                if 0.0 < ahead < p.follow_distance and abs(side) < p.follow_half_width:
+                    return True
+                path = self._lane_ahead(bot) if path is None else path
+                if self._in_lane_ahead(other.body, path):
+                    return True
             path = self._lane_ahead(bot) if path is None else path
-            if self._in_lane_ahead(other.body, path):
+            if self._body_in_path(other.body, path):
                 return True
+        return False
+
+    def _body_in_path(self, body, path):
+        """Whether any part of a bot's footprint lies in the strip this bot drives through next:
+        its own width plus follow_body_margin, along its lane, from its nose up to the gap that
+        follow_distance leaves between two bots in line. The vehicle detection sees the whole
+        bot: one under rescue standing across the lane with its axis outside it (a slow merge,
+        a turn in place) was invisible to the axis checks, and its followers drove into it."""
+        nose = BOT_LENGTH / 2.0 - BOX_CENTRE_BEHIND_AXIS
+        far = nose + self.params.follow_distance - BOT_LENGTH
+        half = BOT_WIDTH / 2.0 + self.params.follow_body_margin
+        for px, py in _outline_points(body.x, body.y, body.theta):
+            for seg, offset in path:
+                proj = seg.project(px, py)
+                if proj.beyond <= 0.0 and abs(proj.d) < half and nose < offset + proj.s < far:
+                    return True
         return False
 
     def _lane_ahead(self, bot):
@@ -412,6 +437,16 @@ class World:
 
     def truths(self):
         return [self.truth(n) for n in sorted(self.bots)]
+
+
+def _outline_points(x, y, theta):
+    """The footprint's corners, edge midpoints and centre: closer together than the strip
+    _body_in_path checks is wide, so no edge crosses that strip between two of them."""
+    c, s = math.cos(theta), math.sin(theta)
+    cx, cy = x - BOX_CENTRE_BEHIND_AXIS * c, y - BOX_CENTRE_BEHIND_AXIS * s
+    hl, hw = BOT_LENGTH / 2.0, BOT_WIDTH / 2.0
+    return [(cx + a * hl * c - b * hw * s, cy + a * hl * s + b * hw * c)
+            for a in (-1, 0, 1) for b in (-1, 0, 1)]
 
 
 def world_params_from_config(config, source="simulator config"):
