@@ -390,3 +390,27 @@ def test_a_bot_pinned_against_another_without_a_path_backs_off_from_it(lab):
     far = (lane.x - 0.5 * math.cos(lane.heading_rad), lane.y - 0.5 * math.sin(lane.heading_rad))
     controller.reset()
     assert controller.command(pose, 0.0, others=[far]) == (0.0, 0.0)     # nobody that close: it waits
+
+
+def test_a_turn_that_would_swing_into_a_bot_becomes_a_back_off_or_a_stop(lab):
+    """Nose to nose with a crash partner, a turn in place swings a corner into it (both stood
+    pinned until max_rescue_time): the bot backs straight off first; with a third bot right
+    behind it, it stops; with the partner farther away the turn is driven as planned."""
+    city_map, _ = lab
+    controller = ClosedLoopController(city_map)
+    turn = (0.0, 3.0)
+    controller._wanted = lambda pose, now, others, pose_age: turn
+    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
+    while not city_map.is_straight(lane.x, lane.y):
+        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    h = lane.heading_rad
+    pose = Pose2D(lane.x, lane.y, h, 0.0)
+
+    def at(distance, heading):
+        return (lane.x + distance * math.cos(h), lane.y + distance * math.sin(h), heading)
+
+    partner = at(0.2, h + math.pi)
+    assert controller.command(pose, 0.0, others=[partner]) == (-controller.params.slow_speed, 0.0)
+    assert controller.command(pose, 0.0, others=[partner, at(-0.2, h)]) == (0.0, 0.0)
+    assert controller.command(pose, 0.0, others=[at(0.45, h + math.pi)]) == turn
+    assert controller.command(pose, 0.0, others=[partner[:2]]) == turn       # heading unknown: no guard

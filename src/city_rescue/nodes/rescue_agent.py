@@ -86,8 +86,9 @@ class RescueAgent:
             self.logic.update(view)
 
     def on_all_status(self, msg):
-        others = tuple((b.x, b.y) for b in msg.bots if b.veh != self.veh and b.pose_valid and
-                       math.isfinite(b.x) and math.isfinite(b.y))
+        others = tuple((b.x, b.y, math.radians(b.heading_deg)) for b in msg.bots
+                       if b.veh != self.veh and b.pose_valid and math.isfinite(b.x) and
+                       math.isfinite(b.y) and math.isfinite(b.heading_deg))
         with self.lock:
             self.others = others
             self.logic.view.others = others

@@ -18,7 +18,12 @@ every `replan_period`, and when it has been driven to its end. Speeds are capped
 near other bots and near the map edge. A bot for which no path exists while its wheel
 axis is within `clearance` of another's (pinned against a crash partner or a bot that
 drove into it) drives straight away from it, slowly, instead of standing still until
-the rescue times out. The bot is handed back to lane following
+the rescue times out. Every command is checked against the footprints of the bots
+around (their headings known): one whose motion over `guard_horizon` would bring the
+footprint within `guard_margin` of another's, without moving the axes apart, is replaced by
+a slow straight move away from the nearest bot, or by a stop when that is not safe either
+(a turn in place beside a crash partner swung a corner into it and both stood pinned for
+the whole max_rescue_time; a lane leg drove into a bot held ahead). The bot is handed back to lane following
 when it stands on a straight or curve within `ready_distance` of its lane centre
 and `ready_heading_deg` of its direction.
 """
@@ -26,11 +31,14 @@ import math
 from dataclasses import dataclass, field
 
 from city_rescue.common.angles import wrap_angle
+from city_rescue.common.footprint import REACH, footprints_touch
 from city_rescue.common.params import from_dict
 from city_rescue.common.pose import Pose2D
 from city_rescue.rescue.path_planner import PathPlanner, PlannerParams
+from city_rescue.rescue.pose_prediction import integrate_arc
 
 SUDDEN_TURN = math.radians(30.0)   # the lane turns this much in one step: the walk stops
+GUARD_STEP = 0.05                  # s between the poses a command's motion is checked at
 
 
 @dataclass
@@ -59,6 +67,8 @@ class ClosedLoopParams:
     pose_timeout: float = 0.4          # s without a new pose: stopped (stop budget 0.5 s)
     max_pose_age: float = 1.0          # s from a pose's image time: older stops the bot
     nominal_pose_age: float = 0.3      # s; older poses slow the bot down in proportion
+    guard_horizon: float = 0.3         # s of a command's motion checked against the other bots
+    guard_margin: float = 0.06         # m between footprints (the simulator's contact: 0.04 m)
     planner: PlannerParams = field(default_factory=PlannerParams)
 
 
@@ -114,8 +124,12 @@ class ClosedLoopController:
     # ------------------------------------------------------------------ control
 
     def command(self, pose, now, others=(), pose_age=0.0):
-        """(v, omega) toward the lane from the Pose2D `pose` at `now`; others = [(x, y)];
+        """(v, omega) toward the lane from the Pose2D `pose` at `now`; others = [(x, y) or
+        (x, y, heading rad)] (with a heading, the command is guarded against its footprint);
         pose_age: s since the image the pose was predicted from (older: slower)."""
+        return self._guarded(pose, self._wanted(pose, now, others, pose_age), others, pose_age)
+
+    def _wanted(self, pose, now, others, pose_age):
         x, y, theta = pose.x, pose.y, pose.heading_rad
         if self._needs_plan(x, y, now):
             self.plan = self._make_plan(pose, now, others)
@@ -142,13 +156,52 @@ class ClosedLoopController:
         omega = 2.0 * speed * math.sin(alpha) / max(distance, 0.05)
         return (speed if forward else -speed), omega
 
+    def _guarded(self, pose, command, others, pose_age):
+        """`command`, or a slow straight move away from the nearest bot, or a stop: the first
+        whose motion keeps the footprint clear of every other bot with a known heading."""
+        if command == (0.0, 0.0):
+            return command
+        p = self.params
+        reach = 2.0 * REACH + p.guard_margin + p.guard_horizon * (abs(command[0]) + 0.1)
+        near = [o for o in others if len(o) > 2 and math.hypot(o[0] - pose.x, o[1] - pose.y) < reach]
+        if not near or self._motion_clear(pose, command, near):
+            return command
+        nearest = min(near, key=lambda o: math.hypot(o[0] - pose.x, o[1] - pose.y))
+        ahead = (nearest[0] - pose.x) * math.cos(pose.heading_rad) + \
+            (nearest[1] - pose.y) * math.sin(pose.heading_rad)
+        speed = p.slow_speed * self._age_factor(pose_age)
+        for sign in ((-1.0, 1.0) if ahead >= 0.0 else (1.0, -1.0)):
+            if self._motion_clear(pose, (sign * speed, 0.0), near) and \
+                    not self.planner.blocked(pose.x + sign * 0.08 * math.cos(pose.heading_rad),
+                                             pose.y + sign * 0.08 * math.sin(pose.heading_rad), ()):
+                return sign * speed, 0.0
+        return 0.0, 0.0
+
+    def _motion_clear(self, pose, command, near):
+        """Whether driving `command` for guard_horizon keeps the footprint guard_margin clear of
+        the footprints in `near` ((x, y, heading)), or only moves the axes apart from one it is
+        that close to already (backing out of a contact)."""
+        p = self.params
+        x, y, theta = pose.x, pose.y, pose.heading_rad
+        start = [math.hypot(o[0] - x, o[1] - y) for o in near]
+        others = [Pose2D(o[0], o[1], o[2]) for o in near]
+        steps = max(1, int(math.ceil(p.guard_horizon / GUARD_STEP)))
+        for _ in range(steps):
+            x, y, theta = integrate_arc(x, y, theta, command[0], command[1], p.guard_horizon / steps)
+            moved = Pose2D(x, y, theta)
+            for other, distance in zip(others, start):
+                if footprints_touch(moved, other, p.guard_margin) and \
+                        math.hypot(other.x - x, other.y - y) <= distance + 1e-3:
+                    return False
+        return True
+
     def _away_from_contact(self, pose, others):
         """+1 (forward) or -1 (backward) to get clear of the nearest bot closer than
         `clearance`, whichever increases the distance and does not lead toward the map edge,
         out of the towers' view or toward a third bot; None when no bot is that close (or
         neither direction is free: the plan is followed)."""
         x, y = pose.x, pose.y
-        near = sorted((math.hypot(ox - x, oy - y), ox, oy) for ox, oy in others)
+        near = sorted((math.hypot(o[0] - x, o[1] - y), o[0], o[1]) for o in others)
         if not near or near[0][0] >= self.params.clearance:
             return None
         _, ox, oy = near[0]
@@ -213,7 +266,7 @@ class ClosedLoopController:
 
     def _speed_limit(self, x, y, others, speed):
         p = self.params
-        near_bot = any(math.hypot(x - ox, y - oy) < p.slow_near_bot for ox, oy in others)
+        near_bot = any(math.hypot(x - o[0], y - o[1]) < p.slow_near_bot for o in others)
         edge = min(x, y, self.planner.width_m - x, self.planner.height_m - y)
         if near_bot or edge < p.slow_near_edge:
             return min(speed, p.slow_speed)

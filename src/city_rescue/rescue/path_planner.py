@@ -124,7 +124,7 @@ class PathPlanner:
             return True
         if self._base_forbidden[self.cell_of(x, y)]:
             return True
-        return any(math.hypot(x - ox, y - oy) < self.params.bot_forbidden for ox, oy in others)
+        return any(math.hypot(x - o[0], y - o[1]) < self.params.bot_forbidden for o in others)
 
     def plan(self, start, goal, others=()):
         """[(x, y), ...] from start to goal (both (x, y)), or None when no path exists."""
@@ -133,7 +133,7 @@ class PathPlanner:
         forbidden = self._base_forbidden.copy()
         near = self._window(start[0], start[1], p.start_free_radius)
         forbidden[near] &= np.hypot(self._cx[near] - start[0], self._cy[near] - start[1]) > p.start_free_radius
-        for ox, oy in others:       # each one changes the cells around it only (100 bots: 99 others)
+        for ox, oy, *_ in others:   # each one changes the cells around it only (100 bots: 99 others)
             near = self._window(ox, oy, max(p.bot_costly, p.bot_forbidden))
             distance = np.hypot(self._cx[near] - ox, self._cy[near] - oy)
             cost[near] = np.where(distance < p.bot_costly, cost[near] * p.costly_factor, cost[near])

@@ -76,7 +76,7 @@ class BotView:
     rescue_since: float = 0.0
     pose: Optional[Pose2D] = None                        # stamped with its image time
     pose_received: Optional[float] = None                # s, arrival of that pose (None: stamp)
-    others: Tuple[Tuple[float, float], ...] = ()         # (x, y) of every other bot seen
+    others: Tuple[Tuple[float, ...], ...] = ()           # (x, y, heading rad) of every other bot seen
 
 
 @dataclass

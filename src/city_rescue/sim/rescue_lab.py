@@ -269,7 +269,8 @@ class RescueLab:
                 fused.bot, Pose2D(fused.x, fused.y, fused.heading, fused.stamp), self.now))
 
     def _tick_agents(self):
-        others = {n: (r.pose.x, r.pose.y) for n, r in self.monitor.bots.items() if r.pose is not None}
+        others = {n: (r.pose.x, r.pose.y, r.pose.heading_rad) for n, r in self.monitor.bots.items()
+                  if r.pose is not None}
         for number, logic in self.agents.items():
             record = self.monitor.record(number)
             if record is None:
