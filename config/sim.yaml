@@ -18,8 +18,10 @@ lockstep: true            # wait (wall time) for each car_cmd's wheels_cmd, and 
                           # processed the last ground truth (/sim/ground_truth_done), before time runs on
 lockstep_timeout: 0.2     # s of wall time (a bot that misses it is not waited for until it answers again)
 tower_lockstep_timeout: 5.0  # s of wall time for sim_watchtowers (a loaded machine can take seconds)
-server_max_lag: 0.6       # sim s: with lockstep, time runs on only while simple_localization's newest pose is
-                          # at most this old (detections arrive 0.15-0.25 s late); 0: never wait for the server
+server_max_lag: 0.6       # sim s: with lockstep, time runs on only while simple_localization's newest pose of
+                          # every bot it still localizes is at most this old (detections arrive 0.15-0.25 s
+                          # late); 0: never wait for the server
+server_bot_timeout: 1.0   # s of wall time: a bot with no newer pose that long (hidden, unseen) is not waited for
 server_lockstep_timeout: 2.0  # s of wall time (a server that gives no pose that long is not waited for until it does)
 driving: {'4': stop_and_go, '7': crawl}   # bot name or number -> normal | crawl (0.05 m/s) | stop_and_go
                           # (stands 8 s, drives 6 s at 0.07 m/s); others drive normally (0.19 m/s).

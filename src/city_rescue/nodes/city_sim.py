@@ -23,6 +23,7 @@ from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mappi
 from city_rescue.sim.lane_graph import LaneGraph, PHYSICAL_LANE_OFFSET
 from city_rescue.sim.driving import parse_driving
 from city_rescue.sim.world import World, parse_bots, world_params_from_config
+from city_rescue.sim.server_lag import ServerLag
 from city_rescue.sim.bot_side import EVENT_TOPICS, InProcessBotSide, load_bot_side_files
 from city_rescue.srv import InjectFault, InjectFaultResponse, SetFSMState, SetFSMStateResponse
 from city_rescue.common import topics
@@ -31,6 +32,7 @@ from city_rescue.monitoring import viz_markers as viz
 from city_rescue.ros.markers import marker_array
 from city_rescue.ros.params import private_params, source_of_params
 
+WAIT_SLICE_S = 0.05      # wall s between checks while waiting for the server
 INJECT_WAIT_S = 30.0     # wall s an injection scheduled in the future may wait for its sim time
 BOT_SIDES = ("nodes", "in_process", "internal")
 LANE_CONTROLLER_TOPIC = topics.LANE_CONTROLLER_CAR_CMD_RELATIVE
@@ -59,6 +61,8 @@ class CitySimSettings:
     tower_lockstep_timeout: float = param(5.0, low=0.0)            # s of wall time
     server_max_lag: float = param(0.6, low=0.0)                    # sim s; 0: do not wait for the server
     server_lockstep_timeout: float = param(2.0, low=0.0)           # s of wall time
+    server_bot_timeout: float = param(1.0, low=0.0, low_open=True)  # wall s without a newer pose of a
+                                                                   # bot: it is not waited for
     driving: dict = param(factory=lambda: {"4": "stop_and_go", "7": "crawl"})   # bot -> driving
     # profile (sim/driving; bots not simulated are skipped): a lab has slow and stopping bots
     wait_for_bots: float = param(30.0, low=0.0)                    # s of wall time; 0: no wait
@@ -128,7 +132,7 @@ class CitySim:
         self.truth_done = -1.0                            # latest truth stamp the towers have processed
         self.truth_sent = -1.0
         self.towers_responsive = False
-        self.server_stamp = -1.0                          # newest pose simple_localization published
+        self.server_lag = ServerLag(settings.server_max_lag, settings.server_bot_timeout)
         self.server_responsive = False
         if self.lockstep:
             rospy.Subscriber("/sim/ground_truth_done", Time, self.on_truth_done, queue_size=5, tcp_nodelay=True)
@@ -196,24 +200,26 @@ class CitySim:
     def on_server_pose(self, msg):
         if len(msg.data) >= 6:
             with self.answered:
-                self.server_stamp = max(self.server_stamp, msg.data[4] + msg.data[5] * 1e-9)
-                self.server_responsive = True
-                self.answered.notify_all()
+                if self.server_lag.on_pose(int(msg.data[0]), msg.data[4] + msg.data[5] * 1e-9,
+                                           time.monotonic()):
+                    self.server_responsive = True
+                    self.answered.notify_all()
 
     def wait_for_server(self, now):
         """Lockstep with the lab server: time runs on only while simple_localization's newest
-        pose is at most server_max_lag old. As fast as possible would otherwise outrun a loaded
-        server (at 12x its poses came seconds late: false OUT_OF_SIGHT, missed detections).
-        A server that gives no pose for server_lockstep_timeout (all bots unseen, no server) is
-        not waited for until its next pose."""
+        pose of every bot it still localizes is at most server_max_lag old (sim.server_lag).
+        As fast as possible would otherwise outrun a loaded server (at 12x its poses came
+        seconds late: false OUT_OF_SIGHT, missed detections). A server that gives no newer pose
+        for server_lockstep_timeout (no server) is not waited for until its next pose."""
         deadline = time.monotonic() + self.settings.server_lockstep_timeout
         with self.answered:
-            while self.server_responsive and now - self.server_stamp > self.settings.server_max_lag:
+            while self.server_responsive and self.server_lag.lagging(now, time.monotonic()):
                 remaining = deadline - time.monotonic()
                 if remaining <= 0.0:
                     self.server_responsive = False
                     return
-                self.answered.wait(remaining)
+                # Woken by a pose, or soon enough to notice a bot that is no longer seen.
+                self.answered.wait(min(remaining, WAIT_SLICE_S))
 
     def on_mode(self, msg, number):
         with self.lock:
