@@ -330,6 +330,20 @@ def test_a_bot_already_in_rescue_that_touches_another_joins_a_crash_pair():
     assert m.record(1).crash_partner == 2 and [m.record(b).in_rescue for b in (1, 2)].count(True) == 1
 
 
+def test_a_third_bot_touching_a_crash_pair_is_classified_on_its_own():
+    """A bot that drove into a pair already formed can join no pair: left unclassified while
+    it touched, it waited for the pair's whole rescue (50 s) in three-bot tangles."""
+    m = monitor()
+    crash(m)
+    beside = (LANE_X + 0.16, 0.39, -90.0)          # off its lane, its side against bot 2's
+    for k in range(15):
+        pose(m, 3, beside, 1.3 + 0.1 * k)
+        pose(m, 2, FACING_SOUTH, 1.3 + 0.1 * k)
+    assert m.record(3).contacts                    # it does touch
+    assert m.record(3).crash_partner is None
+    assert m.record(3).distress_class == distress.OUT_OF_LANE
+
+
 def test_a_pair_released_while_still_touching_is_not_crashed_again_until_apart():
     m = monitor()
     crash(m)

@@ -440,8 +440,12 @@ class RescueMonitor:
         if not record.monitored or record.in_rescue or record.out_of_sight \
                 or record.crash_partner is not None:
             return
-        if not record.trigger and any(since is not None for since in record.contacts.values()):
-            return      # touching another bot: a crash pair in the making, not OUT_OF_LANE & co.
+        if not record.trigger and any(since is not None and self._may_crash(self.bots[bot])
+                                      for bot, since in record.contacts.items()):
+            # Touching a bot free to pair: a crash pair in the making, not OUT_OF_LANE & co. A bot
+            # against one in a pair already (or held) pairs with no one and is classified as usual:
+            # in three-bot tangles it waited unclassified for the pair's whole rescue.
+            return
         waiting = record.waiting_for is not None
         if waiting and self._keeps_waiting(record, now, actions):
             return
