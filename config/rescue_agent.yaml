@@ -36,7 +36,7 @@ closed_loop:                    # rescue/mode closed_loop (city_rescue.rescue.cl
   lookahead: 0.12               # m, pure-pursuit carrot distance along the path
   approach_speed: 0.25          # m/s toward the lane
   lane_speed: 0.2               # m/s along the lane
-  slow_speed: 0.08              # m/s within slow_near_bot of another bot or slow_near_edge of the edge
+  slow_speed: 0.08              # m/s within slow_near_bot of a bot on the side it drives toward, or slow_near_edge of the edge
   slow_near_bot: 0.45           # m between wheel axes
   slow_near_edge: 0.2           # m
   clearance: 0.26               # m between wheel axes: closer to another bot and no path, drive straight

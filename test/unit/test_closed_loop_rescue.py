@@ -414,3 +414,26 @@ def test_a_turn_that_would_swing_into_a_bot_becomes_a_back_off_or_a_stop(lab):
     assert controller.command(pose, 0.0, others=[partner, at(-0.2, h)]) == (0.0, 0.0)
     assert controller.command(pose, 0.0, others=[at(0.45, h + math.pi)]) == turn
     assert controller.command(pose, 0.0, others=[partner[:2]]) == turn       # heading unknown: no guard
+
+
+def test_a_rescue_crawls_only_toward_a_bot_near_it_not_away_from_one(lab):
+    """Slow within slow_near_bot of a bot on the side it drives toward; a bot on the side it
+    drives away from leaves the speed as it is (a rescue among bots queued at an intersection
+    crawled through all of it). Near the end of a straight the path joins the lane behind."""
+    city_map, _ = lab
+    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
+    while not city_map.is_straight(lane.x, lane.y):
+        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    h = lane.heading_rad
+    side = h + math.pi / 2.0          # the bot stands 6 cm left of its lane
+    pose = Pose2D(lane.x + 0.06 * math.cos(side), lane.y + 0.06 * math.sin(side), h, 0.0)
+
+    def command_with(along, across):
+        other = (lane.x + along * math.cos(h) + across * math.cos(side),
+                 lane.y + along * math.sin(h) + across * math.sin(side), h)
+        return ClosedLoopController(city_map).command(pose, 0.0, others=[other])
+
+    p = ClosedLoopParams()
+    assert command_with(-0.3, 0.25)[0] == pytest.approx(p.approach_speed)      # forward, away from it
+    assert command_with(0.3, 0.25)[0] == pytest.approx(-p.approach_speed)      # backward, away from it
+    assert command_with(-0.2, 0.3)[0] == pytest.approx(-p.slow_speed)          # backward, toward it

@@ -15,7 +15,7 @@ Following: pure pursuit on a carrot `lookahead` along the path; a carrot more th
 Poses older than `nominal_pose_age` scale speed and turn rate down by nominal / age.
 The path is planned again when the bot is farther than `replan_distance` from it,
 every `replan_period`, and when it has been driven to its end. Speeds are capped
-near other bots and near the map edge. A bot for which no path exists while its wheel
+near the map edge and near a bot on the side the bot drives toward. A bot for which no path exists while its wheel
 axis is within `clearance` of another's (pinned against a crash partner or a bot that
 drove into it) drives straight away from it, slowly, instead of standing still until
 the rescue times out. Every command is checked against the footprints of the bots
@@ -150,7 +150,7 @@ class ClosedLoopController:
             rate = min(p.max_turn_rate, p.turn_gain * abs(alpha))
             return 0.0, self._turn_sign * max(rate, 1.0) * self._age_factor(pose_age)
         self._turn_sign = 0.0
-        speed = self._speed_limit(x, y, others, p.lane_speed if self._on_lane_leg() else
+        speed = self._speed_limit(x, y, facing, others, p.lane_speed if self._on_lane_leg() else
                                   p.approach_speed) * self._age_factor(pose_age)
         distance = math.hypot(carrot[0] - x, carrot[1] - y)
         omega = 2.0 * speed * math.sin(alpha) / max(distance, 0.05)
@@ -264,9 +264,15 @@ class ClosedLoopController:
         nominal = self.params.nominal_pose_age
         return 1.0 if pose_age <= nominal else nominal / pose_age
 
-    def _speed_limit(self, x, y, others, speed):
+    def _speed_limit(self, x, y, facing, others, speed):
+        """`speed`, or slow_speed near the map edge or with a bot within slow_near_bot on the
+        side the bot drives toward (facing: rad, the driving direction). A bot behind or
+        beside it needs no crawl: the guard keeps the footprints apart, and a rescue among
+        queued bots crawled through all of it (15 s in an intersection)."""
         p = self.params
-        near_bot = any(math.hypot(x - o[0], y - o[1]) < p.slow_near_bot for o in others)
+        cos_f, sin_f = math.cos(facing), math.sin(facing)
+        near_bot = any(math.hypot(x - o[0], y - o[1]) < p.slow_near_bot and
+                       (o[0] - x) * cos_f + (o[1] - y) * sin_f > 0.0 for o in others)
         edge = min(x, y, self.planner.width_m - x, self.planner.height_m - y)
         if near_bot or edge < p.slow_near_edge:
             return min(speed, p.slow_speed)
