@@ -395,7 +395,9 @@ def test_a_bot_pinned_against_another_without_a_path_backs_off_from_it(lab):
 def test_a_turn_that_would_swing_into_a_bot_becomes_a_back_off_or_a_stop(lab):
     """Nose to nose with a crash partner, a turn in place swings a corner into it (both stood
     pinned until max_rescue_time): the bot backs straight off first; with a third bot right
-    behind it, it stops; with the partner farther away the turn is driven as planned."""
+    behind it, it stops; with the partner farther away the turn is driven as planned. Driving
+    along a bot close beside it brings it no closer and is driven too (a bot wedged between
+    two stood still for the whole rescue)."""
     city_map, _ = lab
     controller = ClosedLoopController(city_map)
     turn = (0.0, 3.0)
@@ -414,6 +416,12 @@ def test_a_turn_that_would_swing_into_a_bot_becomes_a_back_off_or_a_stop(lab):
     assert controller.command(pose, 0.0, others=[partner, at(-0.2, h)]) == (0.0, 0.0)
     assert controller.command(pose, 0.0, others=[at(0.45, h + math.pi)]) == turn
     assert controller.command(pose, 0.0, others=[partner[:2]]) == turn       # heading unknown: no guard
+    drive = (0.2, 0.0)
+    controller._wanted = lambda pose, now, others, pose_age: drive
+    side = h + math.pi / 2.0
+    alongside = (lane.x + 0.1 * math.cos(h) + 0.18 * math.cos(side),          # 3 cm beside it,
+                 lane.y + 0.1 * math.sin(h) + 0.18 * math.sin(side), h)        # a little ahead
+    assert controller.command(pose, 0.0, others=[alongside]) == drive       # sliding past it: no closer
 
 
 def test_a_rescue_crawls_only_toward_a_bot_near_it_not_away_from_one(lab):

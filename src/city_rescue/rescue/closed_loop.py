@@ -20,7 +20,7 @@ axis is within `clearance` of another's (pinned against a crash partner or a bot
 drove into it) drives straight away from it, slowly, instead of standing still until
 the rescue times out. Every command is checked against the footprints of the bots
 around (their headings known): one whose motion over `guard_horizon` would bring the
-footprint within `guard_margin` of another's, without moving the axes apart, is replaced by
+footprint within `guard_margin` of another's and closer to it than it was is replaced by
 a slow straight move away from the nearest bot, or by a stop when that is not safe either
 (a turn in place beside a crash partner swung a corner into it and both stood pinned for
 the whole max_rescue_time; a lane leg drove into a bot held ahead). The bot is handed back to lane following
@@ -31,7 +31,7 @@ import math
 from dataclasses import dataclass, field
 
 from city_rescue.common.angles import wrap_angle
-from city_rescue.common.footprint import REACH, footprints_touch
+from city_rescue.common.footprint import REACH, boxes_overlap, footprint_corners
 from city_rescue.common.params import from_dict
 from city_rescue.common.pose import Pose2D
 from city_rescue.rescue.path_planner import PathPlanner, PlannerParams
@@ -179,20 +179,30 @@ class ClosedLoopController:
 
     def _motion_clear(self, pose, command, near):
         """Whether driving `command` for guard_horizon keeps the footprint guard_margin clear of
-        the footprints in `near` ((x, y, heading)), or only moves the axes apart from one it is
-        that close to already (backing out of a contact)."""
+        the footprints in `near` ((x, y, heading)), or at least never brings it closer to one
+        it is that close to already (sliding along it, backing out of a contact: an overlap
+        only moving the axes apart)."""
         p = self.params
         x, y, theta = pose.x, pose.y, pose.heading_rad
-        start = [math.hypot(o[0] - x, o[1] - y) for o in near]
-        others = [Pose2D(o[0], o[1], o[2]) for o in near]
+        others = [footprint_corners(*o[:3]) for o in near]
+        gaps = [_gap(footprint_corners(x, y, theta), corners) for corners in others]
+        distances = [math.hypot(o[0] - x, o[1] - y) for o in near]
         steps = max(1, int(math.ceil(p.guard_horizon / GUARD_STEP)))
         for _ in range(steps):
             x, y, theta = integrate_arc(x, y, theta, command[0], command[1], p.guard_horizon / steps)
-            moved = Pose2D(x, y, theta)
-            for other, distance in zip(others, start):
-                if footprints_touch(moved, other, p.guard_margin) and \
-                        math.hypot(other.x - x, other.y - y) <= distance + 1e-3:
+            mine = footprint_corners(x, y, theta)
+            for k, (o, corners) in enumerate(zip(near, others)):
+                gap = _gap(mine, corners)
+                if gap >= p.guard_margin:
+                    continue
+                if gap == 0.0:
+                    distance = math.hypot(o[0] - x, o[1] - y)
+                    if gaps[k] > 0.0 or distance <= distances[k]:
+                        return False
+                    distances[k] = distance
+                elif gap < gaps[k] - 1e-4:
                     return False
+                gaps[k] = gap
         return True
 
     def _away_from_contact(self, pose, others):
@@ -371,6 +381,22 @@ class ClosedLoopController:
             poses.append(nxt)
             travelled += step
         return poses
+
+
+def _gap(corners_a, corners_b):
+    """Distance (m) between two footprint boxes given by their corners; 0 when they overlap."""
+    if boxes_overlap(corners_a, corners_b):
+        return 0.0
+    return min(min(_point_segment(px, py, poly[k], poly[(k + 1) % 4])
+                   for px, py in points for k in range(4))
+               for points, poly in ((corners_a, corners_b), (corners_b, corners_a)))
+
+
+def _point_segment(px, py, a, b):
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((px - a[0]) * dx + (py - a[1]) * dy) / length2))
+    return math.hypot(a[0] + t * dx - px, a[1] + t * dy - py)
 
 
 def _length(poses):
