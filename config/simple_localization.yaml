@@ -60,6 +60,12 @@ tower_refinement:           # full chain: each tower's pose refined online from 
   max_rms: 0.004            # normalised image units (about 2 px): a worse fit is not used
 floor_tag_period: 0.0       # s: one detection per floor tag and tower in this much image time is used
                             # (most of a lab's stream is floor tags; the rest is only counted)
+floor_tag_settled_period: 0.0   # s: the same once a tower's running average of the tag is full
+                            # (tower_refinement samples): the one used stands for the frames skipped,
+                            # so the average spans the same image time (0: every one used). 0.2 cut
+                            # the localizer's CPU per detection by a third (10 bots, settled) but the
+                            # averages get noisier: bench_localization_lab (20 s, seeds 3-5, 2 maps),
+                            # still bot's largest implied speed 0.133 -> 0.149 m/s
 floor_correction: true      # towers without a refined pose: a tower's estimate of a bot minus the misfit
                             # of the floor tags around it (weights 1 / (d^2 + 0.3^2))
 floor_tolerance: 0.04       # m: a tower whose floor tags (~map_file's) are further (median) from

@@ -13,6 +13,7 @@ from city_rescue.localization.offset_calibration import Offset, OffsetStore
 from city_rescue.common.pose_math import (
     make_transform, matrix_to_quaternion, rot_x, rot_z, transform_from_translation_quaternion)
 from city_rescue.localization.tag_mapping import TagMapping, Vehicle
+from city_rescue.localization.tower_refinement import TowerRefinementParams
 from city_rescue.common.watchtowers import Watchtower
 
 NOW = 1700000000.25
@@ -317,3 +318,35 @@ def test_floor_tags_around_a_bot_correct_a_miscalibrated_towers_estimate():
                 loc.process("watchtower101", tag["tag_id"], NOW + 0.2 * k, ft, fq, 0.0, NOW + 0.2 * k)
     after = loc.process("watchtower101", 425, NOW + 0.45, t, q, 0.0, NOW + 0.45).estimate
     assert (after.x, after.y) == pytest.approx((1.1, 1.1), abs=0.002)
+
+
+def test_a_settled_floor_tag_is_thinned_and_its_average_keeps_its_pace():
+    """Once a tower's average of a floor tag is full, one detection per
+    floor_tag_settled_period is used (the stream is mostly floor tags), standing for the
+    frames skipped: a tag that moves in the image is followed as fast as without thinning."""
+    floor = [{"tag_id": 310, "x": 1.0, "y": 1.2, "theta_deg": 0.0},
+             {"tag_id": 311, "x": 1.3, "y": 1.0, "theta_deg": 0.0}]
+
+    def feed(settled_period):
+        loc = Localizer(LocalizerParams(floor_tag_settled_period=settled_period,
+                                        tower_refinement=TowerRefinementParams(samples=40)),
+                        floor_tags=floor)
+        loc.set_tower_pose("watchtower101", "config", TOWER.map_from_camera)
+        used = []
+        for frame in range(200):             # 10 s at 20 Hz; the tags seem to move 2 cm at 5 s
+            shift = 0.02 if frame >= 100 else 0.0
+            stamp = NOW + 0.05 * frame
+            for tag in floor:
+                t, q = floor_tag_detection(TOWER, tag["x"] + shift, tag["y"], 0.0)
+                used.append((frame, loc.floor_tag("watchtower101", tag["tag_id"], stamp, t, q)))
+        corners = loc.refinement._seen["watchtower101"][310].mean
+        return used, corners
+
+    all_used, all_corners = feed(0.0)
+    thinned, thinned_corners = feed(0.2)
+    assert all(u for _, u in all_used)
+    assert all(u for frame, u in thinned if frame < 40)           # until the average is full
+    late = [u for frame, u in thinned if frame >= 60]
+    assert len(late) / 5 - 2 <= sum(late) <= len(late) / 4 + 2     # 0.2 s at 20 Hz: 1 in 4 or 5
+    # The move is 0.02 in normalised units; unweighted, the thinned average would lag 60 % of it.
+    assert thinned_corners == pytest.approx(all_corners, abs=1e-3)

@@ -97,6 +97,11 @@ class FloorCheck:
             cy += weight * dy
         return (cx / total, cy / total) if total > 0.0 else None
 
+    def settled(self, tower, tag):
+        """Whether `tower` has its `samples` misfits of the floor tag (its average is full)."""
+        entry = self._vectors.get(tower, {}).get(tag)
+        return entry is not None and len(entry[2]) >= self._samples
+
     def misfit(self, tower):
         """Median misfit (m) of the tower's recent floor tags, None before the first."""
         values = self._misfits.get(tower)
@@ -140,6 +145,9 @@ class LocalizerParams:
     tower_refinement: TowerRefinementParams = TowerRefinementParams()
     floor_tag_period: float = param(0.0, low=0.0)   # s: at most one detection of a floor tag per
                                       # tower in this much image time is used (the rest only counted)
+    floor_tag_settled_period: float = param(0.0, low=0.0)   # s: the same once the tower's average
+                                      # of the tag is full (tower_refinement samples, FloorCheck's):
+                                      # the one used stands for the frames skipped
     estimator: str = "kalman"         # kalman (estimator) | fusion (windowed fusion)
     kalman: EstimatorParams = EstimatorParams()
     fusion: FusionParams = FusionParams()
@@ -233,7 +241,8 @@ class Localizer:
         self._ray_plane = RayPlaneGuard(params.ray_plane_min_angle_deg,
                                         params.ray_plane_max_shift)
         self._poses = {}          # tower -> {source: TowerPose}
-        self._floor_used = {}     # (tower, floor tag) -> image stamp of its last detection used
+        self._floor_used = {}     # (tower, floor tag) -> [image stamp of the last one used,
+                                  # detections skipped since, settled]
 
     # ------------------------------------------------------------------ tower poses
 
@@ -297,13 +306,8 @@ class Localizer:
         tower = tower_name(frame_id)
         if tower is None:
             raise InputRejected("unknown_tower", "frame id %r names no watchtower" % (frame_id,))
-        if int(tag_id) in self.floor_tags or int(tag_id) in FLOOR_TAG_RANGE:
-            key = (tower, int(tag_id))
-            # The floor does not move: a few frames per second of each tag are plenty, and the
-            # stream is mostly floor tags (the rest costs nothing but this look-up).
-            if not stamp < self._floor_used.get(key, -math.inf) + self.params.floor_tag_period:
-                self._floor_used[key] = stamp
-                self._check_floor_tag(tower, int(tag_id), stamp, translation, quaternion)
+        if self.is_floor_tag(tag_id):
+            self.floor_tag(tower, int(tag_id), stamp, translation, quaternion)
             raise InputRejected("floor_tag", "floor tag %s from %s" % (tag_id, tower))
         vehicle = self.tag_mapping.vehicle_for(tag_id)
         bot = vehicle.number if vehicle else None
@@ -372,9 +376,40 @@ class Localizer:
         fused, reason = self.fusion.add(estimate)
         return Result(estimate, fused, reason)
 
-    def _check_floor_tag(self, tower, tag_id, stamp, translation, quaternion):
-        """A map floor tag as `tower` sees it: its corners refine the tower's pose; its misfit
-        against the configured pose (by the bots' tag position method) checks that pose."""
+    def is_floor_tag(self, tag_id):
+        """A map floor tag or one of Duckietown's floor tag range: never a bot."""
+        return int(tag_id) in self.floor_tags or int(tag_id) in FLOOR_TAG_RANGE
+
+    def floor_tag(self, tower, tag_id, stamp, translation, quaternion):
+        """A floor tag detection of `tower` (is_floor_tag): checked and used, or only counted.
+
+        The floor does not move and the stream is mostly floor tags: at most one per
+        floor_tag_period is used, and once the tower's average of the tag is full, one per
+        floor_tag_settled_period, standing for the frames skipped (a skipped one costs this
+        look-up). Returns whether it was used."""
+        key = (tower, tag_id)
+        used = self._floor_used.get(key)
+        if used is not None and used[0] <= stamp < used[0] + self._floor_period(used, tower, tag_id):
+            used[1] += 1
+            return False
+        weight = 1 if used is None or stamp < used[0] else used[1] + 1
+        self._floor_used[key] = [stamp, 0, used is not None and used[2]]
+        self._check_floor_tag(tower, tag_id, stamp, translation, quaternion, weight)
+        return True
+
+    def _floor_period(self, used, tower, tag_id):
+        period, settled_period = self.params.floor_tag_period, self.params.floor_tag_settled_period
+        if settled_period <= period:
+            return period
+        if not used[2]:
+            used[2] = (self.floor_check.settled(tower, tag_id)
+                       and (self.refinement is None or self.refinement.settled(tower, tag_id)))
+        return settled_period if used[2] else period
+
+    def _check_floor_tag(self, tower, tag_id, stamp, translation, quaternion, weight=1):
+        """A map floor tag as `tower` sees it: its corners refine the tower's pose (standing for
+        `weight` frames); its misfit against the configured pose (by the bots' tag position
+        method) checks that pose."""
         where = self.floor_tags.get(tag_id)
         if where is None or not math.isfinite(stamp):
             return
@@ -387,7 +422,7 @@ class Localizer:
         if self.params.tag_frame == "apriltag_ros":
             camera_from_tag = camera_from_tag @ APRILTAG_ROS_TO_LIBRARY
         if self.refinement is not None:
-            self.refinement.add(tower, tag_id, camera_from_tag, stamp)
+            self.refinement.add(tower, tag_id, camera_from_tag, stamp, weight)
         pose = self.tower_pose(tower)
         if pose is None or not pose.six_dof:
             return

@@ -53,9 +53,11 @@ class _TagCorners:
     def __init__(self, corners):
         self.mean, self.count = corners, 1
 
-    def add(self, corners, samples):
-        self.count = min(self.count + 1, samples)
-        self.mean = self.mean + (corners - self.mean) / self.count
+    def add(self, corners, samples, weight=1):
+        """weight: how many frames this detection stands for (the localizer thins a settled
+        tag's detections), so the average spans the same image time."""
+        self.count = min(self.count + weight, samples)
+        self.mean = self.mean + (corners - self.mean) * weight / self.count
 
 
 class TowerRefinement:
@@ -79,8 +81,14 @@ class TowerRefinement:
     def knows(self, tag_id):
         return tag_id in self._map_corners
 
-    def add(self, tower, tag_id, camera_from_tag, stamp):
-        """One detection of a map floor tag (camera_from_tag 4x4, AprilTag library frame)."""
+    def settled(self, tower, tag_id):
+        """Whether `tower`'s running average of the floor tag is full (`samples` frames)."""
+        entry = self._seen.get(tower, {}).get(tag_id)
+        return entry is not None and entry.count >= self.params.samples
+
+    def add(self, tower, tag_id, camera_from_tag, stamp, weight=1):
+        """One detection of a map floor tag (camera_from_tag 4x4, AprilTag library frame),
+        standing for `weight` frames of it."""
         corners = self._corners_tag @ camera_from_tag[:3, :3].T + camera_from_tag[:3, 3]
         if np.any(corners[:, 2] <= 0.0):
             return
@@ -90,7 +98,7 @@ class TowerRefinement:
         if entry is None:
             tags[tag_id] = _TagCorners(normalized)
         else:
-            entry.add(normalized, self.params.samples)
+            entry.add(normalized, self.params.samples, weight)
         if stamp >= self._due.get(tower, -math.inf):
             self._fit(tower, stamp)
 

@@ -199,12 +199,11 @@ class SimpleLocalizationNode:
 
     def on_tag(self, msg):
         self.account(TAG_TOPIC, msg)
-        self.handle(msg.header.frame_id, msg.header.stamp, msg)
+        self.handle(msg.header.frame_id, msg.header.stamp, (msg,))
 
     def on_detections(self, msg, tower):
         self.account(self.detections_topic_format.format(tower=tower), msg)
-        for detection in msg.detections:
-            self.handle(tower, msg.header.stamp, detection)
+        self.handle(tower, msg.header.stamp, msg.detections)
 
     def account(self, topic, msg):
         header = getattr(msg, "_connection_header", None) or {}
@@ -225,30 +224,53 @@ class SimpleLocalizationNode:
                                                                      e["lost_per_s"] + e["received_per_s"])
                                        for topic, e in sorted(lossy.items())))
 
-    def handle(self, frame_id, stamp, detection):
-        if self.profile is None:
-            self.localize(frame_id, stamp, detection)
-            return
-        cpu_start, wall_start = time.thread_time(), time.perf_counter()
-        self.localize(frame_id, stamp, detection)
-        self.profile.add(time.thread_time() - cpu_start, time.perf_counter() - wall_start)
+    def handle(self, frame_id, stamp, detections):
+        """One frame's detections under one hold of the lock (a lock per detection had the
+        towers' receive threads queueing on it), then the poses they gave published."""
+        profile = self.profile
+        done = []          # (fused pose or None, CPU s, wall s)
+        with self.lock:
+            for detection in detections:
+                if profile is None:
+                    fused = self.localize(frame_id, stamp, detection)
+                    if fused is not None:
+                        done.append((fused, 0.0, 0.0))
+                    continue
+                cpu_start, wall_start = time.thread_time(), time.perf_counter()
+                fused = self.localize(frame_id, stamp, detection)
+                done.append((fused, time.thread_time() - cpu_start, time.perf_counter() - wall_start))
+        for fused, cpu, wall in done:
+            if profile is None:
+                self.publish(fused, stamp)
+                continue
+            cpu_start, wall_start = time.thread_time(), time.perf_counter()
+            if fused is not None:
+                self.publish(fused, stamp)
+            profile.add(cpu + time.thread_time() - cpu_start, wall + time.perf_counter() - wall_start)
 
     def localize(self, frame_id, stamp, detection):
+        """The fused pose a detection gives, or None (caller holds the lock)."""
         t, q = detection.transform.translation, detection.transform.rotation
+        if self.localizer.is_floor_tag(detection.tag_id):
+            # Most of the stream: the cheap path, no rejection built (it is only counted).
+            tower = tower_name(frame_id)
+            if tower is not None:
+                self.localizer.floor_tag(tower, int(detection.tag_id), stamp.to_sec(), (t.x, t.y, t.z),
+                                         (q.x, q.y, q.z, q.w))
+                self.drops.drop("floor_tag", "")
+                return None
         try:
-            with self.lock:
-                result = self.localizer.process(
-                    frame_id, detection.tag_id, stamp.to_sec(), (t.x, t.y, t.z),
-                    (q.x, q.y, q.z, q.w), detection.pose_error, rospy.get_time())
+            result = self.localizer.process(
+                frame_id, detection.tag_id, stamp.to_sec(), (t.x, t.y, t.z),
+                (q.x, q.y, q.z, q.w), detection.pose_error, rospy.get_time())
         except InputRejected as rejection:
             if rejection.reason == "no_tower_pose":
                 self.unposed_towers.add(tower_name(frame_id))
             self.drops.drop(rejection.reason, str(rejection))
-            return
+            return None
         if result.fused is None:
             self.drops.drop(result.dropped, "%s: tag %d" % (frame_id, detection.tag_id))
-        else:
-            self.publish(result.fused, stamp)
+        return result.fused
 
     def publish(self, fused, stamp):
         pose = Pose2D(fused.x, fused.y, fused.heading, stamp.to_sec())
@@ -296,6 +318,9 @@ class SimpleLocalizationNode:
             self.marker_pub.publish(marker)
 
     def publishers_for(self, veh):
+        known = self.bot_pubs.get(veh)
+        if known is not None:
+            return known
         with self.lock:
             if veh not in self.bot_pubs:
                 # Latched: created on a bot's first pose, before anyone could connect.
