@@ -25,6 +25,12 @@ observer:
   border_px: 2.0              # every corner at least this far inside the image
   rate_hz: [15.0, 20.0]       # frames per second, drawn per tower
   latency_s: [0.15, 0.25]     # image time -> server, drawn per frame
+  floor_model: linear         # floor tags' poses: linear, each tower's first-order response to the
+                              # corner noise, computed once (the same corners; the simulated lab's
+                              # towers 0.24 -> 0.19 CPU s per sim s with 10 bots, loads 19 and 12);
+                              # ippe, solved per tag as the bots' (scripts/bench_localization_lab keeps
+                              # ippe: with linear, ethz_amod_lab_k31 seed 4's still bot 0.133 -> 0.163
+                              # m/s at most)
   floor_tag_every: 1          # floor tags in every Nth frame (1: as a real detector; 4 saves sim CPU)
 cslam:
   tower_position_error_m: 0.04

@@ -201,3 +201,35 @@ def test_floor_tags_come_in_the_same_frames_as_the_bots():
     transform = camera.map_from_camera
     position = transform[:3, :3] @ floor_seen[0].translation + transform[:3, 3]
     assert math.hypot(position[0] - x, position[1] - (y + 0.1)) < 0.03 and abs(position[2]) < 0.03
+
+
+def test_the_linear_floor_model_gives_a_detectors_corners_and_ippes_pose():
+    """floor_model linear draws the same noise as ippe (the corners, and every later bot
+    detection, are the same) and puts each floor tag within a few mm of IPPE's answer."""
+    camera = tower()
+    x, y, _ = look_point(camera, height=0.0)
+    floor = [{"tag_id": 312, "x": x, "y": y + 0.1, "theta_deg": 30.0},
+             {"tag_id": 313, "x": x - 0.2, "y": y, "theta_deg": 0.0}]
+    bx, by, _ = look_point(camera)
+
+    def run(model):
+        observer = TowerObserver([camera], ObserverParams(floor_model=model), seed=2, floor_tags=floor)
+        seen = []
+        for k in range(40):
+            seen += observer.step(1.0 + 0.02 * k, [(7, bx, by - 0.1, 0.0)])
+        return seen
+
+    ippe, linear = run("ippe"), run("linear")
+    assert [(d.tag_id, d.stamp) for d in ippe] == [(d.tag_id, d.stamp) for d in linear]
+    floor_pairs = [(a, b) for a, b in zip(ippe, linear) if a.bot_number == 0]
+    assert len(floor_pairs) > 20
+    for a, b in zip(ippe, linear):
+        np.testing.assert_array_equal(a.corners, b.corners)
+        if a.bot_number:
+            np.testing.assert_array_equal(a.translation, b.translation)
+    shifts = [np.linalg.norm(a.translation - b.translation) for a, b in floor_pairs]
+    assert np.median(shifts) < 0.003
+    directions = [np.degrees(np.arccos(np.clip(a.translation @ b.translation / np.linalg.norm(a.translation)
+                                               / np.linalg.norm(b.translation), -1.0, 1.0)))
+                  for a, b in floor_pairs]
+    assert max(directions) < 0.05

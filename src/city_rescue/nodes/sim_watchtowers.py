@@ -56,7 +56,8 @@ class SimWatchtowersSettings:
     delivery_rate_hz: float = param(100.0, low=0.0, low_open=True)
     floor_tags: bool = True              # the map's floor tags in the same frames (a real lab's stream)
     tag_database: str = ""               # each bot's tag and mount (config/sim_fleet.yaml); "": tag 399+N, DB19
-    observer: ObserverParams = ObserverParams()
+    observer: ObserverParams = ObserverParams(floor_model="linear")   # the lab's floor tags cheap (ObserverParams'
+    # own default, ippe, is bench_localization_lab's)
     cslam: CslamParams = CslamParams()
     calibration_error: CalibrationError = CalibrationError()   # read by the demo and the scenarios
 

@@ -9,6 +9,18 @@ growing to 0.5 px in the corners), are undistorted again and solved with
 result reaches the server 0.15 to 0.25 s after the image time, so detections of
 different towers arrive out of order.
 
+With floor_model linear (the lab's, config/sim_watchtowers.yaml; the default and
+bench_localization_lab keep ippe): floor tags never move, nor do the towers, so which ones
+each tower sees, their clean corners and the response of the IPPE pose to corner noise are
+computed once (FloorViews). Each frame then draws the same pixel noise and takes the pose
+to first order in it (the least-squares response of the four reprojected corners to their
+undistorted noise, and pose_error from what that pose leaves unexplained): the corners are
+exactly a detector's, the pose follows the noise as IPPE does to about a tenth of its effect
+(1 mm median at 1 m; IPPE's other solution of a small tag's ambiguity, which a detector
+sometimes returns, never comes: the localizer uses a floor tag's corners and its direction,
+the same for both), at a fraction of the CPU. The stream is mostly floor tags; bots keep
+the full IPPE.
+
 Tag frame convention (the AprilTag C library's, not apriltag_ros's): origin at the tag
 centre, x to the right and y down in the upright tag image, z into the tag. Corners are
 in the library's order, object points (-s/2, s/2), (s/2, s/2), (s/2, -s/2), (-s/2, -s/2);
@@ -57,6 +69,9 @@ class ObserverParams:
     # frame rate per tower, drawn once per tower
     latency_s: Tuple[float, float] = param((0.15, 0.25), low=0.0, low_open=True, ordered=True)
     # image time -> delivery, drawn per frame
+    floor_model: str = param("ippe", choices=("ippe", "linear"))   # floor tags' poses: ippe, solved
+    # as the bots' are; linear, the FloorViews' first-order response (the same corners, a fraction
+    # of the CPU; module docstring)
     floor_tag_every: int = param(1, low=1)   # floor tags in every Nth frame of a tower (a real
     # detector reports them in every frame; the localization uses about 5 per second of each,
     # its floor_tag_period, so the simulator saves the CPU of the rest)
@@ -193,6 +208,86 @@ class _Towers:
         return towers[rows], tags
 
 
+def _quaternion_products(a, b):
+    """a * b of N (x, y, z, w) quaternion pairs (N x 4), w >= 0."""
+    ax, ay, az, aw = a.T
+    bx, by, bz, bw = b.T
+    products = np.stack([aw * bx + ax * bw + ay * bz - az * by, aw * by - ax * bz + ay * bw + az * bx,
+                         aw * bz + ax * by - ay * bx + az * bw, aw * bw - ax * bx - ay * by - az * bz], axis=1)
+    return np.where(products[:, 3:] < 0.0, -products, products)
+
+
+class _FloorViews:
+    """Every (tower, floor tag) pair a tower detects, computed once (neither moves), row per pair
+    by tower then tag: clean pixel corners, their noise std dev, the undistortion's Jacobian at
+    each corner (px -> normalised), the clean pose (IPPE of the clean corners), and its linear
+    response to normalised corner noise: a small turn (rotation vector, camera frame, applied
+    before the clean rotation) and shift, response @ noise, and the part of the noise no pose
+    explains, unexplained @ noise (the reprojection residual)."""
+
+    STEP = 1e-3       # px, finite differences of the undistortion
+
+    def __init__(self, observer, rotations, xyz):
+        count = len(observer._towers)
+        pair_towers, pair_tags = observer._arrays.may_see(np.arange(count), xyz[:, :2])
+        visible, clean = observer._project(pair_towers, pair_tags, rotations, xyz)
+        self.tower, self.tag, self.clean = pair_towers[visible], pair_tags[visible], clean
+        self.rows = [np.flatnonzero(self.tower == k) for k in range(count)]
+        self.sigma = observer._noise_sigma(self.tower, clean)
+        size = len(self.tower)
+        self.undistort = np.zeros((size, 4, 2, 2))
+        self.rotation, self.quaternion = np.zeros((size, 3, 3)), np.zeros((size, 4))
+        self.translation = np.zeros((size, 3))
+        self.response, self.unexplained = np.zeros((size, 6, 8)), np.zeros((size, 8, 8))
+        arrays, objects = observer._arrays, observer._object_points
+        keep = np.ones(size, bool)
+        for row in range(size):
+            model = arrays.cameras[arrays.camera[self.tower[row]]]
+            undistorted = self._undistort(model, clean[row])
+            for axis in range(2):
+                step = np.zeros(2)
+                step[axis] = self.STEP
+                self.undistort[row, :, :, axis] = (self._undistort(model, clean[row] + step)
+                                                   - self._undistort(model, clean[row] - step)) / (2 * self.STEP)
+            solution = solve_tag_pose(objects, undistorted)
+            if solution is None:
+                keep[row] = False
+                continue
+            rotation, quaternion = _rotations_and_quaternions(np.ravel(solution[0])[None])
+            self.rotation[row], self.quaternion[row] = rotation[0], quaternion[0]
+            self.translation[row] = solution[1].reshape(3)
+            jacobian = self._projection_jacobian(objects @ rotation[0].T, self.translation[row])
+            self.response[row] = np.linalg.pinv(jacobian)
+            self.unexplained[row] = np.eye(8) - jacobian @ self.response[row]
+        if not np.all(keep):
+            self._keep_only(keep, count)
+
+    def _keep_only(self, keep, count):
+        for name in ("tower", "tag", "clean", "sigma", "undistort", "rotation", "quaternion", "translation",
+                     "response", "unexplained"):
+            setattr(self, name, getattr(self, name)[keep])
+        self.rows = [np.flatnonzero(self.tower == k) for k in range(count)]
+
+    @staticmethod
+    def _undistort(model, pixels):
+        return cv2.undistortPointsIter(np.asarray(pixels, float).reshape(-1, 1, 2), model.matrix, model.distortion,
+                                       None, None, _UNDISTORT_CRITERIA).reshape(-1, 2)
+
+    @staticmethod
+    def _projection_jacobian(turned, translation):
+        """d(normalised corners, 8) / d(turn, shift) of a tag whose corners are at
+        turned + translation in the camera frame (turned: R_cam_tag @ corner, 4 x 3)."""
+        jacobian = np.zeros((8, 6))
+        for corner, (a, b, c) in enumerate(turned):
+            x, y, z = np.array([a, b, c]) + translation
+            projection = np.array([[1.0 / z, 0.0, -x / z ** 2], [0.0, 1.0 / z, -y / z ** 2]])
+            # A turn w moves the corner by w x (R corner) = -[R corner]x w; a shift by itself.
+            cross = np.array([[0.0, c, -b], [-c, 0.0, a], [b, -a, 0.0]])
+            jacobian[2 * corner:2 * corner + 2, :3] = projection @ cross
+            jacobian[2 * corner:2 * corner + 2, 3:] = projection
+        return jacobian
+
+
 class TowerObserver:
     """Every tower's tag detections for a stream of ground-truth snapshots.
 
@@ -228,6 +323,8 @@ class TowerObserver:
         self._object_points = np.array([[-half, half, 0.0], [half, half, 0.0],
                                         [half, -half, 0.0], [-half, -half, 0.0]])
         self._min_facing = math.cos(math.radians(params.max_obliquity_deg))
+        self._floor_views = (_FloorViews(self, self._floor_rotations, self._floor_xyz)
+                             if floor_tags and params.floor_model == "linear" else None)
         self._pending = []          # heap of (deliver_at, sequence, detection)
         self._sequence = itertools.count()
 
@@ -263,7 +360,9 @@ class TowerObserver:
             tower.frames += 1
             if (tower.frames - 1) % self.params.floor_tag_every == 0:
                 with_floor.append(k)
-        if with_floor and self._floor_tags:
+        if with_floor and self._floor_views is not None:
+            found += self._detect_floor(with_floor, now)
+        elif with_floor and self._floor_tags:
             found += self._detect(np.array(with_floor), self._floor_rotations, self._floor_xyz,
                                   self._floor_tags, now)
         for index, detection in found:
@@ -346,12 +445,9 @@ class TowerObserver:
         visible, clean = self._project(pair_towers, pair_tags, r_map_tag, t_map_tag)
         if not len(visible):
             return []
-        p, arrays = self.params, self._arrays
+        arrays = self._arrays
         pair_towers, pair_tags = pair_towers[visible], pair_tags[visible]
-        edge_fraction = (np.linalg.norm(clean - arrays.centre[pair_towers][:, None, :], axis=2)
-                         / arrays.corner_radius[pair_towers][:, None])
-        sigma = p.noise_px_centre + (p.noise_px_edge - p.noise_px_centre) * np.clip(edge_fraction, 0.0, 1.0)
-        corners = clean + self._rng.normal(size=clean.shape) * sigma[:, :, None]
+        corners = clean + self._rng.normal(size=clean.shape) * self._noise_sigma(pair_towers, clean)[:, :, None]
         normalized = np.zeros_like(corners)
         for camera in np.unique(arrays.camera[pair_towers]):
             rows = np.flatnonzero(arrays.camera[pair_towers] == camera)
@@ -365,18 +461,51 @@ class TowerObserver:
             return []
         rotations, quaternions = _rotations_and_quaternions(
             np.array([np.ravel(solutions[k][0]) for k in solved]))
-        homographies, centres = corner_homographies(corners[solved])
-        sides = np.mean(np.linalg.norm(corners[solved] - np.roll(corners[solved], 1, axis=1), axis=2), axis=1)
+        return self._detections(pair_towers[solved], [tags[k] for k in pair_tags[solved]], stamp, corners[solved],
+                                rotations, quaternions, [solutions[k][1].reshape(3) for k in solved],
+                                [solutions[k][2] for k in solved])
+
+    def _noise_sigma(self, pair_towers, clean):
+        """Corner noise std dev (px) of M tags at clean pixels (M x 4 x 2) in the towers' images."""
+        p, arrays = self.params, self._arrays
+        edge_fraction = (np.linalg.norm(clean - arrays.centre[pair_towers][:, None, :], axis=2)
+                         / arrays.corner_radius[pair_towers][:, None])
+        return p.noise_px_centre + (p.noise_px_edge - p.noise_px_centre) * np.clip(edge_fraction, 0.0, 1.0)
+
+    def _detect_floor(self, towers, stamp):
+        """The noisy detections of the map's floor tags in frames of the towers (indices), as
+        _detect gives them (the same noise draws), with the pose from the FloorViews' linear
+        response instead of an IPPE solve per tag."""
+        views = self._floor_views
+        rows = np.concatenate([views.rows[k] for k in towers])
+        if not len(rows):
+            return []
+        clean = views.clean[rows]
+        corners = clean + self._rng.normal(size=clean.shape) * views.sigma[rows][:, :, None]
+        noise = np.einsum("mcij,mcj->mci", views.undistort[rows], corners - clean).reshape(-1, 8)
+        delta = np.einsum("mkj,mj->mk", views.response[rows], noise)
+        residual = np.einsum("mkj,mj->mk", views.unexplained[rows], noise)
+        turn, turn_quaternions = _rotations_and_quaternions(delta[:, :3])
+        rotations = turn @ views.rotation[rows]
+        quaternions = _quaternion_products(turn_quaternions, views.quaternion[rows])
+        translations = views.translation[rows] + delta[:, 3:]
+        pose_errors = np.sum(residual ** 2, axis=1) / 4.0    # solve_tag_pose's mean squared corner distance
+        return self._detections(views.tower[rows], [self._floor_tags[k] for k in views.tag[rows]], stamp,
+                                corners, rotations, quaternions, translations, pose_errors.tolist())
+
+    def _detections(self, pair_towers, tags, stamp, corners, rotations, quaternions, translations, pose_errors):
+        """(tower index, TagDetection) of M solved tags (tags: their (tag_id, bot_number))."""
+        homographies, centres = corner_homographies(corners)
+        sides = np.mean(np.linalg.norm(corners - np.roll(corners, 1, axis=1), axis=2), axis=1)
+        # Margin grows with the tag's size in the image, as the decoder's contrast does.
+        margins = np.minimum(250.0, 4.0 * sides).tolist()
         detections = []
-        for row, k in enumerate(solved):
-            _, tvec, pose_error = solutions[k]
-            tag_id, bot_number = tags[pair_tags[k]]
-            tower = int(pair_towers[k])
+        for row, (tag_id, bot_number) in enumerate(tags):
+            tower = int(pair_towers[row])
             detections.append((tower, TagDetection(
                 tower=self._towers[tower].name, tag_id=tag_id, bot_number=bot_number,
-                stamp=stamp, deliver_at=stamp, rotation=rotations[row], translation=tvec.reshape(3),
-                corners=corners[k], center=centres[row], homography=homographies[row],
-                # Margin grows with the tag's size in the image, as the decoder's contrast does.
-                decision_margin=float(min(250.0, 4.0 * sides[row])), pose_error=pose_error,
+                stamp=stamp, deliver_at=stamp, rotation=rotations[row], translation=translations[row],
+                corners=corners[row], center=centres[row], homography=homographies[row],
+                decision_margin=margins[row], pose_error=pose_errors[row],
                 orientation=tuple(quaternions[row].tolist()))))
         return detections
