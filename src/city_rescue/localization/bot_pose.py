@@ -66,6 +66,13 @@ class TagMount:
         transform.setflags(write=False)
         return transform
 
+    @functools.cached_property
+    def level_heading_offset(self):
+        """The bot's heading minus phi for a level tag Rz(phi) Rx(180 deg): yaw_of(Rz(phi) A)
+        is phi + yaw_of(A) for any A, here A = Rx(180 deg) R_tag_base."""
+        level = np.diag([1.0, -1.0, -1.0]) @ self.tag_from_base[:3, :3]
+        return math.atan2(level[1, 0], level[0, 0])
+
 
 # Roof tag mounts of the Duckietown models, footprint = the wheel axis centre on the floor:
 # the tag_mount joints of duckietown/dt-duckiebot-interface,
@@ -97,25 +104,27 @@ class FloorPose:
     ray_plane: bool = False  # position from the ray-plane intersection (else from PnP)
 
 
-def ray_plane_tag_position(map_from_camera, camera_from_tag, height, guard=RayPlaneGuard()):
+def ray_plane_tag_position(map_from_camera, camera_from_tag, height, guard=RayPlaneGuard(), ray=None):
     """Map point where the camera ray through the tag centre meets z = height, or None.
 
     None (keep the PnP position) when the ray is within guard.min_angle_deg of the
     plane, the plane lies behind the camera along the ray, or the point is more than
-    guard.max_shift from the PnP tag position.
+    guard.max_shift from the PnP tag position. ray: R_map_cam t_cam_tag when the caller has it.
     """
     origin = map_from_camera[:3, 3]
-    ray = map_from_camera[:3, :3] @ camera_from_tag[:3, 3]
-    length = float(np.linalg.norm(ray))
-    if length <= 0.0 or abs(ray[2]) < length * math.sin(math.radians(guard.min_angle_deg)):
+    if ray is None:
+        ray = map_from_camera[:3, :3] @ camera_from_tag[:3, 3]
+    rx, ry, rz = float(ray[0]), float(ray[1]), float(ray[2])
+    length = math.sqrt(rx * rx + ry * ry + rz * rz)
+    if length <= 0.0 or abs(rz) < length * math.sin(math.radians(guard.min_angle_deg)):
         return None
-    scale = (height - origin[2]) / ray[2]
+    scale = (height - origin[2]) / rz
     if scale <= 0.0:
         return None
-    point = origin + scale * ray
-    if np.linalg.norm(point - (origin + ray)) > guard.max_shift:
+    # The point is scale times the ray from the camera, the PnP tag position once the ray.
+    if abs(scale - 1.0) * length > guard.max_shift:
         return None
-    return point
+    return origin + scale * np.array([rx, ry, rz])
 
 
 def level_tag_rotation(map_from_camera, camera_from_tag):
@@ -126,13 +135,17 @@ def level_tag_rotation(map_from_camera, camera_from_tag):
     y = (sin, -cos, 0); phi maximises u.x + w.y, which is exact for a level tag (the
     derivative vanishes at the true phi) and the same for both IPPE solutions.
     """
-    rotation = map_from_camera[:3, :3] @ camera_from_tag[:3, :3]
-    sight = map_from_camera[:3, :3] @ camera_from_tag[:3, 3]
-    sight = sight / np.linalg.norm(sight)
-    u = rotation[:, 0] - (rotation[:, 0] @ sight) * sight
-    w = rotation[:, 1] - (rotation[:, 1] @ sight) * sight
-    phi = math.atan2(u[1] + w[0], u[0] - w[1])
-    return rot_z(phi) @ np.diag([1.0, -1.0, -1.0])
+    return rot_z(_level_tag_yaw(map_from_camera[:3, :3] @ camera_from_tag[:3, :])) @ np.diag([1.0, -1.0, -1.0])
+
+
+def _level_tag_yaw(axes_and_sight):
+    """phi of level_tag_rotation from R_map_cam [R_cam_tag | t_cam_tag] (3 x 4: the measured
+    tag's axes and the line of sight in the map frame), in plain floats (per detection)."""
+    (ux, wx, _, dx), (uy, wy, _, dy), (uz, wz, _, dz) = axes_and_sight.tolist()
+    norm = math.sqrt(dx * dx + dy * dy + dz * dz)
+    dx, dy, dz = dx / norm, dy / norm, dz / norm
+    along_u, along_w = ux * dx + uy * dy + uz * dz, wx * dx + wy * dy + wz * dz
+    return math.atan2((uy - along_u * dy) + (wx - along_w * dx), (ux - along_u * dx) - (wy - along_w * dy))
 
 
 def faces_camera(map_from_camera, camera_from_tag):
@@ -156,19 +169,20 @@ def full_chain_pose(map_from_camera, camera_from_tag, mount, upright=True, ray_p
     if not upright:
         x, y, z = map_from_base[:3, 3]
         return FloorPose(float(x), float(y), heading, float(z), tilt)
-    heading = yaw_of(level_tag_rotation(map_from_camera, camera_from_tag)
-                     @ mount.tag_from_base[:3, :3])
-    offset = rot_z(heading) @ np.array([mount.x, mount.y, mount.height])
-    z = map_from_tag[2, 3] - offset[2]
+    axes_and_sight = map_from_camera[:3, :3] @ camera_from_tag[:3, :]
+    heading = wrap_angle(_level_tag_yaw(axes_and_sight) + mount.level_heading_offset)
+    c, s = math.cos(heading), math.sin(heading)
+    z = float(map_from_tag[2, 3]) - mount.height
     tag_position = None
     if ray_plane is not None:
         tag_position = ray_plane_tag_position(map_from_camera, camera_from_tag, mount.height,
-                                              ray_plane)
+                                              ray_plane, ray=axes_and_sight[:, 3])
     used_ray_plane = tag_position is not None
     if not used_ray_plane:
         tag_position = map_from_tag[:3, 3]
-    x, y = tag_position[:2] - offset[:2]
-    return FloorPose(float(x), float(y), heading, float(z), tilt, used_ray_plane)
+    x = float(tag_position[0]) - (c * mount.x - s * mount.y)
+    y = float(tag_position[1]) - (s * mount.x + c * mount.y)
+    return FloorPose(x, y, heading, z, tilt, used_ray_plane)
 
 
 def legacy_pose(tower_x, tower_y, tower_psi, camera_from_tag, tag_yaw=-math.pi / 2.0):

@@ -355,7 +355,7 @@ class Localizer:
             self.params.tag_position == "auto" and refined is not None)
         floor = self._floor_pose(tower, pose, camera_from_tag, vehicle.tag_mount(self.params.mount),
                                  pose.map_from_camera if refined is None else refined, ray_plane)
-        distance = float(np.linalg.norm(camera_from_tag[:3, 3]))
+        distance = math.sqrt(sum(float(v) * float(v) for v in translation))
         x, y = floor.x, floor.y
         correction = (self.floor_check.correction(tower, x, y)
                       if refined is None and self.params.floor_correction
