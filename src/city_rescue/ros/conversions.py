@@ -24,8 +24,11 @@ def fill_tag_detection(msg, detection, camera_from_tag=None):
     in the camera optical frame (AprilTag library tag frame). Without it, the detection's own
     `translation` and `quaternion()` (the simulated towers')."""
     if camera_from_tag is None:
-        msg.transform.translation = Vector3(*(float(v) for v in detection.translation))
-        msg.transform.rotation = Quaternion(*detection.quaternion())
+        # In place: a new Vector3 and Quaternion per detection were half of the simulated
+        # towers' message building (they send about 1500 a second with 10 bots).
+        translation, rotation = msg.transform.translation, msg.transform.rotation
+        translation.x, translation.y, translation.z = detection.translation.tolist()
+        rotation.x, rotation.y, rotation.z, rotation.w = (float(v) for v in detection.quaternion())
     else:
         set_transform(msg.transform, camera_from_tag)
     msg.tag_id = detection.tag_id
