@@ -20,6 +20,8 @@ distress:
                                 # above cslam's 5 s refresh, so a cslam-only bot is not lost
   map_edge_margin: 0.15         # m: an OUT_OF_SIGHT bot last seen this close to the edge left the map
   crash_margin: 0.05            # m: footprints closer than this touch (queued bots keep ~0.12 m)
+  crash_release_margin: 0.03    # m: a contact under way ends only beyond crash_margin + this
+                                # (poses are a cm noisy; queued bots still keep clear of 0.08 m)
   crash_contact_time: 1.0       # s of touching before both bots are CRASHED
   queue_gap: 0.25               # m (motion): a bot whose nose is this close behind another waits in a queue, not stuck
   rescue_spacing: 0.36          # m between footprints (two body lengths): a bot in distress this close to a

@@ -33,6 +33,7 @@ EXPECTED = {
     "stuck_general": "STUCK_GENERAL",
     "debug": "DEBUG",
     "out_of_sight": "OUT_OF_SIGHT",
+    "crashed": "CRASHED",
 }
 NOT_DRIVEN = {"out_of_sight"}      # stopped (recovery_mode, a zero command), never rescued
 REPLAY_TIMEOUT = 600   # wall s for one replay on a loaded machine
@@ -65,6 +66,17 @@ def test_bag_holds_a_rescue_of_its_class(name):
         assert not rescues[0].drive and rescues[0].stops and rescues[0].released_time is not None
     else:
         assert rescues[0].drive
+
+
+def test_the_crash_bag_rescues_the_pair_one_at_a_time():
+    decisions = recorded_decisions(BAGS / "crashed.bag")
+    first, _ = dl.rescues(decisions, "autobot01")
+    held, _ = dl.rescues(decisions, "autobot02")
+    assert [dl.DISTRESS_NAMES[r.distress] for r in first[:1] + held[:1]] == ["CRASHED"] * 2
+    assert first[0].drive and not held[0].drive         # the partner is held stopped ...
+    partner = [r for r in held if r.drive]
+    assert partner and partner[0].drive[0].time >= first[0].outcome_time   # ... until the first is done
+    assert partner[0].outcome == dl.RESCUE_DONE
 
 
 STAGES = ("center", "full")

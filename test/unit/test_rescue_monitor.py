@@ -285,6 +285,31 @@ def test_a_failed_first_rescue_still_rescues_the_partner():
     assert m.record(2).held and m.record(2).rescue_failed
 
 
+def nose_to_nose(gap):
+    """Bot 2 facing bot 1 (FACING_NORTH) with `gap` m between their footprints."""
+    return (LANE_X, FACING_SOUTH[1] - 0.008 + gap, -90.0)
+
+
+def test_bots_stopped_about_the_margin_apart_are_crashed_although_their_poses_flicker():
+    m = monitor()
+    started = None
+    for k in range(16):                           # the gap seen 4.5 or 6 cm, by turns
+        t = 0.1 * k
+        for actions in (pose(m, 1, FACING_NORTH, t),
+                        pose(m, 2, nose_to_nose(0.045 if k % 2 == 0 else 0.06), t)):
+            if started is None and actions.classification == distress.CRASHED:
+                started = t
+    assert started is not None and 1.0 <= started <= 1.2
+
+
+def test_bots_passing_just_outside_the_margin_are_not_crashed():
+    m = monitor()
+    for k in range(30):
+        pose(m, 1, FACING_NORTH, 0.1 * k)
+        pose(m, 2, nose_to_nose(0.06), 0.1 * k)
+    assert m.record(1).crash_partner is None and not m.record(2).contacts
+
+
 def test_a_bot_crashed_into_an_unmonitored_one_is_rescued_alone():
     m = monitor([1])
     crash(m)

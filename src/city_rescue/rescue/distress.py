@@ -73,6 +73,7 @@ class DistressParams:
     out_of_sight_time: float = param(5.0, low=0.0)         # s without a new pose (towers or cslam): OUT_OF_SIGHT
     map_edge_margin: float = param(0.15, low=0.0)          # m: last pose this close to the map edge = left the map
     crash_margin: float = param(0.05, low=0.0)             # m: footprints closer than this touch
+    crash_release_margin: float = param(0.03, low=0.0)     # m: a contact ends only this far beyond crash_margin
     crash_contact_time: float = param(1.0, low=0.0)        # s of continuous touching before CRASHED
     queue_gap: float = param(0.25, low=0.0)                # m, stuck_rule motion: a bot this close behind another waits in a queue
     rescue_spacing: float = param(2.0 * BOT_LENGTH, low=0.0)   # m between footprints: a bot in distress

@@ -215,7 +215,8 @@ class RescueMonitor:
         self.out_of_sight_action = out_of_sight_action
         self.bots = {}
         # Contacts, queues and rescues nearby are checked against the bots around a pose only.
-        self.nearby = SpatialGrid(max(2.0 * REACH + distress_params.crash_margin,
+        self.nearby = SpatialGrid(max(2.0 * REACH + distress_params.crash_margin
+                                      + distress_params.crash_release_margin,
                                       BOT_LENGTH + distress_params.queue_gap,
                                       2.0 * REACH + distress_params.rescue_spacing))
 
@@ -312,9 +313,13 @@ class RescueMonitor:
         touching (their contact ends), are looked at; only against a pose newer than
         crash_contact_time: a bot no tower sees any more (not yet OUT_OF_SIGHT) has driven on
         from its last pose, which the bot behind it then 'touched' (a false CRASHED in the
-        5-seed demo check)."""
+        5-seed demo check). A contact begins within crash_margin and ends only beyond
+        crash_margin + crash_release_margin: two bots stopped nose to nose about crash_margin
+        apart are seen by the towers a cm either side of it, which restarted the clock (a
+        replayed crash was missed this way)."""
         pose, margin = record.pose, self.params.crash_margin
-        reach = 2.0 * REACH + margin
+        held_margin = margin + self.params.crash_release_margin
+        reach = 2.0 * REACH + held_margin
         around = self.nearby.near(pose.x, pose.y)
         if record.contacts:
             around = sorted(set(around) | set(record.contacts))
@@ -325,7 +330,8 @@ class RescueMonitor:
             if now - other.last_seen > self.params.crash_contact_time:
                 continue        # not known where it is now: its contact clocks stay as they are
             touching = abs(other_pose.x - pose.x) <= reach and abs(other_pose.y - pose.y) <= reach \
-                and not other.out_of_sight and footprints_touch(pose, other_pose, margin)
+                and not other.out_of_sight and footprints_touch(
+                    pose, other_pose, held_margin if other.bot in record.contacts else margin)
             if not touching:
                 if record.contacts:
                     record.contacts.pop(other.bot, None)
