@@ -271,6 +271,30 @@ def test_fault_script_gives_up_and_picks_crash_partners():
     assert script.done and [p.kind for p in script.skipped] == ["stall"]
 
 
+def test_a_fault_after_armed_waits_until_the_armed_one_took_effect():
+    """A bot stopped by a later fault must not block an armed bot's way to its crossing."""
+    board = Scoreboard()
+    bots = [truth("autobot01"), truth("autobot02", x=2.0)]
+    board.on_truth(0.0, bots)
+    board.fault_injected(0.0, "autobot01", "freeze_in_intersection")
+    assert board.armed()
+    script = FaultScript([PlannedFault(at=0.0, kind="stall", after_armed=True, give_up_s=30.0)],
+                         np.random.default_rng(0))
+    assert script.due(1.0, bots, board.healthy, board.armed()) == []
+    board.on_truth(8.0, [truth("autobot01", fault="freeze_in_intersection", tile_kind="4way"), bots[1]])
+    assert not board.armed()
+    assert [(p.kind, veh) for p, veh, _ in script.due(8.0, bots, board.healthy, board.armed())] == \
+        [("stall", "autobot02")]
+
+
+def test_faults_after_armed_are_placed_one_per_call():
+    bots = [truth("autobot01"), truth("autobot02", x=2.0)]
+    script = FaultScript([PlannedFault(at=0.0, kind="stall", after_armed=True),
+                          PlannedFault(at=0.0, kind="hide", after_armed=True)], np.random.default_rng(0))
+    assert len(script.due(0.0, bots, lambda veh: True)) == 1
+    assert all(p.after_armed for p in demo_plan(150.0))
+
+
 def test_fault_plans_are_validated():
     with pytest.raises(ValueError, match="unknown fault kind"):
         PlannedFault(at=0.0, kind="explode")

@@ -39,6 +39,9 @@ class PlannedFault:
                                 # e.g. LANE_FOLLOWING on a bot frozen in an intersection, so the
                                 # centre sees STUCK_IN_INTERSECTION rather than STUCK_AT_INTERSECTION
     retries: int = 0            # a failed rescue is tried again (another free bot) this many times
+    after_armed: bool = False   # placed only while no fault injected before waits to take effect
+                                # (a bot stopped by a later fault can block an armed one's way to
+                                # its intersection: the demo's freeze took effect 36 s late)
 
     def __post_init__(self):
         if self.kind not in FAULT_KINDS:
@@ -58,7 +61,8 @@ class PlannedFault:
         return cls(at=float(values["at"]), kind=str(values["kind"]), tile=str(values.get("tile", "any")),
                    bot=str(values.get("bot", "")), other_bot=str(values.get("other_bot", "")),
                    give_up_s=float(values.get("give_up_s", 60.0)),
-                   force_state=str(values.get("force_state", "")), retries=int(values.get("retries", 0)))
+                   force_state=str(values.get("force_state", "")), retries=int(values.get("retries", 0)),
+                   after_armed=bool(values.get("after_armed", False)))
 
 
 MIN_SPEED = 0.05     # m/s: a bot standing still (queued behind another) is not driving normally
@@ -104,18 +108,21 @@ class FaultScript:
             return False
         self.pending.append(PlannedFault(at=elapsed, kind=planned.kind, tile=planned.tile,
                                          other_bot=planned.other_bot, give_up_s=planned.give_up_s,
-                                         force_state=planned.force_state, retries=planned.retries - 1))
+                                         force_state=planned.force_state, retries=planned.retries - 1,
+                                         after_armed=planned.after_armed))
         self.pending.sort(key=lambda f: f.at)
         return True
 
-    def due(self, now, truths, is_free):
-        """[(planned, veh, other_veh)] to inject now. truths: SimBotTruth-likes; is_free(veh) -> bool."""
+    def due(self, now, truths, is_free, armed=False):
+        """[(planned, veh, other_veh)] to inject now. truths: SimBotTruth-likes; is_free(veh) -> bool;
+        armed: a fault injected before has not taken effect yet."""
         elapsed = now - self.start_time
         chosen, taken = [], set()
         for planned in list(self.pending):
             if planned.at > elapsed:
                 break
-            free = [t for t in truths if is_free(t.veh) and t.veh not in taken]
+            waits = planned.after_armed and (armed or chosen)
+            free = [] if waits else [t for t in truths if is_free(t.veh) and t.veh not in taken]
             candidates = [t for t in free if suits(planned.kind, planned.tile, t)
                           and (not planned.bot or t.veh == planned.bot) and self._possible(planned, t, truths)]
             other = ""
@@ -164,11 +171,12 @@ def demo_plan(duration_s):
     The crash comes first: it needs two free bots driving close to each other, which is
     likeliest (and has the longest wait) while no other fault holds a bot. The intersection
     faults come next: they take effect only at the bot's next intersection and are detected
-    30 s later (intersection_wait_time), so late in the run they were still open at its end."""
+    30 s later (intersection_wait_time), so late in the run they were still open at its end.
+    Each fault waits until the ones before it took effect (after_armed)."""
     kinds = ["crash", "off_road", "hold_at_stop_line", "freeze_in_intersection", "turn_around", "stall",
              "hide"]
     tiles = {"off_road": "straight", "stall": "curve"}
     spacing = max(3.0, 0.5 * duration_s / len(kinds))
     return [PlannedFault(at=5.0 + k * spacing, kind=kind, tile=tiles.get(kind, "any"),
-                         give_up_s=max(10.0, 0.75 * duration_s - 5.0 - k * spacing))
+                         give_up_s=max(10.0, 0.75 * duration_s - 5.0 - k * spacing), after_armed=True)
             for k, kind in enumerate(kinds)]

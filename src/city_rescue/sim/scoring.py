@@ -359,6 +359,10 @@ class Scoreboard:
         """A bot with an open record, or written off: no new fault for it."""
         return self._open_record(veh) is not None or veh in self._written_off
 
+    def armed(self):
+        """A fault was injected that has not taken effect yet (nor given up on)."""
+        return any(r.open and r.effective_at is None for r in self.records)
+
     def healthy(self, veh):
         status = self._status.get(veh, (NORMAL_OPERATION, False))
         return not self.busy(veh) and status == (NORMAL_OPERATION, False)

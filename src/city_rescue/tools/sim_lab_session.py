@@ -239,7 +239,7 @@ class Referee:
                                              + reason, planned.tile))
 
     def _inject_due(self, truths):
-        for planned, veh, other in self.script.due(self.now, truths, self.board.healthy):
+        for planned, veh, other in self.script.due(self.now, truths, self.board.healthy, self.board.armed()):
             at = self.now + INJECT_LEAD_S
             try:
                 response = self.inject(bot=veh, kind=planned.kind, other_bot=other,
