@@ -77,6 +77,9 @@ max_tilt_deg: 45.0          # upright false only: tag poses tilted more are drop
 sigma_at_1m: 0.01
 pose_error_gain: 10.0
 planar_tower_sigma_factor: 3.0   # towers known only by a yaw-only cslam marker
+unrefined_tower_sigma: 0.04      # m, added (in quadrature) to the estimates of a tower whose pose
+                                 # is not refined from floor tags: a calibration's 2 cm and 1 deg
+                                 # at 1-2 m (such a tower is biased by cm; refined ones by mm)
 
 # Per-bot state estimator between the tower estimates and the outputs. kalman: a
 # constant-velocity Kalman filter per bot that takes every tower's estimate at its image

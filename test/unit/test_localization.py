@@ -350,3 +350,35 @@ def test_a_settled_floor_tag_is_thinned_and_its_average_keeps_its_pace():
     assert len(late) / 5 - 2 <= sum(late) <= len(late) / 4 + 2     # 0.2 s at 20 Hz: 1 in 4 or 5
     # The move is 0.02 in normalised units; unweighted, the thinned average would lag 60 % of it.
     assert thinned_corners == pytest.approx(all_corners, abs=1e-3)
+
+
+def test_a_tilted_unrefined_towers_floor_misfit_corrects_its_pnp_estimates():
+    """A tower calibrated 1.5 deg off in pitch that sees a single floor tag (too few to refine
+    its pose): tag_position auto puts bots by PnP there, so the floor tag's misfit must be
+    measured by PnP too (a ray-plane misfit, 1 / sin(elevation) larger, over-corrected the
+    bot by cm: TTIC_large_loop seed 5's watchtower12 was 11 cm off and never used)."""
+    floor = [{"tag_id": 310, "x": 1.05, "y": 1.25}]
+    tilt = make_transform(rot_x(math.radians(1.5)), (0.0, 0.0, 0.0))
+    believed = TOWER.map_from_camera @ tilt
+    loc = Localizer(floor_tags=floor)
+    loc.set_tower_pose("watchtower101", "config", believed)
+    t, q = detection(TOWER, 1.1, 1.2, 0.3)
+    before = loc.process("watchtower101", 425, NOW, t, q, 0.0, NOW).estimate
+    assert math.hypot(before.x - 1.1, before.y - 1.2) > 0.01
+    for k in range(3):
+        ft, fq = floor_tag_detection(TOWER, 1.05, 1.25, 0.4)
+        with pytest.raises(InputRejected):
+            loc.process("watchtower101", 310, NOW + 0.2 * k, ft, fq, 0.0, NOW + 0.2 * k)
+    after = loc.process("watchtower101", 425, NOW + 0.45, t, q, 0.0, NOW + 0.45).estimate
+    assert math.hypot(after.x - 1.1, after.y - 1.2) < 0.005     # ray-plane misfit: 3 cm
+
+
+def test_an_unrefined_towers_estimates_carry_its_pose_error():
+    """A tower not refined from floor tags is off by its calibration's error, centimetres, on
+    every estimate alike: its sigma says so, so that refined towers (off by millimetres)
+    outweigh it in the estimator."""
+    t, q = detection(TOWER, 1.0, 1.0, 0.3)
+    plain = localizer(unrefined_tower_sigma=0.0).process("watchtower101", 425, NOW, t, q, 0.0,
+                                                         NOW).estimate
+    default = localizer().process("watchtower101", 425, NOW, t, q, 0.0, NOW).estimate
+    assert default.sigma == pytest.approx(math.hypot(plain.sigma, 0.04))

@@ -136,6 +136,8 @@ class LocalizerParams:
     sigma_at_1m: float = 0.01         # m: position sigma of a clean detection 1 m away
     pose_error_gain: float = 10.0     # m^2 of variance per unit of AprilTag pose_error
     planar_tower_sigma_factor: float = 3.0  # towers known only by a yaw-only cslam pose
+    unrefined_tower_sigma: float = param(0.04, low=0.0)   # m: pose error of a tower not refined
+                                      # from floor tags (as calibrated), added to its estimates' sigma
     cslam_tower_height: float = 0.6   # m: optical centre height when a cslam marker has z = 0
     max_height_error: float = 0.10    # m: |footprint z| beyond this means wrong input
     max_tilt_deg: float = 45.0        # upright false: tag normal this far from vertical is dropped
@@ -363,7 +365,7 @@ class Localizer:
         if correction is not None:
             x, y = x - correction[0], y - correction[1]
         estimate = TowerEstimate(bot, tower, stamp, x, y, floor.heading,
-                                 self._sigma(pose, distance, pose_error))
+                                 self._sigma(pose, distance, pose_error, refined is not None))
         if self.measurement is not None and (tower, bot) == (self.measurement.tower,
                                                              self.measurement.bot):
             self.measurement.add_estimate(stamp, estimate.x, estimate.y, estimate.heading)
@@ -408,8 +410,9 @@ class Localizer:
 
     def _check_floor_tag(self, tower, tag_id, stamp, translation, quaternion, weight=1):
         """A map floor tag as `tower` sees it: its corners refine the tower's pose (standing for
-        `weight` frames); its misfit against the configured pose (by the bots' tag position
-        method) checks that pose."""
+        `weight` frames); its misfit against the configured pose checks that pose and corrects
+        the bot estimates of a tower not refined, so it is measured as those are (ray-plane only
+        with tag_position ray_plane: auto puts bots by PnP on such a tower)."""
         where = self.floor_tags.get(tag_id)
         if where is None or not math.isfinite(stamp):
             return
@@ -427,7 +430,7 @@ class Localizer:
         if pose is None or not pose.six_dof:
             return
         point = None
-        if self.params.tag_position != "pnp":
+        if self.params.tag_position == "ray_plane":
             point = ray_plane_tag_position(pose.map_from_camera, camera_from_tag, 0.0,
                                            self._ray_plane)
         if point is None:
@@ -454,8 +457,10 @@ class Localizer:
                                 "wrong tower pose or tag mount?" % (tower, floor.z))
         return floor
 
-    def _sigma(self, pose, distance, pose_error):
+    def _sigma(self, pose, distance, pose_error, refined):
         variance = (self.params.sigma_at_1m * distance) ** 2
+        if not refined and self.params.mode == "full_chain":
+            variance += self.params.unrefined_tower_sigma ** 2
         if math.isfinite(pose_error) and pose_error > 0.0:
             variance += self.params.pose_error_gain * pose_error
         sigma = math.sqrt(variance) if variance > 0.0 else 1e-4
