@@ -391,10 +391,11 @@ class Localizer:
         look-up). Returns whether it was used."""
         key = (tower, tag_id)
         used = self._floor_used.get(key)
-        if used is not None and used[0] <= stamp < used[0] + self._floor_period(used, tower, tag_id):
+        # Older than the last one used (a frame delivered out of order) counts as within the period.
+        if used is not None and stamp < used[0] + self._floor_period(used, tower, tag_id):
             used[1] += 1
             return False
-        weight = 1 if used is None or stamp < used[0] else used[1] + 1
+        weight = 1 if used is None else used[1] + 1
         self._floor_used[key] = [stamp, 0, used is not None and used[2]]
         self._check_floor_tag(tower, tag_id, stamp, translation, quaternion, weight)
         return True
