@@ -29,8 +29,8 @@ observer:
                               # corner noise, computed once (the same corners; the simulated lab's
                               # towers 0.24 -> 0.19 CPU s per sim s with 10 bots, loads 19 and 12);
                               # ippe, solved per tag as the bots' (scripts/bench_localization_lab keeps
-                              # ippe: with linear, ethz_amod_lab_k31 seed 4's still bot 0.133 -> 0.163
-                              # m/s at most)
+                              # ippe; its one run with linear, ethz_amod_lab_k31 seed 4's still bot
+                              # 0.133 -> 0.163 m/s at most, was confounded with a since-reverted change)
   floor_tag_every: 1          # floor tags in every Nth frame (1: as a real detector; 4 saves sim CPU)
 cslam:
   tower_position_error_m: 0.04

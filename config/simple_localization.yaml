@@ -63,9 +63,9 @@ floor_tag_period: 0.0       # s: one detection per floor tag and tower in this m
 floor_tag_settled_period: 0.0   # s: the same once a tower's running average of the tag is full
                             # (tower_refinement samples): the one used stands for the frames skipped,
                             # so the average spans the same image time (0: every one used). 0.2 cut
-                            # the localizer's CPU per detection by a third (10 bots, settled) but the
-                            # averages get noisier: bench_localization_lab (20 s, seeds 3-5, 2 maps),
-                            # still bot's largest implied speed 0.133 -> 0.149 m/s
+                            # the localizer's CPU per detection by a third (10 bots, settled, offline);
+                            # its averages are noisier and its effect on bench_localization_lab is not
+                            # measured yet (the one run was confounded with another change): off
 floor_correction: true      # towers without a refined pose: a tower's estimate of a bot minus the misfit
                             # of the floor tags around it (weights 1 / (d^2 + 0.3^2))
 floor_tolerance: 0.04       # m: a tower whose floor tags (~map_file's) are further (median) from
