@@ -7,10 +7,10 @@ run is `sim_lab_session run` (the demo's referee) on its own master, under the r
 config/rescue_agent.yaml; a run ends once every fault is scored (about 1 min of wall time per
 seed on 2 cores at a low load).
 
-Not in the default suite: it fails on about 2 of the 5 seeds today (a held bot at some stop
-lines is detected late or not within 90 s; an armed freeze may never take effect), and which
-seeds fail varies from run to run. Run it by hand, like the benchmarks:
+Not in the default suite (5-10 min of wall time for 5 seeds on the shared 2 cores). Run it by
+hand, like the benchmarks, on seeds 1-5 or on a seed list:
     CITY_RESCUE_DEMO_SEEDS=1 ./scripts/ros python3 -m pytest -v test/unit/test_demo_rescues.py
+    CITY_RESCUE_DEMO_SEEDS=6-10 ./scripts/ros python3 -m pytest -v test/unit/test_demo_rescues.py
 """
 import json
 import os
