@@ -1,5 +1,5 @@
 """The Duckiebot footprint (common.duckiebot_body) as a box posed at the wheel axis, and the
-overlap test of two footprints: one definition for the simulator's collisions and the rescue
+overlap test and the distance of two footprints: one definition for the simulator's collisions and the rescue
 centre's crash detection."""
 import math
 
@@ -38,3 +38,19 @@ def footprints_touch(pose_a, pose_b, margin):
         return False
     return boxes_overlap(footprint_corners(pose_a.x, pose_a.y, pose_a.heading_rad, margin / 2.0),
                          footprint_corners(pose_b.x, pose_b.y, pose_b.heading_rad, margin / 2.0))
+
+
+def footprint_gap(corners_a, corners_b):
+    """Distance (m) between two footprint boxes given by their corners; 0 when they overlap."""
+    if boxes_overlap(corners_a, corners_b):
+        return 0.0
+    return min(min(_point_segment(px, py, poly[k], poly[(k + 1) % 4])
+                   for px, py in points for k in range(4))
+               for points, poly in ((corners_a, corners_b), (corners_b, corners_a)))
+
+
+def _point_segment(px, py, a, b):
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((px - a[0]) * dx + (py - a[1]) * dy) / length2))
+    return math.hypot(a[0] + t * dx - px, a[1] + t * dy - py)

@@ -31,7 +31,7 @@ import math
 from dataclasses import dataclass, field
 
 from city_rescue.common.angles import wrap_angle
-from city_rescue.common.footprint import REACH, boxes_overlap, footprint_corners
+from city_rescue.common.footprint import REACH, footprint_corners, footprint_gap
 from city_rescue.common.params import from_dict
 from city_rescue.common.pose import Pose2D
 from city_rescue.rescue.path_planner import PathPlanner, PlannerParams
@@ -185,14 +185,14 @@ class ClosedLoopController:
         p = self.params
         x, y, theta = pose.x, pose.y, pose.heading_rad
         others = [footprint_corners(*o[:3]) for o in near]
-        gaps = [_gap(footprint_corners(x, y, theta), corners) for corners in others]
+        gaps = [footprint_gap(footprint_corners(x, y, theta), corners) for corners in others]
         distances = [math.hypot(o[0] - x, o[1] - y) for o in near]
         steps = max(1, int(math.ceil(p.guard_horizon / GUARD_STEP)))
         for _ in range(steps):
             x, y, theta = integrate_arc(x, y, theta, command[0], command[1], p.guard_horizon / steps)
             mine = footprint_corners(x, y, theta)
             for k, (o, corners) in enumerate(zip(near, others)):
-                gap = _gap(mine, corners)
+                gap = footprint_gap(mine, corners)
                 if gap >= p.guard_margin:
                     continue
                 if gap == 0.0:
@@ -381,22 +381,6 @@ class ClosedLoopController:
             poses.append(nxt)
             travelled += step
         return poses
-
-
-def _gap(corners_a, corners_b):
-    """Distance (m) between two footprint boxes given by their corners; 0 when they overlap."""
-    if boxes_overlap(corners_a, corners_b):
-        return 0.0
-    return min(min(_point_segment(px, py, poly[k], poly[(k + 1) % 4])
-                   for px, py in points for k in range(4))
-               for points, poly in ((corners_a, corners_b), (corners_b, corners_a)))
-
-
-def _point_segment(px, py, a, b):
-    dx, dy = b[0] - a[0], b[1] - a[1]
-    length2 = dx * dx + dy * dy
-    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((px - a[0]) * dx + (py - a[1]) * dy) / length2))
-    return math.hypot(a[0] + t * dx - px, a[1] + t * dy - py)
 
 
 def _length(poses):

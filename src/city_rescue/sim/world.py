@@ -302,15 +302,13 @@ class World:
             distance2 = dx * dx + dy * dy
             if distance2 > (p.follow_distance + REACH) ** 2:
                 continue
-            if distance2 <= p.follow_distance ** 2:
+            near = distance2 <= p.follow_distance ** 2
+            if near:
                 ahead, side = dx * c + dy * s, -dx * s + dy * c
                 if 0.0 < ahead < p.follow_distance and abs(side) < p.follow_half_width:
                     return True
-                path = self._lane_ahead(bot) if path is None else path
-                if self._in_lane_ahead(other.body, path):
-                    return True
             path = self._lane_ahead(bot) if path is None else path
-            if self._body_in_path(other.body, path):
+            if (near and self._in_lane_ahead(other.body, path)) or self._body_in_path(other.body, path):
                 return True
         return False
 
@@ -442,11 +440,11 @@ class World:
 def _outline_points(x, y, theta):
     """The footprint's corners, edge midpoints and centre: closer together than the strip
     _body_in_path checks is wide, so no edge crosses that strip between two of them."""
-    c, s = math.cos(theta), math.sin(theta)
-    cx, cy = x - BOX_CENTRE_BEHIND_AXIS * c, y - BOX_CENTRE_BEHIND_AXIS * s
-    hl, hw = BOT_LENGTH / 2.0, BOT_WIDTH / 2.0
-    return [(cx + a * hl * c - b * hw * s, cy + a * hl * s + b * hw * c)
-            for a in (-1, 0, 1) for b in (-1, 0, 1)]
+    corners = footprint_corners(x, y, theta)
+    middles = [((ax + bx) / 2.0, (ay + by) / 2.0)
+               for (ax, ay), (bx, by) in zip(corners, corners[1:] + corners[:1])]
+    centre = (sum(px for px, _ in corners) / 4.0, sum(py for _, py in corners) / 4.0)
+    return corners + middles + [centre]
 
 
 def world_params_from_config(config, source="simulator config"):
