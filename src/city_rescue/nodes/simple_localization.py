@@ -227,26 +227,22 @@ class SimpleLocalizationNode:
     def handle(self, frame_id, stamp, detections):
         """One frame's detections under one hold of the lock (a lock per detection had the
         towers' receive threads queueing on it), then the poses they gave published."""
-        profile = self.profile
-        done = []          # (fused pose or None, CPU s, wall s)
         with self.lock:
-            for detection in detections:
-                if profile is None:
-                    fused = self.localize(frame_id, stamp, detection)
-                    if fused is not None:
-                        done.append((fused, 0.0, 0.0))
-                    continue
-                cpu_start, wall_start = time.thread_time(), time.perf_counter()
-                fused = self.localize(frame_id, stamp, detection)
-                done.append((fused, time.thread_time() - cpu_start, time.perf_counter() - wall_start))
-        for fused, cpu, wall in done:
-            if profile is None:
-                self.publish(fused, stamp)
-                continue
-            cpu_start, wall_start = time.thread_time(), time.perf_counter()
+            results = [self._timed(self.localize, frame_id, stamp, detection) for detection in detections]
+        for fused, cpu, wall in results:
             if fused is not None:
-                self.publish(fused, stamp)
-            profile.add(cpu + time.thread_time() - cpu_start, wall + time.perf_counter() - wall_start)
+                _, publish_cpu, publish_wall = self._timed(self.publish, fused, stamp)
+                cpu, wall = cpu + publish_cpu, wall + publish_wall
+            if self.profile is not None:
+                self.profile.add(cpu, wall)
+
+    def _timed(self, call, *args):
+        """(call(*args), thread CPU s, wall s), timed only when profiling."""
+        if self.profile is None:
+            return call(*args), 0.0, 0.0
+        cpu_start, wall_start = time.thread_time(), time.perf_counter()
+        result = call(*args)
+        return result, time.thread_time() - cpu_start, time.perf_counter() - wall_start
 
     def localize(self, frame_id, stamp, detection):
         """The fused pose a detection gives, or None (caller holds the lock)."""
