@@ -26,8 +26,17 @@ import threading
 import time
 
 import numpy as np
+import rospy
 import yaml
+from std_msgs.msg import Float64MultiArray, String
+from std_srvs.srv import Trigger
+
+from city_rescue.common.naming import tag_for_bot
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.common.watchtowers import parse_watchtowers
+from city_rescue.localization.bot_pose import camera_from_tag_for
+from city_rescue.msg import AprilTagExtended
+from city_rescue.ros.conversions import set_transform
 from city_rescue.ros.master import PrivateMaster
 from city_rescue.ros.processes import cpu_seconds, start as start_process, stop_group
 from city_rescue.ros.waiting import WaitTimeout, wait_for_subscribers
@@ -66,7 +75,7 @@ def percentile(values, q):
     return float(np.percentile(values, q)) if len(values) else float("nan")
 
 
-def main():
+def parse_args():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--towers", type=int, default=20)
     parser.add_argument("--rate", type=float, default=20.0, help="frames per second per tower")
@@ -79,145 +88,164 @@ def main():
     args = parser.parse_args()
     if args.towers < 2 or args.towers % 2:
         sys.exit("bench_localization_load: --towers must be even (towers work in pairs)")
+    return args
 
-    import rospy
-    from std_msgs.msg import Float64MultiArray, String
-    from std_srvs.srv import Trigger
 
-    from city_rescue.localization.bot_pose import camera_from_tag_for
-    from city_rescue.msg import AprilTagExtended
-    from city_rescue.common.naming import tag_for_bot
-    from city_rescue.ros.conversions import set_transform
-    from city_rescue.common.watchtowers import parse_watchtowers
-
-    workdir = tempfile.mkdtemp(prefix="bench_simple_localization_")
-    towers_data = bench_towers(args.towers)
+def write_node_files(workdir, tower_count, mode):
+    """The towers and offsets files the node reads, and its parameters pointing at them."""
+    towers_data = bench_towers(tower_count)
     towers_file = os.path.join(workdir, "towers.yaml")
     with open(towers_file, "w") as stream:
         yaml.safe_dump(towers_data, stream)
     towers = list(parse_watchtowers(towers_data, towers_file))
     offsets_file = os.path.join(workdir, "offsets.yaml")
-    if args.mode == "legacy":   # legacy publishes calibrated towers only: calibrate all at zero
+    if mode == "legacy":   # legacy publishes calibrated towers only: calibrate all at zero
         with open(offsets_file, "w") as stream:
             yaml.safe_dump({"offsets": {"legacy": {t.name: {"dx": 0.0, "dy": 0.0, "dtheta_deg": 0.0}
                                                    for t in towers}}}, stream)
     with open(os.path.join(REPO, "config", "simple_localization.yaml")) as stream:
         node_params = yaml.safe_load(stream)
-    node_params.update(mode=args.mode, watchtowers_file=towers_file, offsets_file=offsets_file,
+    node_params.update(mode=mode, watchtowers_file=towers_file, offsets_file=offsets_file,
                        profile=True)
+    return towers, node_params
 
-    try:
-        master = PrivateMaster()
-    except WaitTimeout as error:
-        sys.exit("bench_localization_load: %s" % error)
-    os.environ["ROS_MASTER_URI"] = master.uri
-    node = None
+
+class DetectionFeed:
+    """Publishes the towers' interleaved bot detections, remembering each one's truth.
+
+    Messages are built once per tower and bot phase; publish() serialises at once, so a
+    pooled message can be re-stamped and reused."""
+
+    def __init__(self, towers, publisher):
+        self.towers = towers
+        self.publisher = publisher
+        self.spots = {index + 1: (towers[2 * index].position[0], towers[2 * index].position[1] + 0.3)
+                      for index in range(len(towers) // 2)}
+        self.truth = {}   # (bot, stamp rounded to us) -> (x, y)
+        self.pool = {}    # (tower index, phase) -> (message, x, y)
+
+    def _message(self, tower_index, bot, phase):
+        if (tower_index, phase) not in self.pool:
+            tower = self.towers[tower_index]
+            x, y, heading = bot_truth(bot, 2.0 * math.pi * phase / PHASES_PER_TURN, self.spots[bot])
+            msg = AprilTagExtended()
+            msg.header.frame_id = tower.name
+            msg.tag_id, msg.tag_family, msg.pose_error = tag_for_bot(bot), "tag36h11", 1e-7
+            set_transform(msg.transform, camera_from_tag_for(tower.map_from_camera, x, y, heading))
+            self.pool[(tower_index, phase)] = (msg, x, y)
+        return self.pool[(tower_index, phase)]
+
+    def publish(self, tick, elapsed):
+        """Detection number tick: tower tick mod towers (towers' frames interleave), the bot
+        that tower pair watches, at its position elapsed seconds into the run."""
+        tower_index = tick % len(self.towers)
+        bot = tower_index // 2 + 1
+        phase = int(elapsed / (2.0 * math.pi) * PHASES_PER_TURN) % PHASES_PER_TURN
+        msg, x, y = self._message(tower_index, bot, phase)
+        stamp = rospy.Time.from_sec(time.time())
+        msg.header.stamp = stamp
+        self.truth[(bot, round(stamp.to_sec(), 6))] = (x, y)
+        self.publisher.publish(msg)
+
+
+class OutputLog:
+    """The node's /simple_loc_bots outputs and ~input_stats, as received by this process."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.received = []     # (receive wall time, bot, x, y, stamp)
+        self.measuring = False
+        self.input_stats = []
+        rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray, self._on_output,
+                         queue_size=10000)
+        rospy.Subscriber(NODE + "/input_stats", String,
+                         lambda msg: self.input_stats.append(json.loads(msg.data)), queue_size=100)
+
+    def _on_output(self, msg):
+        now = time.time()   # the tool compares against wall-clock image stamps
+        if self.measuring:
+            with self.lock:
+                self.received.append((now, int(msg.data[0]), msg.data[1], msg.data[2],
+                                      msg.data[4] + msg.data[5] * 1e-9))
+
+    def outputs(self):
+        with self.lock:
+            return list(self.received)
+
+    def detection_counts(self, index):
+        """The node's TAG_DETECTIONS counts in its index-th ~input_stats (empty before it)."""
+        if index < 0 or index >= len(self.input_stats):
+            return {}
+        return self.input_stats[index].get(topics.TAG_DETECTIONS, {})
+
+
+def measure(args, towers, node_params, master):
+    """Runs the node, feeds it for warm-up + duration, and returns what was measured."""
     burners = []
+    node = None
     try:
         rospy.init_node("bench_localization_load", disable_signals=True)
         rospy.set_param(NODE, node_params)
         node = start_process(
             [sys.executable, os.path.join(REPO, "nodes", "simple_localization_node"),
              "__name:=loc_node", "__ns:=/simple_localization"], env=master.env)
-
-        lock = threading.Lock()
-        received = []     # (receive wall time, bot, x, y, stamp)
-        measuring = [False]
-
-        def on_output(msg):
-            now = time.time()   # the tool compares against wall-clock image stamps
-            if measuring[0]:
-                with lock:
-                    received.append((now, int(msg.data[0]), msg.data[1], msg.data[2],
-                                     msg.data[4] + msg.data[5] * 1e-9))
-        rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray, on_output, queue_size=10000)
-        input_stats = []
-        rospy.Subscriber(NODE + "/input_stats", String,
-                         lambda msg: input_stats.append(json.loads(msg.data)), queue_size=100)
+        log = OutputLog()
         pub = rospy.Publisher(topics.TAG_DETECTIONS, AprilTagExtended, queue_size=10000)
         if not wait_for_subscribers(pub, timeout=30.0):
             sys.exit("bench_localization_load: the node never subscribed")
         rospy.wait_for_service(NODE + "/profile_stats", 30.0)
         profile = rospy.ServiceProxy(NODE + "/profile_stats", Trigger)
+        feed = DetectionFeed(towers, pub)
 
-        spots = {}
-        for index in range(args.towers // 2):
-            a = towers[2 * index].position
-            spots[index + 1] = (a[0], a[1] + 0.3)
-        truth = {}        # (bot, stamp rounded to us) -> (x, y)
-        pool = {}         # (tower index, phase) -> (message, x, y): built once
-        phases = PHASES_PER_TURN
-        frame_period = 1.0 / args.rate
-        slot = frame_period / args.towers   # towers' frames interleave
+        slot = 1.0 / args.rate / args.towers   # towers' frames interleave
         start = time.monotonic()
         measured_from = start + args.warmup
         end = measured_from + args.duration
-        sent = sent_measured = 0
-        cpu_start = wall_start = processed_start = None
         tick = 0
-        while True:
+        window = None
+        while time.monotonic() < end:
             now = time.monotonic()
-            if now >= end:
-                break
-            if wall_start is None and now >= measured_from:
-                processed_start = json.loads(profile().message)["count"]
-                cpu_start, wall_start, sent_measured = cpu_seconds(node.pid), now, sent
-                stats_start = len(input_stats)
+            if window is None and now >= measured_from:
+                window = dict(processed=json.loads(profile().message)["count"],
+                              cpu=cpu_seconds(node.pid), wall=now, sent=tick,
+                              stats=len(log.input_stats))
                 burners = [start_process([sys.executable, "-c", "while True: pass"])
                            for _ in range(args.busy)]
-                measuring[0] = True
-            tower_index = tick % args.towers
-            bot = tower_index // 2 + 1
-            phase = int((now - start) / (2.0 * math.pi) * phases) % phases
-            if (tower_index, phase) not in pool:
-                tower = towers[tower_index]
-                x, y, heading = bot_truth(bot, 2.0 * math.pi * phase / phases, spots[bot])
-                msg = AprilTagExtended()
-                msg.header.frame_id = tower.name
-                msg.tag_id, msg.tag_family, msg.pose_error = tag_for_bot(bot), "tag36h11", 1e-7
-                set_transform(msg.transform, camera_from_tag_for(tower.map_from_camera, x, y, heading))
-                pool[(tower_index, phase)] = (msg, x, y)
-            msg, x, y = pool[(tower_index, phase)]
-            stamp = rospy.Time.from_sec(time.time())
-            msg.header.stamp = stamp      # publish() serialises at once: the pool can be reused
-            truth[(bot, round(stamp.to_sec(), 6))] = (x, y)
-            pub.publish(msg)
-            sent += 1
+                log.measuring = True
+            feed.publish(tick, now - start)
             tick += 1
             delay = start + tick * slot - time.monotonic()
             if delay > 0:
                 time.sleep(delay)
-        wall = time.monotonic() - wall_start
-        cpu_used = cpu_seconds(node.pid) - cpu_start
+        wall = time.monotonic() - window["wall"]
+        cpu_used = cpu_seconds(node.pid) - window["cpu"]
         for burner in burners:
             stop_group(burner)
         burners = []
-        sent_measured = sent - sent_measured
         time.sleep(1.0)   # let the last outputs arrive
-        measuring[0] = False
+        log.measuring = False
         stats = json.loads(profile().message)
         time.sleep(1.5)   # one more ~input_stats period: the counts of the whole window
-        node_counts = input_stats[-1].get(topics.TAG_DETECTIONS, {}) if input_stats else {}
-        counted_before = (input_stats[stats_start - 1].get(topics.TAG_DETECTIONS, {})
-                          if stats_start else {})
+        node_counts = log.detection_counts(len(log.input_stats) - 1)
+        counted_before = log.detection_counts(window["stats"] - 1)
     finally:
         for burner in burners:
             stop_group(burner)
         if node is not None:
             stop_group(node)
-        master.stop()
-        shutil.rmtree(workdir, ignore_errors=True)
+    return dict(
+        outputs=log.outputs(), truth=feed.truth, stats=stats, wall=wall, cpu_used=cpu_used,
+        sent=tick - window["sent"], processed=stats["count"] - window["processed"],
+        node_received=node_counts.get("received", 0) - counted_before.get("received", 0),
+        node_lost=node_counts.get("lost", 0) - counted_before.get("lost", 0))
 
-    with lock:
-        outputs = list(received)
+
+def report_lines(args, m):
+    outputs, truth, stats = m["outputs"], m["truth"], m["stats"]
     latencies = np.array([(r[0] - r[4]) * 1e3 for r in outputs])
     errors = np.array([math.hypot(r[2] - truth[key][0], r[3] - truth[key][1]) * 100.0
                        for r in outputs for key in [(r[1], round(r[4], 6))] if key in truth])
-    processed = stats["count"] - processed_start
-    rate = sent_measured / wall
-    node_received = node_counts.get("received", 0) - counted_before.get("received", 0)
-    node_lost = node_counts.get("lost", 0) - counted_before.get("lost", 0)
-    lines = [
+    return [
         "# simple_localization: per-detection cost and latency",
         "",
         "Command: `./scripts/ros scripts/bench_localization_load --towers %d --rate %g "
@@ -227,8 +255,8 @@ def main():
         "Load: %d towers x %g Hz = %.0f detections/s offered (%.0f achieved by the publisher), "
         "one bot tag per frame, %d bots each seen by 2 towers (fused), mode %s, "
         "measured %.1f s after %.0f s warm-up; %d CPUs, shared with other work (load average "
-        "%s at the end)." % (args.towers, args.rate, args.towers * args.rate, rate,
-                             args.towers // 2, args.mode, wall, args.warmup, os.cpu_count(),
+        "%s at the end)." % (args.towers, args.rate, args.towers * args.rate, m["sent"] / m["wall"],
+                             args.towers // 2, args.mode, m["wall"], args.warmup, os.cpu_count(),
                              "%.1f / %.1f / %.1f" % os.getloadavg()),
         "",
         "| figure | median | p95 | max |",
@@ -246,17 +274,17 @@ def main():
         "(% of one core) | node CPU per detection (ms, incl. ROS I/O) |",
         "|---|---|---|---|---|",
         "| %d | %d | %d | %.1f | %.3f |" % (
-            sent_measured, processed, len(outputs), 100.0 * cpu_used / wall,
-            1e3 * cpu_used / max(processed, 1)),
+            m["sent"], m["processed"], len(outputs), 100.0 * m["cpu_used"] / m["wall"],
+            1e3 * m["cpu_used"] / max(m["processed"], 1)),
         "",
         "| load shedding: sent in the window | received by the node | lost, counted and "
         "reported by the node (~input_stats, /diagnostics) | received + lost - sent "
         "(window edges) | busy processes beside it |",
         "|---|---|---|---|---|",
         "| %d | %d | %d (%.1f %%) | %+d | %d |" % (
-            sent_measured, node_received, node_lost,
-            100.0 * node_lost / max(node_received + node_lost, 1),
-            node_received + node_lost - sent_measured, args.busy),
+            m["sent"], m["node_received"], m["node_lost"],
+            100.0 * m["node_lost"] / max(m["node_received"] + m["node_lost"], 1),
+            m["node_received"] + m["node_lost"] - m["sent"], args.busy),
         "",
         "Callback times come from the node's ~profile_stats (time.thread_time / perf_counter "
         "around each detection, over the whole run including warm-up); the node CPU is "
@@ -264,4 +292,22 @@ def main():
         "clock of this process against image stamps set at publish time (same host). "
         "Dropped by the node: %s." % (stats.get("dropped") or "nothing"),
     ]
-    write_report(args.report, lines)
+
+
+def main():
+    args = parse_args()
+    workdir = tempfile.mkdtemp(prefix="bench_simple_localization_")
+    try:
+        towers, node_params = write_node_files(workdir, args.towers, args.mode)
+        try:
+            master = PrivateMaster()
+        except WaitTimeout as error:
+            sys.exit("bench_localization_load: %s" % error)
+        os.environ["ROS_MASTER_URI"] = master.uri
+        try:
+            measured = measure(args, towers, node_params, master)
+        finally:
+            master.stop()
+    finally:
+        shutil.rmtree(workdir, ignore_errors=True)
+    write_report(args.report, report_lines(args, measured))
