@@ -395,45 +395,60 @@ def plot(path, city, config, full, legacy):
     plt.close(fig)
 
 
-def main():
-    args = parse_args()
-    with open(CAMERAS_CONFIG) as stream:
-        cameras_config = from_dict(CamerasSettings, yaml.safe_load(stream), CAMERAS_CONFIG)
-    sim = cameras_config.sim
-    settings = pipeline_settings(cameras_config.processor)
-    config = load_watchtowers(args.towers_file)
-    city = CityMap.load(args.map)
-    texture = FloorTexture(city)
-    mount = TagMount()
-    rng = np.random.default_rng(args.seed)
-    cameras = [Camera(tower, city, texture, settings, mount, sim.noise_sigma,
-                      sim.jpeg_quality) for tower in config]
-    # Images are rendered with the true tower poses; the localizers know them as a lab does,
-    # through a calibration with its error (sim.calibration_error), unless --exact-towers.
-    known = config if args.exact_towers else miscalibrated(config, configured_calibration_error(), args.seed)
-    known_by_name = {t.name: t for t in known}
-    offsets = legacy_offsets(cameras, rng, known_by_name)
+class Filmed:
+    """What the rendered run measured: pose scores per set-up, bot tags in view and decoded
+    per tower, each frame's processing cost."""
+
+    def __init__(self, tower_names):
+        self.full_own, self.full_fused = Scores(), Scores()
+        self.legacy_own, self.legacy_fused, self.legacy_raw = Scores(), Scores(), Scores()
+        self.rejected = {}
+        self.in_view, self.detected, self.large_in_view, self.large_detected = (
+            {name: 0 for name in tower_names} for _ in range(4))
+        self.latencies, self.cpu_costs = [], []
+        self.wall = 0.0
+        self.final_bots = []
+
+    def count(self, camera, seen, found):
+        """seen: the bots whose tag is in the camera's view; found: the tag ids decoded."""
+        name = camera.tower.name
+        large = [b for b in seen if camera.tag_side_px(b[0], b[1], b[2]) >= LARGE_TAG_PX]
+        self.in_view[name] += len(seen)
+        self.detected[name] += len(found & {b[3] for b in seen})
+        self.large_in_view[name] += len(large)
+        self.large_detected[name] += len(found & {b[3] for b in large})
+
+    def detection_rows(self):
+        rows = ["| %s | %d | %d | %s | %d | %s |" % (
+            name, self.in_view[name], self.detected[name],
+            percent(self.detected[name], self.in_view[name]),
+            self.large_in_view[name], percent(self.large_detected[name], self.large_in_view[name]))
+            for name in sorted(self.in_view)]
+        totals = [sum(counts.values()) for counts in
+                  (self.in_view, self.detected, self.large_in_view, self.large_detected)]
+        rows.append("| all | %d | %d | %s | %d | %s |" % (
+            totals[0], totals[1], percent(totals[1], totals[0]), totals[2],
+            percent(totals[3], totals[2])))
+        return rows
+
+
+def percent(part, whole):
+    return "%.0f %%" % (100.0 * part / whole) if whole else "-"
+
+
+def film(args, cameras, known, offsets, rng):
+    """Runs the seeded lab for --duration sim s; each tower that has a bot in view films a
+    frame, which goes through the image pipeline into both localizers."""
     full_loc = make_localizer("full_chain", known)
     legacy_loc = make_localizer("legacy", known, offsets)
-    full_own, full_fused, legacy_own, legacy_fused = Scores(), Scores(), Scores(), Scores()
-    legacy_raw = Scores()
     planar = {t.name: planar_pose(t) for t in known}
-    rejected = {}
-    in_view = {t.name: 0 for t in config}
-    detected = {t.name: 0 for t in config}
-    large_in_view = {t.name: 0 for t in config}
-    large_detected = {t.name: 0 for t in config}
-    latencies, cpu_costs = [], []
-    load_before = os.getloadavg()[0]
-
+    filmed = Filmed([camera.tower.name for camera in cameras])
     world = World(LaneGraph.from_yaml(args.map), WorldParams(internal_bot_side=True),
                   seed=args.seed, start_time=100.0)
-    numbers = list(range(1, args.bots + 1))
-    world.place_bots(numbers)
+    world.place_bots(list(range(1, args.bots + 1)))
     steps_per_frame = max(1, int(round(1.0 / (args.fps * SIM_DT))))
-    steps = int(args.duration / SIM_DT)
     wall_start = time.monotonic()
-    for step in range(steps):
+    for step in range(int(args.duration / SIM_DT)):
         world.step(SIM_DT)
         if step % 2 == 1:
             world.control(2 * SIM_DT)
@@ -452,62 +467,47 @@ def main():
             detections = camera.pipeline.process(decode_image(data))
             bot_tags = [d for d in detections if bot_for_tag(d.tag_id) in truth]
             for detection in bot_tags:
-                feed(full_loc, name, detection, stamp, truth, full_own, full_fused, rejected)
-                feed(legacy_loc, name, detection, stamp, truth, legacy_own, legacy_fused, {})
+                feed(full_loc, name, detection, stamp, truth, filmed.full_own, filmed.full_fused,
+                     filmed.rejected)
+                feed(legacy_loc, name, detection, stamp, truth, filmed.legacy_own,
+                     filmed.legacy_fused, {})
                 raw = legacy_pose(*planar[name], detection.camera_from_tag)
                 bot = bot_for_tag(detection.tag_id)
-                legacy_raw.add(bot, stamp, raw.x, raw.y, raw.heading, truth[bot])
-            latencies.append(time.perf_counter() - start)
-            cpu_costs.append(time.thread_time() - cpu_start)
-            found = {d.tag_id for d in bot_tags}
-            large = [b for b in seen if camera.tag_side_px(b[0], b[1], b[2]) >= LARGE_TAG_PX]
-            in_view[name] += len(seen)
-            detected[name] += len(found & {b[3] for b in seen})
-            large_in_view[name] += len(large)
-            large_detected[name] += len(found & {b[3] for b in large})
-    run_wall = time.monotonic() - wall_start
+                filmed.legacy_raw.add(bot, stamp, raw.x, raw.y, raw.heading, truth[bot])
+            filmed.latencies.append(time.perf_counter() - start)
+            filmed.cpu_costs.append(time.thread_time() - cpu_start)
+            filmed.count(camera, seen, {d.tag_id for d in bot_tags})
+    filmed.wall = time.monotonic() - wall_start
+    filmed.final_bots = [(t.x, t.y, t.theta, tag_for_bot(t.bot_number)) for t in world.truths()]
+    return filmed
 
+
+def time_resolutions(config, city, texture, settings, mount, sim, count, bots, rng):
+    """Whole pipeline vs bare detector CPU per frame, at the lab's 640 x 480 (its decimation)
+    and at the full 1296 x 972 sensor (decimate 2): {size: (decimate, bare ms, whole ms)}."""
     timing = {}
-    world_bots = [(t.x, t.y, t.theta, tag_for_bot(t.bot_number)) for t in world.truths()]
     for size, decimate in (((640, 480), settings["options"].decimate), ((1296, 972), 2.0)):
         sized = dict(settings, options=replace(settings["options"], decimate=decimate))
-        frames = timing_frames(config, city, texture, sized, mount, sim, args.timing_frames,
-                               world_bots, size, rng)
-        if not frames:
-            continue
-        pipeline = AprilTagPipeline(config.towers[0].camera.scaled(*size), **sized)
-        timing[size] = (decimate,) + time_pipeline(frames, pipeline)
+        frames = timing_frames(config, city, texture, sized, mount, sim, count, bots, size, rng)
+        if frames:
+            pipeline = AprilTagPipeline(config.towers[0].camera.scaled(*size), **sized)
+            timing[size] = (decimate,) + time_pipeline(frames, pipeline)
+    return timing
 
-    live = run_live(args, args.live) if args.live > 0 else None
 
-    os.makedirs(os.path.dirname(args.report), exist_ok=True)
-    plot(args.plot, city, config, full_fused, legacy_own)
-    header = ("| set-up | samples | pos median cm | pos p95 cm | pos max cm | heading median deg "
-              "| heading p95 deg | heading max deg | output rate per bot Hz |\n"
-              "|---|---|---|---|---|---|---|---|---|")
-    rows = [full_fused.row("full chain, fused (published)", args.duration, numbers),
-            full_own.row("full chain, one tower", args.duration, numbers),
-            legacy_fused.row("legacy + offset, fused", args.duration, numbers),
-            legacy_own.row("legacy + offset, one tower", args.duration, numbers),
-            legacy_raw.row("legacy, no offset (2019 bias), one tower", args.duration, numbers)]
-    lat = np.array(latencies) * 1e3
-    cpu = np.array(cpu_costs) * 1e3
-    def percent(part, whole):
-        return "%.0f %%" % (100.0 * part / whole) if whole else "-"
-
-    detection_rows = ["| %s | %d | %d | %s | %d | %s |" % (
-        name, in_view[name], detected[name], percent(detected[name], in_view[name]),
-        large_in_view[name], percent(large_detected[name], large_in_view[name]))
-        for name in sorted(in_view)]
-    detection_rows.append("| all | %d | %d | %s | %d | %s |" % (
-        sum(in_view.values()), sum(detected.values()),
-        percent(sum(detected.values()), sum(in_view.values())), sum(large_in_view.values()),
-        percent(sum(large_detected.values()), sum(large_in_view.values()))))
+def report_text(args, config, sim, settings, filmed, timing, calibrated, live, load_before):
+    bots = list(range(1, args.bots + 1))
+    rows = [filmed.full_fused.row("full chain, fused (published)", args.duration, bots),
+            filmed.full_own.row("full chain, one tower", args.duration, bots),
+            filmed.legacy_fused.row("legacy + offset, fused", args.duration, bots),
+            filmed.legacy_own.row("legacy + offset, one tower", args.duration, bots),
+            filmed.legacy_raw.row("legacy, no offset (2019 bias), one tower", args.duration, bots)]
+    lat = np.array(filmed.latencies) * 1e3
+    cpu = np.array(filmed.cpu_costs) * 1e3
     timing_rows = ["| %dx%d | %.1f | %.1f | %.1f | %.2fx |" % (size[0], size[1], d, bare, whole,
                                                               whole / bare)
                    for size, (d, bare, whole) in timing.items()]
-    calibrated = sorted(offsets.calibrated("legacy"))
-    report = "\n".join([
+    return "\n".join([
         "# Localization benchmark (rendered watchtower images)",
         "",
         "`scripts/bench_camera_accuracy --bots %d --duration %g --fps %g --seed %d`: %d bots lane "
@@ -515,18 +515,21 @@ def main():
         "detector %s; run took %.0f s wall. Tower poses the localizers use: %s." % (
             args.bots, args.duration, args.fps, args.seed, args.bots, args.duration,
             os.path.basename(args.map), len(config), args.fps, "640x480", sim.noise_sigma,
-            sim.jpeg_quality, settings["options"], run_wall,
+            sim.jpeg_quality, settings["options"], filmed.wall,
             "the exact render poses (--exact-towers)" if args.exact_towers else
             "the true poses plus a seeded calibration error (%s)" % (configured_calibration_error(),)),
         "",
         "## Pose error against the ground truth at the image stamp",
         "",
-        header, *rows,
+        "| set-up | samples | pos median cm | pos p95 cm | pos max cm | heading median deg "
+        "| heading p95 deg | heading max deg | output rate per bot Hz |",
+        "|---|---|---|---|---|---|---|---|---|",
+        *rows,
         "",
         "Output rate: distinct image stamps with an output per bot per sim second. "
         "Legacy offsets measured with one bot under the image centre of %d of %d towers."
         % (len(calibrated), len(config)),
-        "Full-chain detections rejected by the localizer: %s." % (rejected or "none"),
+        "Full-chain detections rejected by the localizer: %s." % (filmed.rejected or "none"),
         "",
         "## Processing latency (image received -> pose out, this machine)",
         "",
@@ -543,7 +546,7 @@ def main():
         "",
         "| tower | bot tags in view | detected | rate | of them >= %g px | rate |" % LARGE_TAG_PX,
         "|---|---|---|---|---|---|",
-        *detection_rows,
+        *filmed.detection_rows(),
         "",
         "## Image pipeline vs the bare detector (same JPEG frames, median CPU per frame)",
         "",
@@ -559,6 +562,35 @@ def main():
         "![error over the map](%s)" % os.path.basename(args.plot),
         "",
     ])
+
+
+def main():
+    args = parse_args()
+    with open(CAMERAS_CONFIG) as stream:
+        cameras_config = from_dict(CamerasSettings, yaml.safe_load(stream), CAMERAS_CONFIG)
+    sim = cameras_config.sim
+    settings = pipeline_settings(cameras_config.processor)
+    config = load_watchtowers(args.towers_file)
+    city = CityMap.load(args.map)
+    texture = FloorTexture(city)
+    mount = TagMount()
+    rng = np.random.default_rng(args.seed)
+    cameras = [Camera(tower, city, texture, settings, mount, sim.noise_sigma,
+                      sim.jpeg_quality) for tower in config]
+    # Images are rendered with the true tower poses; the localizers know them as a lab does,
+    # through a calibration with its error (sim.calibration_error), unless --exact-towers.
+    known = config if args.exact_towers else miscalibrated(config, configured_calibration_error(), args.seed)
+    offsets = legacy_offsets(cameras, rng, {t.name: t for t in known})
+    load_before = os.getloadavg()[0]
+    filmed = film(args, cameras, known, offsets, rng)
+    timing = time_resolutions(config, city, texture, settings, mount, sim, args.timing_frames,
+                              filmed.final_bots, rng)
+    live = run_live(args, args.live) if args.live > 0 else None
+
+    os.makedirs(os.path.dirname(args.report), exist_ok=True)
+    plot(args.plot, city, config, filmed.full_fused, filmed.legacy_own)
+    report = report_text(args, config, sim, settings, filmed, timing,
+                         sorted(offsets.calibrated("legacy")), live, load_before)
     with open(args.report, "w") as stream:
         stream.write(report)
     print(report)
