@@ -162,3 +162,20 @@ def publishers_of(topic):
         if name == topic:
             return nodes
     return []
+
+
+def publishers_connected(topic):
+    """Every publisher of `topic` has its connection to this node open, by its own bus info:
+    a subscriber counts a connection (get_num_connections) before the handshake, and what is
+    published before the publisher adds it is lost."""
+    master = rosgraph.Master(rospy.get_caller_id())
+    me = rospy.get_caller_id()
+    nodes = publishers_of(topic)
+    for node in nodes:
+        try:
+            code, _, connections = xmlrpc.client.ServerProxy(master.lookupNode(node)).getBusInfo(me)
+        except Exception:   # gone meanwhile
+            return False
+        if code != 1 or not any(c[1] == me and c[2] == "o" and c[4] == topic for c in connections):
+            return False
+    return bool(nodes)

@@ -37,20 +37,26 @@ from city_rescue.ros.params import private_params
 from city_rescue.ros.conversions import status_pose
 
 PARENT_CHECK_PERIOD = 0.5      # s
+COMMAND_QUEUE = 5              # car_cmd publisher queue (the centre's shares it in process)
 AGENTS_NS = "/rescue/rescue_agents"
 
 
 class RescueAgent:
     """One bot's agent. As a node: its own subscribers and timer; hosted in the centre
-    (`standalone` False): the host calls on_status, on_all_status and on_tick."""
+    (`standalone` False): the host calls on_status, on_all_status and on_tick, and `report`
+    (outcome) hands the centre the end of a rescue directly, besides rescueDone/rescueStopped
+    (the centre's connection to its own topic opens only after the agent starts, and a
+    rescue ended before it would never be released)."""
 
-    def __init__(self, veh, logic, tick_rate, trigger_param="~trigger_rescue", standalone=True):
+    def __init__(self, veh, logic, tick_rate, trigger_param="~trigger_rescue", standalone=True,
+                 report=None):
         self.veh = veh
         self.logic = logic
         self.trigger_param = trigger_param
+        self.report = report
         self.lock = threading.Lock()
         self.cmd_pub = rospy.Publisher(topics.recovery_car_cmd(veh), Twist2DStamped,
-                                       queue_size=5)
+                                       queue_size=COMMAND_QUEUE)
         self.done_pub = rospy.Publisher(topics.rescue_done(veh), BoolStamped, queue_size=2)
         self.stopped_pub = rospy.Publisher(topics.rescue_stopped(veh), BoolStamped, queue_size=2)
         self.desired_pub = rospy.Publisher("%s/%s/desired_pose" % (AGENTS_NS, veh), Pose2DStamped,
@@ -124,6 +130,8 @@ class RescueAgent:
         publisher.publish(BoolStamped(header=Header(stamp=stamp), data=True))
         rospy.loginfo("rescue_agent %s: rescue %s, reported on %s", self.veh, outcome,
                       publisher.resolved_name)
+        if self.report is not None:
+            self.report(outcome)
 
     def shutdown(self):
         if self.logic.active:

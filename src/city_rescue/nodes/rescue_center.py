@@ -2,7 +2,8 @@
 and starts / ends rescues; keeps one rescue agent process per monitored bot alive.
 
 Inputs: /simple_loc_bots, /cslam_markers (fallback), /<veh>/fsm_mode,
-/rescue/rescue_agents/<veh>/rescueDone and rescueStopped; rosparams ~add_duckiebot,
+/rescue/rescue_agents/<veh>/rescueDone and rescueStopped (agent processes; hosted agents
+report to the centre directly); rosparams ~add_duckiebot,
 ~remove_duckiebot and /rescue/rescue_agents/<veh>/trigger_rescue.
 Outputs: /<veh>/recovery_mode, /<veh>/distress_classification, /<veh>/autobot_info
 (latched), /rescue/status (latched); /<veh>/lane_recovery_node/car_cmd zero commands while
@@ -39,7 +40,7 @@ from city_rescue.common.watchtowers import WatchtowerConfigError
 from city_rescue.rescue.distress import DistressParams
 from city_rescue.msg import BoolStamped, BotStatus, BotStatusArray, FSMState, Twist2DStamped
 from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
-from city_rescue.rescue.rescue_agent_logic import check_agent_config
+from city_rescue.rescue.rescue_agent_logic import DONE, check_agent_config
 from city_rescue.rescue.rescue_monitor import (CSLAM, SIMPLE_LOC, InputParams, MonitoredSet,
                                                RescueMonitor)
 from city_rescue.common.params import param
@@ -59,7 +60,10 @@ def trigger_param(veh):
 class BotTopics:
     """Per-bot publishers and subscribers, created when a bot is first seen. recovery_mode
     and distress_classification are latched: a bot first seen in distress gets its rescue
-    published at once, before any subscriber had time to connect."""
+    published at once, before any subscriber had time to connect. In process, the agents
+    report the end of their rescues directly (AgentHost), not over the centre's own topics.
+    car_cmd's queue is the agent's: a hosted agent's commands go out on this publisher's
+    connections, which keep the queue size they were opened with."""
 
     def __init__(self, centre, bot, veh, remote_estop):
         self.recovery_mode = rospy.Publisher(topics.recovery_mode(veh), BoolStamped, queue_size=2,
@@ -68,18 +72,19 @@ class BotTopics:
                                               queue_size=2, latch=True)
         self.info = rospy.Publisher(topics.autobot_info(veh), BotStatus, queue_size=2, latch=True)
         self.car_cmd = rospy.Publisher(topics.recovery_car_cmd(veh), Twist2DStamped,
-                                       queue_size=2)
+                                       queue_size=rescue_agent.COMMAND_QUEUE)
         # The bridge carries it to the bot; not latched: a late joiner must not get an old stop.
         self.emergency_stop = rospy.Publisher("/%s/toggleEmergencyStop" % veh, Bool,
                                               queue_size=2) if remote_estop else None
         self.subscribers = [
             rospy.Subscriber(topics.fsm_mode(veh), FSMState,
-                             lambda msg: centre.on_fsm_state(bot, msg), queue_size=5),
-            rospy.Subscriber(topics.rescue_done(veh), BoolStamped,
-                             lambda msg: centre.on_agent_report(bot, msg, done=True), queue_size=5),
-            rospy.Subscriber(topics.rescue_stopped(veh), BoolStamped,
-                             lambda msg: centre.on_agent_report(bot, msg, done=False), queue_size=5),
-        ]
+                             lambda msg: centre.on_fsm_state(bot, msg), queue_size=5)]
+        if centre.host is None:
+            self.subscribers += [
+                rospy.Subscriber(topics.rescue_done(veh), BoolStamped,
+                                 lambda msg: centre.on_agent_report(bot, msg, done=True), queue_size=5),
+                rospy.Subscriber(topics.rescue_stopped(veh), BoolStamped,
+                                 lambda msg: centre.on_agent_report(bot, msg, done=False), queue_size=5)]
 
 
 def set_agent_params(bot, veh, agent_params, map_file):
@@ -98,7 +103,8 @@ class AgentHost:
     """agent_mode in_process: every rescue agent inside the centre's process, on the same
     topics and per-agent parameters as the agent processes. The centre hands each agent its
     status record directly (no serialization); one timer ticks them all; an agent that raises
-    is stopped (its bot gets a zero command) and restarted by the supervisor."""
+    is stopped (its bot gets a zero command) and restarted by the supervisor. An agent's
+    rescue outcome goes to `on_outcome(bot, done)` (the centre's) directly."""
 
     def __init__(self, agent_params, map_file, city_map, names):
         self.names = names
@@ -108,6 +114,7 @@ class AgentHost:
         self.pool = AgentPool(on_failure=self._failed)
         self.towers = {}            # watchtowers file -> its towers, loaded once for all agents
         self.busy = set()           # bots whose agent is (or is about to be) in a rescue
+        self.on_outcome = None      # (bot, done): set by the centre
         tick_rate = check_agent_config(agent_params, "~agent")[3]   # checked by load_config already
         self.timer = rospy.Timer(rospy.Duration(1.0 / tick_rate), self._tick)
 
@@ -119,7 +126,8 @@ class AgentHost:
             rescue_agent.config_from(values, "params of %s" % base, shared_map, self.shared_towers)
         logic = rescue_agent.make_logic(city_map, params, controller, closed_loop_params, towers)
         agent = rescue_agent.RescueAgent(veh, logic, tick_rate, trigger_param=base + "/trigger_rescue",
-                                         standalone=False)
+                                         standalone=False,
+                                         report=lambda outcome: self.on_outcome(bot, outcome == DONE))
         return self.pool.add(bot, agent)
 
     def shared_towers(self, path):
@@ -232,6 +240,8 @@ class RescueCenter:
         self.monitor = monitor
         self.supervisor = supervisor
         self.host = host            # AgentHost of in-process agents, or None
+        if host is not None:
+            host.on_outcome = self.agent_finished
         self.remote_estop = remote_estop
         self.lock = threading.RLock()
         self.topics = {}
@@ -290,8 +300,11 @@ class RescueCenter:
             self.apply(bot, self.monitor.on_fsm_state(bot, msg.state))
 
     def on_agent_report(self, bot, msg, done):
-        if not msg.data:
-            return
+        """rescueDone / rescueStopped of an agent process."""
+        if msg.data:
+            self.agent_finished(bot, done)
+
+    def agent_finished(self, bot, done):
         with self.lock:
             now = rospy.Time.now().to_sec()
             actions = (self.monitor.on_rescue_done(bot, now) if done
