@@ -56,8 +56,10 @@ closed_loop:                    # rescue/mode closed_loop (city_rescue.rescue.cl
   max_pose_age: 1.0             # s from a pose's image time: older stops the bot (prediction horizon)
   nominal_pose_age: 0.3         # s; older poses slow the bot down by nominal / age
   guard_horizon: 0.3            # s of each command's motion checked against the footprints around:
-  guard_margin: 0.06            # m; a motion that brings the footprint this close to another's and
-                                # narrows the gap becomes a slow straight move away (or a stop)
+  guard_margin: 0.10            # m; a motion that brings the footprint this close to another's and
+                                # narrows the gap becomes a slow straight move away (or a stop). The
+                                # simulator's contact is 0.04 m, each tower pose 2-3 cm off: with 0.06,
+                                # 6 rescue-caused contacts on crash plans (seeds 2001-2004), 0.10: 1
   planner:                      # grid A* (city_rescue.rescue.path_planner)
     cell: 0.04                  # m
     edge_forbidden: 0.14        # m from the map edge: no path

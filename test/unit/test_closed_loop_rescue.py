@@ -445,3 +445,42 @@ def test_a_rescue_crawls_only_toward_a_bot_near_it_not_away_from_one(lab):
     assert command_with(-0.3, 0.25)[0] == pytest.approx(p.approach_speed)      # forward, away from it
     assert command_with(0.3, 0.25)[0] == pytest.approx(-p.approach_speed)      # backward, away from it
     assert command_with(-0.2, 0.3)[0] == pytest.approx(-p.slow_speed)          # backward, toward it
+
+
+def test_a_turn_is_not_driven_to_within_the_pose_error_of_a_bot_ahead(lab):
+    """The simulator's bots touch 4 cm apart (contact_margin on each footprint) and each tower
+    pose is 2-3 cm off: a turn in place that would swing the nose from 11 cm to about 7.5 cm of
+    a bot ahead is replaced by a back-off (with 6 cm of guard margin, such turns of crash
+    partners swung into each other)."""
+    city_map, _ = lab
+    controller = ClosedLoopController(city_map)
+    turn = (0.0, 3.0)
+    controller._wanted = lambda pose, now, others, pose_age: turn
+    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
+    while not city_map.is_straight(lane.x, lane.y):
+        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    h = lane.heading_rad
+    pose = Pose2D(lane.x, lane.y, h, 0.0)
+    nose = 0.09 - 0.024                       # wheel axis to the front of the footprint
+    ahead = 2.0 * nose + 0.11                 # another bot nose to nose, 11 cm between them
+    other = (lane.x + ahead * math.cos(h), lane.y + ahead * math.sin(h), h + math.pi)
+    assert controller.command(pose, 0.0, others=[other]) == (-controller.params.slow_speed, 0.0)
+    farther = ahead + 0.06
+    other = (lane.x + farther * math.cos(h), lane.y + farther * math.sin(h), h + math.pi)
+    assert controller.command(pose, 0.0, others=[other]) == turn
+
+
+def test_finds_path_tells_a_free_bot_from_a_boxed_in_one(lab):
+    """The centre ranks crash pairs by it; asking leaves the controller's own plan alone."""
+    city_map, _ = lab
+    controller = ClosedLoopController(city_map)
+    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
+    while not city_map.is_straight(lane.x, lane.y):
+        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    pose = Pose2D(lane.x + 0.08 * math.cos(lane.heading_rad + 1.5), lane.y + 0.08 * math.sin(lane.heading_rad + 1.5),
+                  lane.heading_rad + 0.8, 0.0)
+    assert controller.finds_path(pose, [])
+    ring = [(pose.x + 0.2 * math.cos(a / 4.0 * math.pi), pose.y + 0.2 * math.sin(a / 4.0 * math.pi), 0.0)
+            for a in range(8)]
+    assert not controller.finds_path(pose, ring)
+    assert controller.plan is None

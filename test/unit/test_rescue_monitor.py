@@ -258,6 +258,20 @@ def test_touching_bots_become_a_crash_pair_and_the_freer_one_is_rescued_first():
     assert actions.recovery_mode is True and partner.recovery_mode is True
 
 
+def test_a_crash_pair_member_the_planner_finds_no_path_for_goes_second():
+    """Ranked by free reverse path alone, a pinned first member found no path, stood until
+    max_rescue_time and only then let its partner go (60 s)."""
+    asked = []
+
+    def path_check(p, others):
+        asked.append((round(p.y, 2), len(others)))
+        return p.y < 0.3                        # only bot 1 (FACING_NORTH) has a path
+    m = RescueMonitor(FakeCityMap(), DistressParams(), MonitoredSet.parse("all"), path_check=path_check)
+    crash(m)
+    assert m.record(1).in_rescue and m.record(2).held          # bot 2 has the longer free path
+    assert sorted(asked) == [(FACING_NORTH[1], 1), (FACING_SOUTH[1], 1)]
+
+
 def test_the_pair_is_rescued_one_at_a_time_and_released_together():
     m = monitor()
     crash(m)

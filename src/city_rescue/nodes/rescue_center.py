@@ -37,6 +37,7 @@ from city_rescue.nodes import rescue_agent
 from city_rescue.rescue.agent_supervisor import AgentPool, AgentSupervisor
 from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.common.watchtowers import WatchtowerConfigError
+from city_rescue.rescue.closed_loop import ClosedLoopController
 from city_rescue.rescue.distress import DistressParams
 from city_rescue.msg import BoolStamped, BotStatus, BotStatusArray, FSMState, Twist2DStamped
 from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
@@ -532,16 +533,20 @@ def load_config():
         fleet = load_tag_mapping(settings.tag_database)
     except TagMappingError as error:
         raise ValueError("~tag_database: %s" % error)
-    check_agent_config(settings.agent, "%s: agent (the agents' config)" % source_of_params())
-    rescue_agent.load_towers(settings.agent.get("watchtowers_file", ""))   # a bad file stops the centre once
+    rescue, _, closed_loop_params, _ = check_agent_config(settings.agent, "%s: agent (the agents' config)"
+                                                          % source_of_params())
+    towers = rescue_agent.load_towers(settings.agent.get("watchtowers_file", ""))   # a bad file stops the centre once
     monitored = MonitoredSet.parse(settings.monitored, fleet.number_for_name)
-    return city_map, monitored, settings, fleet.name_for_number
+    # A crash pair's first rescue: a bot the agents' planner finds a path for.
+    path_check = ClosedLoopController(city_map, closed_loop_params, towers).finds_path \
+        if rescue.mode == "closed_loop" else None
+    return city_map, monitored, settings, fleet.name_for_number, path_check
 
 
 def main():
     rospy.init_node("rescue_center")
     try:
-        city_map, monitored, settings, names = load_config()
+        city_map, monitored, settings, names, path_check = load_config()
     except KeyError as err:
         rospy.logfatal("rescue_center: refusing to start: parameter %s is not set", err)
         sys.exit(1)
@@ -550,7 +555,7 @@ def main():
         sys.exit(1)
     try:
         monitor = RescueMonitor(city_map, settings.distress, monitored, settings.cslam_fallback_after,
-                                names, settings.out_of_sight_action)
+                                names, settings.out_of_sight_action, path_check)
     except ValueError as err:
         rospy.logfatal("rescue_center: refusing to start: %s", err)
         sys.exit(1)

@@ -68,7 +68,8 @@ class ClosedLoopParams:
     max_pose_age: float = 1.0          # s from a pose's image time: older stops the bot
     nominal_pose_age: float = 0.3      # s; older poses slow the bot down in proportion
     guard_horizon: float = 0.3         # s of a command's motion checked against the other bots
-    guard_margin: float = 0.06         # m between footprints (the simulator's contact: 0.04 m)
+    guard_margin: float = 0.10         # m between footprints (the simulator's contact: 0.04 m;
+                                       # each tower pose is 2-3 cm off)
     planner: PlannerParams = field(default_factory=PlannerParams)
 
 
@@ -316,6 +317,12 @@ class ClosedLoopController:
             lane = self.map.nearest_lane_pose(
                 x, y, pose.heading_rad, blocked=lambda px, py: self.planner.blocked(px, py, others))
         return lane
+
+    def finds_path(self, pose, others=()):
+        """Whether a path to a lane exists from the Pose2D `pose` among `others` ((x, y) or
+        (x, y, heading rad)): the centre ranks a crash pair by it (this controller's plan is
+        left as it was)."""
+        return self._make_plan(pose, 0.0, others) is not None
 
     def _make_plan(self, pose, now, others):
         p = self.params

@@ -22,9 +22,11 @@ Policy beyond 2019:
   bot last seen at the map edge from one lost inside the map. Seen again, it is released
   and classified as usual;
 - CRASHED: two bots whose footprints touch (within `crash_margin`) for
-  `crash_contact_time` are a crash pair. Both are stopped; the one with the longer free
-  path behind it (the rescue reverses) is rescued first while the other is held, then the
-  other; when the second rescue ends both are released together.
+  `crash_contact_time` are a crash pair. Both are stopped; the one the rescue can move
+  first is rescued first while the other is held, then the other; when the second rescue
+  ends both are released together. With a `path_check` (the closed loop's planner) that is
+  a bot for which a path to a lane exists; between two with (or two without) one, and with
+  no path_check, the one with the longer free path behind it (the faithful rescue reverses).
 - queues (stuck_rule motion): a bot whose front is within `queue_gap` of another bot
   ahead of it stands still on purpose (behind a bot held at a stop line, or one in
   distress): its stuck timer does not run; the bot ahead is the one classified.
@@ -202,8 +204,10 @@ class Actions:
 
 class RescueMonitor:
     def __init__(self, city_map, distress_params, monitored, cslam_fallback_after=2.0,
-                 names=naming.veh_name, out_of_sight_action=STOP):
-        """names: bot number -> vehicle name (the tag database's name_for_number)."""
+                 names=naming.veh_name, out_of_sight_action=STOP, path_check=None):
+        """names: bot number -> vehicle name (the tag database's name_for_number); path_check:
+        (Pose2D, [(x, y, heading rad) of the other bots]) -> whether the rescue finds a path to a
+        lane from there (ClosedLoopController.finds_path), ranks a crash pair; None: free path only."""
         if out_of_sight_action not in (STOP, ALERT):
             raise ValueError("out_of_sight_action must be %s or %s, got %r"
                              % (STOP, ALERT, out_of_sight_action))
@@ -213,6 +217,7 @@ class RescueMonitor:
         self.monitored = monitored
         self.cslam_fallback_after = cslam_fallback_after
         self.out_of_sight_action = out_of_sight_action
+        self.path_check = path_check
         self.bots = {}
         # Contacts, queues and rescues nearby are checked against the bots around a pose only.
         self.nearby = SpatialGrid(max(2.0 * REACH + distress_params.crash_margin
@@ -353,7 +358,7 @@ class RescueMonitor:
         pair = [r for r in (record, other) if r.monitored]
         if not pair:
             return
-        pair.sort(key=lambda r: (-self.free_path(r), r.bot))
+        pair.sort(key=lambda r: (not self._path_found(r), -self.free_path(r), r.bot))
         for member in pair:
             partner = other if member is record else record
             member.crash_partner = partner.bot if len(pair) == 2 else None
@@ -373,6 +378,16 @@ class RescueMonitor:
             pair[1].held = True
             pair[1].crash_turn = NEXT
             pair[1].history.mark_moved(now)
+
+    def _path_found(self, record):
+        """Whether the rescue's planner finds a path to a lane for this bot among the others
+        (True without a path_check). A pinned bot ranked first by its free reverse path alone
+        found none, stood until max_rescue_time and only then let its partner go (60 s)."""
+        if self.path_check is None:
+            return True
+        others = [(o.pose.x, o.pose.y, o.pose.heading_rad) for o in self.bots.values()
+                  if o is not record and o.pose is not None and not o.out_of_sight]
+        return bool(self.path_check(record.pose, others))
 
     def free_path(self, record):
         """How far (m, up to 0.3) the bot can reverse before touching another bot or leaving

@@ -112,12 +112,15 @@ class RescueLab:
         centre = load_yaml(os.path.join(CONFIG, "rescue_center.yaml"))
         distress_params = from_dict(distress.DistressParams, centre.get("distress", {}),
                                     "config/rescue_center.yaml: distress")
-        self.monitor = RescueMonitor(self.city_map, distress_params, MonitoredSet.parse("all"))
         agent_values = _merged(load_yaml(os.path.join(CONFIG, "rescue_agent.yaml")),
                                dict(p.agent_overrides, rescue=dict(p.agent_overrides.get("rescue", {}),
                                                                   mode=mode)))
         config = from_dict(AgentConfig, agent_values, "config/rescue_agent.yaml")
         self.mode = config.rescue.mode
+        ranking = ClosedLoopController(self.city_map, config.closed_loop, known) \
+            if config.rescue.mode == "closed_loop" else None
+        self.monitor = RescueMonitor(self.city_map, distress_params, MonitoredSet.parse("all"),
+                                     path_check=ranking.finds_path if ranking else None)
         self.tick_period = 1.0 / config.tick_rate
         self.agents = {}
         for n in numbers:
