@@ -44,7 +44,13 @@ PLANS = {"all": PLAN,
                                for k, (kind, state) in enumerate(
                                    (("hold_at_stop_line", ""), ("freeze_in_intersection", "LANE_FOLLOWING"))
                                    * 2)),
-         "crash": tuple({"at": 3 + 10 * k, "kind": "crash", "give_up_s": 90} for k in range(3))}
+         "crash": tuple({"at": 3 + 10 * k, "kind": "crash", "give_up_s": 90} for k in range(3)),
+         # the classes a run of every class plays once only: a bot turned around (on a
+         # straight, on a curve) and a stall, twice each
+         "heading_stall": ({"at": 3, "kind": "turn_around", "tile": "straight"},
+                           {"at": 3, "kind": "stall", "tile": "any"},
+                           {"at": 13, "kind": "turn_around", "tile": "curve", "give_up_s": 90},
+                           {"at": 13, "kind": "stall", "tile": "any", "give_up_s": 90})}
 
 
 def run_one(job):
@@ -92,7 +98,8 @@ def main(argv=None):
     parser.add_argument("--jobs", type=int, default=1, help="worker processes")
     parser.add_argument("--plan", default="all", choices=sorted(PLANS),
                         help="all: every class once per run; intersection: two bots held at a stop "
-                        "line and two frozen in a turn; crash: three crash pairs")
+                        "line and two frozen in a turn; crash: three crash pairs; heading_stall: two "
+                        "bots turned around (straight, curve) and two stalls")
     parser.add_argument("--out", default=os.path.join(PACKAGE_ROOT, "reports", "bench_rescue.md"))
     parser.add_argument("--merge", nargs="+", metavar="JSON", default=[],
                         help="no runs: one report of the results of earlier bench_rescue JSON files")
