@@ -107,6 +107,10 @@ kalman:
                             # output at that mean with zero velocity (mixed in smoothly)
   distrust_sigma: 3.0       # a tower most of whose recent estimates of a bot failed the gate is
                             # used only within this many sigmas (a biased far PnP tower)
+  offset_gain: 0.02         # tower offsets (estimator): a tower's steady offset from the other towers
+  offset_window: 0.04       # seeing the bot within offset_window (s) is learnt by this share per
+  offset_max: 0.03          # estimate, at most offset_max (m), and subtracted from its estimates;
+  offset_memory: 2.0        # forgotten after offset_memory s without a used estimate of the bot
 fusion:
   window: 0.06              # s: frames of different towers this close in image time are fused
   outlier_distance: 0.10    # m

@@ -168,3 +168,35 @@ def test_a_tower_biased_near_the_gate_does_not_pull_a_still_bot():
     assert speed <= alone_speed * 1.1 and farthest <= alone_farthest * 1.1 + 0.001
     speed, farthest = figures(biased, EstimatorParams(distrust_sigma=1e3))   # no distrust
     assert speed > 3.0 * alone_speed and farthest > 0.03
+
+
+def test_towers_that_disagree_by_a_steady_offset_do_not_make_a_still_bot_jump():
+    """Towers whose poses are a few cm off (no floor tag refines them) each pull the filter
+    their way as their estimates arrive: the bot seemed to move at 0.3 m/s (robotarium1).
+    Learnt from the moments two of them see the bot, their offsets bring them together; the
+    bot stays where the towers put it on average."""
+    biased = [("watchtower01", 15.0, (0.015, 0.010), 0.002),
+              ("watchtower02", 20.0, (-0.012, -0.008), 0.002),
+              ("watchtower03", 17.0, (0.0, -0.005), 0.002)]
+
+    def figures(params):
+        outputs = [s for s in run(towers_stream(biased), params)[0] if s.stamp > 3.0]
+        return (max(implied_speeds(outputs)), np.mean([s.x for s in outputs]),
+                np.mean([s.y for s in outputs]))
+    speed, x, y = figures(EstimatorParams())
+    without, x_without, y_without = figures(EstimatorParams(offset_max=1e-9))
+    assert speed < 0.5 * without
+    assert math.hypot(x - x_without, y - y_without) < 0.002
+
+
+def test_a_towers_learnt_offset_is_bounded_and_only_learnt_when_another_tower_sees_the_bot():
+    far_off = [("watchtower01", 15.0, (0.0, 0.0), 0.002), ("watchtower02", 20.0, (0.0, 0.0), 0.002),
+               ("watchtower03", 17.0, (0.06, 0.0), 0.002)]
+    estimator = StateEstimator()
+    for estimate in towers_stream(far_off, duration=6.0):
+        estimator.add(estimate)
+    assert math.hypot(*estimator.offset(1, "watchtower03")) <= EstimatorParams().offset_max + 1e-9
+    alone = StateEstimator()
+    for estimate in towers_stream([("watchtower03", 17.0, (0.06, 0.0), 0.002)], duration=6.0):
+        alone.add(estimate)
+    assert alone.offset(1, "watchtower03") == (0.0, 0.0)

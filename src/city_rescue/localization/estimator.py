@@ -32,6 +32,18 @@ A tower most of whose kept estimates of the bot failed the gate is distrusted: i
 estimates are used only within `distrust_sigma` innovation sigmas (no `gate_distance`
 leeway), so a tower biased by about the gate (an unrefined tower's far PnP depths: 6-16 cm
 in bench_localization_lab) cannot pull the bot with the few that happen to fall inside.
+
+Tower offsets: a tower whose pose is a few mm to cm off (not refined by floor tags, or its
+refinement still filling) puts every estimate of a bot off by about the same vector, which
+the filter takes for fresh noise: the output moves toward whichever tower reported last
+(0.3 m/s implied speed for a still bot on robotarium1). Each tower's offset on each bot is
+learnt from the moments another tower saw the bot within `offset_window` (alone, a tower has
+nothing to be compared with): a share `offset_gain` of its difference from the others, and
+the weighted mean offset of the towers that saw the bot recently is removed, so the towers are
+brought to agree without moving the bot. Estimates are corrected by their tower's offset when
+they arrive. An offset is at most `offset_max`, so a tower farther off still meets the gate
+(and FloorCheck, which uses the floor tags, still warns about it), and is forgotten after
+`offset_memory` s without a used estimate of that bot.
 """
 import bisect
 import math
@@ -59,6 +71,12 @@ class EstimatorParams:
     still_distance: float = 0.005         # m: the filter this far from the window's mean: moving
     distrust_sigma: float = 3.0           # a tower most of whose kept estimates failed the
                                           # gate is used only this close (innovation sigmas)
+    offset_gain: float = 0.02             # share of a co-observed difference learnt into the
+                                          # tower's offset
+    offset_max: float = 0.03              # m: a tower's learnt offset is at most this
+    offset_window: float = 0.04           # s: another tower's used estimate this close in stamp
+                                          # makes an estimate co-observed
+    offset_memory: float = 2.0            # s without a used estimate of the bot: offset forgotten
 
     def __post_init__(self):
         numbers = {k: float(getattr(self, k)) for k in self.__dataclass_fields__}
@@ -140,6 +158,17 @@ class _Track:
         self.last_output = -math.inf
 
 
+class _Offset:
+    """A tower's learnt steady offset on one bot (m, map frame) relative to the other towers."""
+
+    __slots__ = ("x", "y", "last_used", "weight")
+
+    def __init__(self):
+        self.x = self.y = 0.0
+        self.last_used = -math.inf
+        self.weight = 0.0
+
+
 class StateEstimator:
     """Bot states from TowerEstimates (city_rescue.localization.fusion), any arrival order."""
 
@@ -147,12 +176,15 @@ class StateEstimator:
         self.params = params
         self.heading_sigma = heading_sigma
         self._tracks = {}
+        self._offsets = {}     # bot -> {tower: _Offset}
 
     def add(self, estimate):
         """Take one tower estimate; returns (BotState or None, reason when None).
 
         Reasons: "late" (used, corrects later outputs), "outlier", "too_late" (older
         than the kept history: not used)."""
+        offset = self._offset(estimate)
+        estimate = replace(estimate, x=estimate.x - offset.x, y=estimate.y - offset.y)
         track = self._tracks.get(estimate.bot)
         newest = track.stamps[-1] if track and track.stamps else -math.inf
         if track is None or estimate.stamp > newest + self.params.reset_gap \
@@ -173,6 +205,8 @@ class StateEstimator:
         track.used.insert(index, False)
         track.passes.insert(index, False)
         self._replay(track, index)
+        if track.used[index]:
+            self._learn_offset(track, index, offset)
         position = index - self._forget_old(track)
         if position < 0:
             return None, "too_late"
@@ -209,7 +243,62 @@ class StateEstimator:
         self._predict(state, stamp)
         return self._state(bot, track, state)
 
+    def offset(self, bot, tower):
+        """(dx, dy) learnt for `tower`'s estimates of `bot` (subtracted from them), m."""
+        offset = self._offsets.get(bot, {}).get(tower)
+        return (offset.x, offset.y) if offset is not None else (0.0, 0.0)
+
     # ------------------------------------------------------------------ internals
+
+    def _offset(self, estimate):
+        towers = self._offsets.setdefault(estimate.bot, {})
+        offset = towers.get(estimate.tower)
+        if offset is None or estimate.stamp > offset.last_used + self.params.offset_memory:
+            offset = towers[estimate.tower] = _Offset()
+        return offset
+
+    def _learn_offset(self, track, index, offset):
+        """Move the tower's offset by a share of its difference from the other towers' used
+        estimates within offset_window (the latest of each, moved to its stamp with the filter's
+        velocity; no other tower: nothing to learn), then remove the weighted mean offset of the
+        towers that saw the bot within offset_memory: the towers are brought to agree, the bot is
+        not moved (a mean over only the towers seeing it now would shift the others')."""
+        p = self.params
+        estimate = track.estimates[index]
+        offset.last_used = max(offset.last_used, estimate.stamp)
+        offset.weight = 1.0 / estimate.sigma ** 2
+        others = {}
+        for j in range(bisect.bisect_left(track.stamps, estimate.stamp - p.offset_window),
+                       bisect.bisect_right(track.stamps, estimate.stamp + p.offset_window)):
+            other = track.estimates[j]
+            if track.used[j] and other.tower != estimate.tower:
+                nearest = others.get(other.tower)
+                if nearest is None or (abs(other.stamp - estimate.stamp)
+                                       < abs(nearest.stamp - estimate.stamp)):
+                    others[other.tower] = other
+        if not others:
+            return
+        state = self._latest_filter(track, index + 1)
+        total = x = y = 0.0
+        for other in others.values():
+            weight = 1.0 / other.sigma ** 2
+            lead = estimate.stamp - other.stamp
+            total += weight
+            x += weight * (other.x + state.x.rate * lead)
+            y += weight * (other.y + state.y.rate * lead)
+        offset.x += p.offset_gain * (estimate.x - x / total)
+        offset.y += p.offset_gain * (estimate.y - y / total)
+        towers = [o for o in self._offsets[estimate.bot].values()
+                  if o.last_used >= estimate.stamp - p.offset_memory]
+        total = sum(o.weight for o in towers)
+        mean_x = sum(o.weight * o.x for o in towers) / total
+        mean_y = sum(o.weight * o.y for o in towers) / total
+        for o in towers:
+            o.x -= mean_x
+            o.y -= mean_y
+            size = math.hypot(o.x, o.y)
+            if size > p.offset_max:
+                o.x, o.y = o.x * p.offset_max / size, o.y * p.offset_max / size
 
     def _initial(self, estimate):
         p = self.params
