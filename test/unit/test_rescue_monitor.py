@@ -417,11 +417,66 @@ def test_a_bot_waiting_at_a_stop_line_with_a_bot_ahead_in_the_crossing_is_no_que
 @pytest.mark.parametrize("front", [(LANE_X, 0.55, 90.0),     # 0.32 m ahead: not the reason
                                    (LANE_X, 0.35, -90.0)])    # nose to nose: no queue
 def test_a_still_bot_with_no_queue_ahead_is_stuck(front):
-    m = monitor()
+    m = monitor([2])                # (bot 1 not in rescue: a bot waits for a rescue in front of it)
     for k in range(120):
         pose(m, 1, front, 0.1 * k)
         pose(m, 2, (LANE_X, 0.05, 90.0), 0.1 * k)
     assert m.record(2).distress_class == distress.STUCK_GENERAL
+
+
+def test_a_follower_seen_touching_a_slow_bot_while_both_drive_on_is_no_crash():
+    """Lane followers behind a slow bot (0.07 m/s) were seen 4-6 cm apart on a curve and were
+    CRASHED although both drove on."""
+    m = monitor()
+    for k in range(45):
+        t, gap = 0.1 * k, 0.12 if k < 15 else (0.04 if k % 2 else 0.06)    # closing up at 1.5 s
+        pose(m, 2, (LANE_X, 0.30 + 0.06 * t, 90.0), t)
+        pose(m, 1, (LANE_X, 0.30 + 0.06 * t - 0.18 - gap, 90.0), t)
+    assert m.record(1).contacts                    # seen touching ...
+    assert m.record(1).crash_partner is None       # ... but driving on
+    assert m.record(1).distress_class == m.record(2).distress_class == distress.NORMAL_OPERATION
+
+
+def test_a_bot_driving_into_a_standing_one_is_crashed():
+    m = monitor()
+    started = None
+    for k in range(30):
+        t = 0.1 * k
+        stand = pose(m, 2, (LANE_X, 0.50, 90.0), t)
+        drive = pose(m, 1, (LANE_X, min(0.10 + 0.1 * t, 0.30), 90.0), t)    # stops against it at 2 s
+        if started is None and distress.CRASHED in (stand.classification, drive.classification):
+            started = t
+    assert started is not None and started <= 2.8      # touching from 1.7 s
+
+
+def test_a_bot_waiting_behind_a_bot_stopped_out_of_sight_is_not_stuck():
+    """The bot behind one hidden from every tower (stopped by the centre for 30 s) waits in
+    the queue: it is not STUCK_GENERAL (its rescue found nothing to do, again every 10 s)."""
+    m = sight_monitor()
+    pose(m, 1, (LANE_X, 0.50, 90.0), 0.0)             # last seen here, then hidden
+    for k in range(1, 300):
+        t = 0.1 * k
+        m.tick(t)
+        pose(m, 2, (LANE_X, 0.30, 90.0), t)           # stands behind it
+    assert m.record(1).out_of_sight and m.record(1).sight_stopped
+    assert m.record(2).distress_class == distress.NORMAL_OPERATION and not m.record(2).in_rescue
+
+
+def test_a_bot_waiting_in_a_crossing_for_a_rescue_in_front_of_it_is_not_stuck():
+    """Standing in the crossing (INTERSECTION_CONTROL) beside a long rescue in its way: it
+    waits for that rescue, not STUCK_AT_INTERSECTION after intersection_wait_time."""
+    m = monitor()
+    m.on_fsm_state(2, "INTERSECTION_CONTROL")
+    for k in range(400):
+        t = 0.1 * k
+        pose(m, 1, (LANE_X, 0.55, -90.0), t)          # WRONG_HEADING, in rescue for 40 s
+        pose(m, 2, (LANE_X, 0.25, 90.0), t)
+    assert m.record(1).in_rescue
+    assert m.record(2).distress_class == distress.NORMAL_OPERATION
+    m.on_rescue_done(1, 40.0)
+    for k in range(400, 720):
+        pose(m, 2, (LANE_X, 0.25, 90.0), 0.1 * k)     # the way is free: its wait counts again
+    assert m.record(2).distress_class == distress.STUCK_AT_INTERSECTION
 
 
 def test_the_2019_stuck_rule_knows_no_queues():

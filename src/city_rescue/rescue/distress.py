@@ -90,21 +90,24 @@ class PoseHistory:
     smoothing 0 compares every pose with the anchor (the 2019 rule); smoothing > 0
     compares the mean position of the poses of the last `smoothing` seconds."""
 
-    def __init__(self, movement_threshold, smoothing=0.0):
+    def __init__(self, movement_threshold, smoothing=0.0, motion_window=0.0):
+        """motion_window: s over which `moving` measures the displacement (0: never moving)."""
         self.movement_threshold = movement_threshold
         self.smoothing = smoothing
+        self.motion_window = motion_window
         self.latest = None          # Pose2D, stamped
         self.anchor = None          # (x, y) where the bot was when it last moved
         self.last_moved = None      # s
         self.lag = 0.0              # s the latest pose arrived after its stamp
         self._recent = collections.deque()   # (stamp, x, y) within `smoothing`
+        self._track = collections.deque()    # (stamp, position) over motion_window
 
     @classmethod
     def for_params(cls, params):
         """The history that implements params.stuck_rule."""
         if params.stuck_rule == "2019":
             return cls(params.movement_threshold)
-        return cls(params.motion_threshold, params.motion_smoothing)
+        return cls(params.motion_threshold, params.motion_smoothing, params.crash_contact_time)
 
     def add(self, pose, received=None):
         """A stamped Pose2D, received at `received` (None: at once)."""
@@ -117,6 +120,10 @@ class PoseHistory:
                 > self.movement_threshold:
             self.anchor = position
             self.last_moved = stamp
+        if self.motion_window > 0.0:
+            self._track.append((stamp, position))
+            while len(self._track) > 1 and self._track[1][0] <= stamp - self.motion_window:
+                self._track.popleft()
 
     def _smoothed(self, x, y, stamp):
         if self.smoothing <= 0.0:
@@ -124,14 +131,26 @@ class PoseHistory:
         self._recent.append((stamp, x, y))
         while self._recent[0][0] < stamp - self.smoothing:
             self._recent.popleft()
+        return self._mean()
+
+    def _mean(self):
         count = len(self._recent)
         return (sum(p[1] for p in self._recent) / count, sum(p[2] for p in self._recent) / count)
 
+    @property
+    def moving(self):
+        """Whether the position moved more than the threshold over the last motion_window s,
+        whatever mark_moved did (a held or queued bot's stuck timer restarts: it still stands)."""
+        if len(self._track) < 2 or self._track[0][0] > self.latest.stamp - self.motion_window:
+            return False        # too short a history to tell
+        (_, start), (_, end) = self._track[0], self._track[-1]
+        return math.hypot(end[0] - start[0], end[1] - start[1]) > self.movement_threshold
+
     def mark_moved(self, now):
-        """Restart the stuck timer (after a rescue, as 2019 did)."""
+        """Restart the stuck timer (after a rescue, as 2019 did) from the current (smoothed)
+        position; the smoothing window and `moving` go on."""
         if self.latest is not None:
-            self.anchor = (self.latest.x, self.latest.y)
-        self._recent.clear()
+            self.anchor = self._mean() if self._recent else (self.latest.x, self.latest.y)
         self.last_moved = now
 
     @property

@@ -29,7 +29,10 @@ Policy beyond 2019:
   no path_check, the one with the longer free path behind it (the faithful rescue reverses).
 - queues (stuck_rule motion): a bot whose front is within `queue_gap` of another bot
   ahead of it stands still on purpose (behind a bot held at a stop line, or one in
-  distress): its stuck timer does not run; the bot ahead is the one classified.
+  distress), and so does one with a bot the centre stops (in rescue, held, out of sight)
+  within `queue_gap` in front of it: its stuck timer does not run; the bot ahead is the
+  one classified. Touching bots that both keep moving are no crash pair (a follower on a
+  curve is seen a few cm from a slow bot ahead).
 - one rescue at a time nearby: a bot in distress whose footprint is within `rescue_spacing`
   (two body lengths) of a bot in rescue is held stopped (recovery_mode True, zero commands)
   and its rescue starts only when no rescue is running that close (two bots that crash but
@@ -51,6 +54,7 @@ from city_rescue.rescue.distress import PoseHistory, classify
 
 SIMPLE_LOC = "simple_loc"
 RECOVERY_STATE = "LANE_RECOVERY"
+STOP_LINE_STATE = "INTERSECTION_COORDINATION"
 CSLAM = "cslam"
 STOP, ALERT = "stop", "alert"            # out_of_sight_action
 NEXT, RESCUED = "next", "rescued"        # crash_turn of a pair member held stopped
@@ -344,8 +348,15 @@ class RescueMonitor:
                 continue
             since = record.contacts.setdefault(other.bot, other.contacts.setdefault(record.bot, now))
             if since is not None and now - since >= self.params.crash_contact_time \
-                    and self._may_crash(record) and self._may_crash(other):
+                    and self._may_crash(record) and self._may_crash(other) \
+                    and not self._both_driving(record, other):
                 self._start_pair(record, other, now, actions)
+
+    def _both_driving(self, record, other):
+        """Both bots moved over the last crash_contact_time: they drive on, crashed bots stand. A slow
+        bot's follower on a curve is seen 5-8 cm from it (a false CRASHED of two lane-following
+        bots in the 5-seed demo check)."""
+        return record.history.moving and other.history.moving
 
     @staticmethod
     def _may_crash(record):
@@ -470,12 +481,8 @@ class RescueMonitor:
         waiting = record.waiting_for is not None
         if waiting and self._keeps_waiting(record, now, actions):
             return
-        if record.held or (record.fsm_state not in distress.INTERSECTION_FSM_STATES
-                           and self._queued_behind(record) is not None):
-            # Held or queued bots stand still on purpose. A bot at a stop line or crossing is no
-            # queue (its FSM waits, which intersection_wait_time allows): a bot held at the line
-            # with another frozen in the crossing ahead was detected 30-60 s late.
-            record.history.mark_moved(now)
+        if record.held or self._waits_for(record) is not None:
+            record.history.mark_moved(now)      # held or waiting bots stand still on purpose
         result = classify(record.history, record.fsm_state, now, self.map, self.params,
                           record.trigger)
         if result != record.distress_class:
@@ -536,6 +543,46 @@ class RescueMonitor:
                     and footprints_touch(pose, other_pose, spacing):
                 return other
         return None
+
+    def _waits_for(self, record):
+        """The bot this one stands still for, or None: one queued ahead of it in its lane, or one
+        the centre stops (in rescue, held, out of sight and stopped) just in front of it. A bot at
+        a stop line is no queue (its FSM waits, which intersection_wait_time allows): a bot held at
+        the line with another frozen in the crossing ahead was detected 30-60 s late. In the
+        crossing it does wait for a bot the centre stops: one stood 30 s beside a 60 s rescue
+        and was rescued (a false STUCK_AT_INTERSECTION in the 5-seed demo check)."""
+        if record.fsm_state == STOP_LINE_STATE:
+            return None
+        if record.fsm_state in distress.INTERSECTION_FSM_STATES:
+            return self._stopped_in_front(record)
+        queued = self._queued_behind(record)
+        return queued if queued is not None else self._stopped_in_front(record)
+
+    def _stopped_in_front(self, record):
+        """A bot the centre stops whose footprint is within queue_gap of this one's, its axis in
+        front of this one's; an out-of-sight bot by its last pose (the bots behind a bot hidden
+        for 30 s were rescued as STUCK_GENERAL, again every 10 s)."""
+        gap = self.params.queue_gap
+        if gap <= 0.0 or record.pose is None or self.params.stuck_rule == "2019":
+            return None
+        pose, reach = record.pose, 2.0 * REACH + gap
+        cos_h, sin_h = math.cos(pose.heading_rad), math.sin(pose.heading_rad)
+        for other in (self.bots[bot] for bot in self.nearby.near(pose.x, pose.y)):
+            other_pose = other.pose
+            if other is record or other_pose is None or not self._stopped_by_centre(other):
+                continue
+            dx, dy = other_pose.x - pose.x, other_pose.y - pose.y
+            if abs(dx) <= reach and abs(dy) <= reach and dx * cos_h + dy * sin_h > 0.0 \
+                    and footprints_touch(pose, other_pose, gap):
+                return other.bot
+        return None
+
+    @staticmethod
+    def _stopped_by_centre(record):
+        if record.out_of_sight:
+            return record.sight_stopped
+        return record.in_rescue or record.held or record.waiting_for is not None \
+            or record.crash_partner is not None
 
     def _queued_behind(self, record):
         """The bot in front of this one's nose within queue_gap (centres within a body width
