@@ -136,3 +136,32 @@ def test_an_intersection_fault_skips_a_bot_with_another_in_its_lane_before_the_c
     assert not cross.possible_now("freeze_in_intersection", behind, [behind, ahead])
     assert cross.possible_now("freeze_in_intersection", ahead, [behind, ahead])
 
+
+
+def test_hide_goes_only_to_a_bot_with_no_other_close_behind_it():
+    """The centre stops a hidden bot for the 30 s watch: one close behind queues there at once
+    (and is blocked from every later fault meanwhile)."""
+    lab = applicability("ethz_amod_lab_k31")
+    graph = lab.graph
+    seg = next(s for s in graph.segments if s.tile_kind == "straight" and s.length > 0.5)
+    def on(s, veh):
+        x, y, heading = seg.point_at(s)
+        return SimpleNamespace(veh=veh, x=x, y=y, theta=heading, v=0.19)
+    ahead, behind = on(seg.length - 0.05, "autobot01"), on(0.05, "autobot02")
+    assert not lab.possible_now("hide", ahead, [ahead, behind])
+    assert lab.possible_now("hide", behind, [ahead, behind])      # the one ahead is no follower
+    far = next(s for s in graph.segments if s.tile != seg.tile and not s.in_intersection
+               and not lab._ahead_in_lane(truth_on(graph, s.index), ahead, 1.2))
+    assert lab.possible_now("hide", ahead, [ahead, truth_on(graph, far.index, "autobot03")])
+
+
+def test_a_tile_wish_falls_back_to_any_tile_after_its_wait():
+    lab = applicability("ethz_amod_lab_k31")
+    graph = lab.graph
+    straight = next(s for s in graph.segments if s.tile_kind == "straight" and s.length > 0.5)
+    truth = truth_on(graph, straight.index)
+    for any_after, placed in ((0.0, []), (20.0, [truth.veh])):
+        script = FaultScript([PlannedFault(at=0.0, kind="stall", tile="curve", any_tile_after_s=any_after)],
+                             np.random.default_rng(0), applicability=lab)
+        assert script.due(19.0, [truth], lambda veh: True) == []
+        assert [veh for _, veh, _ in script.due(21.0, [truth], lambda veh: True)] == placed

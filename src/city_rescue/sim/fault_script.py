@@ -42,6 +42,9 @@ class PlannedFault:
     after_armed: bool = False   # placed only while no fault injected before waits to take effect
                                 # (a bot stopped by a later fault can block an armed one's way to
                                 # its intersection: the demo's freeze took effect 36 s late)
+    any_tile_after_s: float = 0.0   # s after `at` from which a bot on any tile will do (0: only
+                                # `tile`): a wish, not a need (the demo's stall found no bot
+                                # driving on a curve in 54 s and was never placed)
 
     def __post_init__(self):
         if self.kind not in FAULT_KINDS:
@@ -62,11 +65,13 @@ class PlannedFault:
                    bot=str(values.get("bot", "")), other_bot=str(values.get("other_bot", "")),
                    give_up_s=float(values.get("give_up_s", 60.0)),
                    force_state=str(values.get("force_state", "")), retries=int(values.get("retries", 0)),
-                   after_armed=bool(values.get("after_armed", False)))
+                   after_armed=bool(values.get("after_armed", False)),
+                   any_tile_after_s=float(values.get("any_tile_after_s", 0.0)))
 
 
 MIN_SPEED = 0.05     # m/s: a bot standing still (queued behind another) is not driving normally
 CRASH_PARTNER_MAX_M = 1.0   # bots that drive into each other are neighbours, not across the city
+ANY_TILE_AFTER_S = 20.0     # s the demo's stall waits for a bot on a curve before any tile will do
 
 
 def suits(kind, tile, truth):
@@ -109,7 +114,8 @@ class FaultScript:
         self.pending.append(PlannedFault(at=elapsed, kind=planned.kind, tile=planned.tile,
                                          other_bot=planned.other_bot, give_up_s=planned.give_up_s,
                                          force_state=planned.force_state, retries=planned.retries - 1,
-                                         after_armed=planned.after_armed))
+                                         after_armed=planned.after_armed,
+                                         any_tile_after_s=planned.any_tile_after_s))
         self.pending.sort(key=lambda f: f.at)
         return True
 
@@ -123,8 +129,10 @@ class FaultScript:
                 break
             waits = planned.after_armed and (armed or chosen)
             free = [] if waits else [t for t in truths if is_free(t.veh) and t.veh not in taken]
-            candidates = [t for t in free if suits(planned.kind, planned.tile, t)
-                          and (not planned.bot or t.veh == planned.bot) and self._possible(planned, t, truths)]
+            tile = "any" if 0.0 < planned.any_tile_after_s <= elapsed - planned.at else planned.tile
+            candidates = [t for t in free if suits(planned.kind, tile, t)
+                          and (not planned.bot or t.veh == planned.bot)
+                          and self._possible(planned, tile, t, truths)]
             other = ""
             if planned.kind == "crash":
                 candidates, partner_of = self._with_partner(candidates, free, planned)
@@ -141,10 +149,10 @@ class FaultScript:
                 self.pending.remove(planned)
         return chosen
 
-    def _possible(self, planned, truth, truths):
+    def _possible(self, planned, tile, truth, truths):
         applicability = self._applicability
         return applicability is None or (applicability.possible_now(planned.kind, truth, truths)
-                                         and applicability.stays_on(planned.tile, truth))
+                                         and applicability.stays_on(tile, truth))
 
     def put_back(self, planned):
         """A fault the simulator refused (the situation changed meanwhile): it waits again."""
@@ -172,11 +180,13 @@ def demo_plan(duration_s):
     likeliest (and has the longest wait) while no other fault holds a bot. The intersection
     faults come next: they take effect only at the bot's next intersection and are detected
     30 s later (intersection_wait_time), so late in the run they were still open at its end.
-    Each fault waits until the ones before it took effect (after_armed)."""
+    Each fault waits until the ones before it took effect (after_armed). The stall wants a curve
+    but takes a bot on any tile after ANY_TILE_AFTER_S."""
     kinds = ["crash", "off_road", "hold_at_stop_line", "freeze_in_intersection", "turn_around", "stall",
              "hide"]
     tiles = {"off_road": "straight", "stall": "curve"}
     spacing = max(3.0, 0.5 * duration_s / len(kinds))
     return [PlannedFault(at=5.0 + k * spacing, kind=kind, tile=tiles.get(kind, "any"),
-                         give_up_s=max(10.0, 0.75 * duration_s - 5.0 - k * spacing), after_armed=True)
+                         give_up_s=max(10.0, 0.75 * duration_s - 5.0 - k * spacing), after_armed=True,
+                         any_tile_after_s=ANY_TILE_AFTER_S if kind == "stall" else 0.0)
             for k, kind in enumerate(kinds)]
