@@ -479,6 +479,28 @@ def test_a_bot_waiting_in_a_crossing_for_a_rescue_in_front_of_it_is_not_stuck():
     assert m.record(2).distress_class == distress.STUCK_AT_INTERSECTION
 
 
+def test_a_short_rescue_in_front_of_a_frozen_bot_pauses_its_wait_without_restarting_it():
+    """A bot frozen in the crossing is STUCK_AT_INTERSECTION after intersection_wait_time plus the
+    time a rescue in front of it ran (0.2 s), not 30 s after that rescue (detected 15 s late)."""
+    m = monitor()
+    m.on_fsm_state(2, "INTERSECTION_CONTROL")
+    detected = None
+    for k in range(360):
+        t = 0.1 * k
+        if 150 <= k <= 152:                             # triggered, rescued in 0.2 s ...
+            pose(m, 1, (LANE_X, 1.00, 90.0), t)
+            m.set_trigger(1, k == 150)
+            if k == 152:
+                assert m.record(1).in_rescue
+                m.on_rescue_done(1, t)
+        elif k > 152:
+            pose(m, 1, (0.25 * TS, 0.3, -90.0), t)      # ... and gone
+        pose(m, 2, (LANE_X, 0.70, 90.0), t)             # 0.12 m behind it, in the crossing
+        if detected is None and m.record(2).distress_class == distress.STUCK_AT_INTERSECTION:
+            detected = t
+    assert detected is not None and 30.0 < detected <= 30.6
+
+
 def test_the_2019_stuck_rule_knows_no_queues():
     m = RescueMonitor(FakeCityMap(), DistressParams(stuck_rule="2019"), MonitoredSet.parse("all"))
     for k in range(120):

@@ -101,6 +101,7 @@ class PoseHistory:
         self.lag = 0.0              # s the latest pose arrived after its stamp
         self._recent = collections.deque()   # (stamp, x, y) within `smoothing`
         self._track = collections.deque()    # (stamp, position) over motion_window
+        self._previous_stamp = None
 
     @classmethod
     def for_params(cls, params):
@@ -111,6 +112,7 @@ class PoseHistory:
 
     def add(self, pose, received=None):
         """A stamped Pose2D, received at `received` (None: at once)."""
+        self._previous_stamp = self.latest.stamp if self.latest is not None else None
         self.latest = pose
         stamp = pose.stamp
         self.lag = max(0.0, received - stamp) if received is not None else 0.0
@@ -145,6 +147,13 @@ class PoseHistory:
             return False        # too short a history to tell
         (_, start), (_, end) = self._track[0], self._track[-1]
         return math.hypot(end[0] - start[0], end[1] - start[1]) > self.movement_threshold
+
+    def pause(self):
+        """The time since the previous pose does not count as standing still (the stuck timer
+        pauses, unlike mark_moved)."""
+        if self.last_moved is not None and self._previous_stamp is not None:
+            self.last_moved = min(self.latest.stamp,
+                                  self.last_moved + max(0.0, self.latest.stamp - self._previous_stamp))
 
     def mark_moved(self, now):
         """Restart the stuck timer (after a rescue, as 2019 did) from the current (smoothed)

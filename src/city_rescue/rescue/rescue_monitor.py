@@ -29,9 +29,9 @@ Policy beyond 2019:
   no path_check, the one with the longer free path behind it (the faithful rescue reverses).
 - queues (stuck_rule motion): a bot whose front is within `queue_gap` of another bot
   ahead of it stands still on purpose (behind a bot held at a stop line, or one in
-  distress), and so does one with a bot the centre stops (in rescue, held, out of sight)
-  within `queue_gap` in front of it: its stuck timer does not run; the bot ahead is the
-  one classified. Touching bots that both keep moving are no crash pair (a follower on a
+  distress): its stuck timer restarts; the bot ahead is the one classified. While a bot
+  the centre stops (in rescue, held, out of sight) is within `queue_gap` in front of a bot
+  (not at a stop line), that bot's stuck timer pauses. Touching bots that both keep moving are no crash pair (a follower on a
   curve is seen a few cm from a slow bot ahead).
 - one rescue at a time nearby: a bot in distress whose footprint is within `rescue_spacing`
   (two body lengths) of a bot in rescue is held stopped (recovery_mode True, zero commands)
@@ -481,8 +481,14 @@ class RescueMonitor:
         waiting = record.waiting_for is not None
         if waiting and self._keeps_waiting(record, now, actions):
             return
-        if record.held or self._waits_for(record) is not None:
-            record.history.mark_moved(now)      # held or waiting bots stand still on purpose
+        if record.held or (record.fsm_state not in distress.INTERSECTION_FSM_STATES
+                           and self._queued_behind(record) is not None):
+            # Held or queued bots stand still on purpose. A bot at a stop line or crossing is no
+            # queue (its FSM waits, which intersection_wait_time allows): a bot held at the line
+            # with another frozen in the crossing ahead was detected 30-60 s late.
+            record.history.mark_moved(now)
+        elif self._stopped_in_front(record) is not None:
+            record.history.pause()      # waiting for it: that time is no standstill of its own
         result = classify(record.history, record.fsm_state, now, self.map, self.params,
                           record.trigger)
         if result != record.distress_class:
@@ -544,26 +550,15 @@ class RescueMonitor:
                 return other
         return None
 
-    def _waits_for(self, record):
-        """The bot this one stands still for, or None: one queued ahead of it in its lane, or one
-        the centre stops (in rescue, held, out of sight and stopped) just in front of it. A bot at
-        a stop line is no queue (its FSM waits, which intersection_wait_time allows): a bot held at
-        the line with another frozen in the crossing ahead was detected 30-60 s late. In the
-        crossing it does wait for a bot the centre stops: one stood 30 s beside a 60 s rescue
-        and was rescued (a false STUCK_AT_INTERSECTION in the 5-seed demo check)."""
-        if record.fsm_state == STOP_LINE_STATE:
-            return None
-        if record.fsm_state in distress.INTERSECTION_FSM_STATES:
-            return self._stopped_in_front(record)
-        queued = self._queued_behind(record)
-        return queued if queued is not None else self._stopped_in_front(record)
-
     def _stopped_in_front(self, record):
-        """A bot the centre stops whose footprint is within queue_gap of this one's, its axis in
-        front of this one's; an out-of-sight bot by its last pose (the bots behind a bot hidden
-        for 30 s were rescued as STUCK_GENERAL, again every 10 s)."""
+        """A bot the centre stops (in rescue, held, out of sight and stopped: by its last pose)
+        whose footprint is within queue_gap of this one's, its axis in front of this one's, or
+        None. The bots behind a bot hidden for 30 s were rescued as STUCK_GENERAL every 10 s, one
+        standing in a crossing beside a 60 s rescue got STUCK_AT_INTERSECTION (5-seed demo check).
+        A bot at a stop line waits for its turn, which intersection_wait_time allows."""
         gap = self.params.queue_gap
-        if gap <= 0.0 or record.pose is None or self.params.stuck_rule == "2019":
+        if gap <= 0.0 or record.pose is None or self.params.stuck_rule == "2019" \
+                or record.fsm_state == STOP_LINE_STATE:
             return None
         pose, reach = record.pose, 2.0 * REACH + gap
         cos_h, sin_h = math.cos(pose.heading_rad), math.sin(pose.heading_rad)
