@@ -177,12 +177,14 @@ def demo_plan(duration_s):
     """Every fault kind once, spread over the first half of the run (the demo's default
     script); a fault waits for a free bot in its situation until the run's last quarter.
     The crash comes first: it needs two free bots driving close to each other, which is
-    likeliest (and has the longest wait) while no other fault holds a bot. The intersection
-    faults come next: they take effect only at the bot's next intersection and are detected
-    30 s later (intersection_wait_time), so late in the run they were still open at its end.
-    Each fault waits until the ones before it took effect (after_armed). The stall wants a curve
-    but takes a bot on any tile after ANY_TILE_AFTER_S."""
-    kinds = ["crash", "off_road", "hold_at_stop_line", "freeze_in_intersection", "turn_around", "stall",
+    likeliest (and has the longest wait) while no other fault holds a bot. The stall comes
+    before the intersection faults: it needs a bot driving (on a curve; after ANY_TILE_AFTER_S on
+    any tile), and once two bots stood at intersections for 30 s and more (and a third hidden)
+    the last one was often queued behind them until the stall gave up. The intersection faults
+    take effect only at the bot's next intersection and are detected 30 s later
+    (intersection_wait_time), so late in the run they were still open at its end. Each fault
+    waits until the ones before it took effect (after_armed)."""
+    kinds = ["crash", "off_road", "stall", "hold_at_stop_line", "freeze_in_intersection", "turn_around",
              "hide"]
     tiles = {"off_road": "straight", "stall": "curve"}
     spacing = max(3.0, 0.5 * duration_s / len(kinds))

@@ -268,7 +268,8 @@ class Referee:
     def _tell_skipped(self):
         """Faults the script gave up on (no free bot in their situation in time) become records."""
         for planned in self.script.skipped[self._skipped_told:]:
-            where = "" if planned.tile == "any" else " on a %s tile" % planned.tile
+            where = "" if planned.tile == "any" else " on a %s tile%s" % (planned.tile, (
+                " (any tile after %.0f s)" % planned.any_tile_after_s) if planned.any_tile_after_s else "")
             refused = self.refusals.get(id(planned))
             self._emit(self.board.not_played(
                 self.now, planned.kind, "not_injected", "not injected: no free bot in the situation it needs%s within "
