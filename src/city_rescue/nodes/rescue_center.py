@@ -344,7 +344,7 @@ class RescueCenter:
             bot_topics.classification.publish(String(data=str(actions.classification)))
         if actions.classification is not None or actions.stop_now:
             bot_topics.car_cmd.publish(Twist2DStamped(header=_header(stamp), v=0.0, omega=0.0))
-        elif actions.status_changed and record.out_of_sight:
+        elif actions.status_changed and record.out_of_sight and not record.sight_stopped:
             rospy.logwarn("rescue_center: %s out of sight at (%.2f, %.2f), %s: alert only",
                           record.veh, record.pose.x, record.pose.y,
                           "left the map" if record.left_map else "lost inside the map")
