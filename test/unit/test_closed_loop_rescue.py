@@ -484,3 +484,29 @@ def test_finds_path_tells_a_free_bot_from_a_boxed_in_one(lab):
             for a in range(8)]
     assert not controller.finds_path(pose, ring)
     assert controller.plan is None
+
+
+def test_the_guard_sees_where_a_bot_driving_up_behind_will_be(lab):
+    """A rescue backing slowly while a lane follower drove up behind it: seen standing 15 cm
+    behind, the follower left room for the back-up; moving on with its velocity (0.2 m/s,
+    from others_motion) it closes in, and the bot moves slowly forward instead."""
+    city_map, _ = lab
+    controller = ClosedLoopController(city_map)
+    back_up = (-0.08, 0.0)
+    controller._wanted = lambda pose, now, others, pose_age: back_up
+    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
+    while not city_map.is_straight(lane.x, lane.y):
+        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    h = lane.heading_rad
+    pose = Pose2D(lane.x, lane.y, h, 10.0)
+    behind = 0.18 + 0.15                      # axis to axis: 15 cm between its nose and our rear
+    x, y = lane.x - behind * math.cos(h), lane.y - behind * math.sin(h)
+    assert controller.command(pose, 10.0, others=[(x, y, h)]) == back_up
+    follower = (x, y, h, 0.2 * math.cos(h), 0.2 * math.sin(h), 10.0)
+    assert controller.command(pose, 10.0, others=[follower]) == (controller.params.slow_speed, 0.0)
+    older = (x - 0.1 * math.cos(h), y - 0.1 * math.sin(h)) + follower[2:5] + (9.5,)   # seen 0.5 s ago
+    assert controller.command(pose, 10.0, others=[older]) == (controller.params.slow_speed, 0.0)
+    close = 0.18 + 0.05                       # 5 cm behind, measured driving away: it may have
+    leaving = (lane.x - close * math.cos(h), lane.y - close * math.sin(h), h,   # just been stopped
+               -0.2 * math.cos(h), -0.2 * math.sin(h), 10.0)
+    assert controller.command(pose, 10.0, others=[leaving]) == (controller.params.slow_speed, 0.0)

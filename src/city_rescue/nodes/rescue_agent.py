@@ -30,6 +30,7 @@ from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowe
 from city_rescue.msg import BoolStamped, BotStatus, BotStatusArray, Pose2DStamped, Twist2DStamped
 from city_rescue.rescue import closed_loop
 from city_rescue.rescue.rescue_agent_logic import DONE, AgentConfig, BotView, RescueAgentLogic
+from city_rescue.rescue.others_motion import OthersMotion
 from city_rescue.rescue.stuck_controller import StuckController
 from city_rescue.common import topics
 from city_rescue.common.params import field_names, from_dict
@@ -63,6 +64,7 @@ class RescueAgent:
                                            queue_size=2, latch=True)
         self.published_desired = None
         self.others = ()
+        self.others_motion = OthersMotion()   # the other bots' velocities, for the closed loop's guard
         self.timer = None
         if standalone:
             rospy.Subscriber(topics.autobot_info(veh), BotStatus, self.on_status, queue_size=5)
@@ -92,9 +94,12 @@ class RescueAgent:
             self.logic.update(view)
 
     def on_all_status(self, msg):
-        others = tuple((b.x, b.y, math.radians(b.heading_deg)) for b in msg.bots
-                       if b.veh != self.veh and b.pose_valid and math.isfinite(b.x) and
-                       math.isfinite(b.y) and math.isfinite(b.heading_deg))
+        seen = [b for b in msg.bots if b.veh != self.veh and b.pose_valid and math.isfinite(b.x) and
+                math.isfinite(b.y) and math.isfinite(b.heading_deg)]
+        for b in seen:
+            self.others_motion.update(b.veh, b.header.stamp.to_sec(), b.x, b.y, math.radians(b.heading_deg))
+        self.others_motion.forget({b.veh for b in seen})
+        others = tuple(self.others_motion.pose(b.veh) for b in seen)
         with self.lock:
             self.others = others
             self.logic.view.others = others

@@ -19,7 +19,8 @@ near the map edge and near a bot on the side the bot drives toward. A bot for wh
 axis is within `clearance` of another's (pinned against a crash partner or a bot that
 drove into it) drives straight away from it, slowly, instead of standing still until
 the rescue times out. Every command is checked against the footprints of the bots
-around (their headings known): one whose motion over `guard_horizon` would bring the
+around (their headings known; where they were seen and, with a velocity from
+others_motion, where they drive on to): one whose motion over `guard_horizon` would bring the
 footprint within `guard_margin` of another's and closer to it than it was is replaced by
 a slow straight move away from the nearest bot, or by a stop when that is not safe either
 (a turn in place beside a crash partner swung a corner into it and both stood pinned for
@@ -39,6 +40,7 @@ from city_rescue.rescue.pose_prediction import integrate_arc
 
 SUDDEN_TURN = math.radians(30.0)   # the lane turns this much in one step: the walk stops
 GUARD_STEP = 0.05                  # s between the poses a command's motion is checked at
+MAX_LEAD = 0.5                     # s at most another bot's pose is moved on by its velocity
 
 
 @dataclass
@@ -126,8 +128,11 @@ class ClosedLoopController:
 
     def command(self, pose, now, others=(), pose_age=0.0):
         """(v, omega) toward the lane from the Pose2D `pose` at `now`; others = [(x, y) or
-        (x, y, heading rad)] (with a heading, the command is guarded against its footprint);
-        pose_age: s since the image the pose was predicted from (older: slower)."""
+        (x, y, heading rad) or (x, y, heading, vx, vy, stamp) (others_motion)] (with a heading,
+        the command is guarded against its footprint; with a velocity, both where it was seen and
+        where it moves on to: a velocity measured over the last 0.5 s still moves a bot that has
+        just been stopped); pose_age: s since the image the pose was predicted from (older: slower)."""
+        others = [entry for o in others for entry in _where(o, now)]
         return self._guarded(pose, self._wanted(pose, now, others, pose_age), others, pose_age)
 
     def _wanted(self, pose, now, others, pose_age):
@@ -164,7 +169,8 @@ class ClosedLoopController:
             return command
         p = self.params
         reach = 2.0 * REACH + p.guard_margin + p.guard_horizon * (abs(command[0]) + 0.1)
-        near = [o for o in others if len(o) > 2 and math.hypot(o[0] - pose.x, o[1] - pose.y) < reach]
+        near = [o for o in others if len(o) > 2 and math.hypot(o[0] - pose.x, o[1] - pose.y) <
+                reach + (p.guard_horizon * math.hypot(o[3], o[4]) if len(o) > 4 else 0.0)]
         if not near or self._motion_clear(pose, command, near):
             return command
         nearest = min(near, key=lambda o: math.hypot(o[0] - pose.x, o[1] - pose.y))
@@ -180,24 +186,28 @@ class ClosedLoopController:
 
     def _motion_clear(self, pose, command, near):
         """Whether driving `command` for guard_horizon keeps the footprint guard_margin clear of
-        the footprints in `near` ((x, y, heading)), or at least never brings it closer to one
-        it is that close to already (sliding along it, backing out of a contact: an overlap
-        only moving the axes apart)."""
+        the footprints in `near` ((x, y, heading[, vx, vy]): a bot with a velocity is moved on
+        with it), or at least never brings it closer to one it is that close to already
+        (sliding along it, backing out of a contact: an overlap only moving the axes apart)."""
         p = self.params
         x, y, theta = pose.x, pose.y, pose.heading_rad
         others = [footprint_corners(*o[:3]) for o in near]
         gaps = [footprint_gap(footprint_corners(x, y, theta), corners) for corners in others]
         distances = [math.hypot(o[0] - x, o[1] - y) for o in near]
         steps = max(1, int(math.ceil(p.guard_horizon / GUARD_STEP)))
-        for _ in range(steps):
+        for step in range(1, steps + 1):
             x, y, theta = integrate_arc(x, y, theta, command[0], command[1], p.guard_horizon / steps)
             mine = footprint_corners(x, y, theta)
-            for k, (o, corners) in enumerate(zip(near, others)):
+            t = step * p.guard_horizon / steps
+            for k, o in enumerate(near):
+                ox, oy = (o[0] + o[3] * t, o[1] + o[4] * t) if len(o) > 4 else (o[0], o[1])
+                corners = others[k] if len(o) <= 4 or not (o[3] or o[4]) \
+                    else footprint_corners(ox, oy, o[2])
                 gap = footprint_gap(mine, corners)
                 if gap >= p.guard_margin:
                     continue
                 if gap == 0.0:
-                    distance = math.hypot(o[0] - x, o[1] - y)
+                    distance = math.hypot(ox - x, oy - y)
                     if gaps[k] > 0.0 or distance <= distances[k]:
                         return False
                     distances[k] = distance
@@ -388,6 +398,19 @@ class ClosedLoopController:
             poses.append(nxt)
             travelled += step
         return poses
+
+
+def _where(other, now):
+    """The entries an other bot stands for: without a velocity, itself; with one, where it was
+    seen (x, y, heading) and where it drives on to, from its stamp to `now` (at most MAX_LEAD)
+    and on during the guard's horizon (x, y, heading, vx, vy)."""
+    if len(other) < 6:
+        return (other,)
+    x, y, heading, vx, vy, stamp = other[:6]
+    if vx == 0.0 and vy == 0.0:
+        return ((x, y, heading),)
+    lead = min(max(now - stamp, 0.0), MAX_LEAD)
+    return ((x, y, heading), (x + vx * lead, y + vy * lead, heading, vx, vy))
 
 
 def _length(poses):

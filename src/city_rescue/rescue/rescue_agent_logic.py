@@ -76,7 +76,8 @@ class BotView:
     rescue_since: float = 0.0
     pose: Optional[Pose2D] = None                        # stamped with its image time
     pose_received: Optional[float] = None                # s, arrival of that pose (None: stamp)
-    others: Tuple[Tuple[float, ...], ...] = ()           # (x, y, heading rad) of every other bot seen
+    others: Tuple[Tuple[float, ...], ...] = ()           # (x, y, heading rad[, vx, vy m/s, stamp s])
+                                                         # of every other bot seen (others_motion)
 
 
 @dataclass

@@ -33,6 +33,7 @@ from city_rescue.common.watchtowers import load_watchtowers
 from city_rescue.localization.localizer import InputRejected, Localizer, LocalizerParams
 from city_rescue.rescue import distress
 from city_rescue.rescue.closed_loop import ClosedLoopController
+from city_rescue.rescue.others_motion import OthersMotion
 from city_rescue.rescue.rescue_agent_logic import DONE, AgentConfig, BotView, RescueAgentLogic
 from city_rescue.rescue.rescue_monitor import MonitoredSet, RescueMonitor
 from city_rescue.rescue.stuck_controller import StuckController
@@ -139,6 +140,7 @@ class RescueLab:
             self._apply_side(n, side.start(self.now))
             self._apply_side(n, side.set_state("LANE_FOLLOWING", self.now))
         self._received = {}
+        self.others_motion = OthersMotion()     # what the agents get from /rescue/status
         self._next_tick = self.now
         self._next_monitor = self.now
         # Referee.
@@ -272,8 +274,10 @@ class RescueLab:
                 fused.bot, Pose2D(fused.x, fused.y, fused.heading, fused.stamp), self.now))
 
     def _tick_agents(self):
-        others = {n: (r.pose.x, r.pose.y, r.pose.heading_rad) for n, r in self.monitor.bots.items()
-                  if r.pose is not None}
+        for n, r in self.monitor.bots.items():
+            if r.pose is not None:
+                self.others_motion.update(n, r.pose.stamp, r.pose.x, r.pose.y, r.pose.heading_rad)
+        others = {n: self.others_motion.pose(n) for n, r in self.monitor.bots.items() if r.pose is not None}
         for number, logic in self.agents.items():
             record = self.monitor.record(number)
             if record is None:
