@@ -5,6 +5,7 @@ import random
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from city_rescue.sim.applicability import FaultApplicability
 from city_rescue.sim.fault_script import FaultScript, PlannedFault
@@ -138,9 +139,11 @@ def test_an_intersection_fault_skips_a_bot_with_another_in_its_lane_before_the_c
 
 
 
-def test_hide_goes_only_to_a_bot_with_no_other_close_behind_it():
+@pytest.mark.parametrize("kind", ["hide", "turn_around"])
+def test_hide_and_turn_around_go_only_to_a_bot_with_no_other_close_behind_it(kind):
     """The centre stops a hidden bot for the 30 s watch: one close behind queues there at once
-    (and is blocked from every later fault meanwhile)."""
+    (and is blocked from every later fault meanwhile). A bot turned around in place faces the
+    one that followed it: both were CRASHED instead of WRONG_HEADING."""
     lab = applicability("ethz_amod_lab_k31")
     graph = lab.graph
     seg = next(s for s in graph.segments if s.tile_kind == "straight" and s.length > 0.5)
@@ -148,11 +151,11 @@ def test_hide_goes_only_to_a_bot_with_no_other_close_behind_it():
         x, y, heading = seg.point_at(s)
         return SimpleNamespace(veh=veh, x=x, y=y, theta=heading, v=0.19)
     ahead, behind = on(seg.length - 0.05, "autobot01"), on(0.05, "autobot02")
-    assert not lab.possible_now("hide", ahead, [ahead, behind])
-    assert lab.possible_now("hide", behind, [ahead, behind])      # the one ahead is no follower
+    assert not lab.possible_now(kind, ahead, [ahead, behind])
+    assert lab.possible_now(kind, behind, [ahead, behind])      # the one ahead is no follower
     far = next(s for s in graph.segments if s.tile != seg.tile and not s.in_intersection
                and not lab._ahead_in_lane(truth_on(graph, s.index), ahead, 1.2))
-    assert lab.possible_now("hide", ahead, [ahead, truth_on(graph, far.index, "autobot03")])
+    assert lab.possible_now(kind, ahead, [ahead, truth_on(graph, far.index, "autobot03")])
 
 
 def test_a_tile_wish_falls_back_to_any_tile_after_its_wait():

@@ -9,7 +9,7 @@ Every planned fault of a run ends up accounted for: it takes effect, or the run 
 - the bot (`possible_now`): an intersection fault goes to a bot whose lane leads into an
   intersection it reaches soon at its speed (on a dead-end arm it never would; a slow bot far
   from one would take longer than the scoring waits for the effect), off_road to a bot that
-  has off-road ground beside it, hide to a bot with no other bot close behind it.
+  has off-road ground beside it, hide and turn_around to a bot with no other bot close behind it.
 """
 from city_rescue.sim.faults import FaultParams, off_road_push
 from city_rescue.sim.lane_graph import INTERSECTION_KINDS
@@ -21,9 +21,12 @@ REACH_TIME_S = 15.0             # ... so the bot reaches the intersection this s
 # one 6 tiles away took over 60 s and its armed freeze never took effect
 MIN_SPEED = 0.05                # m/s assumed of a bot that stands (fault_script gives none of them)
 LANE_HALF_WIDTH = 0.13          # m: a bot this close to a lane's centre line is in that lane
-HIDE_CLEAR_BEHIND_M = 1.2       # m along the lanes: `hide` goes to a bot with no other bot this close
-# behind it. The centre stops the hidden bot once out of sight (5 s) for the 30 s watch; a bot that
-# close behind queued there at once, and was blocked from every later fault meanwhile
+CLEAR_BEHIND_M = {              # m along the lanes: the kind goes to a bot with no other bot this close
+    "hide": 1.2,                # behind it. The centre stops the hidden bot once out of sight (5 s) for
+    # the 30 s watch; a bot that close behind queued there at once, blocked from every later fault
+    "turn_around": 0.5,         # turned in place, its footprint swings 5 cm back, facing the bot that
+    # followed it 12 cm behind: both CRASHED instead of WRONG_HEADING
+}
 STAY_S = 0.75                   # s a bot chosen for a fault of a tile kind stays on that kind of tile:
 # the referee's fault takes effect 0.5 s after its decision (sim_lab_session INJECT_LEAD_S), by
 # when a bot near the end of a straight had turned into the curve (a turn-around there is no
@@ -89,8 +92,8 @@ class FaultApplicability:
         the truths of the other bots, which an off_road push must not land on)."""
         if kind in INTERSECTION_FAULTS:
             return self._intersection_ahead(truth, [o for o in others if o.veh != truth.veh])
-        if kind == "hide":
-            return not any(self._ahead_in_lane(other, truth, HIDE_CLEAR_BEHIND_M)
+        if kind in CLEAR_BEHIND_M:
+            return not any(self._ahead_in_lane(other, truth, CLEAR_BEHIND_M[kind])
                            for other in others if other.veh != truth.veh)
         if kind == "off_road":
             seg, proj = self.graph.nearest_lane(truth.x, truth.y, truth.theta)
