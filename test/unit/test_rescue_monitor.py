@@ -350,6 +350,18 @@ def test_the_last_pose_of_a_bot_no_tower_sees_is_no_crash_partner():
     assert m.record(1).crash_partner is None and m.record(1).distress_class != distress.CRASHED
 
 
+def test_a_bot_hidden_just_after_touching_another_is_no_crash_partner():
+    """Hidden from every tower 0.5 s into a contact: its last pose is not seen touching for
+    crash_contact_time, so no pair (a hidden bot was CRASHED and rescued)."""
+    m = monitor()
+    for k in range(30):
+        t = 0.1 * k
+        if k <= 5:
+            pose(m, 2, FACING_SOUTH, t)           # then no tower sees it
+        assert pose(m, 1, FACING_NORTH, t).classification != distress.CRASHED
+    assert m.record(1).crash_partner is None
+
+
 def test_a_crash_partner_out_of_sight_leaves_the_pair():
     m = RescueMonitor(FakeCityMap(), DistressParams(out_of_sight_time=3.0), MonitoredSet.parse("all"))
     crash(m)

@@ -325,7 +325,9 @@ class RescueMonitor:
         5-seed demo check). A contact begins within crash_margin and ends only beyond
         crash_margin + crash_release_margin: two bots stopped nose to nose about crash_margin
         apart are seen by the towers a cm either side of it, which restarted the clock (a
-        replayed crash was missed this way)."""
+        replayed crash was missed this way). Both bots must have been seen touching for
+        crash_contact_time: a bot hidden from every tower 0.6 s after the bot ahead of it turned
+        around was CRASHED (and rescued) on its last pose."""
         pose, margin = record.pose, self.params.crash_margin
         held_margin = margin + self.params.crash_release_margin
         reach = 2.0 * REACH + held_margin
@@ -347,7 +349,8 @@ class RescueMonitor:
                     other.contacts.pop(record.bot, None)
                 continue
             since = record.contacts.setdefault(other.bot, other.contacts.setdefault(record.bot, now))
-            if since is not None and now - since >= self.params.crash_contact_time \
+            if since is not None and other.last_seen - since >= self.params.crash_contact_time \
+                    and now - since >= self.params.crash_contact_time \
                     and self._may_crash(record) and self._may_crash(other) \
                     and not self._both_driving(record, other):
                 self._start_pair(record, other, now, actions)
