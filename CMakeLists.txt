@@ -5,9 +5,10 @@ find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation std_msg
 
 catkin_python_setup()
 
-# Every definition in msg/ and srv/ is built; adding one needs no edit here.
-file(GLOB message_files RELATIVE ${PROJECT_SOURCE_DIR}/msg ${PROJECT_SOURCE_DIR}/msg/*.msg)
-file(GLOB service_files RELATIVE ${PROJECT_SOURCE_DIR}/srv ${PROJECT_SOURCE_DIR}/srv/*.srv)
+# Every definition in msg/ and srv/ is built; adding one needs no edit here (CONFIGURE_DEPENDS:
+# an existing build picks a new file up too).
+file(GLOB message_files CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/msg ${PROJECT_SOURCE_DIR}/msg/*.msg)
+file(GLOB service_files CONFIGURE_DEPENDS RELATIVE ${PROJECT_SOURCE_DIR}/srv ${PROJECT_SOURCE_DIR}/srv/*.srv)
 add_message_files(FILES ${message_files})
 add_service_files(FILES ${service_files})
 generate_messages(DEPENDENCIES geometry_msgs std_msgs)

@@ -1,14 +1,18 @@
 """The rescue centre node's callbacks, driven through city_rescue.nodes.rescue_center without a
-master: a pose in on /simple_loc_bots -> what a bot and its agent see on their topics."""
+master: a pose in on /simple_loc_bots (or a frame of them on /simple_loc_bots_batch) -> what a
+bot and its agent see on their topics."""
 import os
 
 import pytest
-from std_msgs.msg import Float64MultiArray
+import rospy
+import yaml
+from std_msgs.msg import Float64MultiArray, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from city_rescue.common import topics
 from city_rescue.common.city_map import CityMap
 from city_rescue.common.paths import PACKAGE_ROOT
+from city_rescue.msg import BotStatus, BotStatusArray, SimpleLocBotsBatch
 from city_rescue.nodes import rescue_center
 from city_rescue.rescue import distress
 from city_rescue.rescue.distress import DistressParams
@@ -79,3 +83,80 @@ def test_a_typo_in_the_centre_config_stops_it_naming_the_file_and_key(monkeypatc
                     "distress": {"stuk_time": 3.0}}).install(monkeypatch)
     with pytest.raises(SystemExit):
         rescue_center.load_config()
+
+
+def batch(*poses):
+    """A /simple_loc_bots_batch of (bot, x, y, heading_deg, stamp) poses."""
+    return SimpleLocBotsBatch(rows=[value for p in poses for value in pose(*p).data])
+
+
+def test_a_batch_is_taken_like_its_rows_one_by_one(centre):
+    ros, _ = centre
+    ros.deliver(topics.SIMPLE_LOC_BOTS_BATCH, batch((5, *OFF_ROAD, 0.0, 100.0), (26, *ON_LANE, 100.0)))
+    assert [m.data for m in ros.published(topics.recovery_mode("autobot05"))] == [True]
+    assert ros.published(topics.recovery_mode("autobot26")) == []
+    info = ros.published(topics.autobot_info("autobot26"))[-1]
+    assert (info.in_rescue, info.distress_class, info.pose_valid) == \
+        (False, distress.NORMAL_OPERATION, True)
+
+
+def test_a_bad_row_of_a_batch_is_dropped_alone_with_a_warning(centre):
+    ros, _ = centre
+    ros.deliver(topics.SIMPLE_LOC_BOTS_BATCH, batch((-1, *OFF_ROAD, 0.0, 100.0), (26, *ON_LANE, 100.0)))
+    assert ros.published(topics.autobot_info("autobot26"))
+    assert any(topics.SIMPLE_LOC_BOTS_BATCH in text for text in ros.warnings())
+
+
+def test_a_batch_not_made_of_whole_rows_is_dropped_with_a_warning(centre):
+    ros, _ = centre
+    ros.deliver(topics.SIMPLE_LOC_BOTS_BATCH, SimpleLocBotsBatch(rows=pose(26, *ON_LANE, 100.0).data[:5]))
+    assert ros.published(topics.autobot_info("autobot26")) == []
+    assert any(topics.SIMPLE_LOC_BOTS_BATCH in text for text in ros.warnings())
+
+
+def test_the_single_poses_of_a_node_that_sends_batches_are_not_taken_twice(centre):
+    ros, _ = centre
+    frame, single = batch((26, *ON_LANE, 100.0)), pose(26, *ON_LANE, 100.0)
+    frame._connection_header = single._connection_header = {"callerid": "/localization"}
+    ros.deliver(topics.SIMPLE_LOC_BOTS_BATCH, frame)
+    ros.deliver(topics.SIMPLE_LOC_BOTS, single)
+    assert len(ros.published(topics.autobot_info("autobot26"))) == 1
+    other = pose(26, *ON_LANE, 100.0)
+    other._connection_header = {"callerid": "/replay"}
+    ros.deliver(topics.SIMPLE_LOC_BOTS, other)
+    assert len(ros.published(topics.autobot_info("autobot26"))) == 2
+
+
+def test_simple_loc_bots_is_taken_unless_all_its_publishers_send_batches():
+    wanted = rescue_center.per_pose_input_wanted
+    localization = [(topics.SIMPLE_LOC_BOTS, ["/loc"]), (topics.SIMPLE_LOC_BOTS_BATCH, ["/loc"])]
+    assert wanted([], set())
+    assert wanted([(topics.SIMPLE_LOC_BOTS, ["/replay"])], set())
+    assert not wanted(localization, {"/loc"})
+    assert wanted(localization, set())          # registered, but no batch has come yet
+    assert wanted([(topics.SIMPLE_LOC_BOTS, ["/loc", "/replay"]),
+                   (topics.SIMPLE_LOC_BOTS_BATCH, ["/loc"])], {"/loc"})
+
+
+class RecordingPool:
+    def __init__(self):
+        self.calls = []
+
+    def call(self, bot, method, msg):
+        self.calls.append((bot, method, msg.header.stamp.to_sec() if method == "on_all_status" else None))
+        return True
+
+
+def test_hosted_agents_get_rescue_status_in_a_rescue_and_the_last_second_of_it_when_one_starts(monkeypatch):
+    FakeRos().install(monkeypatch, "/rescue/rescue_center")
+    with open(os.path.join(PACKAGE_ROOT, "config", "rescue_agent.yaml")) as stream:
+        agent_params = yaml.safe_load(stream)
+    host = rescue_center.AgentHost(agent_params, LAB_MAP, None, lambda bot: "autobot%02d" % bot, 0.5)
+    host.pool = RecordingPool()
+    for stamp in (100.0, 100.5, 101.5):
+        host.on_all_status(BotStatusArray(header=Header(stamp=rospy.Time.from_sec(stamp))))
+    assert host.pool.calls == []
+    host.on_status(7, BotStatus(in_rescue=True))
+    host.on_all_status(BotStatusArray(header=Header(stamp=rospy.Time.from_sec(102.0))))
+    assert host.pool.calls == [(7, "on_all_status", 100.5), (7, "on_all_status", 101.5),
+                               (7, "on_status", None), (7, "on_all_status", 102.0)]

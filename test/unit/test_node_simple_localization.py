@@ -1,5 +1,6 @@
 """simple_localization's callbacks, driven through city_rescue.nodes.simple_localization
-without a master: a tag detection in -> the bot pose on /simple_loc_bots (the 2019 format)."""
+without a master: a tag detection in -> the bot pose on /simple_loc_bots (the 2019 format), and
+a tower frame's poses together on /simple_loc_bots_batch."""
 import dataclasses
 import math
 import os
@@ -12,7 +13,7 @@ from city_rescue.common import topics
 from city_rescue.common.paths import PACKAGE_ROOT
 from city_rescue.common.watchtowers import load_watchtowers
 from city_rescue.localization.bot_pose import camera_from_tag_for
-from city_rescue.msg import AprilTagExtended
+from city_rescue.msg import AprilTagDetection, AprilTagDetectionArray, AprilTagExtended
 from city_rescue.nodes import simple_localization
 from city_rescue.ros.conversions import set_transform
 from fake_rospy import FakeRos
@@ -55,11 +56,30 @@ def test_a_detection_gives_the_bot_pose_in_the_2019_format(node):
     assert (marker.ns, marker.id, marker.pose.position.x) == ("simple_loc", 26, pytest.approx(x))
 
 
+def test_a_frame_of_two_bots_gives_one_batch_of_their_rows(node):
+    ros, _ = node
+    tower = load_watchtowers(TOWERS).get("watchtower05")
+    stamp = ros.now - 0.2
+    frame = AprilTagDetectionArray()
+    frame.header.stamp, frame.header.frame_id = rospy.Time.from_sec(stamp), tower.name
+    for tag, x in ((BOT_TAG, 1.0), (BOT_TAG - 1, 1.3)):
+        single = detection(tower, x, 0.75, 0.0, stamp, tag)
+        frame.detections.append(AprilTagDetection(transform=single.transform, tag_id=tag,
+                                                  tag_family=single.tag_family, pose_error=1e-7))
+    ros.deliver("/watchtower05/apriltag_detector_node/detections", frame)
+    rows = [m.data for m in ros.published(topics.SIMPLE_LOC_BOTS)]
+    [batch] = ros.published(topics.SIMPLE_LOC_BOTS_BATCH)
+    assert [row[0] for row in rows] == [26, 25]
+    assert list(batch.rows) == [value for row in rows for value in row]
+    assert batch.header.stamp == frame.header.stamp
+
+
 def test_a_stale_detection_is_dropped_and_counted(node):
     ros, loc = node
     tower = load_watchtowers(TOWERS).get("watchtower05")
     ros.deliver(topics.TAG_DETECTIONS, detection(tower, 1.0, 0.75, 0.0, ros.now - 10.0))
     assert ros.published(topics.SIMPLE_LOC_BOTS) == []
+    assert ros.published(topics.SIMPLE_LOC_BOTS_BATCH) == []
     assert loc.drops.counts["stale"] == 1
 
 

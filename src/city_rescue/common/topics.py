@@ -8,6 +8,7 @@ one bot (`veh` = its hostname, 'autobot05') or one tower ('watchtower05').
 
 # Lab server
 SIMPLE_LOC_BOTS = "/simple_loc_bots"          # Float64MultiArray [bot, x, y, heading_deg, secs, nsecs] (2019)
+SIMPLE_LOC_BOTS_BATCH = "/simple_loc_bots_batch"   # SimpleLocBotsBatch: the same rows, one message per frame
 RESCUE_STATUS = "/rescue/status"              # BotStatusArray
 TAG_DETECTIONS = "/poses_acquisition/poses"   # AprilTagExtended, one per tag
 CSLAM_MARKERS = "/cslam_markers"              # MarkerArray of cslam's towers and bots

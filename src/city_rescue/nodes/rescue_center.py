@@ -1,7 +1,9 @@
 """rescue_center_node (/rescue/rescue_center): classifies every monitored bot on each pose
 and starts / ends rescues; keeps one rescue agent process per monitored bot alive.
 
-Inputs: /simple_loc_bots, /cslam_markers (fallback), /<veh>/fsm_mode,
+Inputs: /simple_loc_bots_batch (simple_localization: one message per frame), /simple_loc_bots
+(only while a node publishes it whose batches do not arrive: a bag, a test, a 2019
+localization), /cslam_markers (fallback), /<veh>/fsm_mode,
 /rescue/rescue_agents/<veh>/rescueDone and rescueStopped (agent processes; hosted agents
 report to the centre directly); rosparams ~add_duckiebot,
 ~remove_duckiebot and /rescue/rescue_agents/<veh>/trigger_rescue.
@@ -21,15 +23,17 @@ import sys
 import threading
 import time
 import traceback
+from collections import deque
 from dataclasses import dataclass, field
 from typing import Any
 
+import rosgraph
 import rospy
 from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import Bool, Float64MultiArray, Header, String
 from visualization_msgs.msg import MarkerArray
 
-from city_rescue.rescue import agent_supervisor
+from city_rescue.rescue import agent_supervisor, others_motion
 from city_rescue.common import validate
 from city_rescue.monitoring.input_health import RejectionRates
 from city_rescue.ros.conversions import diagnostic_array, fill_status_pose, simple_loc_bots_pose
@@ -39,7 +43,8 @@ from city_rescue.common.city_map import CityMap, MapError
 from city_rescue.common.watchtowers import WatchtowerConfigError
 from city_rescue.rescue.closed_loop import ClosedLoopController
 from city_rescue.rescue.distress import DistressParams
-from city_rescue.msg import BoolStamped, BotStatus, BotStatusArray, FSMState, Twist2DStamped
+from city_rescue.msg import (BoolStamped, BotStatus, BotStatusArray, FSMState, SimpleLocBotsBatch,
+                             Twist2DStamped)
 from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
 from city_rescue.rescue.rescue_agent_logic import DONE, check_agent_config
 from city_rescue.rescue.rescue_monitor import (CSLAM, SIMPLE_LOC, InputParams, MonitoredSet,
@@ -50,12 +55,30 @@ from city_rescue.common import topics
 
 AGENTS_NS = topics.RESCUE_AGENTS_NS
 AGENT_SCAN_PERIOD = 1.0    # wall s between two looks for trigger params of no bot's agent
+INPUT_SCAN_PERIOD = 5.0    # wall s between two looks at who publishes the poses (the master's
+                           # whole graph: with 100 bots, each second was 4 % of the centre's time)
+ROW = 6                    # values of one /simple_loc_bots row
+RECENT_STATUS_MAX = 50     # /rescue/status messages kept for an agent whose rescue starts
 NO_BOT = -1
 DIAGNOSTICS_PERIOD_S = 1.0      # the usual rate of /diagnostics
 
 
 def trigger_param(veh):
     return "%s/%s/trigger_rescue" % (AGENTS_NS, veh)
+
+
+def per_pose_input_wanted(publishers, batch_sources):
+    """publishers: the master's [(topic, [node])]; batch_sources: the nodes whose batches
+    arrive. /simple_loc_bots is taken unless every node publishing it sends its batches (the
+    same poses: taking both would double the receive threads' work, which is per message); a
+    node that registered the batch topic but has sent nothing yet still counts as per pose."""
+    per_pose = set(dict(publishers).get(topics.SIMPLE_LOC_BOTS, ()))
+    return not per_pose or not per_pose <= set(batch_sources)
+
+
+def _caller(msg):
+    """The node that published msg (rospy's connection header), or None."""
+    return (getattr(msg, "_connection_header", None) or {}).get("callerid")
 
 
 class BotTopics:
@@ -107,7 +130,7 @@ class AgentHost:
     is stopped (its bot gets a zero command) and restarted by the supervisor. An agent's
     rescue outcome goes to `on_outcome(bot, done)` (the centre's) directly."""
 
-    def __init__(self, agent_params, map_file, city_map, names):
+    def __init__(self, agent_params, map_file, city_map, names, status_period):
         self.names = names
         self.agent_params = agent_params
         self.map_file = map_file
@@ -115,6 +138,11 @@ class AgentHost:
         self.pool = AgentPool(on_failure=self._failed)
         self.towers = {}            # watchtowers file -> its towers, loaded once for all agents
         self.busy = set()           # bots whose agent is (or is about to be) in a rescue
+        # The statuses an agent whose rescue starts is handed: its others' velocities
+        # (rescue.others_motion) need the poses of the last WINDOW s.
+        self.recent_status = deque(maxlen=RECENT_STATUS_MAX)
+        self.status_lock = threading.Lock()
+        self.recent_s = others_motion.WINDOW + status_period
         self.on_outcome = None      # (bot, done): set by the centre
         tick_rate = check_agent_config(agent_params, "~agent")[3]   # checked by load_config already
         self.timer = rospy.Timer(rospy.Duration(1.0 / tick_rate), self._tick)
@@ -137,10 +165,23 @@ class AgentHost:
         return self.towers[path]
 
     def on_all_status(self, msg):
-        """/rescue/status: where the other bots are (the closed loop's obstacles)."""
-        self.pool.call_all("on_all_status", msg)
+        """/rescue/status: where the other bots are (the closed loop's obstacles), for the
+        agents in a rescue; the others get the recent ones when theirs starts. Every agent
+        reading every status of 100 bots was a tenth of the centre's time (py-spy)."""
+        with self.status_lock:
+            self.recent_status.append(msg)
+            newest = msg.header.stamp.to_sec()
+            while newest - self.recent_status[0].header.stamp.to_sec() > self.recent_s:
+                self.recent_status.popleft()
+        for bot in list(self.busy):
+            self.pool.call(bot, "on_all_status", msg)
 
     def on_status(self, bot, msg):
+        if msg.in_rescue and bot not in self.busy:
+            with self.status_lock:
+                recent = list(self.recent_status)
+            for status in recent:
+                self.pool.call(bot, "on_all_status", status)
         if self.pool.call(bot, "on_status", msg) and msg.in_rescue:
             self.busy.add(bot)
 
@@ -253,9 +294,15 @@ class RescueCenter:
         self.status_pub = rospy.Publisher(topics.RESCUE_STATUS, BotStatusArray, queue_size=2, latch=True)
         self.status_dirty = True
         self.published_alarm = {}        # bot -> (distress class, in rescue) last on /rescue/status
-        rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray, self.on_simple_loc, queue_size=200)
+        self.batch_sources = set()       # nodes whose batches arrive: their single poses are the same
+        self.per_pose_sub = None
+        self.take_per_pose(True)
+        self.next_input_scan = -math.inf
+        rospy.Subscriber(topics.SIMPLE_LOC_BOTS_BATCH, SimpleLocBotsBatch, self.on_simple_loc_batch,
+                         queue_size=50)
         rospy.Subscriber(topics.CSLAM_MARKERS, MarkerArray, self.on_cslam_markers, queue_size=2)
         self.rejection_rates = RejectionRates(rospy.get_name(), [topics.SIMPLE_LOC_BOTS,
+                                                                 topics.SIMPLE_LOC_BOTS_BATCH,
                                                                  topics.CSLAM_MARKERS])
         self.diagnostics_pub = rospy.Publisher(topics.DIAGNOSTICS, DiagnosticArray, queue_size=2)
         rospy.Timer(rospy.Duration(DIAGNOSTICS_PERIOD_S), self.publish_diagnostics)
@@ -268,6 +315,8 @@ class RescueCenter:
     # ------------------------------------------------------------------ inputs
 
     def on_simple_loc(self, msg):
+        if self.batch_sources and _caller(msg) in self.batch_sources:
+            return      # its batch has it (until select_pose_input unsubscribes)
         now = rospy.Time.now().to_sec()
         try:
             bot, pose = simple_loc_bots_pose(msg.data, now, self.inputs.simple_loc, self.bounds)
@@ -275,6 +324,57 @@ class RescueCenter:
             self.rejections.reject(topics.SIMPLE_LOC_BOTS, rejection, rospy.get_time())
             return
         self.handle_pose(bot, pose, SIMPLE_LOC)
+
+    def on_simple_loc_batch(self, msg):
+        """A frame's poses, each checked like a /simple_loc_bots row, applied under one lock."""
+        caller = _caller(msg)
+        if caller is not None and caller not in self.batch_sources:
+            self.batch_sources = self.batch_sources | {caller}
+        now = rospy.Time.now().to_sec()
+        rows = msg.rows
+        if len(rows) % ROW:
+            self.rejections.reject(topics.SIMPLE_LOC_BOTS_BATCH, validate.Rejected(
+                "bad_length", "%d values, not rows of %d" % (len(rows), ROW)), rospy.get_time())
+            return
+        poses = []
+        for start in range(0, len(rows), ROW):
+            try:
+                poses.append(simple_loc_bots_pose(rows[start:start + ROW], now, self.inputs.simple_loc,
+                                                  self.bounds))
+            except validate.Rejected as rejection:
+                self.rejections.reject(topics.SIMPLE_LOC_BOTS_BATCH, rejection, rospy.get_time())
+        with self.lock:
+            now = rospy.Time.now().to_sec()
+            for bot, pose in poses:
+                self.apply(bot, self.monitor.on_pose(bot, pose, now, SIMPLE_LOC))
+
+    def take_per_pose(self, wanted):
+        if wanted and self.per_pose_sub is None:
+            self.per_pose_sub = rospy.Subscriber(topics.SIMPLE_LOC_BOTS, Float64MultiArray,
+                                                 self.on_simple_loc, queue_size=200)
+        elif not wanted and self.per_pose_sub is not None:
+            self.per_pose_sub.unregister()
+            self.per_pose_sub = None
+        else:
+            return
+        rospy.loginfo("rescue_center: poses from %s", "%s too" % topics.SIMPLE_LOC_BOTS if wanted else
+                      "%s only (every publisher of %s sends it)" % (topics.SIMPLE_LOC_BOTS_BATCH,
+                                                                     topics.SIMPLE_LOC_BOTS))
+
+    def select_pose_input(self):
+        """Now and then: /simple_loc_bots subscribed only while a node publishes it whose
+        batches do not arrive (per_pose_input_wanted)."""
+        now = time.monotonic()
+        if now < self.next_input_scan:
+            return
+        self.next_input_scan = now + INPUT_SCAN_PERIOD
+        try:
+            publishers = rosgraph.Master(rospy.get_name()).getSystemState()[0]
+        except Exception as error:      # no master answer: keep what we take
+            rospy.logwarn_throttle(10.0, "rescue_center: cannot list the pose publishers: %s" % error)
+            return
+        self.batch_sources = self.batch_sources & set(dict(publishers).get(topics.SIMPLE_LOC_BOTS_BATCH, ()))
+        self.take_per_pose(per_pose_input_wanted(publishers, self.batch_sources))
 
     def on_cslam_markers(self, msg):
         now = rospy.Time.now().to_sec()
@@ -564,7 +664,7 @@ def main():
         launcher = AgentLauncher(settings.agent, settings.map_file, settings.agent_output, names)
         spawn = launcher.spawn
     elif settings.spawn_agents:
-        host = AgentHost(settings.agent, settings.map_file, city_map, names)
+        host = AgentHost(settings.agent, settings.map_file, city_map, names, 1.0 / settings.status_rate)
         spawn = host.spawn
     if settings.spawn_agents:
         supervisor = AgentSupervisor(spawn, settings.agent_restart_delay,
@@ -584,6 +684,7 @@ def main():
             now = rospy.Time.now().to_sec()
             try:
                 centre.poll_params()
+                centre.select_pose_input()
                 centre.tick(now)
                 if supervisor:
                     centre.supervise(now)

@@ -4,7 +4,8 @@ Inputs: /poses_acquisition/poses (AprilTagExtended, frame_id = tower), per tower
 /<tower>/apriltag_detector_node/detections (AprilTagDetectionArray), /cslam_markers
 (tower poses of last resort, bot poses for the offset calibration), /tf_static (tower
 poses). Outputs per estimator output, stamped with the image time: /simple_loc_bots
-[bot, x, y, heading_deg, secs, nsecs], /<veh>/simple_loc/pose, /<veh>/simple_loc/pose2d,
+[bot, x, y, heading_deg, secs, nsecs] (and those of one frame together on
+/simple_loc_bots_batch), /<veh>/simple_loc/pose, /<veh>/simple_loc/pose2d,
 /<veh>/simple_loc/velocity (TwistStamped, map frame; estimator kalman only),
 TF map -> <veh>/simple_loc, /simple_loc markers. The maths is city_rescue.localization.localizer;
 a detection that arrives on both tag inputs is processed once there.
@@ -35,7 +36,7 @@ from city_rescue.monitoring.input_health import from_accounting
 from city_rescue.ros.conversions import diagnostic_array, simple_loc_bots_data
 from city_rescue.localization.localizer import (
     MALFORMED, InputRejected, Localizer, LocalizerParams, heading_sigma)
-from city_rescue.msg import AprilTagDetectionArray, AprilTagExtended, Pose2DStamped
+from city_rescue.msg import AprilTagDetectionArray, AprilTagExtended, Pose2DStamped, SimpleLocBotsBatch
 from city_rescue.common import topics
 from city_rescue.common.naming import tower_name, tower_number
 from city_rescue.common.params import param
@@ -143,6 +144,7 @@ class SimpleLocalizationNode:
         self.unposed_towers = set()
 
         self.bots_pub = rospy.Publisher(topics.SIMPLE_LOC_BOTS, Float64MultiArray, queue_size=100)
+        self.batch_pub = rospy.Publisher(topics.SIMPLE_LOC_BOTS_BATCH, SimpleLocBotsBatch, queue_size=100)
         self.marker_pub = rospy.Publisher(topics.LOCALIZATION_MARKERS, Marker, queue_size=100)
         # tf2_ros.TransformBroadcaster's publisher, kept to ask whether anyone listens.
         self.tf_pub = rospy.Publisher("/tf", TFMessage, queue_size=100)
@@ -226,13 +228,20 @@ class SimpleLocalizationNode:
 
     def handle(self, frame_id, stamp, detections):
         """One frame's detections under one hold of the lock (a lock per detection had the
-        towers' receive threads queueing on it), then the poses they gave published."""
+        towers' receive threads queueing on it), then the poses they gave published: the
+        frame's batch first (the centre's input), then each pose (its cost is counted with
+        the frame's first pose)."""
         with self.lock:
             results = [self._timed(self.localize, frame_id, stamp, detection) for detection in detections]
+        poses = [fused for fused, _, _ in results if fused is not None]
+        batch_cpu = batch_wall = 0.0
+        if poses:
+            _, batch_cpu, batch_wall = self._timed(self.publish_batch, poses, stamp)
         for fused, cpu, wall in results:
             if fused is not None:
                 _, publish_cpu, publish_wall = self._timed(self.publish, fused, stamp)
-                cpu, wall = cpu + publish_cpu, wall + publish_wall
+                cpu, wall = cpu + publish_cpu + batch_cpu, wall + publish_wall + batch_wall
+                batch_cpu = batch_wall = 0.0
             if self.profile is not None:
                 self.profile.add(cpu, wall)
 
@@ -267,6 +276,14 @@ class SimpleLocalizationNode:
         if result.fused is None:
             self.drops.drop(result.dropped, "%s: tag %d" % (frame_id, detection.tag_id))
         return result.fused
+
+    def publish_batch(self, poses, stamp):
+        rows = []
+        for fused in poses:
+            rows += simple_loc_bots_data(fused.bot, Pose2D(fused.x, fused.y, fused.heading, stamp.to_sec()),
+                                         stamp)
+        self.batch_pub.publish(SimpleLocBotsBatch(header=Header(stamp=stamp, frame_id=self.map_frame),
+                                                  rows=rows))
 
     def publish(self, fused, stamp):
         pose = Pose2D(fused.x, fused.y, fused.heading, stamp.to_sec())

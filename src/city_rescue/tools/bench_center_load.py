@@ -1,10 +1,13 @@
 """bench_center_load: CPU and memory of the rescue server with many bots at the localization rate.
 
 Starts a private roscore (free port) and rescue_center_node (all bots monitored), publishes
-synthetic /simple_loc_bots for --bots bots at --rate Hz each (bots driving along the lanes of a
-synthetic city, every tenth one standing across its lane, in distress and rescued: 10 rescues at
-once for 100 bots), and samples CPU time (utime + stime) and memory (RSS and PSS) of the
-centre and every process it started (its agents) from /proc over the measured window.
+synthetic poses for --bots bots at --rate Hz each (bots driving along the lanes of a synthetic
+city, every tenth one standing across its lane, in distress and rescued: 10 rescues at once for
+100 bots) as simple_localization does (--input batch: each pose on /simple_loc_bots and one
+/simple_loc_bots_batch per tower frame of --bots-per-frame bots, which the centre takes;
+per_pose: /simple_loc_bots only, the 2019 input), and samples CPU time (utime + stime) and
+memory (RSS and PSS) of the centre and every process it started (its agents) from /proc over
+the measured window.
 --agents none: agents stood in for by one /<veh>/autobot_info subscriber per bot in this
 process (their counts show that the centre kept up); processes: one real rescue_agent_node per
 bot (2019); in_process: all real agents inside the centre. The window starts once every agent
@@ -136,6 +139,11 @@ def main():
                         help="rescue agents: stand-in subscribers, one process each, or in the centre")
     parser.add_argument("--agent-timeout", type=float, default=900.0,
                         help="wall s for every agent to come up")
+    parser.add_argument("--input", choices=("batch", "per_pose"), default="batch",
+                        help="poses as simple_localization sends them (per pose and one batch per "
+                             "frame) or per pose only (2019)")
+    parser.add_argument("--bots-per-frame", type=int, default=BOTS_PER_ROW,
+                        help="bots in one tower frame (one batch); default: a tower per street")
     parser.add_argument("--report", default=os.path.join(REPO, "reports", "rescue_center_cpu.md"))
     parser.add_argument("--core", action="store_true",
                         help="only the ROS-free core for the same traffic (no master, no nodes)")
@@ -151,9 +159,10 @@ def main():
 
     import rosgraph
     import rospy
-    from std_msgs.msg import Float64MultiArray
+    from std_msgs.msg import Float64MultiArray, Header
 
-    from city_rescue.msg import BotStatus, BotStatusArray
+    from city_rescue.common import topics
+    from city_rescue.msg import BotStatus, BotStatusArray, SimpleLocBotsBatch
 
     work = tempfile.mkdtemp(prefix="bench_center_load_")
     try:
@@ -196,18 +205,22 @@ def main():
                 in_rescue.append(sum(b.in_rescue for b in msg.bots))
                 lag[0] = max(lag[0], time.time() - min(b.header.stamp.to_sec() for b in msg.bots))
         rospy.Subscriber("/rescue/status", BotStatusArray, on_status, queue_size=5)
-        # Every bot's autobot_info stands in for its agent; with real agents a sample of ten
-        # bots tells how many poses the centre processed (one autobot_info per pose).
-        listened = range(args.bots) if args.agents == "none" else \
-            range(0, args.bots, max(1, args.bots // 10))
+        # Every bot's autobot_info stands in for its agent; with real agents two bots (one in
+        # rescue, one driving) tell how many poses the centre processed (one autobot_info per
+        # pose). Hosted agents need no autobot_info subscriber: every one the bench adds costs
+        # the centre its serialization and sending, 20 a second (ten were 13 % of its time, py-spy).
+        listened = range(args.bots) if args.agents == "none" else range(min(2, args.bots))
         for index in listened:
             rospy.Subscriber("/autobot%02d/autobot_info" % (index + 1), BotStatus,
                              count(index), queue_size=100)
-        pub = rospy.Publisher("/simple_loc_bots", Float64MultiArray, queue_size=1000)
+        pub = rospy.Publisher(topics.SIMPLE_LOC_BOTS, Float64MultiArray, queue_size=1000)
+        batch_pub = rospy.Publisher(topics.SIMPLE_LOC_BOTS_BATCH, SimpleLocBotsBatch, queue_size=1000) \
+            if args.input == "batch" else None
+        centre_input = batch_pub if batch_pub is not None else pub
         deadline = time.monotonic() + 120.0      # a loaded machine starts nodes slowly
-        while pub.get_num_connections() == 0 and time.monotonic() < deadline:
+        while centre_input.get_num_connections() == 0 and time.monotonic() < deadline:
             time.sleep(0.1)
-        if pub.get_num_connections() == 0:
+        if centre_input.get_num_connections() == 0:
             sys.exit("bench_center_load: rescue_center_node never subscribed")
 
         master = rosgraph.Master("/bench_center_load")
@@ -250,10 +263,15 @@ def main():
                 measuring[0] = True
             stamp = time.time()
             secs = math.floor(stamp)
-            for index in range(args.bots):
-                x, y, heading = lane_pose(index, now - start)
-                pub.publish(Float64MultiArray(data=[index + 1, x, y, heading, secs,
-                                                    (stamp - secs) * 1e9]))
+            rows = [[index + 1, *lane_pose(index, now - start), secs, (stamp - secs) * 1e9]
+                    for index in range(args.bots)]
+            if batch_pub is not None:       # a frame's batch first, as simple_localization
+                header = Header(stamp=rospy.Time(secs, int((stamp - secs) * 1e9)), frame_id="map")
+                for first in range(0, args.bots, args.bots_per_frame):
+                    batch_pub.publish(SimpleLocBotsBatch(header=header, rows=[
+                        value for row in rows[first:first + args.bots_per_frame] for value in row]))
+            for row in rows:
+                pub.publish(Float64MultiArray(data=row))
             sent += args.bots
             next_tick += period
             delay = next_tick - time.monotonic()
@@ -291,7 +309,8 @@ def main():
         "# rescue server CPU and memory",
         "",
         "Command: `nice -n 10 ./scripts/ros scripts/bench_center_load --bots %d --rate %g --duration %g "
-        "--agents %s`" % (args.bots, args.rate, args.duration, args.agents),
+        "--agents %s --input %s --bots-per-frame %d`" % (args.bots, args.rate, args.duration, args.agents,
+                                                          args.input, args.bots_per_frame),
         "",
         "| bots | agents | processes | rate per bot (Hz) | poses/s sent | poses/s processed "
         "| in rescue | oldest pose seen (s) | measured (s) | CPU (% of one core) | CPU at full rate "
@@ -304,17 +323,20 @@ def main():
         "",
         "A synthetic city of one street per ten bots (the lab map holds 49); all bots monitored, "
         "every tenth standing across its lane (in distress at once; the synthetic "
-        "bots do not move, so those rescues last for the whole window); %s. CPU = (utime + stime) "
+        "bots do not move, so those rescues last for the whole window); %s; %s. CPU = (utime + stime) "
         "of rescue_center_node and every process it started, from /proc over the measured window; "
         "memory at its end (PSS counts shared libraries once). 'Oldest pose seen': the largest age "
         "of a bot's pose in /rescue/status over the window (the centre keeping up: about the "
         "status period 0.5 s). 'CPU at full rate' = CPU / poses processed * poses sent per "
         "second of the target (bots x rate): what the centre needs when it gets the CPU it asks "
-        "for (autobot_info of every tenth bot counts the poses processed). %d CPUs on this machine, shared with "
+        "for (autobot_info of two bots counts the poses processed). %d CPUs on this machine, shared with "
         "other work: the load average says how much."
         % ({"none": "agents stood in for by one autobot_info subscriber per bot",
             "processes": "one real rescue_agent_node process per bot",
             "in_process": "every real rescue agent inside the centre's process"}[args.agents],
+           "poses on /simple_loc_bots and in one /simple_loc_bots_batch per frame of %d bots (as "
+           "simple_localization; the centre takes the batches)" % args.bots_per_frame
+           if args.input == "batch" else "poses on /simple_loc_bots only (one message per pose, 2019)",
            os.cpu_count()),
     ]
     text = "\n".join(lines) + "\n"
