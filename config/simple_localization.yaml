@@ -58,6 +58,8 @@ tower_refinement:           # full chain: each tower's pose refined online from 
   max_shift: 0.30           # m / deg: a fit this far from the configured pose is not used
   max_angle_deg: 15.0
   max_rms: 0.004            # normalised image units (about 2 px): a worse fit is not used
+  settled_samples: 40       # frames of each tag a fit must average before the tower's estimates
+                            # teach or carry an estimator offset (its first fits drift by cm)
 floor_tag_period: 0.0       # s: one detection per floor tag and tower in this much image time is used
                             # (most of a lab's stream is floor tags; the rest is only counted)
 floor_tag_settled_period: 0.0   # s: the same once a tower's running average of the tag is full

@@ -200,3 +200,13 @@ def test_a_towers_learnt_offset_is_bounded_and_only_learnt_when_another_tower_se
     for estimate in towers_stream([("watchtower03", 17.0, (0.06, 0.0), 0.002)], duration=6.0):
         alone.add(estimate)
     assert alone.offset(1, "watchtower03") == (0.0, 0.0)
+
+
+def test_a_forgotten_offset_is_learnt_again_from_nothing():
+    towers = [("watchtower01", 15.0, (0.0, 0.0), 0.002), ("watchtower02", 20.0, (0.02, 0.0), 0.002)]
+    estimator = StateEstimator()
+    for estimate in towers_stream(towers, duration=6.0):
+        estimator.add(estimate)
+    assert estimator.offset(1, "watchtower02")[0] > 0.005
+    estimator.forget_offset(1, "watchtower02")
+    assert estimator.offset(1, "watchtower02") == (0.0, 0.0)

@@ -97,3 +97,47 @@ def test_sim_lab_launch_names_the_bot_nodes_as_the_fleet_does():
     models = {v.model for v in fleet.vehicles()}
     assert models == {"DB19", "DB21"}
     assert not any(v.name.startswith("autobot") for v in fleet.vehicles())
+
+
+def refined_run(params):
+    """lab_detections through a localizer with `params`: (localizer, towers whose offsets it
+    forgot, in order, {tower: [settled flag of each of its bot estimates with a refined pose]})."""
+    city_map = CityMap.load(LAB_MAP)
+    localizer = Localizer(params, tag_mapping=load_tag_mapping(FLEET),
+                          floor_tags=city_map.floor_tags)
+    for tower in miscalibrated(load_watchtowers(LAB_TOWERS), CalibrationError(), 2):
+        localizer.set_tower_pose(tower.name, "config", tower.map_from_camera)
+    estimator, forgotten, settled = localizer.fusion, [], {}
+    forget = estimator.forget_offset
+    estimator.forget_offset = lambda bot, tower: (forgotten.append(tower), forget(bot, tower))
+    for d in lab_detections():
+        try:
+            result = localizer.process(d.tower, d.tag_id, d.stamp, d.translation.tolist(),
+                                       list(d.quaternion()), d.pose_error, d.deliver_at)
+        except InputRejected:
+            continue
+        if localizer.refinement.pose(d.tower, localizer.tower_pose(d.tower).map_from_camera) \
+                is not None:
+            settled.setdefault(d.tower, []).append(result.estimate.settled)
+    return localizer, forgotten, settled
+
+
+def test_a_towers_learnt_offset_is_forgotten_when_its_pose_is_refined():
+    """Unrefined, a tower's estimates are PnP through its calibrated pose (cm off); refined,
+    ray-plane through the floor tags' fit (mm off): an offset learnt before the switch is
+    wrong after it."""
+    _, forgotten, settled = refined_run(LocalizerParams(
+        tower_refinement=TowerRefinementParams(settled_samples=1)))
+    assert settled and sorted(forgotten) == sorted(settled)
+
+
+def test_a_tower_teaches_no_offset_until_its_refinement_has_settled():
+    """A tower's first fits average a few frames of each floor tag and leave it up to ~2 cm off
+    at a bot's tag height, drifting fit by fit (TTIC_large_loop seed 5: offsets learnt then made
+    a still bot jump at 0.09 m/s once the fits had settled): until its fit averages
+    settled_samples frames of each tag its estimates are flagged, and carry no offset."""
+    _, forgotten, settled = refined_run(LocalizerParams())
+    assert any(flags[-1] for flags in settled.values())     # 3 s: 45-60 frames of each tag
+    for tower, flags in settled.items():
+        assert not flags[0] and flags == sorted(flags), tower     # settled once, for good
+    assert set(forgotten) == set(settled)

@@ -43,7 +43,9 @@ the weighted mean offset of the towers that saw the bot recently is removed, so 
 brought to agree without moving the bot. Estimates are corrected by their tower's offset when
 they arrive. An offset is at most `offset_max`, so a tower farther off still meets the gate
 (and FloorCheck, which uses the floor tags, still warns about it), and is forgotten after
-`offset_memory` s without a used estimate of that bot.
+`offset_memory` s without a used estimate of that bot. An estimate flagged not `settled` (its
+tower's pose refinement still filling, drifting fit by fit) neither teaches nor carries an
+offset, nor serves as the others' reference.
 """
 import bisect
 import math
@@ -183,6 +185,8 @@ class StateEstimator:
 
         Reasons: "late" (used, corrects later outputs), "outlier", "too_late" (older
         than the kept history: not used)."""
+        if not estimate.settled:
+            self.forget_offset(estimate.bot, estimate.tower)
         offset = self._offset(estimate)
         estimate = replace(estimate, x=estimate.x - offset.x, y=estimate.y - offset.y)
         track = self._tracks.get(estimate.bot)
@@ -205,7 +209,7 @@ class StateEstimator:
         track.used.insert(index, False)
         track.passes.insert(index, False)
         self._replay(track, index)
-        if track.used[index]:
+        if track.used[index] and estimate.settled:
             self._learn_offset(track, index, offset)
         position = index - self._forget_old(track)
         if position < 0:
@@ -248,6 +252,11 @@ class StateEstimator:
         offset = self._offsets.get(bot, {}).get(tower)
         return (offset.x, offset.y) if offset is not None else (0.0, 0.0)
 
+    def forget_offset(self, bot, tower):
+        """The tower's estimates of the bot changed kind (its pose refined from the floor tags, or
+        no longer): what was learnt of their offset no longer holds."""
+        self._offsets.get(bot, {}).pop(tower, None)
+
     # ------------------------------------------------------------------ internals
 
     def _offset(self, estimate):
@@ -271,7 +280,7 @@ class StateEstimator:
         for j in range(bisect.bisect_left(track.stamps, estimate.stamp - p.offset_window),
                        bisect.bisect_right(track.stamps, estimate.stamp + p.offset_window)):
             other = track.estimates[j]
-            if track.used[j] and other.tower != estimate.tower:
+            if track.used[j] and other.settled and other.tower != estimate.tower:
                 nearest = others.get(other.tower)
                 if nearest is None or (abs(other.stamp - estimate.stamp)
                                        < abs(nearest.stamp - estimate.stamp)):

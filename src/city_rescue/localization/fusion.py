@@ -26,6 +26,7 @@ class TowerEstimate:
     y: float
     heading: float    # rad, CCW from +x
     sigma: float      # 1-sigma position uncertainty, m
+    settled: bool = True   # False: the tower's pose is still being refined (estimator offsets)
 
 
 @dataclass(frozen=True)

@@ -243,6 +243,7 @@ class Localizer:
         self._ray_plane = RayPlaneGuard(params.ray_plane_min_angle_deg,
                                         params.ray_plane_max_shift)
         self._poses = {}          # tower -> {source: TowerPose}
+        self._refined_used = {}   # (tower, bot) -> whether its last estimate had a refined pose
         self._floor_used = {}     # (tower, floor tag) -> [image stamp of the last one used,
                                   # detections skipped since, settled]
 
@@ -357,6 +358,11 @@ class Localizer:
             self.params.tag_position == "auto" and refined is not None)
         floor = self._floor_pose(tower, pose, camera_from_tag, vehicle.tag_mount(self.params.mount),
                                  pose.map_from_camera if refined is None else refined, ray_plane)
+        key = (tower, bot)
+        if self._refined_used.get(key, refined is not None) != (refined is not None) \
+                and hasattr(self.fusion, "forget_offset"):
+            self.fusion.forget_offset(bot, tower)     # PnP on the calibrated pose -> ray-plane
+        self._refined_used[key] = refined is not None
         distance = math.sqrt(sum(float(v) * float(v) for v in translation))
         x, y = floor.x, floor.y
         correction = (self.floor_check.correction(tower, x, y)
@@ -365,7 +371,8 @@ class Localizer:
         if correction is not None:
             x, y = x - correction[0], y - correction[1]
         estimate = TowerEstimate(bot, tower, stamp, x, y, floor.heading,
-                                 self._sigma(pose, distance, pose_error, refined is not None))
+                                 self._sigma(pose, distance, pose_error, refined is not None),
+                                 refined is None or self.refinement.fit_settled(tower))
         if self.measurement is not None and (tower, bot) == (self.measurement.tower,
                                                              self.measurement.bot):
             self.measurement.add_estimate(stamp, estimate.x, estimate.y, estimate.heading)
@@ -374,7 +381,8 @@ class Localizer:
         offset = self.offsets.get(self.params.mode, tower)
         if offset is not None:
             x, y, heading = offset.apply(estimate.x, estimate.y, estimate.heading)
-            estimate = TowerEstimate(bot, tower, stamp, x, y, heading, estimate.sigma)
+            estimate = TowerEstimate(bot, tower, stamp, x, y, heading, estimate.sigma,
+                                     estimate.settled)
         fused, reason = self.fusion.add(estimate)
         return Result(estimate, fused, reason)
 

@@ -34,11 +34,15 @@ class TowerRefinementParams:
     max_shift: float = 0.30       # m: a fit farther from the configured pose is not used ...
     max_angle_deg: float = 15.0   # ... nor one rotated more than this from it
     max_rms: float = 0.004        # normalised image units (about 2 px): a worse fit is not used
+    settled_samples: int = 40     # frames of each tag a fit must average to be settled (its first
+                                  # fits are up to ~2 cm off at a bot's tag height)
     tag_size: float = TAG_BLACK_SIZE   # m, black-square edge of the floor tags
 
     def __post_init__(self):
-        if self.min_tags < 1 or self.min_samples < 1 or self.samples < self.min_samples:
-            raise ValueError("tower_refinement: need min_tags >= 1 and samples >= min_samples >= 1")
+        if self.min_tags < 1 or self.min_samples < 1 or self.samples < self.min_samples \
+                or self.settled_samples < 1:
+            raise ValueError("tower_refinement: need min_tags >= 1, samples >= min_samples >= 1 "
+                             "and settled_samples >= 1")
         numbers = (self.period, self.max_shift, self.max_angle_deg, self.max_rms, self.tag_size)
         if not all(math.isfinite(v) and v > 0.0 for v in numbers):
             raise ValueError("tower_refinement: period, max_shift, max_angle_deg, max_rms and "
@@ -119,6 +123,11 @@ class TowerRefinement:
         self._checked[tower] = (fitted, configured, refined if plausible else None)
         return self._checked[tower][2]
 
+    def fit_settled(self, tower):
+        """Whether the tower's last fit averaged settled_samples frames of every tag it used."""
+        fitted = self._fitted.get(tower)
+        return fitted is not None and fitted[4] >= self.params.settled_samples
+
     def fit_summary(self, tower):
         """(tags used, rms) of the last fit of `tower`, or None."""
         fitted = self._fitted.get(tower)
@@ -137,4 +146,5 @@ class TowerRefinement:
         refined = None
         if camera_from_map is not None and rms <= p.max_rms:
             refined = invert_transform(camera_from_map)
-        self._fitted[tower] = (stamp, refined, rms, len(usable))
+        self._fitted[tower] = (stamp, refined, rms, len(usable),
+                               min(entry.count for _, entry in usable))
