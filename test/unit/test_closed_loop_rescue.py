@@ -39,6 +39,15 @@ def pose_of(start, stamp=0.0):
     return Pose2D(start[0], start[1], math.radians(start[2]), stamp)
 
 
+def straight_lane_pose(city_map):
+    """A lane pose on a straight tile (the first one east of (1, 1)): the guard's and the
+    hand-over's cases are built beside it."""
+    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
+    while not city_map.is_straight(lane.x, lane.y):
+        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    return lane
+
+
 def distress_starts(path, kind, count, seed, tiles=("straight", "curve_left", "curve_right")):
     """Poses of bots the simulator's own fault put in distress, from random lane points."""
     graph = LaneGraph.from_yaml(path)
@@ -199,9 +208,7 @@ def test_coverage_of_the_lab_towers_covers_its_lanes(lab):
 def test_hand_over_needs_lane_position_and_heading(lab):
     city_map, _ = lab
     controller = ClosedLoopController(city_map)
-    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
-    while not city_map.is_straight(lane.x, lane.y):
-        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    lane = straight_lane_pose(city_map)
     x, y, heading = lane.x, lane.y, lane.heading_rad
     assert controller.ready(lane)
     normal = heading + math.pi / 2
@@ -378,9 +385,7 @@ def test_a_bot_pinned_against_another_without_a_path_backs_off_from_it(lab):
     city_map, _ = lab
     controller = ClosedLoopController(city_map)
     controller._make_plan = lambda pose, now, others: None          # no path anywhere
-    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
-    while not city_map.is_straight(lane.x, lane.y):
-        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    lane = straight_lane_pose(city_map)
     pose = Pose2D(lane.x, lane.y, lane.heading_rad, 0.0)
     behind = (lane.x - 0.2 * math.cos(lane.heading_rad), lane.y - 0.2 * math.sin(lane.heading_rad))
     assert controller.command(pose, 0.0, others=[behind]) == (controller.params.slow_speed, 0.0)
@@ -402,9 +407,7 @@ def test_a_turn_that_would_swing_into_a_bot_becomes_a_back_off_or_a_stop(lab):
     controller = ClosedLoopController(city_map)
     turn = (0.0, 3.0)
     controller._wanted = lambda pose, now, others, pose_age: turn
-    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
-    while not city_map.is_straight(lane.x, lane.y):
-        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    lane = straight_lane_pose(city_map)
     h = lane.heading_rad
     pose = Pose2D(lane.x, lane.y, h, 0.0)
 
@@ -429,9 +432,7 @@ def test_a_rescue_crawls_only_toward_a_bot_near_it_not_away_from_one(lab):
     drives away from leaves the speed as it is (a rescue among bots queued at an intersection
     crawled through all of it). Near the end of a straight the path joins the lane behind."""
     city_map, _ = lab
-    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
-    while not city_map.is_straight(lane.x, lane.y):
-        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    lane = straight_lane_pose(city_map)
     h = lane.heading_rad
     side = h + math.pi / 2.0          # the bot stands 6 cm left of its lane
     pose = Pose2D(lane.x + 0.06 * math.cos(side), lane.y + 0.06 * math.sin(side), h, 0.0)
@@ -456,9 +457,7 @@ def test_a_turn_is_not_driven_to_within_the_pose_error_of_a_bot_ahead(lab):
     controller = ClosedLoopController(city_map)
     turn = (0.0, 3.0)
     controller._wanted = lambda pose, now, others, pose_age: turn
-    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
-    while not city_map.is_straight(lane.x, lane.y):
-        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    lane = straight_lane_pose(city_map)
     h = lane.heading_rad
     pose = Pose2D(lane.x, lane.y, h, 0.0)
     nose = 0.09 - 0.024                       # wheel axis to the front of the footprint
@@ -474,9 +473,7 @@ def test_finds_path_tells_a_free_bot_from_a_boxed_in_one(lab):
     """The centre ranks crash pairs by it; asking leaves the controller's own plan alone."""
     city_map, _ = lab
     controller = ClosedLoopController(city_map)
-    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
-    while not city_map.is_straight(lane.x, lane.y):
-        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    lane = straight_lane_pose(city_map)
     pose = Pose2D(lane.x + 0.08 * math.cos(lane.heading_rad + 1.5), lane.y + 0.08 * math.sin(lane.heading_rad + 1.5),
                   lane.heading_rad + 0.8, 0.0)
     assert controller.finds_path(pose, [])
@@ -494,9 +491,7 @@ def test_the_guard_sees_where_a_bot_driving_up_behind_will_be(lab):
     controller = ClosedLoopController(city_map)
     back_up = (-0.08, 0.0)
     controller._wanted = lambda pose, now, others, pose_age: back_up
-    lane = city_map.nearest_lane_pose(1.0, 1.0, 0.0, avoid_intersections=True)
-    while not city_map.is_straight(lane.x, lane.y):
-        lane = city_map.nearest_lane_pose(lane.x + 0.3, lane.y, lane.heading_rad)
+    lane = straight_lane_pose(city_map)
     h = lane.heading_rad
     pose = Pose2D(lane.x, lane.y, h, 10.0)
     behind = 0.18 + 0.15                      # axis to axis: 15 cm between its nose and our rear

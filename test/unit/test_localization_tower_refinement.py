@@ -38,22 +38,33 @@ def lab_detections(seconds=3.0):
     return tuple(delivered)
 
 
-def lab_run(floor, fleet_for_localizer):
-    """lab_detections through a localizer that knows the towers 2 cm / 1 deg off. Returns
-    (localizer, bot estimates after 1.5 s {tower: [(x, y)]}, truth)."""
-    city_map = CityMap.load(LAB_MAP)
-    localizer = Localizer(LocalizerParams(tower_refinement=TowerRefinementParams(enabled=floor),
-                                          floor_correction=False),
-                          tag_mapping=fleet_for_localizer, floor_tags=city_map.floor_tags)
+def miscalibrated_lab_localizer(params, tag_mapping):
+    """A localizer of the lab's floor tags that knows its towers 2 cm / 1 deg off (seed 2)."""
+    localizer = Localizer(params, tag_mapping=tag_mapping,
+                          floor_tags=CityMap.load(LAB_MAP).floor_tags)
     for tower in miscalibrated(load_watchtowers(LAB_TOWERS), CalibrationError(), 2):
         localizer.set_tower_pose(tower.name, "config", tower.map_from_camera)
-    estimates = {}
+    return localizer
+
+
+def processed(localizer):
+    """(detection, result) of each of lab_detections the localizer accepts, in delivery order."""
     for d in lab_detections():
         try:
-            result = localizer.process(d.tower, d.tag_id, d.stamp, d.translation.tolist(),
+            yield d, localizer.process(d.tower, d.tag_id, d.stamp, d.translation.tolist(),
                                        list(d.quaternion()), d.pose_error, d.deliver_at)
         except InputRejected:
             continue
+
+
+def lab_run(floor, fleet_for_localizer):
+    """lab_detections through a localizer that knows the towers 2 cm / 1 deg off. Returns
+    (localizer, bot estimates after 1.5 s {tower: [(x, y)]}, truth)."""
+    localizer = miscalibrated_lab_localizer(
+        LocalizerParams(tower_refinement=TowerRefinementParams(enabled=floor),
+                        floor_correction=False), fleet_for_localizer)
+    estimates = {}
+    for d, result in processed(localizer):
         if d.stamp > 101.5:
             estimates.setdefault(d.tower, []).append((result.estimate.x, result.estimate.y))
     return localizer, estimates, BOT
@@ -102,20 +113,11 @@ def test_sim_lab_launch_names_the_bot_nodes_as_the_fleet_does():
 def refined_run(params):
     """lab_detections through a localizer with `params`: (localizer, towers whose offsets it
     forgot, in order, {tower: [settled flag of each of its bot estimates with a refined pose]})."""
-    city_map = CityMap.load(LAB_MAP)
-    localizer = Localizer(params, tag_mapping=load_tag_mapping(FLEET),
-                          floor_tags=city_map.floor_tags)
-    for tower in miscalibrated(load_watchtowers(LAB_TOWERS), CalibrationError(), 2):
-        localizer.set_tower_pose(tower.name, "config", tower.map_from_camera)
+    localizer = miscalibrated_lab_localizer(params, load_tag_mapping(FLEET))
     estimator, forgotten, settled = localizer.fusion, [], {}
     forget = estimator.forget_offset
     estimator.forget_offset = lambda bot, tower: (forgotten.append(tower), forget(bot, tower))
-    for d in lab_detections():
-        try:
-            result = localizer.process(d.tower, d.tag_id, d.stamp, d.translation.tolist(),
-                                       list(d.quaternion()), d.pose_error, d.deliver_at)
-        except InputRejected:
-            continue
+    for d, result in processed(localizer):
         if localizer.refinement.pose(d.tower, localizer.tower_pose(d.tower).map_from_camera) \
                 is not None:
             settled.setdefault(d.tower, []).append(result.estimate.settled)
