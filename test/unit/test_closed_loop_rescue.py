@@ -48,6 +48,16 @@ def straight_lane_pose(city_map):
     return lane
 
 
+def turning_in_lane(city_map):
+    """A controller whose plan is a turn in place, and a bot standing on a straight lane:
+    (controller, lane pose, bot pose, the turn command); the guard's cases put bots around it."""
+    controller = ClosedLoopController(city_map)
+    turn = (0.0, 3.0)
+    controller._wanted = lambda pose, now, others, pose_age: turn
+    lane = straight_lane_pose(city_map)
+    return controller, lane, Pose2D(lane.x, lane.y, lane.heading_rad, 0.0), turn
+
+
 def distress_starts(path, kind, count, seed, tiles=("straight", "curve_left", "curve_right")):
     """Poses of bots the simulator's own fault put in distress, from random lane points."""
     graph = LaneGraph.from_yaml(path)
@@ -403,13 +413,8 @@ def test_a_turn_that_would_swing_into_a_bot_becomes_a_back_off_or_a_stop(lab):
     behind it, it stops; with the partner farther away the turn is driven as planned. Driving
     along a bot close beside it brings it no closer and is driven too (a bot wedged between
     two stood still for the whole rescue)."""
-    city_map, _ = lab
-    controller = ClosedLoopController(city_map)
-    turn = (0.0, 3.0)
-    controller._wanted = lambda pose, now, others, pose_age: turn
-    lane = straight_lane_pose(city_map)
+    controller, lane, pose, turn = turning_in_lane(lab[0])
     h = lane.heading_rad
-    pose = Pose2D(lane.x, lane.y, h, 0.0)
 
     def at(distance, heading):
         return (lane.x + distance * math.cos(h), lane.y + distance * math.sin(h), heading)
@@ -453,13 +458,8 @@ def test_a_turn_is_not_driven_to_within_the_pose_error_of_a_bot_ahead(lab):
     pose is 2-3 cm off: a turn in place that would swing the nose from 11 cm to about 7.5 cm of
     a bot ahead is replaced by a back-off (with 6 cm of guard margin, such turns of crash
     partners swung into each other)."""
-    city_map, _ = lab
-    controller = ClosedLoopController(city_map)
-    turn = (0.0, 3.0)
-    controller._wanted = lambda pose, now, others, pose_age: turn
-    lane = straight_lane_pose(city_map)
+    controller, lane, pose, turn = turning_in_lane(lab[0])
     h = lane.heading_rad
-    pose = Pose2D(lane.x, lane.y, h, 0.0)
     nose = 0.09 - 0.024                       # wheel axis to the front of the footprint
     ahead = 2.0 * nose + 0.11                 # another bot nose to nose, 11 cm between them
     other = (lane.x + ahead * math.cos(h), lane.y + ahead * math.sin(h), h + math.pi)
