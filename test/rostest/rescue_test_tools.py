@@ -13,6 +13,7 @@ from std_msgs.msg import Float64MultiArray, String
 
 from city_rescue.msg import BoolStamped, BotStatusArray, FSMState, Pose2DStamped, Twist2DStamped
 from city_rescue.common import topics
+from city_rescue.ros.waiting import publishers_connected, publishers_of  # noqa: F401 (the tests' import)
 
 CLOCK_STEP = 0.05          # s of sim time per tick
 POSE_EVERY = 2             # ticks between poses (10 Hz sim)
@@ -156,26 +157,3 @@ def subscribers_of(topic):
     return []
 
 
-def publishers_of(topic):
-    publishers, _, _ = rosgraph.Master("/rescue_test").getSystemState()
-    for name, nodes in publishers:
-        if name == topic:
-            return nodes
-    return []
-
-
-def publishers_connected(topic):
-    """Every publisher of `topic` has its connection to this node open, by its own bus info:
-    a subscriber counts a connection (get_num_connections) before the handshake, and what is
-    published before the publisher adds it is lost."""
-    master = rosgraph.Master(rospy.get_caller_id())
-    me = rospy.get_caller_id()
-    nodes = publishers_of(topic)
-    for node in nodes:
-        try:
-            code, _, connections = xmlrpc.client.ServerProxy(master.lookupNode(node)).getBusInfo(me)
-        except Exception:   # gone meanwhile
-            return False
-        if code != 1 or not any(c[1] == me and c[2] == "o" and c[4] == topic for c in connections):
-            return False
-    return bool(nodes)
