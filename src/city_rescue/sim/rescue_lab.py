@@ -218,6 +218,7 @@ class RescueLab:
                 "false_alarm_list": [list(a) for a in self.board.false_alarms],
                 "sim_time_s": self.now - (self.start or self.params.start_time),
                 "collisions": [list(c) for c in self.world.collisions],
+                "contact_ends": [list(c) for c in self.world.contact_ends],
                 "rescue_collisions": [list(c) for c in self.rescue_collisions],
                 "off_road_kept_in_view": self.world.off_road_kept_in_view,
                 "events": ["%7.2f %s %s: %s" % (e.time - (self.start or 0.0), e.veh, e.kind, e.text)

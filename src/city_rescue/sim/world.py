@@ -117,6 +117,7 @@ class World:
         self.now = float(start_time)
         self.bots = {}
         self.collisions = []   # (time, bot_a, bot_b) at the start of every contact
+        self.contact_ends = []  # (time, bot_a, bot_b) at its end (how long two crashed bots stood touching)
         self.fault_log = []    # (time, bot, kind, detail)
         self.in_view = None    # (bot, x, y, theta) -> a tower sees its tag there; set by a lab
                                # that knows its towers (faults: off_road stays in view)
@@ -194,11 +195,13 @@ class World:
             faults.after_physics(self, bot)
 
     def _update_contacts(self):
-        """Touching pairs; a pair's collision is recorded when its contact starts."""
+        """Touching pairs; a pair's collision is recorded when its contact starts, and its end."""
         numbers = sorted(self.bots)
         touching = {(a, b) for k, a in enumerate(numbers) for b in numbers[k + 1:] if self._in_contact(a, b)}
         for pair in sorted(touching - self._touching):
             self.collisions.append((self.now,) + pair)
+        for pair in sorted(self._touching - touching):
+            self.contact_ends.append((self.now,) + pair)
         self._touching = touching
         for bot in self.bots.values():
             bot.contacts = {b if a == bot.number else a for a, b in touching if bot.number in (a, b)}

@@ -23,8 +23,10 @@ import os
 import sys
 import time
 
+from city_rescue.common.naming import bot_number
 from city_rescue.common.paths import PACKAGE_ROOT
 from city_rescue.monitoring.rescue_report import percentile, write_report
+from city_rescue.rescue.distress import DistressParams
 from city_rescue.rescue.rescue_agent_logic import MODES
 
 PLAN = (  # one run: every distress class once (scripts/scenarios fault format)
@@ -87,6 +89,102 @@ def trial_rows(results):
     return rows
 
 
+def crash_pairs(results, stood_s=DistressParams().crash_contact_time):
+    """One row per crash fault played (its two records): whether the two bots touched (the
+    simulator's first contact between them after the fault took effect) and stood touching for
+    `stood_s` (the centre's crash_contact_time: a shorter contact is one bot driving on, which the
+    centre's rule is not meant to call a crash), each bot's first class and whether it came before
+    that contact, whether both were CRASHED and when, a third bot hit first. The fault turns both
+    bots toward each other before they drive: the centre may catch a wrong heading (or off-road)
+    and stop them before any contact, which is no crash."""
+    rows = []
+    for result in results:
+        crashes = [f for f in result.get("faults", []) if f["kind"] == "crash" and f["effective_at"] is not None]
+        for first in crashes:
+            second = next((f for f in crashes if f["bot"] == first["other_bot"] and f["other_bot"] == first["bot"]
+                           and f["injected_at"] == first["injected_at"]), None)
+            if second is None or first["bot"] > second["bot"]:
+                continue
+            pair, since = (first, second), first["effective_at"]
+            names = {f["bot"] for f in pair}
+            numbers = {bot_number(name) for name in names}
+            # Until the pair's rescues are over, or the next fault of either bot.
+            ends = [f["rescue_ended_at"] for f in pair]
+            until = min(([max(ends)] if None not in ends else []) + [
+                f["effective_at"] for f in result["faults"] if f["bot"] in names
+                and f["effective_at"] is not None and f["effective_at"] > since] + [float("inf")])
+            contacts = [c for c in result["collisions"] if since <= c[0] <= until and numbers & set(c[1:])]
+            contact = next((c[0] for c in contacts if set(c[1:]) == numbers), None)
+            ended = next((c[0] for c in result.get("contact_ends", [])
+                          if contact is not None and c[0] >= contact and set(c[1:]) == numbers), float("inf"))
+            third = [c for c in contacts if set(c[1:]) != numbers and (contact is None or c[0] <= contact)]
+            detected = [f["effective_at"] + f["detection_delay_s"] if f["detected"] else None for f in pair]
+            crashed = [f["crashed_at"] for f in pair]
+            rows.append({
+                "mode": result["mode"], "map": result["map"], "seed": result["seed"],
+                "bots": [f["bot"] for f in pair], "touched": contact is not None,
+                "stood_touching": contact is not None and ended - contact >= stood_s,
+                "contact_delay_s": None if contact is None else contact - since,
+                "third_bot_first": bool(third),
+                "first_classes": [f["detected_name"] for f in pair],
+                "before_contact": [d is not None and (contact is None or d < contact) for d in detected],
+                "both_crashed": all(c is not None for c in crashed),
+                "crashed_delay_s": max(crashed) - contact
+                if contact is not None and all(c is not None for c in crashed) else None,
+                "success": all(f["success"] for f in pair), "results": [f["result"] for f in pair]})
+    return rows
+
+
+def crash_pair_lines(pairs, modes):
+    """The crash pairs' summary: pairs that touched (both CRASHED? contact -> both CRASHED delay)
+    apart from pairs stopped before contact, with the first classes of each group."""
+    lines = []
+    for mode in modes:
+        mine = [p for p in pairs if p["mode"] == mode]
+        if not mine:
+            continue
+        touched = [p for p in mine if p["stood_touching"]]
+        brief = [p for p in mine if p["touched"] and not p["stood_touching"]]
+        apart = [p for p in mine if not p["touched"]]
+        both = [p for p in touched if p["both_crashed"]]
+        delays = [p["crashed_delay_s"] for p in both]
+        lines.append("%s crash pairs: %d played, rescued (both bots) %d" % (
+            mode, len(mine), sum(p["success"] for p in mine)))
+        lines.append("  stood touching >= crash_contact_time %d: both CRASHED %d/%d, contact -> both CRASHED median %s "
+                     "p95 %s s, rescued %d/%d, first classes %s (before the contact: %s)" % (
+                         len(touched), len(both), len(touched), _seconds(percentile(delays, 50)),
+                         _seconds(percentile(delays, 95)), sum(p["success"] for p in touched), len(touched),
+                         _class_counts(touched), _class_counts(touched, before=True)))
+        lines.append("  touched shorter (one drove on) %d: both CRASHED %d, rescued %d/%d, first classes %s "
+                     "(before the contact: %s)" % (
+                         len(brief), sum(p["both_crashed"] for p in brief), sum(p["success"] for p in brief),
+                         len(brief), _class_counts(brief), _class_counts(brief, before=True)))
+        lines.append("  stopped before contact %d: rescued %d/%d, first classes %s" % (
+            len(apart), sum(p["success"] for p in apart), len(apart), _class_counts(apart)))
+        third = [p for p in mine if p["third_bot_first"]]
+        lines.append("  a third bot hit first: %d (touched each other after: %d, both CRASHED: %d)" % (
+            len(third), sum(p["touched"] for p in third), sum(p["both_crashed"] for p in third)))
+        for p in touched + brief:
+            if not p["both_crashed"]:
+                lines.append("  touched%s, not both CRASHED: %s seed %d %s, first classes %s, results %s" % (
+                    "" if p["stood_touching"] else " briefly", p["map"], p["seed"], " + ".join(p["bots"]),
+                    " / ".join(p["first_classes"]), " / ".join(p["results"])))
+    return lines
+
+
+def _class_counts(pairs, before=None):
+    counts = {}
+    for p in pairs:
+        for name, early in zip(p["first_classes"], p["before_contact"]):
+            if before is None or early == before:
+                counts[name] = counts.get(name, 0) + 1
+    return ", ".join("%s %d" % item for item in sorted(counts.items(), key=lambda i: -i[1])) or "none"
+
+
+def _seconds(value):
+    return "-" if value is None else "%.2f" % value
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--maps", nargs="+", default=sorted(glob.glob(os.path.join(PACKAGE_ROOT, "maps", "*.yaml"))))
@@ -144,6 +242,7 @@ def main(argv=None):
              "10 s of lane following that made the success (a contact with another bot in those 10 s "
              "starts them again); hand-over: detection to the agent's rescueDone."]
     lines = summary_lines(rows, results, modes)
+    lines.extend(crash_pair_lines(crash_pairs(results), modes))
     notes.append("A collision caused by a rescue: a contact that starts while a bot drives under rescue "
                  "commands, unless the other bot is one the simulator's crash fault is driving into it "
                  "(counted apart). Summary:\n\n```\n%s\n```" % "\n".join(lines))
