@@ -395,6 +395,29 @@ def test_a_third_bot_touching_a_crash_pair_is_classified_on_its_own():
     assert m.record(3).distress_class == distress.OUT_OF_LANE
 
 
+def test_a_bot_that_drove_into_the_back_of_a_crash_pair_member_is_crashed_and_rescued_alone():
+    """A bot stopped against a pair member it cannot pair with stood 'queued' behind it, never
+    classified (bench_rescue crash plans, robotarium1 seeds 5102 and 5103: not detected in 90 s,
+    and the pair member pinned by it failed its rescue)."""
+    m = monitor()
+    pair_one, pair_two = (LANE_X, 0.45, 90.0), (LANE_X, 0.59, -90.0)     # noses 8 mm apart
+    rear_ender = (LANE_X, 0.26, 90.0)                                     # 1 cm behind bot 1
+    for k in range(160):
+        t = 0.1 * k
+        pose(m, 1, pair_one, t)
+        pose(m, 2, pair_two, t)
+        pose(m, 3, rear_ender if t >= 1.3 else (LANE_X, 0.05, 90.0), t)   # arrives after the pair formed
+        if t == pytest.approx(3.0):
+            three = m.record(3)
+            assert m.record(1).crash_partner == 2 and three.crash_partner is None
+            assert three.distress_class == distress.CRASHED and three.waiting_for is not None
+    assert three.distress_class == distress.CRASHED and three.in_rescue     # after rescue_wait_max
+    m.on_rescue_done(3, 16.0)
+    for k in range(30):                              # released still touching: not crashed again
+        pose(m, 3, rear_ender, 16.1 + 0.1 * k)
+    assert not three.in_rescue and three.distress_class == distress.NORMAL_OPERATION
+
+
 def test_a_pair_released_while_still_touching_is_not_crashed_again_until_apart():
     m = monitor()
     crash(m)

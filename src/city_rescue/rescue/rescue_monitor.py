@@ -349,11 +349,34 @@ class RescueMonitor:
                     other.contacts.pop(record.bot, None)
                 continue
             since = record.contacts.setdefault(other.bot, other.contacts.setdefault(record.bot, now))
-            if since is not None and other.last_seen - since >= self.params.crash_contact_time \
-                    and now - since >= self.params.crash_contact_time \
-                    and self._may_crash(record) and self._may_crash(other) \
-                    and not self._both_driving(record, other):
+            if self._may_crash(record) and self._may_crash(other) \
+                    and self._contact_held(record, other, since, now):
                 self._start_pair(record, other, now, actions)
+
+    def _contact_held(self, record, other, since, now):
+        """Both bots seen touching since `since` (None: released touching) for crash_contact_time,
+        and not both driving on."""
+        wait = self.params.crash_contact_time
+        return since is not None and other.last_seen - since >= wait and now - since >= wait \
+            and not self._both_driving(record, other)
+
+    def _crashed_into(self, record, now):
+        """A bot this one has touched for crash_contact_time but cannot pair with (in a pair
+        already, or held), or None. A bot stopped against the back of a pair member stood
+        'queued' behind it and was never classified (bench_rescue crash plans, robotarium1
+        seeds 5102, 5103: not detected in 90 s, the member it pinned failed its rescue)."""
+        if not self._may_crash(record):
+            return None
+        for bot, since in record.contacts.items():
+            if self._contact_held(record, self.bots[bot], since, now):
+                return self.bots[bot]
+        return None
+
+    def _release_contacts(self, record):
+        """No new crash with the bots it still touches until they are apart (a bot released
+        touching another would be CRASHED again on its next pose)."""
+        for bot in record.contacts:
+            record.contacts[bot] = self.bots[bot].contacts[record.bot] = None
 
     def _both_driving(self, record, other):
         """Both bots moved over the last crash_contact_time: they drive on, crashed bots stand. A slow
@@ -479,21 +502,16 @@ class RescueMonitor:
                                       for bot, since in record.contacts.items()):
             # Touching a bot free to pair: a crash pair in the making, not OUT_OF_LANE & co. A bot
             # against one in a pair already (or held) pairs with no one and is classified as usual:
-            # in three-bot tangles it waited unclassified for the pair's whole rescue.
+            # in three-bot tangles it waited unclassified for the pair's whole rescue. Once it has
+            # touched for crash_contact_time it is CRASHED on its own (rescued alone).
             return
         waiting = record.waiting_for is not None
         if waiting and self._keeps_waiting(record, now, actions):
             return
-        if record.held or (record.fsm_state not in distress.INTERSECTION_FSM_STATES
-                           and self._queued_behind(record) is not None):
-            # Held or queued bots stand still on purpose. A bot at a stop line or crossing is no
-            # queue (its FSM waits, which intersection_wait_time allows): a bot held at the line
-            # with another frozen in the crossing ahead was detected 30-60 s late.
-            record.history.mark_moved(now)
-        elif self._stopped_in_front(record) is not None:
-            record.history.pause()      # waiting for it: that time is no standstill of its own
-        result = classify(record.history, record.fsm_state, now, self.map, self.params,
-                          record.trigger)
+        if not record.trigger and self._crashed_into(record, now) is not None:
+            result = distress.CRASHED   # stopped against a bot: no queue, no standstill rule
+        else:
+            result = self._classify_usual(record, now)
         if result != record.distress_class:
             actions.status_changed = True
         record.distress_class = result
@@ -524,6 +542,19 @@ class RescueMonitor:
         actions.recovery_mode = True
         actions.classification = result
         actions.status_changed = True
+
+    def _classify_usual(self, record, now):
+        """classify() with the stuck timer of a held or queued bot restarted, and paused while
+        a bot the centre stops stands in front of it."""
+        if record.held or (record.fsm_state not in distress.INTERSECTION_FSM_STATES
+                           and self._queued_behind(record) is not None):
+            # Held or queued bots stand still on purpose. A bot at a stop line or crossing is no
+            # queue (its FSM waits, which intersection_wait_time allows): a bot held at the line
+            # with another frozen in the crossing ahead was detected 30-60 s late.
+            record.history.mark_moved(now)
+        elif self._stopped_in_front(record) is not None:
+            record.history.pause()      # waiting for it: that time is no standstill of its own
+        return classify(record.history, record.fsm_state, now, self.map, self.params, record.trigger)
 
     def _keeps_waiting(self, record, now, actions):
         """A waiting bot stays held, unclassified (its stuck timer runs: it is in distress
@@ -631,6 +662,8 @@ class RescueMonitor:
         if record is None or (record.crash_partner is not None
                               and self._pair_rescue_ended(record, now, actions)):
             return actions      # (a crash pair member: held in LANE_RECOVERY until its partner is back too)
+        if record.distress_class == distress.CRASHED:
+            self._release_contacts(record)      # rescued alone (the other bot unmonitored or paired)
         record.held = False
         record.distress_class = distress.NORMAL_OPERATION
         record.history.mark_moved(now)
