@@ -35,3 +35,4 @@ def test_pairs_are_told_apart_by_their_contact_and_its_length():
     assert "stood touching >= crash_contact_time 1: both CRASHED 1/1" in lines
     assert "stopped before contact 1: rescued 1/1, first classes WRONG_HEADING 1, OUT_OF_LANE 1" in lines
     assert "touched briefly, not both CRASHED: m seed 1 autobot05 + autobot06" in lines
+    assert "after it: STUCK_GENERAL 1 (11.00-11.00 s)" in lines     # stopped by the fault, found stuck

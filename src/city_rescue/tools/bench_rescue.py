@@ -128,6 +128,8 @@ def crash_pairs(results, stood_s=DistressParams().crash_contact_time):
                 "third_bot_first": bool(third),
                 "first_classes": [f["detected_name"] for f in pair],
                 "before_contact": [d is not None and (contact is None or d < contact) for d in detected],
+                "class_after_contact_s": [None if d is None or contact is None or d < contact else d - contact
+                                          for d in detected],
                 "both_crashed": all(c is not None for c in crashed),
                 "crashed_delay_s": max(crashed) - contact
                 if contact is not None and all(c is not None for c in crashed) else None,
@@ -151,14 +153,14 @@ def crash_pair_lines(pairs, modes):
         lines.append("%s crash pairs: %d played, rescued (both bots) %d" % (
             mode, len(mine), sum(p["success"] for p in mine)))
         lines.append("  stood touching >= crash_contact_time %d: both CRASHED %d/%d, contact -> both CRASHED median %s "
-                     "p95 %s s, rescued %d/%d, first classes %s (before the contact: %s)" % (
+                     "p95 %s s, rescued %d/%d, first classes %s (before the contact: %s; after it: %s)" % (
                          len(touched), len(both), len(touched), _seconds(percentile(delays, 50)),
                          _seconds(percentile(delays, 95)), sum(p["success"] for p in touched), len(touched),
-                         _class_counts(touched), _class_counts(touched, before=True)))
+                         _class_counts(touched), _class_counts(touched, before=True), _after_contact(touched)))
         lines.append("  touched shorter (one drove on) %d: both CRASHED %d, rescued %d/%d, first classes %s "
-                     "(before the contact: %s)" % (
+                     "(before the contact: %s; after it: %s)" % (
                          len(brief), sum(p["both_crashed"] for p in brief), sum(p["success"] for p in brief),
-                         len(brief), _class_counts(brief), _class_counts(brief, before=True)))
+                         len(brief), _class_counts(brief), _class_counts(brief, before=True), _after_contact(brief)))
         lines.append("  stopped before contact %d: rescued %d/%d, first classes %s" % (
             len(apart), sum(p["success"] for p in apart), len(apart), _class_counts(apart)))
         third = [p for p in mine if p["third_bot_first"]]
@@ -179,6 +181,18 @@ def _class_counts(pairs, before=None):
             if before is None or early == before:
                 counts[name] = counts.get(name, 0) + 1
     return ", ".join("%s %d" % item for item in sorted(counts.items(), key=lambda i: -i[1])) or "none"
+
+
+def _after_contact(pairs):
+    """First classes given after the contact, with how long after it (min-max s): a class within
+    the towers' delivery delay (0.15-0.25 s) was decided on poses from before the contact."""
+    delays = {}
+    for p in pairs:
+        for name, after in zip(p["first_classes"], p["class_after_contact_s"]):
+            if after is not None and name != "CRASHED":
+                delays.setdefault(name, []).append(after)
+    return ", ".join("%s %d (%.2f-%.2f s)" % (name, len(d), min(d), max(d))
+                     for name, d in sorted(delays.items())) or "none but CRASHED"
 
 
 def _seconds(value):
