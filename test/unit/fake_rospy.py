@@ -1,6 +1,7 @@
 """rospy without a master, for pytest tests of the node modules (city_rescue.nodes.*): the
 publishers a node creates keep what it publishes, its subscribers' callbacks can be called
-directly, parameters live in a dict and the clock is set by the test."""
+directly, its timers' callbacks are run by run_timers(), parameters live in a dict and the
+clock is set by the test."""
 import rospy
 import tf2_ros
 
@@ -40,6 +41,7 @@ class FakeRos:
         self.callbacks = {}     # topic -> [(callback, callback_args)]
         self.logs = []          # (level, text)
         self.transforms = []    # what TF broadcasters sent
+        self.timers = []        # callbacks of the rospy.Timers created
 
     def install(self, monkeypatch, node_name="/test_node"):
         ros = self
@@ -47,7 +49,8 @@ class FakeRos:
                             FakePublisher(ros, name, data_class, **kw))
         monkeypatch.setattr(rospy, "Subscriber", self._subscribe)
         monkeypatch.setattr(rospy, "Service", lambda *args, **kwargs: None)
-        monkeypatch.setattr(rospy, "Timer", lambda *args, **kwargs: None)
+        monkeypatch.setattr(rospy, "Timer", lambda _period, callback, *args, **kwargs:
+                            self.timers.append(callback))
         monkeypatch.setattr(rospy, "get_name", lambda: node_name)
         monkeypatch.setattr(rospy, "get_param", self._get_param)
         monkeypatch.setattr(rospy, "set_param", self._set_param)
@@ -94,6 +97,11 @@ class FakeRos:
         """Call every callback subscribed to `topic`, as rospy would on a message."""
         for callback, args in self.callbacks[topic]:
             callback(msg) if args is None else callback(msg, args)
+
+    def run_timers(self):
+        """Fire every timer once, as rospy would when their periods have passed."""
+        for callback in self.timers:
+            callback(None)
 
     def published(self, topic):
         return [m for publisher in self.publishers.get(topic, []) for m in publisher.messages]

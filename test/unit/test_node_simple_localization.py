@@ -1,15 +1,19 @@
 """simple_localization's callbacks, driven through city_rescue.nodes.simple_localization
 without a master: a tag detection in -> the bot pose on /simple_loc_bots (the 2019 format), and
-a tower frame's poses together on /simple_loc_bots_batch."""
+a tower frame's poses together on /simple_loc_bots_batch; a tower whose floor tags disagree
+with its pose is warned about and drawn in the misfit colour."""
 import dataclasses
 import math
 import os
 import re
 
+import numpy as np
 import pytest
 import yaml
 
+from city_rescue.cameras.camera_render import floor_tag_transform
 from city_rescue.common import topics
+from city_rescue.common.city_map import CityMap
 from city_rescue.common.paths import PACKAGE_ROOT
 from city_rescue.common.watchtowers import load_watchtowers
 from city_rescue.localization.bot_pose import camera_from_tag_for
@@ -20,6 +24,7 @@ from fake_rospy import FakeRos
 import rospy
 
 TOWERS = os.path.join(PACKAGE_ROOT, "test", "data", "localization_towers.yaml")
+LAB_MAP = os.path.join(PACKAGE_ROOT, "maps", "ethz_amod_lab_k31.yaml")
 BOT_TAG = 425            # autobot26 (tag 399 + N)
 
 
@@ -132,3 +137,42 @@ def test_a_bad_offset_request_while_running_is_ignored_with_a_warning(node):
     loc.poll_calibration_params()
     assert loc.localizer.measurement is None
     assert any("offset_tower_id must be a number" in text for text in ros.warnings())
+
+
+def floor_frame(tower, map_from_camera, tags, stamp):
+    """The frame of `tower` seeing the map's floor `tags` from its true pose map_from_camera."""
+    frame = AprilTagDetectionArray()
+    frame.header.stamp, frame.header.frame_id = rospy.Time.from_sec(stamp), tower
+    for tag in tags:
+        camera_from_tag = np.linalg.inv(map_from_camera) @ floor_tag_transform(
+            tag["x"], tag["y"], tag["theta_deg"])
+        detection = AprilTagDetection(tag_id=tag["tag_id"], tag_family="tag36h11", pose_error=1e-7)
+        set_transform(detection.transform, camera_from_tag)
+        frame.detections.append(detection)
+    return frame
+
+
+@pytest.mark.parametrize("node", [{"map_file": LAB_MAP}], indirect=True)
+def test_a_tower_whose_floor_tags_disagree_with_its_pose_is_warned_about_and_drawn_orange(node):
+    """watchtower101 was bumped 6 cm since its calibration (floor_tolerance: 4 cm), watchtower05
+    was not: only watchtower101 is warned about and drawn in the misfit colour."""
+    ros, loc = node
+    towers = load_watchtowers(TOWERS)
+    bumped = np.eye(4)
+    bumped[:3, 3] = (0.06, 0.0, 0.0)
+    seen = {"watchtower05": (towers.get("watchtower05").map_from_camera, (333, 330, 317)),
+            "watchtower101": (bumped @ towers.get("watchtower101").map_from_camera, (331, 340, 341))}
+    floor = {tag["tag_id"]: tag for tag in CityMap.load(LAB_MAP).floor_tags}
+    for k in range(5):
+        for tower, (true_pose, tags) in seen.items():
+            ros.deliver(topics.tower_detections(tower), floor_frame(
+                tower, true_pose, [floor[t] for t in tags], ros.now - 0.2 + 0.05 * k))
+    ros.run_timers()
+    misfits = [w for w in ros.warnings() if "floor tags" in w]
+    assert len(misfits) == 1 and "watchtower101" in misfits[0] and "6.0 cm" in misfits[0]
+    colours = {m.id: m.color for m in ros.published(topics.LOCALIZATION_MARKERS)
+               if m.id > simple_localization.TOWER_MARKER_ID_OFFSET}
+    offset = simple_localization.TOWER_MARKER_ID_OFFSET
+    assert colours[offset + 101] == simple_localization.MISFIT
+    assert colours[offset + 5] != simple_localization.MISFIT
+    assert not any("tag 3" in w for w in ros.warnings()), "a floor tag was warned about"
