@@ -39,9 +39,11 @@ cslam:
   bot_heading_error_deg: 3.0
   refresh_s: 5.0              # one graph optimisation every 5 s ...
   lag_s: [2.0, 4.0]           # ... whose result is this old when it comes out
-calibration_error:            # read by scripts/demo and scripts/scenarios (not by the node): the lab
-                              # server localizes with the true tower poses plus this seeded error,
-                              # as a ground-tag calibration leaves them (demo --exact-towers: none)
+publish_calibration: true     # the lab's calibration of its towers on /tf_static, which the lab server
+                              # prefers to its watchtower file: the true poses plus calibration_error
+                              # (seeded), as a ground-tag calibration leaves them (demo.launch
+                              # exact_towers:=true, scripts/demo --exact-towers: not published)
+calibration_error:            # also read by the in-process lab (sim.rescue_lab) and bench_camera_accuracy
   position_m: 0.02            # std dev per horizontal axis
   height_m: 0.01
   angle_deg: 1.0              # std dev of yaw, pitch and roll

@@ -11,8 +11,8 @@
   <arg name="map" default="$(find city_rescue)/maps/ethz_amod_lab_k31.yaml"/>
   <arg name="watchtowers" default=""
        doc="the watchtower file; empty: config/watchtowers/MAP_NAME.yaml of the map"/>
-  <arg name="localization_watchtowers" default=""
-       doc="the tower poses the lab server localizes with; empty: the watchtower file (scripts/demo: the true ones plus a calibration error)"/>
+  <arg name="exact_towers" default="false"
+       doc="true: the lab server localizes with the watchtower file's poses, the ones the towers render with; false: with their calibration, the true poses plus the seeded calibration_error of config/sim_watchtowers.yaml, which sim_watchtowers publishes on /tf_static"/>
   <arg name="bots" default="3" doc="a count N (bots 1..N) or a list of bot numbers, e.g. '2,5'"/>
   <arg name="seed" default="0"/>
   <arg name="rtf" default="1.0" doc="sim s per wall s; 0: as fast as the CPU allows"/>
@@ -39,7 +39,7 @@
 
   <include file="$(find city_rescue)/launch/rescue_server.launch">
     <arg name="map" value="$(arg map_path)"/>
-    <arg name="watchtowers" value="$(eval arg('localization_watchtowers') or arg('watchtowers_path'))"/>
+    <arg name="watchtowers" value="$(arg watchtowers_path)"/>
     <arg name="monitored" value="$(arg monitored)"/>
     <arg name="localization_mode" value="$(arg localization_mode)"/>
     <arg name="rescue_mode" value="$(arg rescue_mode)"/>
@@ -67,6 +67,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="publish_detections" value="$(eval not arg('cameras'))"/>
     <param name="floor_tags" value="$(arg floor_tags)"/>
+    <param if="$(arg exact_towers)" name="publish_calibration" value="false"/>
     <param name="tag_database" value="$(eval arg('tag_database') if not arg('tag_database') or arg('tag_database').startswith('/') else optenv('PWD', '.') + '/' + arg('tag_database'))"/>
   </node>
 

@@ -1,4 +1,5 @@
-"""demo.launch cameras:=true: the tags must come from the rendered cameras, not the fast path.
+"""demo.launch cameras:=true: the tags must come from the rendered cameras, not the fast path;
+the lab server localizes with calibrated tower poses unless exact_towers:=true.
 
 Checked on the launch file's resolved nodes and parameters (roslaunch --nodes /
 --dump-params need no master), so a wrong `if` or a missing parameter shows up in a second.
@@ -34,3 +35,12 @@ def test_with_cameras_the_fast_path_publishes_no_detections():
 def test_without_cameras_the_fast_path_publishes_detections():
     params = yaml.safe_load(roslaunch("--dump-params"))
     assert params["/sim_watchtowers/publish_detections"] is True
+
+
+@pytest.mark.parametrize("exact", [None, "true"])
+def test_the_server_gets_the_towers_calibration_unless_exact_towers(exact):
+    """Like scripts/demo: sim_watchtowers publishes the calibration (config/sim_watchtowers.yaml's
+    publish_calibration, its one default) unless exact_towers:=true; the server reads the true file."""
+    params = yaml.safe_load(roslaunch("--dump-params", *(["exact_towers:=" + exact] if exact else [])))
+    assert params["/sim_watchtowers/publish_calibration"] is (exact is None)
+    assert params["/simple_localization/loc_node/watchtowers_file"] == params["/sim_watchtowers/watchtowers_file"]

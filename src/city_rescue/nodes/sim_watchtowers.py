@@ -14,13 +14,17 @@ cslam_emulator do the maths):
   AprilTag processor of watchtower_cameras.launch publish them instead);
 - /cslam_markers (MarkerArray, frame map): ns `watchtowers` id = tower number with the
   tower's camera optical frame pose as cslam estimated it (a few cm / deg off), ns
-  `duckiebots` id = bot number with the latest optimised, 2 to 4 s stale bot pose.
+  `duckiebots` id = bot number with the latest optimised, 2 to 4 s stale bot pose;
+- /tf_static map -> <tower>/camera_optical_frame: the lab's calibration of its towers (the true
+  poses plus the seeded ~calibration_error, as scripts/calibrate_towers publishes a real one),
+  which simple_localization prefers to its watchtower file, when ~publish_calibration.
 Bots whose ground-truth fault is `hide` are seen by no tower and by no cslam.
 """
 import threading
 from dataclasses import dataclass
 
 import rospy
+import tf2_ros
 from geometry_msgs.msg import Quaternion, Vector3
 from std_msgs.msg import Header, Time
 from visualization_msgs.msg import Marker, MarkerArray
@@ -33,11 +37,11 @@ from city_rescue.sim.cslam_emulator import CslamEmulator, CslamParams
 from city_rescue.sim.tower_observer import ObserverParams, TowerObserver
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
 from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
-from city_rescue.ros.conversions import fill_tag_detection
+from city_rescue.ros.conversions import fill_tag_detection, tower_transform
 from city_rescue.common import topics
 from city_rescue.common.params import param
 from city_rescue.ros.params import private_params
-from city_rescue.sim.calibration_error import CalibrationError
+from city_rescue.sim.calibration_error import CalibrationError, miscalibrated
 
 HIDDEN_FAULT = "hide"
 
@@ -59,7 +63,8 @@ class SimWatchtowersSettings:
     observer: ObserverParams = ObserverParams(floor_model="linear")   # the lab's floor tags cheap (ObserverParams'
     # own default, ippe, is bench_localization_lab's)
     cslam: CslamParams = CslamParams()
-    calibration_error: CalibrationError = CalibrationError()   # read by the demo and the scenarios
+    publish_calibration: bool = True     # the towers' calibration (true poses + calibration_error) on TF
+    calibration_error: CalibrationError = CalibrationError()
 
 
 class SimWatchtowersNode:
@@ -89,6 +94,13 @@ class SimWatchtowersNode:
             except MapError as error:
                 rospy.logfatal("sim_watchtowers: %s", error)
                 raise SystemExit(1)
+        if settings.publish_calibration:
+            # Latched: the lab server localizes with these poses however late it starts.
+            self.tf_broadcaster = tf2_ros.StaticTransformBroadcaster()
+            stamp = rospy.Time.now()
+            self.tf_broadcaster.sendTransform([
+                tower_transform(tower, tower.map_from_camera, stamp)
+                for tower in miscalibrated(self.towers, settings.calibration_error, self.seed)])
         self.publish_detections = settings.publish_detections
         self.publish_arrays = self.publish_detections and settings.publish_detection_arrays
         self.publish_tags = self.publish_detections and settings.publish_tag_messages

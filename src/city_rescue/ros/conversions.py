@@ -3,7 +3,7 @@ import math
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import rospy
-from geometry_msgs.msg import Quaternion, Vector3
+from geometry_msgs.msg import Quaternion, TransformStamped, Vector3
 
 from city_rescue.common import validate
 from city_rescue.common.angles import wrap_degrees
@@ -16,6 +16,16 @@ def set_transform(transform, matrix):
     transform.translation = Vector3(*(float(v) for v in matrix[:3, 3]))
     transform.rotation = Quaternion(*(float(v) for v in matrix_to_quaternion(matrix[:3, :3])))
     return transform
+
+
+def tower_transform(tower, map_from_camera, stamp):
+    """TransformStamped map -> the tower's camera optical frame (a calibration on /tf_static)."""
+    msg = TransformStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = "map"
+    msg.child_frame_id = tower.optical_frame
+    set_transform(msg.transform, map_from_camera)
+    return msg
 
 
 def fill_tag_detection(msg, detection, camera_from_tag=None):

@@ -17,18 +17,17 @@ import time
 
 import rospy
 import tf2_ros
-from geometry_msgs.msg import TransformStamped
 from sensor_msgs.msg import CameraInfo, CompressedImage
 
 from city_rescue.cameras.apriltag_pipeline import (AprilTagPipeline, camera_from_info, decode_image,
                                            pipeline_settings)
 from city_rescue.cameras.camera_render import select_towers
 from city_rescue.common.city_map import CityMap, MapError
-from city_rescue.common.pose_math import matrix_to_quaternion
 from city_rescue.cameras.tower_calibration import GroundTagAccumulator, calibrated_config, config_yaml
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
 from city_rescue.common import topics
 from city_rescue.cameras.cameras_config import CamerasSettings
+from city_rescue.ros.conversions import tower_transform
 from city_rescue.ros.params import private_params
 
 
@@ -77,18 +76,6 @@ class TowerCollector:
     def stop(self):
         self.info_sub.unregister()
         self.image_sub.unregister()
-
-
-def static_transform(tower, map_from_camera, stamp):
-    msg = TransformStamped()
-    msg.header.stamp = stamp
-    msg.header.frame_id = "map"
-    msg.child_frame_id = tower.optical_frame
-    msg.transform.translation.x, msg.transform.translation.y, msg.transform.translation.z = \
-        map_from_camera[:3, 3]
-    (msg.transform.rotation.x, msg.transform.rotation.y, msg.transform.rotation.z,
-     msg.transform.rotation.w) = matrix_to_quaternion(map_from_camera[:3, :3])
-    return msg
 
 
 def main():
@@ -144,7 +131,7 @@ def main():
         stream.write(config_yaml(config, estimates))
     broadcaster = tf2_ros.StaticTransformBroadcaster()
     stamp = rospy.Time.now()
-    broadcaster.sendTransform([static_transform(config.get(name), estimate.map_from_camera, stamp)
+    broadcaster.sendTransform([tower_transform(config.get(name), estimate.map_from_camera, stamp)
                                for name, estimate in estimates.items()])
     rospy.loginfo("calibrate_towers: %d of %d towers calibrated, written to %s",
                   len(estimates), len(collectors), output)

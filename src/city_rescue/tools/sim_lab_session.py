@@ -330,19 +330,6 @@ def generated_watchtowers(map_path, directory, printer):
     return path
 
 
-def calibrated_watchtowers(watchtowers, seed, directory):
-    """The tower file the lab server localizes with: the true poses plus the seeded calibration
-    error of config/sim_watchtowers.yaml (calibration_error), written to directory."""
-    from city_rescue.common.watchtowers import load_watchtowers, save_watchtowers
-    from city_rescue.sim.calibration_error import configured_calibration_error, miscalibrated
-    params = configured_calibration_error()
-    towers = load_watchtowers(watchtowers)
-    name = os.path.splitext(os.path.basename(watchtowers))[0]
-    path = os.path.join(directory, "%s.calibrated-seed%d.yaml" % (name, seed))
-    save_watchtowers(miscalibrated(towers, params, seed), path)
-    return path
-
-
 def check_map_holds_bots(map_path, bots, fit=False, shown=None):
     """(lane graph, bot numbers); RuntimeError naming the map and its limit when the map cannot
     hold the bots (before anything starts: city_sim would die with it in its log only), or with
@@ -445,18 +432,16 @@ def run_lab(spec, printer, log_path, on_master=None):
         if spec.get("watchtowers"):
             raise RuntimeError("no watchtower file %s for map %s" % (watchtowers, map_path))
         watchtowers = generated_watchtowers(map_path, os.path.dirname(os.path.abspath(log_path)), printer)
-    localization_watchtowers = watchtowers if spec.get("exact_towers") else \
-        calibrated_watchtowers(watchtowers, seed, os.path.dirname(os.path.abspath(log_path)))
-    launch_args = {"map": map_path, "watchtowers": watchtowers, "localization_watchtowers": localization_watchtowers,
-                   "bots": str(spec.get("bots", 3)),
+    launch_args = {"map": map_path, "watchtowers": watchtowers, "bots": str(spec.get("bots", 3)),
                    "seed": seed, "rtf": float(spec.get("rtf", 1.0)),
                    "rviz": "true" if spec.get("rviz") else "false",
                    "cameras": "true" if spec.get("cameras") else "false",
                    "rescue_mode": spec.get("mode", ""),
                    "bot_side": "nodes" if spec.get("bot_nodes") else "in_process",
                    "start_param": START_PARAM}
-    for key in ("stuck_rule", "tag_database", "floor_tags"):     # demo.launch's defaults unless the
-        if key in spec:                                            # spec says (test/bags/record_bags)
+    # demo.launch's defaults unless the spec says (test/bags/record_bags, --exact-towers)
+    for key in ("stuck_rule", "tag_database", "floor_tags", "exact_towers"):
+        if key in spec:
             launch_args[key] = str(spec[key]).lower() if isinstance(spec[key], bool) else spec[key]
     wall_start = time.monotonic()
     lab = LabProcesses(launch_args, log_path)
