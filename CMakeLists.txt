@@ -52,6 +52,8 @@ install(PROGRAMS
   scripts/sim_lab_session
   scripts/tower_layout
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# What those tools say when run outside the workspace's environment (imported from beside them).
+install(FILES scripts/workspace_hint.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # Shell tools.
 install(PROGRAMS

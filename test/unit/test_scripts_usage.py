@@ -1,10 +1,12 @@
 """The scripts' own usage: `./scripts/test --help` prints its usage and runs nothing (it
 used to start the ten-minute suite); the demo and the scenarios refuse what they cannot do
 (no bots, bots without nodes, rviz without a display, an --only that matches nothing,
---repeat 0) with exit 2 and a message, before starting anything or overwriting a report."""
+--repeat 0) with exit 2 and a message, before starting anything or overwriting a report; a
+Python tool run outside the workspace's environment says in one line how to run it."""
 import os
 import pathlib
 import subprocess
+import sys
 import time
 
 import pytest
@@ -86,3 +88,35 @@ def test_every_option_of_a_tool_is_explained_in_its_help(tool):
         explained_below = k + 1 < len(lines) and lines[k + 1].startswith(" " * 6) \
             and not lines[k + 1].strip().startswith("-")
         assert explained_here or explained_below, "%s: option without help: %s" % (" ".join(tool), line)
+
+
+PYTHON_TOOLS = sorted(path.name for path in (REPO / "scripts").iterdir()
+                      if path.is_file() and path.read_text().startswith("#!/usr/bin/python3"))
+
+
+def test_the_python_tools_are_found():
+    assert {"bench_rescue", "rescue_status", "sim_lab_session", "city_map"} <= set(PYTHON_TOOLS)
+    assert len(PYTHON_TOOLS) >= 19
+
+
+@pytest.mark.parametrize("tool", PYTHON_TOOLS)
+def test_a_tool_run_outside_the_workspace_says_how_to_run_it(tool, tmp_path):
+    bare = {"PATH": "/usr/bin:/bin", "HOME": str(tmp_path)}      # no sourced workspace, no PYTHONPATH
+    result = subprocess.run([str(REPO / "scripts" / tool), "--help"], capture_output=True, text=True,
+                            timeout=60, env=bare, cwd=str(tmp_path))
+    assert result.returncode == 1
+    assert result.stderr == "%s: No module named 'city_rescue': run it inside the workspace, as " \
+        "./scripts/ros scripts/%s\n" % (tool, tool)
+    assert result.stdout == ""
+
+
+def test_the_hint_passes_on_any_other_missing_module():
+    sys.path.insert(0, str(REPO / "scripts"))
+    try:
+        from workspace_hint import exit_outside_workspace
+    finally:
+        sys.path.remove(str(REPO / "scripts"))
+    missing = ModuleNotFoundError("No module named 'numpy'", name="numpy")
+    with pytest.raises(ModuleNotFoundError) as raised:
+        exit_outside_workspace("scripts/bench_rescue", missing)
+    assert raised.value is missing
