@@ -4,7 +4,7 @@
 #   at: earliest sim s after the start; kind: off_road | turn_around | stall |
 #   freeze_in_intersection | hold_at_stop_line | crash | hide; tile: any | straight | curve |
 #   intersection; optional bot, other_bot, give_up_s, force_state (FSM state set once the
-#   fault is in effect).
+#   fault is in effect), deadline (sim s after the start after which it is no longer placed).
 # A run ends when every fault is scored (success = back in LANE_FOLLOWING in its lane for
 # 10 s, driving on) or at `duration`. Healthy bots of a run count the false alarms.
 # `repeat: N` runs seeds seed .. seed+N-1; `scripts/scenarios --repeat N` overrides it for all runs.

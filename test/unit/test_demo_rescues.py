@@ -2,7 +2,9 @@
 4 bots, the AMoD lab), run as fast as the CPU allows (rtf 0) and shortened to DURATION_S sim
 s (the script spreads its faults over the first half of the run). Every fault it injects is
 detected with the class it expects (a crash pair: any class, see below) and rescued; the hidden bot is reported OUT_OF_SIGHT and
-never rescued; a fault it could not place is reported not applicable, with the reason. Each
+never rescued; a fault it could not place is reported not applicable, with the reason; an
+intersection fault disarmed on its way (the centre rescued the bot first) is tried once more,
+and that retry is held to the same. Each
 run is `sim_lab_session run` (the demo's referee) on its own master, under the rescue mode of
 config/rescue_agent.yaml; a run ends once every fault is scored (about 1 min of wall time per
 seed on 2 cores at a low load).
@@ -77,6 +79,9 @@ def test_the_demo_rescues_every_fault_it_injects(seed, tmp_path):
         if fault["result"] == "not_applicable":
             assert fault["reason"].startswith("not applicable here: "), what
             continue
+        if fault["result"] == "not_in_effect" and fault["reason"].startswith("disarmed: ") \
+                and any(f["kind"] == fault["kind"] and f["index"] > fault["index"] for f in faults):
+            continue        # rescued on its way before its crossing: its retry is held to the promise
         assert fault["result"] != "not_injected", what
         assert fault["detected"], what
         # A crash pair steering at each other is often WRONG_HEADING or OUT_OF_LANE (or, once

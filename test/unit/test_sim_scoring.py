@@ -380,3 +380,58 @@ def test_a_stalled_bot_hit_by_another_before_the_detection_is_expected_crashed()
     assert [e.kind for e in events] == ["hit"]
     board.on_status(9.5, [status(distress_class=8, in_rescue=True)])
     assert board.records[0].class_correct
+
+
+def test_a_demo_fault_is_not_placed_once_it_could_not_be_scored_before_the_end():
+    """At 150 s the freeze (up to 36 s to its crossing, 31 s to its detection, rescue, 10 s of
+    driving) placed at 83 s was still in rescue when the run ended: from 75 s on it is skipped."""
+    freeze = next(p for p in demo_plan(150.0) if p.kind == "freeze_in_intersection")
+    assert freeze.deadline == 75.0 and freeze.at < freeze.deadline
+    script = FaultScript([freeze], np.random.default_rng(0))
+    assert script.due(76.0, [truth()], lambda veh: True) == []
+    assert script.skipped == [freeze]
+    on_time = FaultScript([next(p for p in demo_plan(150.0) if p.kind == "freeze_in_intersection")],
+                          np.random.default_rng(0))
+    assert [veh for _, veh, _ in on_time.due(74.0, [truth()], lambda veh: True)] == ["autobot01"]
+    for planned in demo_plan(300.0):
+        assert planned.at < planned.deadline <= 300.0 - 45.0
+
+
+def test_a_retry_keeps_the_deadline():
+    hold = next(p for p in demo_plan(150.0) if p.kind == "hold_at_stop_line")
+    assert hold.retries == 1
+    script = FaultScript([], np.random.default_rng(0))
+    assert not script.retry(hold, elapsed=hold.deadline + 1.0)
+    assert script.retry(hold, elapsed=hold.deadline - 10.0)
+    assert script.pending[0].deadline == hold.deadline
+    assert PlannedFault.from_dict({"at": 1, "kind": "stall", "deadline": 50}).deadline == 50.0
+
+
+def test_an_armed_fault_whose_bot_the_centre_rescues_first_is_disarmed_at_once():
+    """Seed 23: the armed bot and another, standing at a crossing, were seen CRASHED and rescued;
+    the simulator dropped the armed freeze on LANE_RECOVERY while the referee waited 60 s for its
+    effect, and every later fault behind it."""
+    board = Scoreboard()
+    drive(board, 0.0, 1.0)
+    board.fault_injected(1.0, "autobot01", "freeze_in_intersection")
+    drive(board, 1.0, 5.0, speed=0.0)
+    assert board.armed()
+    board.on_status(5.0, [status(distress_class=8, in_rescue=True)])
+    record, = board.records
+    assert record.result == "not_in_effect" and "rescued the bot (CRASHED)" in record.reason
+    assert not board.armed() and record in board.to_clear()
+
+
+def test_a_faulted_bot_brushed_by_a_passing_one_keeps_its_own_class():
+    """Seed 22: a crash pair under rescue brushed the stalled bot and drove on; the centre said
+    STUCK_GENERAL, right for a stalled bot with nobody touching it."""
+    board = Scoreboard()
+    drive(board, 0.0, 5.0)
+    board.fault_injected(5.0, "autobot01", "stall")
+    drive(board, 5.0, 6.0, fault="stall", speed=0.0, in_collision=True)
+    assert board.records[0].expected == 8
+    events = drive(board, 6.0, 15.0, fault="stall", speed=0.0)
+    assert [e.text for e in events if e.kind == "hit"] == ["contact over before the detection: expect "
+                                                           "STUCK_GENERAL again"]
+    board.on_status(16.0, [status(distress_class=5, in_rescue=True)])
+    assert board.records[0].class_correct

@@ -10,6 +10,7 @@ bot within `give_up_s` is skipped, so a run never hangs on an unlucky layout.
 import math
 from dataclasses import dataclass
 
+from city_rescue.sim.applicability import INTERSECTION_FAULTS
 from city_rescue.sim.scoring import FAULT_KINDS, tile_class
 
 TILE_WANTS = ("any", "straight", "curve", "intersection")
@@ -45,6 +46,10 @@ class PlannedFault:
     any_tile_after_s: float = 0.0   # s after `at` from which a bot on any tile will do (0: only
                                 # `tile`): a wish, not a need (the demo's stall found no bot
                                 # driving on a curve in 54 s and was never placed)
+    deadline: float = None      # s after the script started after which it is no longer placed, a
+                                # retry neither (None: only give_up_s): later it could not be scored
+                                # before the run ends (the demo's freeze placed at 83 s of 150, still
+                                # in rescue at the end)
 
     def __post_init__(self):
         if self.kind not in FAULT_KINDS:
@@ -53,6 +58,9 @@ class PlannedFault:
             self.tile = _DEFAULT_TILE[self.kind]
         if self.tile not in TILE_WANTS:
             raise ValueError("fault %s: tile must be one of %s, got %r" % (self.kind, TILE_WANTS, self.tile))
+
+    def past_deadline(self, elapsed):
+        return self.deadline is not None and elapsed > self.deadline
 
     @classmethod
     def from_dict(cls, values, source="fault script"):
@@ -66,7 +74,8 @@ class PlannedFault:
                    give_up_s=float(values.get("give_up_s", 60.0)),
                    force_state=str(values.get("force_state", "")), retries=int(values.get("retries", 0)),
                    after_armed=bool(values.get("after_armed", False)),
-                   any_tile_after_s=float(values.get("any_tile_after_s", 0.0)))
+                   any_tile_after_s=float(values.get("any_tile_after_s", 0.0)),
+                   deadline=None if values.get("deadline") is None else float(values["deadline"]))
 
 
 MIN_SPEED = 0.05     # m/s: a bot standing still (queued behind another) is not driving normally
@@ -108,14 +117,16 @@ class FaultScript:
         return not self.pending
 
     def retry(self, planned, elapsed):
-        """Plan a failed fault once more, at once; False when it has no retries left."""
-        if planned.retries <= 0:
+        """Plan a failed fault once more, at once; False when it has no retries left or its
+        deadline passed."""
+        if planned.retries <= 0 or planned.past_deadline(elapsed):
             return False
         self.pending.append(PlannedFault(at=elapsed, kind=planned.kind, tile=planned.tile,
                                          other_bot=planned.other_bot, give_up_s=planned.give_up_s,
                                          force_state=planned.force_state, retries=planned.retries - 1,
                                          after_armed=planned.after_armed,
-                                         any_tile_after_s=planned.any_tile_after_s))
+                                         any_tile_after_s=planned.any_tile_after_s,
+                                         deadline=planned.deadline))
         self.pending.sort(key=lambda f: f.at)
         return True
 
@@ -127,6 +138,10 @@ class FaultScript:
         for planned in list(self.pending):
             if planned.at > elapsed:
                 break
+            if planned.past_deadline(elapsed):
+                self.skipped.append(planned)
+                self.pending.remove(planned)
+                continue
             waits = planned.after_armed and (armed or chosen)
             free = [] if waits else [t for t in truths if is_free(t.veh) and t.veh not in taken]
             tile = "any" if 0.0 < planned.any_tile_after_s <= elapsed - planned.at else planned.tile
@@ -173,9 +188,21 @@ class FaultScript:
         return [t for t in candidates if t.veh in partner_of], partner_of
 
 
+# s from placing a demo fault to its score (taking effect, detection, rescue and the 10 s of
+# driving on), seen on the demo's seeds 11-25 at rtf 0: a freeze 45-70 s (its crossing 8-36 s
+# after it is placed, STUCK_AT_INTERSECTION 31 s later), a hold 40-50 s, a hidden bot 41-46 s
+# (watched for 30 s), a crash pair up to 52 s, the others up to 30 s.
+SCORED_WITHIN_S = {"freeze_in_intersection": 75.0, "hold_at_stop_line": 60.0, "hide": 50.0, "crash": 60.0}
+SCORED_WITHIN_DEFAULT_S = 45.0     # off_road, stall, turn_around
+INTERSECTION_RETRIES = 1    # an intersection fault disarmed on its way (the centre rescued the bot
+                            # first: the simulator drops an armed fault on LANE_RECOVERY) goes to
+                            # another bot while its deadline allows
+
+
 def demo_plan(duration_s):
     """Every fault kind once, spread over the first half of the run (the demo's default
-    script); a fault waits for a free bot in its situation until the run's last quarter.
+    script); a fault waits for a free bot in its situation until the run's last quarter, and
+    only while it can still be scored before the run ends (deadline: SCORED_WITHIN_S).
     The crash comes first: it needs two free bots driving close to each other, which is
     likeliest (and has the longest wait) while no other fault holds a bot. The stall comes
     before the intersection faults: it needs a bot driving (on a curve; after ANY_TILE_AFTER_S on
@@ -190,5 +217,7 @@ def demo_plan(duration_s):
     spacing = max(3.0, 0.5 * duration_s / len(kinds))
     return [PlannedFault(at=5.0 + k * spacing, kind=kind, tile=tiles.get(kind, "any"),
                          give_up_s=max(10.0, 0.75 * duration_s - 5.0 - k * spacing), after_armed=True,
-                         any_tile_after_s=ANY_TILE_AFTER_S if kind == "stall" else 0.0)
+                         any_tile_after_s=ANY_TILE_AFTER_S if kind == "stall" else 0.0,
+                         deadline=duration_s - SCORED_WITHIN_S.get(kind, SCORED_WITHIN_DEFAULT_S),
+                         retries=INTERSECTION_RETRIES if kind in INTERSECTION_FAULTS else 0)
             for k, kind in enumerate(kinds)]

@@ -26,6 +26,7 @@ FAULT_KINDS = ("off_road", "turn_around", "stall", "freeze_in_intersection", "ho
                "crash", "hide")
 TELEPORT_STEP_M = 0.1        # a larger jump between two truths is a fault's push, not driving
 END_GRACE_S = 2.0            # s for the FSM to follow the centre's recovery_mode False
+CONTACT_OVER_S = 2.0         # s apart after a hit: past the centre's crash_contact_time (1 s) and pose delay
 BLOCKED_SPEED = 0.02         # m/s: a lane-following or waiting bot this slow is standing (queued, blocked)
 
 
@@ -109,6 +110,8 @@ class FaultRecord:
     _tile_before: str = field(default="", repr=False)
     _end_told: bool = field(default=True, repr=False)
     _latest_start: float = field(default=None, repr=False)
+    _own_expected: object = field(default=None, repr=False)    # the class before a hit made it CRASHED
+    _apart_since: float = field(default=None, repr=False)      # since when the hit bots stand apart
 
     @property
     def open(self):
@@ -237,9 +240,11 @@ class Scoreboard:
                 record.contact_at = now
             elif truth.in_collision and record.detected_at is None \
                     and record.expected not in (None, CRASHED):
-                record.expected = CRASHED     # another bot drove into the faulted one
+                # Another bot drove into the faulted one.
+                record._own_expected, record.expected = record.expected, CRASHED
                 events.append(self._event(now, truth.veh, "hit", "hit by another bot before the "
                                           "detection: now expect CRASHED"))
+            events.extend(self._contact_over(now, record, truth))
             self._track_motion(record, truth)
             events.extend(self._tell_rescue_end(now, record, truth))
             events.extend(self._check_outcome(now, record, truth))
@@ -262,11 +267,19 @@ class Scoreboard:
             alarm = status.distress_class != NORMAL_OPERATION or status.in_rescue
             was_alarm = previous_class != NORMAL_OPERATION or previous_rescue
             record = self._open_record(status.veh)
-            if record is not None and record.effective_at is None:
+            armed = record if record is not None and record.effective_at is None else None
+            if armed is not None:
                 record = None         # an alarm before the fault took effect is not its detection
             if record is None:
                 if alarm and not was_alarm:
                     events.extend(self._unexplained_alarm(now, status))
+                if status.in_rescue and armed is not None:
+                    # Rescued on its way (seed 23: two bots at a crossing seen CRASHED), the bot lost
+                    # its armed fault (the simulator drops it on LANE_RECOVERY): disarmed now, not
+                    # after effect_timeout_s with every later fault waiting for it.
+                    events.append(self._close(now, armed, "not_in_effect", "disarmed: the centre "
+                                              "rescued the bot (%s) before the fault took effect"
+                                              % _name(status.distress_class)))
                 continue
             if alarm and record.detected_at is None:
                 record.detected_at = now
@@ -389,6 +402,21 @@ class Scoreboard:
         expect = "no rescue expected" if record.expected is None else "expect %s" % _name(record.expected)
         return self._event(now, record.veh, "effect", "fault %s in effect on %s tile (%s); %s"
                            % (record.kind, record.tile_kind or "?", truth.fsm_state or "?", expect))
+
+    def _contact_over(self, now, record, truth):
+        """A hit bot whose contact is over for CONTACT_OVER_S before the detection (the other
+        drove on: a rescue passing by) has no crash pair left to see: its fault's own class is
+        expected again (the demo's stall brushed by a crash pair under rescue, STUCK_GENERAL)."""
+        if record._own_expected is None or record.detected_at is not None or truth.in_collision:
+            record._apart_since = None
+            return []
+        if record._apart_since is None:
+            record._apart_since = now
+        if now - record._apart_since < CONTACT_OVER_S:
+            return []
+        record.expected, record._own_expected = record._own_expected, None
+        return [self._event(now, record.veh, "hit", "contact over before the detection: expect %s again"
+                            % _name(record.expected))]
 
     def _track_motion(self, record, truth):
         if record.detected_at is None and record._last_xy is not None:

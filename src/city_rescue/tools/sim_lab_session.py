@@ -271,10 +271,12 @@ class Referee:
             where = "" if planned.tile == "any" else " on a %s tile%s" % (planned.tile, (
                 " (any tile after %.0f s)" % planned.any_tile_after_s) if planned.any_tile_after_s else "")
             refused = self.refusals.get(id(planned))
+            waited = "within %.0f s" % planned.give_up_s
+            if planned.past_deadline(self.now - self.start):
+                waited = "by t = %.0f s (placed later, it could not be scored before the run ends)" % planned.deadline
             self._emit(self.board.not_played(
-                self.now, planned.kind, "not_injected", "not injected: no free bot in the situation it needs%s within "
-                "%.0f s%s" % (where, planned.give_up_s, " (last refusal: %s)" % refused if refused else ""),
-                planned.tile))
+                self.now, planned.kind, "not_injected", "not injected: no free bot in the situation it needs%s %s%s"
+                % (where, waited, " (last refusal: %s)" % refused if refused else ""), planned.tile))
         self._skipped_told = len(self.script.skipped)
 
     def _force_states(self, events):
