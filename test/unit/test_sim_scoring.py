@@ -435,3 +435,18 @@ def test_a_faulted_bot_brushed_by_a_passing_one_keeps_its_own_class():
                                                            "STUCK_GENERAL again"]
     board.on_status(16.0, [status(distress_class=5, in_rescue=True)])
     assert board.records[0].class_correct
+
+
+def test_an_alarm_as_a_bot_starts_after_a_long_wait_is_no_false_alarm():
+    """Seed 34: 30 s at its stop line while a frozen bot held the crossing, the bot was
+    STUCK_AT_INTERSECTION by the centre just as it started to cross (0.07 m/s)."""
+    board = Scoreboard()
+    drive(board, 0.0, 35.0, speed=0.0, v=0.0, fsm_state="INTERSECTION_COORDINATION")
+    drive(board, 35.0, 35.6, speed=0.07, v=0.07, fsm_state="INTERSECTION_CONTROL")
+    events = board.on_status(35.6, [status(distress_class=3)])
+    assert [e.kind for e in events] == ["secondary"] and board.false_alarms == []
+    short = Scoreboard()        # a normal 3 s wait at the line: the same alarm is a false one
+    drive(short, 0.0, 20.0)
+    drive(short, 20.0, 23.0, speed=0.0, v=0.0, fsm_state="INTERSECTION_COORDINATION")
+    drive(short, 23.0, 23.6, speed=0.07, v=0.07, fsm_state="INTERSECTION_CONTROL")
+    assert [e.kind for e in short.on_status(23.6, [status(distress_class=3)])] == ["false_alarm"]

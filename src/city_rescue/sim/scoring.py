@@ -27,6 +27,8 @@ FAULT_KINDS = ("off_road", "turn_around", "stall", "freeze_in_intersection", "ho
 TELEPORT_STEP_M = 0.1        # a larger jump between two truths is a fault's push, not driving
 END_GRACE_S = 2.0            # s for the FSM to follow the centre's recovery_mode False
 CONTACT_OVER_S = 2.0         # s apart after a hit: past the centre's crash_contact_time (1 s) and pose delay
+STOOD_WITHIN_S = 2.0         # s: an alarm this soon after a long standstill ended is about that standstill
+LONG_STAND_S = 10.0          # s standing: longer than any stop-line wait (2-5 s), the centre's stuck time
 BLOCKED_SPEED = 0.02         # m/s: a lane-following or waiting bot this slow is standing (queued, blocked)
 
 
@@ -194,6 +196,7 @@ class Scoreboard:
         self._truth = {}               # veh -> latest truth
         self._written_off = set()      # bots whose rescue failed: their later alarms are not false
         self._healthy_since = {}       # veh -> sim time since when the truth shows it fine
+        self._stand = {}               # veh -> (start, end) of its latest standstill in lane or at a stop line
 
     # ---- inputs -------------------------------------------------------------------------
     def fault_injected(self, now, veh, kind, other_bot=""):
@@ -229,6 +232,7 @@ class Scoreboard:
         for truth in truths:
             self._truth[truth.veh] = truth
             self._track_health(now, truth)
+            self._track_standing(now, truth)
             record = self._open_record(truth.veh)
             if record is None:
                 continue
@@ -523,6 +527,12 @@ class Scoreboard:
         kind = {"success": "success", "no_action": "ok", OUT_OF_TIME: "ok"}.get(result, "failed")
         return self._event(now, record.veh, kind, "%s: %s" % (result.replace("_", " "), reason))
 
+    def _track_standing(self, now, truth):
+        """The latest standstill of a bot in lane or at a stop line (queued, waiting), as (start, end)."""
+        if truth.fsm_state in ("LANE_FOLLOWING", "INTERSECTION_COORDINATION") and abs(truth.v) < BLOCKED_SPEED:
+            start, end = self._stand.get(truth.veh, (None, None))
+            self._stand[truth.veh] = (start if end is not None and now - end < 0.5 else now, now)
+
     def _track_health(self, now, truth):
         distress_class, in_rescue = self._status.get(truth.veh, (NORMAL_OPERATION, False))
         fine = (truth.on_road and truth.in_lane and not truth.in_collision and not truth.fault
@@ -546,6 +556,10 @@ class Scoreboard:
                                                        truth.tile_kind))]
         blocked = truth is not None and truth.fsm_state in ("LANE_FOLLOWING", "INTERSECTION_COORDINATION") \
             and abs(truth.v) < BLOCKED_SPEED
+        start, end = self._stand.get(status.veh, (None, None))
+        # Just started after a long wait (seed 34: 30 s at a stop line while a frozen bot held the
+        # crossing): the centre's pose and class lag the start by a moment, the alarm is right.
+        blocked = blocked or (end is not None and now - end <= STOOD_WITHIN_S and end - start >= LONG_STAND_S)
         if truth is not None and (truth.in_collision or not truth.on_road or not truth.in_lane or blocked):
             # A real secondary incident (hit by a faulty bot, queued behind a stalled one for longer
             # than the stuck time, or waiting at a stop line for an intersection a frozen bot holds,
