@@ -60,6 +60,9 @@ closed_loop:                    # rescue/mode closed_loop (city_rescue.rescue.cl
                                 # narrows the gap becomes a slow straight move away (or a stop). The
                                 # simulator's contact is 0.04 m, each tower pose 2-3 cm off: with 0.06,
                                 # 6 rescue-caused contacts on crash plans (seeds 2001-2004), 0.10: 1
+  wriggle_margin: 0.06          # m kept instead when every motion with guard_margin is blocked (a crash
+                                # partner pinned against the map edge): the command slowed to ...
+  wriggle_turn_rate: 1.0        # ... slow_speed and this many rad/s, else the slow motion that narrows least
   planner:                      # grid A* (city_rescue.rescue.path_planner)
     cell: 0.04                  # m
     edge_forbidden: 0.14        # m from the map edge: no path

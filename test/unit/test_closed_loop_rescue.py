@@ -505,3 +505,25 @@ def test_the_guard_sees_where_a_bot_driving_up_behind_will_be(lab):
     leaving = (lane.x - close * math.cos(h), lane.y - close * math.sin(h), h,   # just been stopped
                -0.2 * math.cos(h), -0.2 * math.sin(h), 10.0)
     assert controller.command(pose, 10.0, others=[leaving]) == (controller.params.slow_speed, 0.0)
+
+
+def test_a_bot_pinned_between_its_partner_and_the_map_edge_wriggles_free(lab):
+    """A crash partner nose to nose 10 cm away and the map edge close behind (held-out
+    ETH_intersection_map, seed 5002): the back-off is blocked by the edge and the planned turn
+    by the full guard margin, and the bot stood until max_rescue_time. It turns slowly the way
+    it wants instead, keeping wriggle_margin; with the partner 7 cm away that turn would come
+    closer than that, and it stops."""
+    city_map, _ = lab
+    controller = ClosedLoopController(city_map)
+    p = controller.params
+    turn = (0.0, -3.0)
+    controller._wanted = lambda pose, now, others, pose_age: turn
+    pose = Pose2D(0.19, city_map.height * city_map.tile_size / 2.0, 0.0, 0.0)   # rear to the edge
+    nose = 0.09 - 0.024                       # wheel axis to the front of the footprint
+
+    def partner(gap):
+        return (pose.x + 2.0 * nose + gap, pose.y, math.pi)
+
+    assert controller.command(pose, 0.0, others=[partner(0.10)]) == (0.0, -p.wriggle_turn_rate)
+    assert controller.command(pose, 0.0, others=[partner(0.07)]) == (0.0, 0.0)
+    assert controller.command(pose, 0.0, others=[partner(0.30)]) == turn

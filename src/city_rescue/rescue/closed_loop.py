@@ -22,9 +22,10 @@ the rescue times out. Every command is checked against the footprints of the bot
 around (their headings known; where they were seen and, with a velocity from
 others_motion, where they drive on to): one whose motion over `guard_horizon` would bring the
 footprint within `guard_margin` of another's and closer to it than it was is replaced by
-a slow straight move away from the nearest bot, or by a stop when that is not safe either
-(a turn in place beside a crash partner swung a corner into it and both stood pinned for
-the whole max_rescue_time; a lane leg drove into a bot held ahead). The bot is handed back to lane following
+a slow straight move away from the nearest bot, or, when the map edge or a third bot blocks
+that, by the command slowed down with a smaller margin (`wriggle_margin`), or by a stop when
+nothing is safe (a turn in place beside a crash partner swung a corner into it and both stood
+pinned for the whole max_rescue_time; a lane leg drove into a bot held ahead). The bot is handed back to lane following
 when it stands on a straight or curve within `ready_distance` of its lane centre
 and `ready_heading_deg` of its direction.
 """
@@ -72,6 +73,9 @@ class ClosedLoopParams:
     guard_horizon: float = 0.3         # s of a command's motion checked against the other bots
     guard_margin: float = 0.10         # m between footprints (the simulator's contact: 0.04 m;
                                        # each tower pose is 2-3 cm off)
+    wriggle_margin: float = 0.06       # m kept by a slowed motion when every motion with
+                                       # guard_margin is blocked (pinned by the edge or a third bot)
+    wriggle_turn_rate: float = 1.0     # rad/s of such a slowed motion
     planner: PlannerParams = field(default_factory=PlannerParams)
 
 
@@ -163,8 +167,13 @@ class ClosedLoopController:
         return (speed if forward else -speed), omega
 
     def _guarded(self, pose, command, others, pose_age):
-        """`command`, or a slow straight move away from the nearest bot, or a stop: the first
-        whose motion keeps the footprint clear of every other bot with a known heading."""
+        """`command`, or else the first of these whose motion keeps the footprint clear of every
+        other bot with a known heading: a slow straight move away from the nearest bot; the
+        command slowed to a wriggle (slow_speed, wriggle_turn_rate) that keeps only
+        `wriggle_margin`; a slow straight move toward it; the slow straight move or turn in place
+        that narrows the gaps least and keeps `wriggle_margin`; a stop. A crash partner pinned
+        against the map edge (or a third bot) had its turn and its back-off both blocked by the
+        full margin and stood until max_rescue_time; turned slowly it swings by with 7 cm."""
         if command == (0.0, 0.0):
             return command
         p = self.params
@@ -176,20 +185,40 @@ class ClosedLoopController:
         nearest = min(near, key=lambda o: math.hypot(o[0] - pose.x, o[1] - pose.y))
         ahead = (nearest[0] - pose.x) * math.cos(pose.heading_rad) + \
             (nearest[1] - pose.y) * math.sin(pose.heading_rad)
-        speed = p.slow_speed * self._age_factor(pose_age)
-        for sign in ((-1.0, 1.0) if ahead >= 0.0 else (1.0, -1.0)):
-            if self._motion_clear(pose, (sign * speed, 0.0), near) and \
-                    not self.planner.blocked(pose.x + sign * 0.08 * math.cos(pose.heading_rad),
-                                             pose.y + sign * 0.08 * math.sin(pose.heading_rad), ()):
-                return sign * speed, 0.0
+        factor = self._age_factor(pose_age)
+        speed, turn = p.slow_speed * factor, p.wriggle_turn_rate * factor
+        away, toward = [(sign * speed, 0.0) if not self._edge_on_the_way(pose, sign) else None
+                        for sign in ((-1.0, 1.0) if ahead >= 0.0 else (1.0, -1.0))]
+        if away is not None and self._motion_clear(pose, away, near):
+            return away
+        scale = min(1.0, speed / max(abs(command[0]), 1e-9), turn / max(abs(command[1]), 1e-9))
+        wriggle = (command[0] * scale, command[1] * scale)
+        if self._motion_clear(pose, wriggle, near, p.wriggle_margin):
+            return wriggle
+        if toward is not None and self._motion_clear(pose, toward, near):
+            return toward
+        candidates = [c for c in (away, toward) if c is not None]
+        if not self.planner.blocked(pose.x, pose.y, ()):       # corners stay on the map
+            candidates += [(0.0, turn), (0.0, -turn)]
+        allowed = [c for c in candidates if self._motion_clear(pose, c, near, p.wriggle_margin)]
+        if allowed:
+            return max(allowed, key=lambda c: self._narrowing(pose, c, near))
         return 0.0, 0.0
 
-    def _motion_clear(self, pose, command, near):
-        """Whether driving `command` for guard_horizon keeps the footprint guard_margin clear of
-        the footprints in `near` ((x, y, heading[, vx, vy]): a bot with a velocity is moved on
-        with it), or at least never brings it closer to one it is that close to already
-        (sliding along it, backing out of a contact: an overlap only moving the axes apart)."""
+    def _edge_on_the_way(self, pose, sign):
+        """Whether a straight move (sign +1 forward, -1 backward) leads within the planner's
+        edge, out of the towers' view or off the map within 8 cm."""
+        return self.planner.blocked(pose.x + sign * 0.08 * math.cos(pose.heading_rad),
+                                    pose.y + sign * 0.08 * math.sin(pose.heading_rad), ())
+
+    def _motion_clear(self, pose, command, near, margin=None):
+        """Whether driving `command` for guard_horizon keeps the footprint `margin` (default
+        guard_margin) clear of the footprints in `near` ((x, y, heading[, vx, vy]): a bot with
+        a velocity is moved on with it), or at least never brings it closer to one it is that
+        close to already (sliding along it, backing out of a contact: an overlap only moving the
+        axes apart)."""
         p = self.params
+        margin = p.guard_margin if margin is None else margin
         x, y, theta = pose.x, pose.y, pose.heading_rad
         others = [footprint_corners(*o[:3]) for o in near]
         gaps = [footprint_gap(footprint_corners(x, y, theta), corners) for corners in others]
@@ -198,13 +227,10 @@ class ClosedLoopController:
         for step in range(1, steps + 1):
             x, y, theta = integrate_arc(x, y, theta, command[0], command[1], p.guard_horizon / steps)
             mine = footprint_corners(x, y, theta)
-            t = step * p.guard_horizon / steps
             for k, o in enumerate(near):
-                ox, oy = (o[0] + o[3] * t, o[1] + o[4] * t) if len(o) > 4 else (o[0], o[1])
-                corners = others[k] if len(o) <= 4 or not (o[3] or o[4]) \
-                    else footprint_corners(ox, oy, o[2])
+                ox, oy, corners = _moved_on(o, others[k], step * p.guard_horizon / steps)
                 gap = footprint_gap(mine, corners)
-                if gap >= p.guard_margin:
+                if gap >= margin:
                     continue
                 if gap == 0.0:
                     distance = math.hypot(ox - x, oy - y)
@@ -215,6 +241,23 @@ class ClosedLoopController:
                     return False
                 gaps[k] = gap
         return True
+
+    def _narrowing(self, pose, command, near):
+        """The smallest change (m, negative: narrower) of a gap to a bot in `near` over
+        guard_horizon of `command`, from the gap now to the narrowest on the way."""
+        p = self.params
+        x, y, theta = pose.x, pose.y, pose.heading_rad
+        others = [footprint_corners(*o[:3]) for o in near]
+        now = [footprint_gap(footprint_corners(x, y, theta), corners) for corners in others]
+        worst = math.inf
+        steps = max(1, int(math.ceil(p.guard_horizon / GUARD_STEP)))
+        for step in range(1, steps + 1):
+            x, y, theta = integrate_arc(x, y, theta, command[0], command[1], p.guard_horizon / steps)
+            mine = footprint_corners(x, y, theta)
+            for k, o in enumerate(near):
+                _, _, corners = _moved_on(o, others[k], step * p.guard_horizon / steps)
+                worst = min(worst, footprint_gap(mine, corners) - now[k])
+        return worst
 
     def _away_from_contact(self, pose, others):
         """+1 (forward) or -1 (backward) to get clear of the nearest bot closer than
@@ -398,6 +441,15 @@ class ClosedLoopController:
             poses.append(nxt)
             travelled += step
         return poses
+
+
+def _moved_on(other, corners, t):
+    """(x, y, footprint corners) of an entry of `near` `t` s on: moved with its velocity if it
+    has one (corners: its footprint where it was seen)."""
+    if len(other) <= 4 or not (other[3] or other[4]):
+        return other[0], other[1], corners
+    x, y = other[0] + other[3] * t, other[1] + other[4] * t
+    return x, y, footprint_corners(x, y, other[2])
 
 
 def _where(other, now):
