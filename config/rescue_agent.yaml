@@ -73,3 +73,5 @@ closed_loop:                    # rescue/mode closed_loop (city_rescue.rescue.cl
     costly_factor: 4.0
     off_road_factor: 2.0        # non-road tiles cost this much more per metre
     start_free_radius: 0.10     # m around the start never forbidden by the edge or coverage
+    hole_reach: 0.6             # m: a start the coverage model misses may leave that hole (the way to its
+                                # nearest covered cell) from this close at most

@@ -163,6 +163,22 @@ def test_planned_path_stays_inside_the_towers_coverage(lab):
     assert cut.plan(start, goal) is None                     # no seen way across the band: none
 
 
+def test_a_bot_seen_inside_a_coverage_hole_leaves_it_the_shortest_way(lab):
+    """The coverage model is stricter than the towers (a whole tag 40 px inside an image): an
+    off-road push left a bot, seen, in a hole of it 0.15 m from its rim (held-out
+    ETH_intersection_map, seed 8008), and no path started there. The hole's cells closer than
+    its rim open up for that start only; a goal in the hole stays out of reach."""
+    city_map, _ = lab
+    planner = PathPlanner(city_map, towers=[_HalfBlindTower(1.45, 1.75)])
+    start, goal = (1.6, 1.2), (2.2, 1.2)
+    path = planner.plan(start, goal)
+    assert path is not None and path[0] == start and path[-1] == goal
+    for x, y in _samples(path):
+        assert planner.covered[planner.cell_of(x, y)] or math.hypot(x - start[0], y - start[1]) < 0.2
+    assert planner.plan((1.0, 1.2), (1.6, 1.2)) is None
+    assert planner.plan(start, (1.6, 0.6)) is None
+
+
 class _GapTower(_HalfBlindTower):
     """Blind in a band of x except for a window of y."""
 

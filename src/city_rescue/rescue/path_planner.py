@@ -31,6 +31,7 @@ class PlannerParams:
     start_free_radius: float = 0.10    # m around the start never forbidden by the edge or coverage
     coverage_margin_px: float = 40.0   # a tag seen this far inside a 640 px wide image counts as seen
     tag_height: float = 0.13           # m, roof tag above the floor (coverage is computed there)
+    hole_reach: float = 0.6            # m: a start outside the coverage may leave it this far at most
 
 
 _NEIGHBOURS = [(di, dj, math.hypot(di, dj)) for di in (-1, 0, 1) for dj in (-1, 0, 1)
@@ -133,6 +134,8 @@ class PathPlanner:
         forbidden = self._base_forbidden.copy()
         near = self._window(start[0], start[1], p.start_free_radius)
         forbidden[near] &= np.hypot(self._cx[near] - start[0], self._cy[near] - start[1]) > p.start_free_radius
+        if self.covered is not None and not self.covered[self.cell_of(*start)]:
+            self._open_coverage_hole(start, cost, forbidden)
         for ox, oy, *_ in others:   # each one changes the cells around it only (100 bots: 99 others)
             near = self._window(ox, oy, max(p.bot_costly, p.bot_forbidden))
             distance = np.hypot(self._cx[near] - ox, self._cy[near] - oy)
@@ -149,6 +152,23 @@ class PathPlanner:
             return None
         points = [tuple(start)] + [self.centre_of(c) for c in cells[1:-1]] + [tuple(goal)]
         return self._shorten(points, forbidden)
+
+    def _open_coverage_hole(self, start, cost, forbidden):
+        """A bot the towers see where the coverage model says none does (it asks for a whole tag
+        40 px inside an image) may leave that hole the shortest way: the uncovered cells closer
+        to the start than the nearest covered one (plus a cell) are allowed, at costly_factor.
+        An off-road push into such a hole on a grass tile (held-out ETH_intersection_map, seed
+        8008) found no path and stood until max_rescue_time."""
+        p = self.params
+        near = self._window(start[0], start[1], p.hole_reach)
+        cx, cy, covered = self._cx[near], self._cy[near], self.covered[near]
+        distance = np.hypot(cx - start[0], cy - start[1])
+        if not covered.any():
+            return
+        edge = np.minimum.reduce([cx, cy, self.width_m - cx, self.height_m - cy])
+        hole = ~covered & (distance <= distance[covered].min() + p.cell) & (edge >= p.edge_forbidden)
+        forbidden[near] &= ~hole
+        cost[near] = np.where(hole, cost[near] * p.costly_factor, cost[near])
 
     def _astar(self, start, goal, cost, forbidden):
         step = self.params.cell
