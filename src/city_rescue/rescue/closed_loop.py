@@ -217,47 +217,45 @@ class ClosedLoopController:
         a velocity is moved on with it), or at least never brings it closer to one it is that
         close to already (sliding along it, backing out of a contact: an overlap only moving the
         axes apart)."""
+        margin = self.params.guard_margin if margin is None else margin
+        gaps = self._gaps_now(pose, near)
+        distances = [math.hypot(o[0] - pose.x, o[1] - pose.y) for o in near]
+        for k, distance, gap in self._along(pose, command, near):
+            if gap >= margin:
+                continue
+            if gap == 0.0:
+                if gaps[k] > 0.0 or distance <= distances[k]:
+                    return False
+                distances[k] = distance
+            elif gap < gaps[k] - 1e-4:
+                return False
+            gaps[k] = gap
+        return True
+
+    def _narrowing(self, pose, command, near):
+        """The smallest change (m, negative: narrower) of a gap to a bot in `near` over
+        guard_horizon of `command`, from the gap now to the narrowest on the way."""
+        now = self._gaps_now(pose, near)
+        return min((gap - now[k] for k, _, gap in self._along(pose, command, near)), default=math.inf)
+
+    @staticmethod
+    def _gaps_now(pose, near):
+        mine = footprint_corners(pose.x, pose.y, pose.heading_rad)
+        return [footprint_gap(mine, footprint_corners(*o[:3])) for o in near]
+
+    def _along(self, pose, command, near):
+        """(k, centre distance, footprint gap) to each bot k of `near` (moved on with its
+        velocity) at every step of driving `command` for guard_horizon."""
         p = self.params
-        margin = p.guard_margin if margin is None else margin
         x, y, theta = pose.x, pose.y, pose.heading_rad
         others = [footprint_corners(*o[:3]) for o in near]
-        gaps = [footprint_gap(footprint_corners(x, y, theta), corners) for corners in others]
-        distances = [math.hypot(o[0] - x, o[1] - y) for o in near]
         steps = max(1, int(math.ceil(p.guard_horizon / GUARD_STEP)))
         for step in range(1, steps + 1):
             x, y, theta = integrate_arc(x, y, theta, command[0], command[1], p.guard_horizon / steps)
             mine = footprint_corners(x, y, theta)
             for k, o in enumerate(near):
                 ox, oy, corners = _moved_on(o, others[k], step * p.guard_horizon / steps)
-                gap = footprint_gap(mine, corners)
-                if gap >= margin:
-                    continue
-                if gap == 0.0:
-                    distance = math.hypot(ox - x, oy - y)
-                    if gaps[k] > 0.0 or distance <= distances[k]:
-                        return False
-                    distances[k] = distance
-                elif gap < gaps[k] - 1e-4:
-                    return False
-                gaps[k] = gap
-        return True
-
-    def _narrowing(self, pose, command, near):
-        """The smallest change (m, negative: narrower) of a gap to a bot in `near` over
-        guard_horizon of `command`, from the gap now to the narrowest on the way."""
-        p = self.params
-        x, y, theta = pose.x, pose.y, pose.heading_rad
-        others = [footprint_corners(*o[:3]) for o in near]
-        now = [footprint_gap(footprint_corners(x, y, theta), corners) for corners in others]
-        worst = math.inf
-        steps = max(1, int(math.ceil(p.guard_horizon / GUARD_STEP)))
-        for step in range(1, steps + 1):
-            x, y, theta = integrate_arc(x, y, theta, command[0], command[1], p.guard_horizon / steps)
-            mine = footprint_corners(x, y, theta)
-            for k, o in enumerate(near):
-                _, _, corners = _moved_on(o, others[k], step * p.guard_horizon / steps)
-                worst = min(worst, footprint_gap(mine, corners) - now[k])
-        return worst
+                yield k, math.hypot(ox - x, oy - y), footprint_gap(mine, corners)
 
     def _away_from_contact(self, pose, others):
         """+1 (forward) or -1 (backward) to get clear of the nearest bot closer than
