@@ -23,6 +23,9 @@ distress:
   crash_release_margin: 0.03    # m: a contact under way ends only beyond crash_margin + this
                                 # (poses are a cm noisy; queued bots still keep clear of 0.08 m)
   crash_contact_time: 1.0       # s of touching before both bots are CRASHED
+  crash_swap_after: 8.0         # s: a crash pair's first rescue that has not moved or widened the gap to
+                                # the partner by crash_swap_progress is held, the partner rescued first; 0: never
+  crash_swap_progress: 0.04     # m (a wriggle against the map edge moved ~0 net in 60 s)
   queue_gap: 0.25               # m (motion): a bot whose nose is this close behind another waits in a queue, not stuck
   rescue_spacing: 0.36          # m between footprints (two body lengths): a bot in distress this close to a
                                 # bot in rescue is held stopped until that rescue is over; 0: no hold (2019)

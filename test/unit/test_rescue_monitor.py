@@ -299,6 +299,45 @@ def test_a_failed_first_rescue_still_rescues_the_partner():
     assert m.record(2).held and m.record(2).rescue_failed
 
 
+def test_a_first_member_that_makes_no_progress_hands_the_turn_to_its_partner():
+    """One ranked first with the map edge just behind it wriggled for the whole max_rescue_time
+    while its partner, which had room, waited: after crash_swap_after the partner goes first."""
+    m = monitor()
+    crash(m)
+    two = m.record(2)
+    since, after = two.rescue_since, m.params.crash_swap_after
+    t, swapped = since, None
+    while swapped is None and t < since + after + 1.0:
+        t += 0.1
+        pose(m, 1, FACING_NORTH, t)
+        actions = pose(m, 2, FACING_SOUTH, t)
+        if not two.in_rescue:
+            swapped = t, actions
+    assert swapped is not None and swapped[0] >= since + after
+    assert two.held and "after autobot01" in two.distress_name and swapped[1].stop_now
+    assert m.record(1).in_rescue and swapped[1].others[1].recovery_mode is True
+    m.on_rescue_stopped(2, t + 0.2)            # its agent ends the rescue it stopped
+    assert two.held and not two.rescue_failed and m.record(1).in_rescue
+    for k in range(1, 150):                    # no swap back while 1's rescue takes its time
+        pose(m, 1, FACING_NORTH, t + 0.1 * k)
+    assert m.record(1).in_rescue and not two.in_rescue
+    m.on_rescue_done(1, t + 20.0)
+    assert two.in_rescue and m.record(1).held
+    finished = m.on_rescue_done(2, t + 30.0)
+    assert finished.recovery_mode is False and finished.others[1].recovery_mode is False
+
+
+def test_a_first_member_that_backs_away_keeps_its_turn():
+    m = monitor()
+    crash(m)
+    since = m.record(2).rescue_since
+    for k in range(1, 120):
+        t = since + 0.1 * k
+        pose(m, 1, FACING_NORTH, t)
+        pose(m, 2, (LANE_X, FACING_SOUTH[1] + min(0.1, 0.01 * k), -90.0), t)
+    assert m.record(2).in_rescue and m.record(1).held and not m.record(1).in_rescue
+
+
 def nose_to_nose(gap):
     """Bot 2 facing bot 1 (FACING_NORTH) with `gap` m between their footprints."""
     return (LANE_X, FACING_SOUTH[1] - 0.008 + gap, -90.0)
@@ -402,7 +441,7 @@ def test_a_bot_that_drove_into_the_back_of_a_crash_pair_member_is_crashed_and_re
     m = monitor()
     pair_one, pair_two = (LANE_X, 0.45, 90.0), (LANE_X, 0.59, -90.0)     # noses 8 mm apart
     rear_ender = (LANE_X, 0.26, 90.0)                                     # 1 cm behind bot 1
-    for k in range(160):
+    for k in range(220):        # bot 2, standing, hands its turn to bot 1 after crash_swap_after
         t = 0.1 * k
         pose(m, 1, pair_one, t)
         pose(m, 2, pair_two, t)
@@ -411,10 +450,11 @@ def test_a_bot_that_drove_into_the_back_of_a_crash_pair_member_is_crashed_and_re
             three = m.record(3)
             assert m.record(1).crash_partner == 2 and three.crash_partner is None
             assert three.distress_class == distress.CRASHED and three.waiting_for is not None
+    assert m.record(1).in_rescue and m.record(2).crash_turn == "next"
     assert three.distress_class == distress.CRASHED and three.in_rescue     # after rescue_wait_max
-    m.on_rescue_done(3, 16.0)
+    m.on_rescue_done(3, 22.0)
     for k in range(30):                              # released still touching: not crashed again
-        pose(m, 3, rear_ender, 16.1 + 0.1 * k)
+        pose(m, 3, rear_ender, 22.1 + 0.1 * k)
     assert not three.in_rescue and three.distress_class == distress.NORMAL_OPERATION
 
 

@@ -75,6 +75,9 @@ class DistressParams:
     crash_margin: float = param(0.05, low=0.0)             # m: footprints closer than this touch
     crash_release_margin: float = param(0.03, low=0.0)     # m: a contact ends only this far beyond crash_margin
     crash_contact_time: float = param(1.0, low=0.0)        # s of continuous touching before CRASHED
+    crash_swap_after: float = param(8.0, low=0.0)          # s: a pair's first rescue without progress
+                                    # by then is held and the partner rescued first; 0: never
+    crash_swap_progress: float = param(0.04, low=0.0)      # m moved or gap to the partner widened: progress
     queue_gap: float = param(0.25, low=0.0)                # m, stuck_rule motion: a bot this close behind another waits in a queue
     rescue_spacing: float = param(2.0 * BOT_LENGTH, low=0.0)   # m between footprints: a bot in distress
                                     # this close to a bot in rescue is held stopped until that rescue

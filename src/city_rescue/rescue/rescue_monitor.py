@@ -27,6 +27,10 @@ Policy beyond 2019:
   ends both are released together. With a `path_check` (the closed loop's planner) that is
   a bot for which a path to a lane exists; between two with (or two without) one, and with
   no path_check, the one with the longer free path behind it (the faithful rescue reverses).
+  A first member that after `crash_swap_after` s of rescue has neither moved nor widened
+  its gap to the partner by `crash_swap_progress` is stopped and held, and the partner is
+  rescued first (once per pair): a bot ranked first with the map edge just behind it
+  wriggled for the whole max_rescue_time while its partner, which had room, waited.
 - queues (stuck_rule motion): a bot whose front is within `queue_gap` of another bot
   ahead of it stands still on purpose (behind a bot held at a stop line, or one in
   distress): its stuck timer restarts; the bot ahead is the one classified. While a bot
@@ -47,7 +51,8 @@ from typing import Optional
 from city_rescue.common import naming, validate
 from city_rescue.common.params import param
 from city_rescue.common.duckiebot_body import BOT_LENGTH, BOT_WIDTH
-from city_rescue.common.footprint import REACH, footprint_corners, footprints_touch
+from city_rescue.common.pose import Pose2D
+from city_rescue.common.footprint import REACH, footprint_corners, footprint_gap, footprints_touch
 from city_rescue.common.spatial_grid import SpatialGrid
 from city_rescue.rescue import distress
 from city_rescue.rescue.distress import PoseHistory, classify
@@ -154,6 +159,7 @@ class BotRecord:
     on_road: bool = False
     in_rescue: bool = False
     rescue_since: float = 0.0
+    rescue_from: Optional[Pose2D] = None    # where the current rescue started
     held: bool = False              # recovery_mode left True after a stopped / failed rescue
     rescue_failed: bool = False
     trigger: bool = False
@@ -168,6 +174,7 @@ class BotRecord:
     crash_partner_veh: str = ""
     crash_turn: str = ""                    # NEXT: held, rescued after the partner;
                                             # RESCUED: held until the partner is back too
+    crash_swapped: bool = False             # the pair's turns were swapped (crash_swap_after)
     waiting_for: Optional[int] = None       # in distress, held stopped while this bot nearby
                                             # is in rescue (rescue_spacing)
     waiting_veh: str = ""
@@ -263,6 +270,7 @@ class RescueMonitor:
         if record.out_of_sight:
             self._back_in_sight(record, now, actions)
         self._check_contacts(record, now, actions)
+        self._check_swap(record, now, actions)
         self._classify(record, now, actions)
         return actions
 
@@ -400,6 +408,7 @@ class RescueMonitor:
             partner = other if member is record else record
             member.crash_partner = partner.bot if len(pair) == 2 else None
             member.crash_partner_veh = partner.veh if len(pair) == 2 else ""
+            member.crash_swapped = False
             member.distress_class = distress.CRASHED
             member.trigger = False
             member.waiting_for, member.waiting_veh = None, ""
@@ -411,10 +420,37 @@ class RescueMonitor:
             member_actions.status_changed = member_actions.pose_updated = True
         self._begin_rescue(pair[0], now)
         if len(pair) == 2:
-            pair[1].in_rescue = False       # its agent, if rescuing, stops it and ends that rescue
-            pair[1].held = True
-            pair[1].crash_turn = NEXT
-            pair[1].history.mark_moved(now)
+            self._hold_next(pair[1], now)
+
+    @staticmethod
+    def _hold_next(record, now):
+        """Held stopped, rescued after its partner."""
+        record.in_rescue = False       # its agent, if rescuing, stops it and ends that rescue
+        record.held = True
+        record.crash_turn = NEXT
+        record.history.mark_moved(now)
+
+    def _check_swap(self, record, now, actions):
+        """The first member of a pair, in rescue for crash_swap_after without progress (neither
+        moved nor its gap to the partner widened by crash_swap_progress), is stopped and held
+        and the partner, waiting with crash_turn NEXT, is rescued first; once per pair."""
+        after = self.params.crash_swap_after
+        partner = self.bots.get(record.crash_partner)
+        if after <= 0.0 or not record.in_rescue or record.crash_swapped or partner is None \
+                or partner.crash_turn != NEXT or partner.out_of_sight or partner.pose is None \
+                or now - record.rescue_since < after or record.rescue_from is None:
+            return
+        start, pose, progress = record.rescue_from, record.pose, self.params.crash_swap_progress
+        partner_box = footprint_corners(partner.pose.x, partner.pose.y, partner.pose.heading_rad)
+        widened = footprint_gap(footprint_corners(pose.x, pose.y, pose.heading_rad), partner_box) \
+            - footprint_gap(footprint_corners(start.x, start.y, start.heading_rad), partner_box)
+        record.crash_swapped = partner.crash_swapped = True
+        if math.hypot(pose.x - start.x, pose.y - start.y) >= progress or widened >= progress:
+            return
+        self._hold_next(record, now)
+        actions.stop_now = True
+        actions.status_changed = actions.pose_updated = True
+        self._rescue_partner(partner, now, actions)
 
     def _path_found(self, record):
         """Whether the rescue's planner finds a path to a lane for this bot among the others
@@ -450,6 +486,7 @@ class RescueMonitor:
         record.held = record.rescue_failed = False
         record.crash_turn = ""
         record.rescue_since = now
+        record.rescue_from = record.pose
 
     def _rescue_partner(self, partner, now, actions):
         self._begin_rescue(partner, now)
@@ -475,11 +512,11 @@ class RescueMonitor:
         """The record leaves its pair (second rescue over, or out of sight): a partner still
         to be rescued is rescued now; one rescued and held for this one is released."""
         partner = self.bots.get(record.crash_partner)
-        record.crash_partner, record.crash_turn = None, ""
+        record.crash_partner, record.crash_turn, record.crash_swapped = None, "", False
         if partner is None or partner.crash_partner != record.bot:
             return
         turn = partner.crash_turn
-        partner.crash_partner, partner.crash_turn = None, ""
+        partner.crash_partner, partner.crash_turn, partner.crash_swapped = None, "", False
         if partner.bot in record.contacts:      # released touching: no new pair until apart
             record.contacts[partner.bot] = partner.contacts[record.bot] = None
         if turn == NEXT and not partner.in_rescue:
