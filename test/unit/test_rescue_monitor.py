@@ -315,6 +315,7 @@ def test_a_first_member_that_makes_no_progress_hands_the_turn_to_its_partner():
             swapped = t, actions
     assert swapped is not None and swapped[0] >= since + after
     assert two.held and "after autobot01" in two.distress_name and swapped[1].stop_now
+    assert swapped[1].note.startswith("autobot02 made no progress") and "autobot01 goes first" in swapped[1].note
     assert m.record(1).in_rescue and swapped[1].others[1].recovery_mode is True
     m.on_rescue_stopped(2, t + 0.2)            # its agent ends the rescue it stopped
     assert two.held and not two.rescue_failed and m.record(1).in_rescue

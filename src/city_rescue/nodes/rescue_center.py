@@ -422,6 +422,8 @@ class RescueCenter:
     def apply(self, bot, actions):
         """Publish what the monitor decided (called with the lock held)."""
         record = self.monitor.record(bot)
+        if actions.note:
+            rospy.loginfo("rescue_center: %s", actions.note)
         for other, other_actions in actions.others.items():
             self.apply(other, other_actions)
         if actions.new_bot:

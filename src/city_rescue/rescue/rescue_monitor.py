@@ -206,6 +206,7 @@ class Actions:
     pose_updated: bool = False              # republish /<veh>/autobot_info
     emergency_stop: Optional[bool] = None   # publish /<veh>/toggleEmergencyStop
     stop_now: bool = False                  # publish one zero command on lane_recovery car_cmd
+    note: str = ""                          # a decision the log should explain (a pair's turns swapped)
     others: dict = field(default_factory=dict)   # bot -> Actions of other bots (crash partner)
 
     def of(self, bot):
@@ -448,6 +449,8 @@ class RescueMonitor:
         if math.hypot(pose.x - start.x, pose.y - start.y) >= progress or widened >= progress:
             return
         self._hold_next(record, now)
+        actions.note = "%s made no progress in %.0f s of rescue: its crash partner %s goes first" \
+            % (record.veh, now - record.rescue_since, partner.veh)
         actions.stop_now = True
         actions.status_changed = actions.pose_updated = True
         self._rescue_partner(partner, now, actions)
