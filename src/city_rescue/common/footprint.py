@@ -18,6 +18,11 @@ def footprint_corners(x, y, theta, margin=0.0):
             for a, b in ((1, 1), (1, -1), (-1, -1), (-1, 1))]
 
 
+def pose_footprint(pose, margin=0.0):
+    """footprint_corners of a bot at a Pose2D."""
+    return footprint_corners(pose.x, pose.y, pose.heading_rad, margin)
+
+
 def boxes_overlap(corners_a, corners_b):
     """Separating-axis test of two convex quadrilaterals."""
     for poly in (corners_a, corners_b):
@@ -36,8 +41,7 @@ def footprints_touch(pose_a, pose_b, margin):
     """Whether two bots at Pose2D poses are closer than `margin` (each box grown by half)."""
     if math.hypot(pose_a.x - pose_b.x, pose_a.y - pose_b.y) > 2.0 * REACH + margin:
         return False
-    return boxes_overlap(footprint_corners(pose_a.x, pose_a.y, pose_a.heading_rad, margin / 2.0),
-                         footprint_corners(pose_b.x, pose_b.y, pose_b.heading_rad, margin / 2.0))
+    return boxes_overlap(pose_footprint(pose_a, margin / 2.0), pose_footprint(pose_b, margin / 2.0))
 
 
 def footprint_gap(corners_a, corners_b):

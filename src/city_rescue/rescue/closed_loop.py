@@ -33,7 +33,7 @@ import math
 from dataclasses import dataclass, field
 
 from city_rescue.common.angles import wrap_angle
-from city_rescue.common.footprint import REACH, footprint_corners, footprint_gap
+from city_rescue.common.footprint import REACH, footprint_corners, footprint_gap, pose_footprint
 from city_rescue.common.params import from_dict
 from city_rescue.common.pose import Pose2D
 from city_rescue.rescue.path_planner import PathPlanner, PlannerParams
@@ -240,7 +240,7 @@ class ClosedLoopController:
 
     @staticmethod
     def _gaps_now(pose, near):
-        mine = footprint_corners(pose.x, pose.y, pose.heading_rad)
+        mine = pose_footprint(pose)
         return [footprint_gap(mine, footprint_corners(*o[:3])) for o in near]
 
     def _along(self, pose, command, near):

@@ -52,7 +52,7 @@ from city_rescue.common import naming, validate
 from city_rescue.common.params import param
 from city_rescue.common.duckiebot_body import BOT_LENGTH, BOT_WIDTH
 from city_rescue.common.pose import Pose2D
-from city_rescue.common.footprint import REACH, footprint_corners, footprint_gap, footprints_touch
+from city_rescue.common.footprint import REACH, footprint_gap, footprints_touch, pose_footprint
 from city_rescue.common.spatial_grid import SpatialGrid
 from city_rescue.rescue import distress
 from city_rescue.rescue.distress import PoseHistory, classify
@@ -442,9 +442,8 @@ class RescueMonitor:
                 or now - record.rescue_since < after or record.rescue_from is None:
             return
         start, pose, progress = record.rescue_from, record.pose, self.params.crash_swap_progress
-        partner_box = footprint_corners(partner.pose.x, partner.pose.y, partner.pose.heading_rad)
-        widened = footprint_gap(footprint_corners(pose.x, pose.y, pose.heading_rad), partner_box) \
-            - footprint_gap(footprint_corners(start.x, start.y, start.heading_rad), partner_box)
+        partner_box = pose_footprint(partner.pose)
+        widened = footprint_gap(pose_footprint(pose), partner_box) - footprint_gap(pose_footprint(start), partner_box)
         record.crash_swapped = partner.crash_swapped = True
         if math.hypot(pose.x - start.x, pose.y - start.y) >= progress or widened >= progress:
             return
@@ -475,7 +474,7 @@ class RescueMonitor:
             moved = replace(pose, x=pose.x - step * math.cos(pose.heading_rad),
                             y=pose.y - step * math.sin(pose.heading_rad))
             if any(self.map.tile_at(cx, cy) is None
-                   for cx, cy in footprint_corners(moved.x, moved.y, moved.heading_rad)):
+                   for cx, cy in pose_footprint(moved)):
                 break
             if any(footprints_touch(moved, o, 0.0) and not footprints_touch(record.pose, o, 0.0)
                    for o in others):
