@@ -4,7 +4,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from city_rescue.sim.fault_script import FaultScript, PlannedFault, demo_plan, suits
+from city_rescue.sim.fault_script import DEMO_DURATION_S, FaultScript, PlannedFault, demo_plan, suits
 from city_rescue.common.duckiebot_body import BOT_LENGTH
 from city_rescue.sim.scoring import (Scoreboard, ScoringParams, expected_class, fault_table,
                                      summary_rows, summary_table, tile_class)
@@ -395,6 +395,27 @@ def test_a_demo_fault_is_not_placed_once_it_could_not_be_scored_before_the_end()
     assert [veh for _, veh, _ in on_time.due(74.0, [truth()], lambda veh: True)] == ["autobot01"]
     for planned in demo_plan(300.0):
         assert planned.at < planned.deadline <= 300.0 - 45.0
+
+
+def test_the_demo_cap_gives_its_faults_time_not_a_later_schedule():
+    """The cap of a run is not its schedule: at the demo's cap the faults start as at 150 s (a
+    run ends once they are scored) and only wait longer for a free bot."""
+    assert [p.at for p in demo_plan(DEMO_DURATION_S)] == [p.at for p in demo_plan(150.0)]
+    assert [p.at for p in demo_plan(60.0)] == pytest.approx([5.0 + k * 30.0 / 7 for k in range(7)])
+    assert demo_plan() == demo_plan(DEMO_DURATION_S)
+
+
+def test_a_demo_fault_waits_for_a_free_bot_until_its_deadline():
+    """Seed 21: every bot in or queued behind another fault until the hide's time ran out. A
+    demo fault is given up on only at its deadline (the cap minus its SCORED_WITHIN_S)."""
+    bots = [truth("autobot01"), truth("autobot02", x=0.5)]
+    for planned in demo_plan(DEMO_DURATION_S):
+        script = FaultScript([planned], np.random.default_rng(0))
+        for now in np.arange(planned.at, planned.deadline - 1.0, 5.0):
+            assert script.due(now, bots, lambda veh: False) == [], planned.kind      # every bot busy
+        assert [p.kind for p, _, _ in script.due(planned.deadline - 1.0, bots, lambda veh: True)] == \
+            [planned.kind]
+        assert planned.deadline >= DEMO_DURATION_S - 75.0
 
 
 def test_a_retry_keeps_the_deadline():

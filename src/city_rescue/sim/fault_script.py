@@ -197,27 +197,37 @@ SCORED_WITHIN_DEFAULT_S = 45.0     # off_road, stall, turn_around
 INTERSECTION_RETRIES = 1    # an intersection fault disarmed on its way (the centre rescued the bot
                             # first: the simulator drops an armed fault on LANE_RECOVERY) goes to
                             # another bot while its deadline allows
+DEMO_DURATION_S = 300.0     # sim s the demo runs at most (scripts/demo --duration, the demo check): a
+                            # cap, not a schedule; the run ends once every fault is scored (~110-170 s)
+DEMO_SPREAD_S = 75.0        # sim s over which the demo's faults are spread (their earliest times),
+                            # whatever the cap: a longer cap gives a fault more time to find a free
+                            # bot, not a later start (at a cap of 150 s the freeze had to be placed
+                            # by 75 s, the hide by 100 s: on 3 held-out seeds in 10 one found no free
+                            # bot by then, every bot in or queued behind another fault)
 
 
-def demo_plan(duration_s):
-    """Every fault kind once, spread over the first half of the run (the demo's default
-    script); a fault waits for a free bot in its situation until the run's last quarter, and
-    only while it can still be scored before the run ends (deadline: SCORED_WITHIN_S).
-    The crash comes first: it needs two free bots driving close to each other, which is
+def demo_plan(duration_s=DEMO_DURATION_S):
+    """Every fault kind once, earliest times spread over DEMO_SPREAD_S (half the run for a cap
+    shorter than twice that); a fault waits for a free bot in its situation for as long as it
+    can still be scored before the cap (deadline: duration_s - SCORED_WITHIN_S), later it is not
+    placed. The crash comes first: it needs two free bots driving close to each other, which is
     likeliest (and has the longest wait) while no other fault holds a bot. The stall comes
     before the intersection faults: it needs a bot driving (on a curve; after ANY_TILE_AFTER_S on
     any tile), and once two bots stood at intersections for 30 s and more (and a third hidden)
     the last one was often queued behind them until the stall gave up. The intersection faults
     take effect only at the bot's next intersection and are detected 30 s later
-    (intersection_wait_time), so late in the run they were still open at its end. Each fault
-    waits until the ones before it took effect (after_armed)."""
+    (intersection_wait_time). Each fault waits until the ones before it took effect (after_armed)."""
     kinds = ["crash", "off_road", "stall", "hold_at_stop_line", "freeze_in_intersection", "turn_around",
              "hide"]
     tiles = {"off_road": "straight", "stall": "curve"}
-    spacing = max(3.0, 0.5 * duration_s / len(kinds))
-    return [PlannedFault(at=5.0 + k * spacing, kind=kind, tile=tiles.get(kind, "any"),
-                         give_up_s=max(10.0, 0.75 * duration_s - 5.0 - k * spacing), after_armed=True,
-                         any_tile_after_s=ANY_TILE_AFTER_S if kind == "stall" else 0.0,
-                         deadline=duration_s - SCORED_WITHIN_S.get(kind, SCORED_WITHIN_DEFAULT_S),
-                         retries=INTERSECTION_RETRIES if kind in INTERSECTION_FAULTS else 0)
-            for k, kind in enumerate(kinds)]
+    spacing = max(3.0, min(DEMO_SPREAD_S, 0.5 * duration_s) / len(kinds))
+    plan = []
+    for k, kind in enumerate(kinds):
+        at = 5.0 + k * spacing
+        deadline = duration_s - SCORED_WITHIN_S.get(kind, SCORED_WITHIN_DEFAULT_S)
+        plan.append(PlannedFault(at=at, kind=kind, tile=tiles.get(kind, "any"),
+                                 give_up_s=max(10.0, deadline - at), after_armed=True,
+                                 any_tile_after_s=ANY_TILE_AFTER_S if kind == "stall" else 0.0,
+                                 deadline=deadline,
+                                 retries=INTERSECTION_RETRIES if kind in INTERSECTION_FAULTS else 0))
+    return plan

@@ -39,6 +39,7 @@ from city_rescue.rescue.rescue_agent_logic import MODES
 from city_rescue.ros.master import PrivateMaster
 from city_rescue.ros.processes import free_port
 from city_rescue.ros.waiting import WaitTimeout
+from city_rescue.sim.fault_script import DEMO_DURATION_S
 from city_rescue.common import topics
 
 REPO = PACKAGE_ROOT
@@ -415,7 +416,7 @@ def run_lab(spec, printer, log_path, on_master=None):
         raise RuntimeError("no map file %s" % map_path)
     check_bots(spec.get("bots", 3), bool(spec.get("bot_nodes")))
     map_name = os.path.splitext(os.path.basename(map_path))[0]
-    duration = float(spec.get("duration", 300.0))
+    duration = float(spec.get("duration", DEMO_DURATION_S))
     seed = int(spec.get("seed", 0))
     faults = spec.get("faults")
     plan = demo_plan(duration) if faults is None else \
@@ -523,7 +524,7 @@ def cmd_demo(args):
     log_dir = ros_home()
     os.makedirs(log_dir, exist_ok=True)
     log_path = os.path.join(log_dir, "demo.log")
-    print("demo: %s bots on %s, %.0f s, seed %d, rtf %s, %s, rescue mode %s (roslaunch log: %s)"
+    print("demo: %s bots on %s, at most %.0f sim s, seed %d, rtf %s, %s, rescue mode %s (roslaunch log: %s)"
           % (args.bots, os.path.basename(args.map), args.duration, args.seed, args.rtf,
              "rendered cameras" if args.cameras else "fast-path detections",
              args.mode or "of config/rescue_agent.yaml", log_path), flush=True)
@@ -760,7 +761,9 @@ def main():
     demo = sub.add_parser("demo", help="the City Rescue demo: faults of every kind, one line per event")
     demo.add_argument("--map", default=DEFAULT_MAP, help="gd1 map YAML (default: the AMoD lab)")
     demo.add_argument("--bots", default="4", help="number of bots, or a list like '2,5,7' (default 4)")
-    demo.add_argument("--duration", type=float, default=300.0, help="sim seconds at most (default 300)")
+    demo.add_argument("--duration", type=float, default=DEMO_DURATION_S,
+                      help="sim seconds at most (default %.0f); the demo ends once every fault is scored, "
+                           "and places a fault only while it can still be scored by then" % DEMO_DURATION_S)
     demo.add_argument("--seed", type=int, default=1,
                       help="seed of the simulator, tower noise, cslam errors and fault script (default 1)")
     demo.add_argument("--rviz", action="store_true", help="open rviz on the lab")
