@@ -1,13 +1,12 @@
 """The demo's promise on 5 seeds, in sim time: the demo's own fault script (every kind once,
-4 bots, the AMoD lab), run as fast as the CPU allows (rtf 0) and shortened to DURATION_S sim
-s (the script spreads its faults over the first half of the run). Every fault it injects is
-detected with the class it expects (a crash pair: any class, see below) and rescued; the hidden bot is reported OUT_OF_SIGHT and
-never rescued; a fault it could not place is reported not applicable, with the reason; an
-intersection fault disarmed on its way (the centre rescued the bot first) is tried once more,
-and that retry is held to the same. Each
-run is `sim_lab_session run` (the demo's referee) on its own master, under the rescue mode of
-config/rescue_agent.yaml; a run ends once every fault is scored (about 1 min of wall time per
-seed on 2 cores at a low load).
+4 bots, the AMoD lab, the demo's cap of DEMO_DURATION_S sim s), run as fast as the CPU allows
+(rtf 0). Every fault of the plan is injected (a fault the map cannot have: reported not
+applicable, with the reason), detected with the class it expects (a crash pair: any class, see
+below) and rescued; the hidden bot is reported OUT_OF_SIGHT and never rescued; an intersection
+fault disarmed on its way (the centre rescued the bot first) is tried once more, and that retry
+is held to the same. Each run is `sim_lab_session run` (the demo's referee) on its own master,
+under the rescue mode of config/rescue_agent.yaml; a run ends ~5 s after every fault is scored
+(110-170 sim s, 1-2 min of wall time per seed on 2 cores at a low load).
 
 Not in the default suite (5-10 min of wall time for 5 seeds on the shared 2 cores). Run it by
 hand, like the benchmarks, on seeds 1-5 or on a seed list:
@@ -24,7 +23,6 @@ import pytest
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 DEFAULT_SEEDS = [1, 2, 3, 4, 5]
-DURATION_S = 150.0           # sim s at most; the run ends ~5 s after its last fault is scored
 RUN_TIMEOUT_S = 600          # wall s for one run on a loaded machine
 SWITCH = "CITY_RESCUE_DEMO_SEEDS"
 
@@ -50,8 +48,8 @@ pytestmark = pytest.mark.skipif(
 KINDS = {"off_road", "turn_around", "stall", "hold_at_stop_line", "freeze_in_intersection", "crash", "hide"}
 
 
-def run_demo(seed, tmp_path, rtf=0.0, duration=DURATION_S):
-    spec = {"name": "demo", "bots": 4, "duration": duration, "seed": seed, "rtf": rtf}
+def run_demo(seed, tmp_path, rtf=0.0):
+    spec = {"name": "demo", "bots": 4, "seed": seed, "rtf": rtf}      # the demo's cap, DEMO_DURATION_S
     out, log = tmp_path / ("seed%d.json" % seed), tmp_path / ("seed%d.log" % seed)
     result = subprocess.run([sys.executable, "-m", "city_rescue.tools.sim_lab_session", "run",
                              "--spec", json.dumps(spec), "--out", str(out), "--log", str(log)],
