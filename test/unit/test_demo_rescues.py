@@ -6,7 +6,7 @@ below) and rescued; the hidden bot is reported OUT_OF_SIGHT and never rescued; a
 fault disarmed on its way (the centre rescued the bot first) is tried once more, and that retry
 is held to the same. Each run is `sim_lab_session run` (the demo's referee) on its own master,
 under the rescue mode of config/rescue_agent.yaml; a run ends ~5 s after every fault is scored
-(110-170 sim s, 1-2 min of wall time per seed on 2 cores at a low load).
+(115-175 sim s, 1-3 min of wall time per seed on 2 shared cores).
 
 Not in the default suite (5-10 min of wall time for 5 seeds on the shared 2 cores). Run it by
 hand, like the benchmarks, on seeds 1-5 or on a seed list:

@@ -198,7 +198,7 @@ INTERSECTION_RETRIES = 1    # an intersection fault disarmed on its way (the cen
                             # first: the simulator drops an armed fault on LANE_RECOVERY) goes to
                             # another bot while its deadline allows
 DEMO_DURATION_S = 300.0     # sim s the demo runs at most (scripts/demo --duration, the demo check): a
-                            # cap, not a schedule; the run ends once every fault is scored (~110-170 s)
+                            # cap, not a schedule; the run ends once every fault is scored (115-175 s)
 DEMO_SPREAD_S = 75.0        # sim s over which the demo's faults are spread (their earliest times),
                             # whatever the cap: a longer cap gives a fault more time to find a free
                             # bot, not a later start (at a cap of 150 s the freeze had to be placed
