@@ -248,8 +248,8 @@ def test_summary_groups_by_class_and_tile():
 def test_fault_script_waits_for_the_situation_and_is_seeded():
     plan = [PlannedFault(at=5.0, kind="stall", tile="intersection"), PlannedFault(at=0.0, kind="turn_around")]
     assert plan[1].tile == "straight"
-    bots = [truth("autobot01", tile_kind="curve_left"), truth("autobot02", tile_kind="straight"),
-            truth("autobot03", tile_kind="4way")]
+    bots = [truth("autobot01", tile_kind="curve_left"), truth("autobot02", x=1.0, tile_kind="straight"),
+            truth("autobot03", x=2.0, tile_kind="4way")]
     script = FaultScript(plan, np.random.default_rng(0))
     assert [(p.kind, veh) for p, veh, _ in script.due(1.0, bots, lambda veh: True)] == \
         [("turn_around", "autobot02")]
@@ -285,6 +285,17 @@ def test_a_fault_after_armed_waits_until_the_armed_one_took_effect():
     assert not board.armed()
     assert [(p.kind, veh) for p, veh, _ in script.due(8.0, bots, board.healthy, board.armed())] == \
         [("stall", "autobot02")]
+
+
+def test_a_fault_is_not_placed_beside_a_bot_in_a_fault_or_rescue():
+    """Held-out demo seed 22: a stall placed 0.1 m from a crash-pair member backing out of its
+    rescue was classified CRASHED with the pair; a bot that far from the tangle waits."""
+    stall = PlannedFault(at=0.0, kind="stall", give_up_s=30.0)
+    beside = [truth("autobot01"), truth("autobot02", x=0.3)]
+    script = FaultScript([stall], np.random.default_rng(0))
+    assert script.due(1.0, beside, lambda veh: veh != "autobot01") == []
+    apart = [truth("autobot01"), truth("autobot02", x=0.8)]
+    assert [veh for _, veh, _ in script.due(2.0, apart, lambda veh: veh != "autobot01")] == ["autobot02"]
 
 
 def test_faults_after_armed_are_placed_one_per_call():

@@ -26,6 +26,7 @@ _NEEDS_STATE = {
     "hide": "LANE_FOLLOWING",
 }
 _DEFAULT_TILE = {"turn_around": "straight"}
+BUSY_CLEARANCE_M = 0.5      # m, centre to centre, from a bot in a fault or rescue to one given a new fault
 
 
 @dataclass
@@ -144,6 +145,8 @@ class FaultScript:
                 continue
             waits = planned.after_armed and (armed or chosen)
             free = [] if waits else [t for t in truths if is_free(t.veh) and t.veh not in taken]
+            busy = [t for t in truths if not is_free(t.veh) or t.veh in taken]
+            free = [t for t in free if _clear_of(t, busy)]
             tile = "any" if 0.0 < planned.any_tile_after_s <= elapsed - planned.at else planned.tile
             candidates = [t for t in free if suits(planned.kind, tile, t)
                           and (not planned.bot or t.veh == planned.bot)
@@ -186,6 +189,13 @@ class FaultScript:
                 nearest = min(others, key=lambda t: math.hypot(t.x - truth.x, t.y - truth.y))
                 partner_of[truth.veh] = nearest.veh
         return [t for t in candidates if t.veh in partner_of], partner_of
+
+
+def _clear_of(truth, busy):
+    """Whether a bot stands farther than BUSY_CLEARANCE_M from every bot in a fault or rescue
+    (a stall placed beside a crash-pair member backing out of its rescue, 0.1 m off, was
+    classified CRASHED with the pair: the fault tested the tangle, not the stall)."""
+    return all(math.hypot(t.x - truth.x, t.y - truth.y) > BUSY_CLEARANCE_M for t in busy)
 
 
 # s from placing a demo fault to its score (taking effect, detection, rescue and the 10 s of
