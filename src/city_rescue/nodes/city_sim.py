@@ -31,6 +31,7 @@ from city_rescue.common.params import from_dict, param
 from city_rescue.monitoring import viz_markers as viz
 from city_rescue.ros.markers import marker_array
 from city_rescue.ros.params import private_params, source_of_params
+from city_rescue.ros.profiling import profile_threads
 
 WAIT_SLICE_S = 0.05      # wall s between checks while waiting for the server
 INJECT_WAIT_S = 30.0     # wall s an injection scheduled in the future may wait for its sim time
@@ -519,6 +520,7 @@ def load_bot_side_config(settings):
 
 
 def main():
+    profile_threads("city_sim")
     rospy.init_node("city_sim")
     try:
         sim = CitySim()

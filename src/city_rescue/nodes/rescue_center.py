@@ -51,6 +51,7 @@ from city_rescue.rescue.rescue_monitor import (CSLAM, SIMPLE_LOC, InputParams, M
                                                RescueMonitor)
 from city_rescue.common.params import param
 from city_rescue.ros.params import get_params, private_params, source_of_params
+from city_rescue.ros.profiling import profile_threads
 from city_rescue.common import topics
 
 AGENTS_NS = topics.RESCUE_AGENTS_NS
@@ -646,6 +647,7 @@ def load_config():
 
 
 def main():
+    profile_threads("rescue_center")
     rospy.init_node("rescue_center")
     try:
         city_map, monitored, settings, names, path_check = load_config()

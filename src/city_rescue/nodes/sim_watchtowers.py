@@ -41,6 +41,7 @@ from city_rescue.ros.conversions import fill_tag_detection, tower_transform
 from city_rescue.common import topics
 from city_rescue.common.params import param
 from city_rescue.ros.params import private_params
+from city_rescue.ros.profiling import profile_threads
 from city_rescue.sim.calibration_error import CalibrationError, miscalibrated
 
 HIDDEN_FAULT = "hide"
@@ -211,6 +212,7 @@ class SimWatchtowersNode:
 
 
 def main():
+    profile_threads("sim_watchtowers")
     rospy.init_node("sim_watchtowers")
     SimWatchtowersNode()
     rospy.spin()

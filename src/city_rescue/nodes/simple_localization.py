@@ -48,6 +48,7 @@ from city_rescue.srv import StartOffsetCalibration, StartOffsetCalibrationRespon
 from city_rescue.localization.tag_mapping import TagMappingError, load_tag_mapping
 from city_rescue.common.watchtowers import WatchtowerConfigError, load_watchtowers
 from city_rescue.ros.params import live_params, private_params
+from city_rescue.ros.profiling import profile_threads
 
 CALIBRATING = ColorRGBA(1.0, 1.0, 0.0, 1.0)
 CALIBRATED = ColorRGBA(0.0, 1.0, 0.0, 1.0)
@@ -521,6 +522,7 @@ class SimpleLocalizationNode:
 
 
 def main():
+    profile_threads("loc_node")
     rospy.init_node("loc_node")
     SimpleLocalizationNode()
     rospy.spin()
