@@ -48,27 +48,30 @@ def invert_transform(transform):
     return inverse
 
 
+def _rotation_rows(quaternion, min_norm):
+    """The three rows of quaternion_to_matrix as lists of floats."""
+    try:
+        x, y, z, w = (float(v) for v in quaternion)
+    except (TypeError, ValueError):
+        raise ValueError("quaternion is not 4 finite numbers: %s" % (quaternion,))
+    if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z) and math.isfinite(w)):
+        raise ValueError("quaternion is not 4 finite numbers: %s" % (quaternion,))
+    norm = math.sqrt(x * x + y * y + z * z + w * w)
+    if norm < min_norm:
+        raise ValueError("zero quaternion")
+    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+    return ([1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)])
+
+
 def quaternion_to_matrix(quaternion, min_norm=1e-6):
     """3x3 rotation of an (x, y, z, w) quaternion, normalised first.
 
     Raises ValueError for a non-finite or (near) zero quaternion: such input is
     malformed, and silently treating it as identity would place a bot wrongly.
     """
-    try:
-        x, y, z, w = (float(v) for v in quaternion)
-    except (TypeError, ValueError):
-        raise ValueError("quaternion is not 4 finite numbers: %s" % (quaternion,))
-    if not all(math.isfinite(v) for v in (x, y, z, w)):
-        raise ValueError("quaternion is not 4 finite numbers: %s" % (quaternion,))
-    norm = math.sqrt(x * x + y * y + z * z + w * w)
-    if norm < min_norm:
-        raise ValueError("zero quaternion")
-    x, y, z, w = x / norm, y / norm, z / norm, w / norm
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(_rotation_rows(quaternion, min_norm))
 
 
 def matrix_to_quaternion(rotation):
@@ -103,7 +106,12 @@ def transform_from_translation_quaternion(translation, quaternion):
         raise ValueError("translation is not 3 finite numbers: %s" % (translation,))
     if len(t) != 3 or not all(math.isfinite(v) for v in t):
         raise ValueError("translation is not 3 finite numbers: %s" % (translation,))
-    return make_transform(quaternion_to_matrix(quaternion), t)
+    # One array from lists: the localizer builds one per detection (np.eye and slices cost 3x).
+    first, second, third = _rotation_rows(quaternion, 1e-6)
+    first.append(t[0])
+    second.append(t[1])
+    third.append(t[2])
+    return np.array((first, second, third, [0.0, 0.0, 0.0, 1.0]))
 
 
 def yaw_of(rotation):

@@ -336,7 +336,8 @@ class StateEstimator:
             state.stamp = stamp
 
     def _replay(self, track, start):
-        state = self._latest_filter(track, start).copy()
+        # States are never changed once stored: each step works on a copy of the one before.
+        state = self._latest_filter(track, start)
         tally = {}             # tower -> [estimates failing the gate, passing it] so far
         for i in range(start):
             tally.setdefault(track.estimates[i].tower, [0, 0])[track.passes[i]] += 1
@@ -351,8 +352,7 @@ class StateEstimator:
                            or self._fits(candidate, estimate, self.params.distrust_sigma)):
                 self._update(candidate, estimate)
                 track.used[i] = True
-                state = candidate
-                track.states[i] = candidate.copy()
+                state = track.states[i] = candidate
             else:
                 track.states[i] = None
                 track.used[i] = False
