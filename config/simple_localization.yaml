@@ -68,6 +68,9 @@ floor_tag_settled_period: 0.0   # s: the same once a tower's running average of 
                             # the localizer's CPU per detection by a third (10 bots, settled, offline);
                             # its averages are noisier and its effect on bench_localization_lab is not
                             # measured yet (the one run was confounded with another change): off
+floor_tag_weight: 1          # tower frames each floor-tag detection stands for in the refinement's averages:
+                            # 1 as a detector reports every frame; the simulated lab's fast mode
+                            # (demo.launch fast:=true) detects them in every 4th frame only and sets 4
 floor_correction: true      # towers without a refined pose: a tower's estimate of a bot minus the misfit
                             # of the floor tags around it (weights 1 / (d^2 + 0.3^2))
 floor_tolerance: 0.04       # m: a tower whose floor tags (~map_file's) are further (median) from

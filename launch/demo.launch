@@ -26,6 +26,9 @@
        doc="nodes: every bot's real fsm/car_cmd_switch/kinematics nodes; in_process: their cores inside city_sim (fast)"/>
   <arg name="cameras" default="false" doc="detections from rendered images (true) or the fast path"/>
   <arg name="floor_tags" default="true" doc="the simulated towers detect the map's floor tags too (config/sim_watchtowers.yaml)"/>
+  <arg name="fast" default="false"
+       doc="the fast mode (scripts/demo and scenarios at rtf 0): the simulated towers detect the floor tags in every 4th frame and the localization counts each for 4 frames (its refinement averages the same image time)"/>
+  <arg name="fast_floor_tag_every" value="4"/>
   <arg name="camera_fps" default="5.0" doc="with cameras:=true: rendered frames per sim s per tower"/>
   <arg name="start_param" default=""
        doc="time stands still until this ROS parameter is true (scripts/demo: once the referee is up); empty: at once"/>
@@ -45,6 +48,7 @@
     <arg name="rescue_mode" value="$(arg rescue_mode)"/>
     <arg name="stuck_rule" value="$(arg stuck_rule)"/>
     <arg name="tag_database" value="$(arg tag_database)"/>
+    <arg name="floor_tag_weight" value="$(eval arg('fast_floor_tag_every') if arg('fast') else '')"/>
   </include>
 
   <include file="$(find city_rescue)/launch/sim_lab.launch">
@@ -67,6 +71,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="publish_detections" value="$(eval not arg('cameras'))"/>
     <param name="floor_tags" value="$(arg floor_tags)"/>
+    <param if="$(arg fast)" name="observer/floor_tag_every" type="int" value="$(arg fast_floor_tag_every)"/>
     <param if="$(arg exact_towers)" name="publish_calibration" value="false"/>
     <param name="tag_database" value="$(eval arg('tag_database') if not arg('tag_database') or arg('tag_database').startswith('/') else optenv('PWD', '.') + '/' + arg('tag_database'))"/>
   </node>

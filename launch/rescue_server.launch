@@ -18,6 +18,7 @@
   <arg name="tag_database_path" value="$(eval arg('tag_database') if not arg('tag_database') or arg('tag_database').startswith('/') else optenv('PWD', '.') + '/' + arg('tag_database'))"/>
   <arg name="agent_mode" default="" doc="in_process | processes (default: center_config's)"/>
   <arg name="with_localization" default="true" doc="false: poses come from elsewhere (tests, bags)"/>
+  <arg name="floor_tag_weight" default="" doc="simple_localization ~floor_tag_weight; empty: its config's"/>
   <arg name="center_config" default="$(find city_rescue)/config/rescue_center.yaml"/>
   <arg name="agent_config" default="$(find city_rescue)/config/rescue_agent.yaml"
        doc="parameters the centre gives every rescue agent it starts"/>
@@ -33,6 +34,7 @@
     <arg name="watchtowers" value="$(arg watchtowers_path)"/>
     <arg name="tag_mapping" value="$(arg tag_database)"/>
     <arg name="map" value="$(arg map_path)"/>
+    <arg name="floor_tag_weight" value="$(arg floor_tag_weight)"/>
   </include>
 
   <group ns="rescue">

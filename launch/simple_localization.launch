@@ -16,6 +16,8 @@
   <arg name="watchtowers_path" value="$(eval arg('watchtowers') if not arg('watchtowers') or arg('watchtowers').startswith('/') else optenv('PWD', '.') + '/' + arg('watchtowers'))"/>
   <arg name="tag_mapping_path" value="$(eval arg('tag_mapping') if not arg('tag_mapping') or arg('tag_mapping').startswith('/') else optenv('PWD', '.') + '/' + arg('tag_mapping'))"/>
   <arg name="offsets_path" value="$(eval arg('offsets_file') if not arg('offsets_file') or arg('offsets_file').startswith('/') else optenv('PWD', '.') + '/' + arg('offsets_file'))"/>
+  <arg name="floor_tag_weight" default=""
+       doc="tower frames each floor-tag detection stands for (the simulated lab's fast mode: 4); empty: the config's"/>
   <arg name="estimator" default="kalman"
        doc="kalman (per-bot filter, out-of-order detections) | fusion (one output per detection)"/>
 
@@ -30,6 +32,7 @@
       <param name="tag_mapping_file" value="$(arg tag_mapping_path)"/>
       <param name="offsets_file" value="$(arg offsets_path)"/>
       <param name="estimator" value="$(arg estimator)"/>
+      <param if="$(eval floor_tag_weight != '')" name="floor_tag_weight" type="int" value="$(arg floor_tag_weight)"/>
     </node>
   </group>
 </launch>

@@ -23,11 +23,11 @@ FLEET = os.path.join(PACKAGE_ROOT, "config", "sim_fleet.yaml")
 BOT = (1, 2.0, 3.2, 0.0)       # fleet bot 1 (a DB21), standing
 
 
-@functools.lru_cache(maxsize=1)
-def lab_detections(seconds=3.0):
-    """The lab's towers see the standing DB21 and the floor tags for `seconds`: detections in
-    delivery order."""
-    observer = TowerObserver(load_watchtowers(LAB_TOWERS), ObserverParams(), seed=2,
+@functools.lru_cache(maxsize=2)
+def lab_detections(seconds=3.0, floor_tag_every=1):
+    """The lab's towers see the standing DB21 and the floor tags (in every floor_tag_every-th
+    frame) for `seconds`: detections in delivery order."""
+    observer = TowerObserver(load_watchtowers(LAB_TOWERS), ObserverParams(floor_tag_every=floor_tag_every), seed=2,
                              start_time=100.0, floor_tags=CityMap.load(LAB_MAP).floor_tags,
                              fleet=load_tag_mapping(FLEET))
     delivered, now = [], 100.0
@@ -47,9 +47,9 @@ def miscalibrated_lab_localizer(params, tag_mapping):
     return localizer
 
 
-def processed(localizer):
+def processed(localizer, floor_tag_every=1):
     """(detection, result) of each of lab_detections the localizer accepts, in delivery order."""
-    for d in lab_detections():
+    for d in lab_detections(floor_tag_every=floor_tag_every):
         try:
             yield d, localizer.process(d.tower, d.tag_id, d.stamp, d.translation.tolist(),
                                        list(d.quaternion()), d.pose_error, d.deliver_at)
@@ -143,3 +143,31 @@ def test_a_tower_teaches_no_offset_until_its_refinement_has_settled():
     for tower, flags in settled.items():
         assert not flags[0] and flags == sorted(flags), tower     # settled once, for good
     assert set(forgotten) == set(settled)
+
+
+def settling(floor_tag_every, floor_tag_weight):
+    """(image time at which each tower's refinement fit first settled {tower: stamp}, bot
+    estimates after 1.5 s {tower: [(x, y)]}) with floor tags in every floor_tag_every-th frame."""
+    localizer = miscalibrated_lab_localizer(
+        LocalizerParams(floor_correction=False, floor_tag_weight=floor_tag_weight), load_tag_mapping(FLEET))
+    settled, estimates = {}, {}
+    for d, result in processed(localizer, floor_tag_every):
+        if localizer.refinement.fit_settled(d.tower):
+            settled.setdefault(d.tower, d.stamp)
+        if d.stamp > 101.5:
+            estimates.setdefault(d.tower, []).append((result.estimate.x, result.estimate.y))
+    return settled, estimates
+
+
+def test_floor_tags_in_every_4th_frame_weighted_by_4_settle_as_fast_and_refine_as_well():
+    """The simulated lab's fast mode (demo.launch fast:=true): floor tags in every 4th frame,
+    each standing for 4 frames (~floor_tag_weight), so the towers' averages fill in the same
+    image time as with every frame; unweighted they would take 4 times as long."""
+    every_frame, _ = settling(1, 1)
+    fast, estimates = settling(4, 4)
+    unweighted, _ = settling(4, 1)
+    assert every_frame and set(fast) == set(every_frame)
+    assert all(abs(fast[t] - every_frame[t]) <= 0.6 for t in every_frame)   # a fit is due every 0.5 s
+    assert not unweighted
+    worst, towers = spread(estimates, BOT)
+    assert towers >= 2 and worst < 0.005

@@ -150,6 +150,9 @@ class LocalizerParams:
     floor_tag_settled_period: float = param(0.0, low=0.0)   # s: the same once the tower's average
                                       # of the tag is full (tower_refinement samples, FloorCheck's):
                                       # the one used stands for the frames skipped
+    floor_tag_weight: int = param(1, low=1)   # tower frames each floor-tag detection stands for:
+                                      # 1 as a detector reports them; N when only every Nth frame
+                                      # carries them (the simulated lab's fast mode)
     estimator: str = "kalman"         # kalman (estimator) | fusion (windowed fusion)
     kalman: EstimatorParams = EstimatorParams()
     fusion: FusionParams = FusionParams()
@@ -396,14 +399,14 @@ class Localizer:
         The floor does not move and the stream is mostly floor tags: at most one per
         floor_tag_period is used, and once the tower's average of the tag is full, one per
         floor_tag_settled_period, standing for the frames skipped (a skipped one costs this
-        look-up). Returns whether it was used."""
+        look-up), each of them for floor_tag_weight frames. Returns whether it was used."""
         key = (tower, tag_id)
         used = self._floor_used.get(key)
         # Older than the last one used (a frame delivered out of order) counts as within the period.
         if used is not None and stamp < used[0] + self._floor_period(used, tower, tag_id):
             used[1] += 1
             return False
-        weight = 1 if used is None else used[1] + 1
+        weight = (1 if used is None else used[1] + 1) * self.params.floor_tag_weight
         self._floor_used[key] = [stamp, 0, used is not None and used[2]]
         self._check_floor_tag(tower, tag_id, stamp, translation, quaternion, weight)
         return True

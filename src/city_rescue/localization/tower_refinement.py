@@ -54,8 +54,8 @@ class _TagCorners:
 
     __slots__ = ("mean", "count")
 
-    def __init__(self, corners):
-        self.mean, self.count = corners, 1
+    def __init__(self, corners, count=1):
+        self.mean, self.count = corners, count
 
     def add(self, corners, samples, weight=1):
         """weight: how many frames this detection stands for (the localizer thins a settled
@@ -94,13 +94,13 @@ class TowerRefinement:
         """One detection of a map floor tag (camera_from_tag 4x4, AprilTag library frame),
         standing for `weight` frames of it."""
         corners = self._corners_tag @ camera_from_tag[:3, :3].T + camera_from_tag[:3, 3]
-        if np.any(corners[:, 2] <= 0.0):
+        if corners[:, 2].min() <= 0.0:
             return
         normalized = corners[:, :2] / corners[:, 2:3]
         tags = self._seen.setdefault(tower, {})
         entry = tags.get(tag_id)
         if entry is None:
-            tags[tag_id] = _TagCorners(normalized)
+            tags[tag_id] = _TagCorners(normalized, min(weight, self.params.samples))
         else:
             entry.add(normalized, self.params.samples, weight)
         if stamp >= self._due.get(tower, -math.inf):

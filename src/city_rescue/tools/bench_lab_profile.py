@@ -3,8 +3,8 @@
   bench_lab_profile [--bots 3 10 20] [--duration 60] [--map maps/ethz_amod_lab_k31.yaml] [--seed 1] [--bot-nodes]
                     [--cprofile DIR]
 
-Each count runs the demo's lab (launch/demo.launch through `sim_lab_session run`, rtf 0, no
-faults) and samples /proc every 0.5 s: CPU seconds of every process below it once the lab is
+Each count runs the demo's lab (launch/demo.launch through `sim_lab_session run`, rtf 0 and
+its fast mode unless --faithful, no faults) and samples /proc every 0.5 s: CPU seconds of every process below it once the lab is
 ready (start-up left out: rospy imports dominate it), grouped by
 node (city_sim, sim_watchtowers, simple_localization, rescue_center, rescue agents, each bot's
 fsm / car_cmd_switch / kinematics, rosmaster, rosout, the referee), and counts the localization's
@@ -67,11 +67,11 @@ def group_of(command):
     return next((p for p in programs if not p.startswith("python")), "other")
 
 
-def profile_run(bots, duration, map_path, seed, bot_nodes=False, cprofile_dir=None):
+def profile_run(bots, duration, map_path, seed, bot_nodes=False, cprofile_dir=None, fast=True):
     """(result dict of the run, {group: cpu s}, start-up cpu s, wall s, load average at the end,
     warnings of the localization that it fell behind: input lost or detections stale)."""
     spec = {"name": "profile", "map": map_path, "bots": bots, "duration": duration, "seed": seed,
-            "rtf": 0.0, "faults": [], "bot_nodes": bot_nodes}
+            "rtf": 0.0, "faults": [], "bot_nodes": bot_nodes, "fast": fast}
     with tempfile.TemporaryDirectory() as tmp:
         out, log = os.path.join(tmp, "result.json"), os.path.join(tmp, "lab.log")
         ready = os.path.join(tmp, "ready")
@@ -153,16 +153,18 @@ def main():
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--bot-nodes", action="store_true",
                         help="every bot's real fsm / car_cmd_switch / kinematics nodes (default: in process)")
+    parser.add_argument("--faithful", action="store_true",
+                        help="without the fast mode of rtf 0 runs (floor tags in every tower frame)")
     parser.add_argument("--cprofile", metavar="DIR",
                         help="also profile the nodes per function (cProfile; slows them): DIR/<bots>/")
     args = parser.parse_args()
-    lines = ["# Whole simulated lab: CPU per process (%s, %.0f sim s per run, rtf 0, bot side %s, %d CPUs)\n"
-             % (os.path.basename(args.map), args.duration, "nodes" if args.bot_nodes else "in process",
-                os.cpu_count())]
+    lines = ["# Whole simulated lab: CPU per process (%s, %.0f sim s per run, rtf 0, %s, bot side %s, %d CPUs)\n"
+             % (os.path.basename(args.map), args.duration, "faithful" if args.faithful else "fast mode",
+                "nodes" if args.bot_nodes else "in process", os.cpu_count())]
     for bots in args.bots:
         cprofile_dir = os.path.abspath(os.path.join(args.cprofile, str(bots))) if args.cprofile else None
         result, groups, startup, wall, load, behind = profile_run(bots, args.duration, args.map, args.seed,
-                                                                  args.bot_nodes, cprofile_dir)
+                                                                  args.bot_nodes, cprofile_dir, not args.faithful)
         total = sum(groups.values())
         sim_s = result["sim_time_s"]
         head = ("%d bots: real-time factor %.2f (%.0f sim s refereed), %.0f s wall with start-up; running lab "

@@ -1,7 +1,7 @@
 """Benchmark simple_localization on simulated lab data as a real lab delivers it.
 
   bench_localization_lab [--duration 60] [--seeds 3 4 5] [--maps ethz_amod_lab_k31 OTHER.yaml]
-                         [--out reports/bench_localization_lab.md]
+                         [--out reports/bench_localization_lab.md] [--default-only] [--fast N]
 
 ROS-free: the simulator core drives bots on each map (one normal, one crawling at
 0.05 m/s, one stopping and going, one standing still; named and mounted as the first four
@@ -30,6 +30,9 @@ maxima of the speeds):
 errors and speeds after a `--warmup` (1 s: new tracks, floor-tag misfits not learnt yet);
 - the estimator's added latency: CPU time of one estimator call (thread time, so that the
   machine's load does not count), median, p95, max.
+--fast N adds the default configuration on the simulated lab's fast mode (demo.launch fast:=true:
+floor tags in every Nth frame, each standing for N frames in the refinement), rows "fast N", to
+show what the fast mode costs in quality; --default-only runs only the default configuration.
 Writes a markdown report with a plot; run it with nice -n 10 and quote `uptime`.
 """
 import argparse
@@ -86,15 +89,17 @@ def tower_file(map_path, directory):
     return path
 
 
-def simulate(map_path, towers, fleet, duration, seed):
-    """(truth {stamp: {bot: (x, y, theta)}}, detections in delivery order)."""
+def simulate(map_path, towers, fleet, duration, seed, floor_tag_every=1):
+    """(truth {stamp: {bot: (x, y, theta)}}, detections in delivery order); floor tags in every
+    floor_tag_every-th frame of a tower."""
     world = World(LaneGraph.from_yaml(map_path, PHYSICAL_LANE_OFFSET),
                   WorldParams(internal_bot_side=True), seed=seed, start_time=100.0,
                   names=fleet.name_for_number)
     world.place_bots(sorted(BOTS))
     for number, (_, profile) in BOTS.items():
         world.set_driving(number, profile)
-    observer = TowerObserver(towers, ObserverParams(), seed=seed, start_time=world.now,
+    observer = TowerObserver(towers, ObserverParams(floor_tag_every=floor_tag_every), seed=seed,
+                             start_time=world.now,
                              floor_tags=CityMap.load(map_path).floor_tags, fleet=fleet)
     truth, delivered = {}, []
     for step in range(int(duration / 0.02)):
@@ -113,14 +118,16 @@ def truth_at(truth, stamp):
     return truth.get(round(stamp, 6))
 
 
-def run(config, detections, truth, towers, floor_tags, fleet, kalman=EstimatorParams(), warmup=1.0):
+def run(config, detections, truth, towers, floor_tags, fleet, kalman=EstimatorParams(), warmup=1.0,
+        floor_tag_weight=1):
     estimator, tag_position, floor, standing = config
     if standing == "no":
         kalman = replace(kalman, still_speed=1e-9)   # the test never finds a bot standing
     localizer = Localizer(LocalizerParams(
         estimator=estimator, tag_position=tag_position,
         floor_correction=floor in ("interpolate", "refine"),   # refine: on unrefined towers, as the node
-        kalman=kalman, tower_refinement=TowerRefinementParams(enabled=floor == "refine")),
+        kalman=kalman, tower_refinement=TowerRefinementParams(enabled=floor == "refine"),
+        floor_tag_weight=floor_tag_weight),
         tag_mapping=fleet, floor_tags=floor_tags)
     for tower in towers:
         localizer.set_tower_pose(tower.name, "config", tower.map_from_camera)
@@ -236,7 +243,12 @@ def main(argv=None):
     parser.add_argument("--warmup", type=float, default=1.0,
                         help="sim s not scored at the start (default 1)")
     parser.add_argument("--out", default=os.path.join("reports", "bench_localization_lab.md"))
+    parser.add_argument("--default-only", action="store_true", help="only the default configuration")
+    parser.add_argument("--fast", type=int, default=0, metavar="N",
+                        help="also the default configuration in the fast mode: floor tags in every Nth frame")
     args = parser.parse_args(argv)
+    configs = [DEFAULT_CONFIG] if args.default_only else CONFIGS
+    fast_label = "fast %d" % args.fast
     directory = os.path.dirname(os.path.abspath(args.out))
     os.makedirs(directory, exist_ok=True)
     header = ("| run | estimator | tag position | floor tags | standing hypothesis | used "
@@ -262,24 +274,37 @@ def main(argv=None):
                              label, len(true_towers), len(city_map.floor_tags), len(detections),
                              len(bot_detections), 100.0 * out_of_order / max(1, len(bot_detections))))
             print(notes[-1][2:] + " (%.0f s wall)" % (time.monotonic() - started), flush=True)
-            for config in CONFIGS:
+            for config in configs:
                 r = run(config, detections, truth, towers, city_map.floor_tags, fleet,
                         warmup=args.warmup)
                 results[config].append(r)
                 lines.append(row(label, config, r))
                 print(lines[-1], flush=True)
-    for config in CONFIGS:
+            if args.fast > 1:
+                _, fast_detections = simulate(path, true_towers, fleet, args.duration, seed, args.fast)
+                r = run(DEFAULT_CONFIG, fast_detections, truth, towers, city_map.floor_tags, fleet,
+                        warmup=args.warmup, floor_tag_weight=args.fast)
+                results[fast_label].append(r)
+                lines.append(row(label + " " + fast_label, DEFAULT_CONFIG, r))
+                print(lines[-1], flush=True)
+    for config in configs:
         lines.append(row("**all**", config, pooled(results[config])))
+    if args.fast > 1:
+        lines.append(row("**all %s**" % fast_label, DEFAULT_CONFIG, pooled(results[fast_label])))
+    summary_rows = len(configs) + (args.fast > 1)
     table = "\n".join(lines)
-    print("\n".join(lines[:2] + lines[-len(CONFIGS):]))
+    print("\n".join(lines[:2] + lines[-summary_rows:]))
     plot = os.path.splitext(args.out)[0] + ".png"
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     figure, axis = plt.subplots(figsize=(7, 4))
-    for config in CONFIGS:
+    for config in configs:
         axis.hist(np.array(pooled(results[config])["errors"]) * 100, bins=60, range=(0, 6),
                   histtype="step", label="%s / %s / floor %s / standing %s" % config)
+    if args.fast > 1:
+        axis.hist(np.array(pooled(results[fast_label])["errors"]) * 100, bins=60, range=(0, 6),
+                  histtype="step", label="default, %s" % fast_label)
     axis.set_xlabel("output position error (cm)")
     axis.set_ylabel("outputs")
     axis.legend()

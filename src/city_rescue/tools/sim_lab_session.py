@@ -14,7 +14,8 @@ scores each fault with city_rescue.sim.scoring. At the end, or on Ctrl-C / SIGTE
 roslaunch and its whole process tree are stopped (SIGINT, then SIGTERM, then SIGKILL),
 so no rosmaster or node survives. Scripts/demo and scripts/scenarios call this tool.
 With --cameras (demo.launch cameras:=true) the towers' tag detections come from rendered
-images through the AprilTag processor instead of the fast path. --mode selects the rescue
+images through the AprilTag processor instead of the fast path. Runs at rtf 0 use demo.launch's
+fast mode (floor tags in every 4th tower frame; a spec's "fast": false keeps every frame). --mode selects the rescue
 agents' loop (config/rescue_agent.yaml rescue/mode when not given); scenarios with several
 modes run every seed once per mode and write, beside the JSON, a markdown report with
 PNG plots comparing them (city_rescue.monitoring.rescue_report).
@@ -406,6 +407,13 @@ def unplayable_result(spec, map_name, seed, plan, reason):
             "secondary_incidents": 0, "faults": [r.as_dict() for r in board.records], "skipped_faults": []}
 
 
+def fast_mode(spec):
+    """Whether a run uses demo.launch's fast mode: the spec's "fast", by default at rtf 0 (as fast
+    as the CPU allows, where the floor tags' CPU counts; scripts/bench_localization_lab --fast
+    measures what it costs in localization quality)."""
+    return bool(spec.get("fast", float(spec.get("rtf", 1.0)) == 0.0))
+
+
 def run_lab(spec, printer, log_path, on_master=None):
     """One run of the lab for a spec dict; returns the result dict (JSON-ready).
     on_master(uri) is called once the lab's master answers."""
@@ -441,6 +449,7 @@ def run_lab(spec, printer, log_path, on_master=None):
                    "cameras": "true" if spec.get("cameras") else "false",
                    "rescue_mode": spec.get("mode", ""),
                    "bot_side": "nodes" if spec.get("bot_nodes") else "in_process",
+                   "fast": "true" if fast_mode(spec) else "false",
                    "start_param": START_PARAM}
     # demo.launch's defaults unless the spec says (test/bags/record_bags, --exact-towers)
     for key in ("stuck_rule", "tag_database", "floor_tags", "exact_towers"):
