@@ -27,7 +27,7 @@
   <arg name="cameras" default="false" doc="detections from rendered images (true) or the fast path"/>
   <arg name="floor_tags" default="true" doc="the simulated towers detect the map's floor tags too (config/sim_watchtowers.yaml)"/>
   <arg name="fast" default="false"
-       doc="the fast mode (scripts/demo and scenarios at rtf 0): the simulated towers detect the floor tags in every 4th frame and the localization counts each for 4 frames (its refinement averages the same image time)"/>
+       doc="the fast mode (scripts/demo --fast, scenarios --fast): the simulated towers detect the floor tags in every 4th frame and the localization counts each for 4 frames (its refinement averages the same image time)"/>
   <arg name="fast_floor_tag_every" value="4"/>
   <arg name="camera_fps" default="5.0" doc="with cameras:=true: rendered frames per sim s per tower"/>
   <arg name="start_param" default=""

@@ -4,7 +4,7 @@
                     [--cprofile DIR]
 
 Each count runs the demo's lab (launch/demo.launch through `sim_lab_session run`, rtf 0 and
-its fast mode unless --faithful, no faults) and samples /proc every 0.5 s: CPU seconds of every process below it once the lab is
+with --fast its fast mode, no faults) and samples /proc every 0.5 s: CPU seconds of every process below it once the lab is
 ready (start-up left out: rospy imports dominate it), grouped by
 node (city_sim, sim_watchtowers, simple_localization, rescue_center, rescue agents, each bot's
 fsm / car_cmd_switch / kinematics, rosmaster, rosout, the referee), and counts the localization's
@@ -67,7 +67,7 @@ def group_of(command):
     return next((p for p in programs if not p.startswith("python")), "other")
 
 
-def profile_run(bots, duration, map_path, seed, bot_nodes=False, cprofile_dir=None, fast=True):
+def profile_run(bots, duration, map_path, seed, bot_nodes=False, cprofile_dir=None, fast=False):
     """(result dict of the run, {group: cpu s}, start-up cpu s, wall s, load average at the end,
     warnings of the localization that it fell behind: input lost or detections stale)."""
     spec = {"name": "profile", "map": map_path, "bots": bots, "duration": duration, "seed": seed,
@@ -153,18 +153,18 @@ def main():
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--bot-nodes", action="store_true",
                         help="every bot's real fsm / car_cmd_switch / kinematics nodes (default: in process)")
-    parser.add_argument("--faithful", action="store_true",
-                        help="without the fast mode of rtf 0 runs (floor tags in every tower frame)")
+    parser.add_argument("--fast", action="store_true",
+                        help="the simulated lab's fast mode (floor tags in every 4th tower frame, demo --fast)")
     parser.add_argument("--cprofile", metavar="DIR",
                         help="also profile the nodes per function (cProfile; slows them): DIR/<bots>/")
     args = parser.parse_args()
     lines = ["# Whole simulated lab: CPU per process (%s, %.0f sim s per run, rtf 0, %s, bot side %s, %d CPUs)\n"
-             % (os.path.basename(args.map), args.duration, "faithful" if args.faithful else "fast mode",
+             % (os.path.basename(args.map), args.duration, "fast mode" if args.fast else "every frame",
                 "nodes" if args.bot_nodes else "in process", os.cpu_count())]
     for bots in args.bots:
         cprofile_dir = os.path.abspath(os.path.join(args.cprofile, str(bots))) if args.cprofile else None
         result, groups, startup, wall, load, behind = profile_run(bots, args.duration, args.map, args.seed,
-                                                                  args.bot_nodes, cprofile_dir, not args.faithful)
+                                                                  args.bot_nodes, cprofile_dir, args.fast)
         total = sum(groups.values())
         sim_s = result["sim_time_s"]
         head = ("%d bots: real-time factor %.2f (%.0f sim s refereed), %.0f s wall with start-up; running lab "

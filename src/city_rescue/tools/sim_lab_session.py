@@ -14,8 +14,8 @@ scores each fault with city_rescue.sim.scoring. At the end, or on Ctrl-C / SIGTE
 roslaunch and its whole process tree are stopped (SIGINT, then SIGTERM, then SIGKILL),
 so no rosmaster or node survives. Scripts/demo and scripts/scenarios call this tool.
 With --cameras (demo.launch cameras:=true) the towers' tag detections come from rendered
-images through the AprilTag processor instead of the fast path. Runs at rtf 0 use demo.launch's
-fast mode (floor tags in every 4th tower frame; a spec's "fast": false keeps every frame). --mode selects the rescue
+images through the AprilTag processor instead of the fast path. --fast (a spec's "fast": true) runs
+demo.launch's fast mode (floor tags in every 4th tower frame). --mode selects the rescue
 agents' loop (config/rescue_agent.yaml rescue/mode when not given); scenarios with several
 modes run every seed once per mode and write, beside the JSON, a markdown report with
 PNG plots comparing them (city_rescue.monitoring.rescue_report).
@@ -408,10 +408,10 @@ def unplayable_result(spec, map_name, seed, plan, reason):
 
 
 def fast_mode(spec):
-    """Whether a run uses demo.launch's fast mode: the spec's "fast", by default at rtf 0 (as fast
-    as the CPU allows, where the floor tags' CPU counts; scripts/bench_localization_lab --fast
-    measures what it costs in localization quality)."""
-    return bool(spec.get("fast", float(spec.get("rtf", 1.0)) == 0.0))
+    """Whether a run uses demo.launch's fast mode (the spec's "fast", off by default: it saves about
+    a tenth of the lab's CPU and every figure of the scenarios and the demo check was measured
+    without it; scripts/bench_localization_lab --fast measures its cost in localization quality)."""
+    return bool(spec.get("fast", False))
 
 
 def run_lab(spec, printer, log_path, on_master=None):
@@ -529,7 +529,7 @@ def cmd_demo(args):
     from city_rescue.sim.scoring import fault_table
     spec = {"name": "demo", "map": args.map, "bots": args.bots, "duration": args.duration, "seed": args.seed,
             "rtf": args.rtf, "rviz": args.rviz, "cameras": args.cameras, "exact_towers": args.exact_towers,
-            "mode": args.mode, "bot_nodes": args.bot_nodes}
+            "mode": args.mode, "bot_nodes": args.bot_nodes, "fast": args.fast}
     log_dir = ros_home()
     os.makedirs(log_dir, exist_ok=True)
     log_path = os.path.join(log_dir, "demo.log")
@@ -620,6 +620,8 @@ def cmd_scenarios(args):
         specs = [dict(s, mode=m) for s in specs for m in modes]
     if args.bot_nodes:
         specs = [dict(s, bot_nodes=True) for s in specs]
+    if args.fast:
+        specs = [dict(s, fast=True) for s in specs]
     log_dir = os.path.join(ros_home(), "scenarios")
     os.makedirs(log_dir, exist_ok=True)
     results = []
@@ -781,8 +783,11 @@ def main():
                     "5 fps per tower) instead of the fast path; CPU-heavy: lower --rtf")
     bot_nodes_help = ("run every bot's real fsm / car_cmd_switch / kinematics nodes (4 processes per bot) instead "
                       "of their cores inside city_sim (default: in process, the same logic and topics, faster)")
+    fast_help = ("the simulated lab's fast mode: floor tags in every 4th tower frame, each counted for 4 by "
+                 "the localization (about a tenth less CPU; README 'Where the simulated lab's time goes')")
     demo.add_argument("--cameras", action="store_true", help=cameras_help)
     demo.add_argument("--bot-nodes", action="store_true", help=bot_nodes_help)
+    demo.add_argument("--fast", action="store_true", help=fast_help)
     demo.add_argument("--exact-towers", action="store_true",
                       help="localize with the exact tower poses used to render (default: the true poses plus "
                            "the calibration error of config/sim_watchtowers.yaml)")
@@ -800,6 +805,7 @@ def main():
     scenarios.add_argument("--mode", default="", help="comma-separated rescue modes, every seed run once "
                            "per mode (e.g. faithful_2019,closed_loop; default: config/rescue_agent.yaml)")
     scenarios.add_argument("--bot-nodes", action="store_true", help=bot_nodes_help)
+    scenarios.add_argument("--fast", action="store_true", help=fast_help)
     scenarios.add_argument("--jobs", type=int, default=1,
                            help="runs at the same time (default 1; each run is a whole lab)")
     scenarios.add_argument("--maps", nargs="+", metavar="FILE|GLOB",
