@@ -11,6 +11,7 @@ from city_rescue.sim.driving import parse_driving
 from city_rescue.sim.intersection import AT_STOP_LINE, INTERSECTION_DONE, INTERSECTION_GO
 from city_rescue.sim.lane_graph import LaneGraph
 from city_rescue.sim.world import World, WorldParams, parse_bots, world_params_from_config
+from public_maps import FETCHED
 
 LAB_MAP = os.path.join(os.path.dirname(__file__), "..", "..", "maps", "ethz_amod_lab_k31.yaml")
 DT = 0.02
@@ -214,3 +215,21 @@ def test_bots_argument_is_a_count_or_a_list():
         parse_bots("5,5")
     with pytest.raises(ValueError):
         parse_bots("duckie")
+
+
+def test_a_bot_whose_tracked_lane_is_lost_takes_the_lane_it_stands_in():
+    """Handed back on the straight just before a crossing, 12 deg off its lane, the bot still
+    tracked the crossing's turn it had been rescued from (78 deg off, 0.19 m away: lost, but
+    inside relocalize_distance) and stood in lane following for good, its rear in the
+    intersection (ETH_intersection_map seed 8004): a lost lane is searched again."""
+    path = FETCHED / "ETH_intersection_map.yaml"
+    if not path.exists():
+        pytest.skip("needs %s (scripts/setup fetches it)" % path)
+    graph = LaneGraph.from_yaml(str(path))
+    world = World(graph, WorldParams(internal_bot_side=True), seed=0)
+    bot = world.add_bot(1, 1.32, 2.36, math.radians(-77.6))
+    turn = graph.segments[38]
+    assert turn.in_intersection and 0.15 < abs(turn.project(1.32, 2.36).d) < 0.2
+    bot.segment, bot.projection = turn.index, turn.project(1.32, 2.36)
+    run(world, 2.0)
+    assert world.bots[1].body.y < 2.36 - 0.2              # drove on south along its lane

@@ -248,7 +248,12 @@ class World:
 
     # ---- perception --------------------------------------------------------------------
     def _track(self, bot):
-        """Keep the lane the bot is on: advance along successors, search again when lost."""
+        """Keep the lane the bot is on: advance along successors, search again when lost. A lane
+        the perception has lost (lane_pose None) is searched again too: a real lane filter reads the
+        lines in front of the bot and keeps no memory of a turn. A bot handed back on the straight
+        just before a crossing, 12 deg off its lane, still tracked the crossing's turn it had been
+        on (78 deg off, 0.19 m away) and stood in lane following for good, its rear in the
+        intersection, which no other bot then got the go for (ETH_intersection_map seed 8004)."""
         body, graph = bot.body, self.graph
         seg = graph.segments[bot.segment]
         proj = seg.project(body.x, body.y)
@@ -264,8 +269,10 @@ class World:
             else:
                 seg = min(choices, key=lambda c: self._fit_cost(c, body))
             proj = seg.project(body.x, body.y)
-        if (abs(proj.d) > self.params.relocalize_distance or proj.beyond > 0.05
-                or abs(wrap_angle(body.theta - proj.heading)) > math.pi / 2.0):
+        phi = abs(wrap_angle(body.theta - proj.heading))
+        lost = abs(proj.d) > self.params.lane_lost_distance or phi > self.params.lane_lost_heading
+        if (lost or abs(proj.d) > self.params.relocalize_distance or proj.beyond > 0.05
+                or phi > math.pi / 2.0):
             found, found_proj = graph.nearest_lane(body.x, body.y, body.theta)
             if found is not None:
                 seg, proj = found, found_proj
