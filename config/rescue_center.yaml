@@ -30,6 +30,10 @@ distress:
   rescue_spacing: 0.36          # m between footprints (two body lengths): a bot in distress this close to a
                                 # bot in rescue is held stopped until that rescue is over; 0: no hold (2019)
   rescue_wait_max: 10.0         # s: a rescue nearby running longer holds no one (the held bot may block it)
+  yield_reach: 0.35             # m of lane ahead of a lane follower: a bot in rescue its footprint would come
+                                # within yield_margin of there holds it stopped (it yields) until clear; 0: never
+  yield_margin: 0.08            # m (pose error 2-3 cm, the rescued bot's motion in a pose's 0.25 s delay)
+  yield_release_margin: 0.04    # m more before the yielding bot is released (no stop-and-go on pose noise)
 
 out_of_sight_action: stop       # stop: recovery_mode, zero commands, remote e-stop | alert: report only
 remote_estop: true              # publish /<veh>/toggleEmergencyStop (True stop, False release)

@@ -663,3 +663,117 @@ def test_a_waiting_bot_lost_from_sight_stays_stopped_and_stops_waiting():
     actions = m.tick(4.5)
     assert m.record(2).out_of_sight and m.record(2).waiting_for is None
     assert actions[2].recovery_mode is True
+
+
+# ---------------------------------------------------------------- yielding to a rescue
+
+def follower_monitor(**params):
+    m = RescueMonitor(FakeCityMap(), DistressParams(**params), MonitoredSet.parse("all"))
+    m.on_fsm_state(2, "LANE_FOLLOWING")
+    return m
+
+
+def approach(m, rescued, until_y, start=0.05, speed=0.2):
+    """Bot 2 lane-follows north from y `start` toward `until_y` while bot 1 (in rescue) stands at
+    `rescued`; returns the y at which the centre held it (None: never) and the time."""
+    t, y = 0.0, start
+    while y <= until_y:
+        pose(m, 1, rescued, t)
+        actions = pose(m, 2, (LANE_X, y, 90.0), t + 0.01)
+        if actions.recovery_mode is True:
+            return y, t
+        t, y = t + 0.05, y + speed * 0.05
+    return None, t
+
+
+def test_a_lane_follower_yields_to_a_rescue_in_its_lane_ahead_until_it_is_over():
+    """A bot under rescue standing across the lane ahead: the follower is held stopped (the
+    override crash partners are held with) short of it, never classified meanwhile, and
+    released as soon as the rescue is over."""
+    m = follower_monitor()
+    rescued = (LANE_X, 0.55, -90.0)                         # WRONG_HEADING: in rescue at once
+    held_at, t = approach(m, rescued, 0.5)
+    assert m.record(1).in_rescue
+    assert held_at is not None and 0.55 - held_at > 0.18 + 0.2     # a body length and 0.2 m short
+    two = m.record(2)
+    assert two.yielding_to == 1 and "yielding to the rescue of autobot01" in two.distress_name
+    m.on_fsm_state(2, "LANE_RECOVERY")
+    for k in range(1, 300):                                  # 15 s standing: not STUCK, still held
+        pose(m, 1, rescued, t + 0.05 * k)
+        again = pose(m, 2, (LANE_X, held_at, 90.0), t + 0.05 * k + 0.01)
+        assert again.recovery_mode is None and not again.stop_now
+    assert two.distress_class == distress.NORMAL_OPERATION and not two.in_rescue
+    m.on_rescue_done(1, t + 15.0)
+    released = pose(m, 2, (LANE_X, held_at, 90.0), t + 15.05)
+    assert released.recovery_mode is False and two.yielding_to is None
+    assert two.distress_class == distress.NORMAL_OPERATION
+
+
+def test_a_follower_yields_until_the_rescued_bot_has_left_its_lane():
+    m = follower_monitor()
+    held_at, t = approach(m, (LANE_X + 0.05, 0.5, 0.0), 0.45)
+    assert held_at is not None
+    released = []
+    for k, x in enumerate((LANE_X + 0.10, LANE_X + 0.14, 0.75, 0.85)):   # drives east off the lane
+        pose(m, 1, (x, 0.5, 0.0), t + 0.1 * (k + 1))
+        if pose(m, 2, (LANE_X, held_at, 90.0), t + 0.1 * (k + 1) + 0.01).recovery_mode is False:
+            released.append(x)
+    assert released == [0.75] and m.record(2).yielding_to is None
+    assert m.record(1).in_rescue
+
+
+@pytest.mark.parametrize("rescued, start", [
+    ((0.25 * TS, 0.55, 90.0), 0.05),     # in the south-bound lane beside, facing north (WRONG_HEADING)
+    ((LANE_X, 0.10, -90.0), 0.35),       # behind the follower
+])
+def test_a_rescue_beside_or_behind_a_follower_does_not_hold_it(rescued, start):
+    m = follower_monitor()
+    pose(m, 1, rescued, 0.0)
+    assert m.record(1).in_rescue
+    held_at, _ = approach(m, rescued, 0.5, start=start)
+    assert held_at is None and m.record(2).yielding_to is None
+
+
+def test_yield_reach_zero_never_holds_a_follower():
+    m = follower_monitor(yield_reach=0.0)
+    held_at, _ = approach(m, (LANE_X, 0.55, -90.0), 0.3)
+    assert held_at is None
+
+
+def test_a_follower_at_a_stop_line_or_in_distress_does_not_yield():
+    """Only a bot lane following on its own yields: one waiting at its stop line (the coordinator's
+    wait) or itself in distress is the classifier's."""
+    m = follower_monitor()
+    m.on_fsm_state(2, "INTERSECTION_COORDINATION")
+    held_at, _ = approach(m, (LANE_X, 0.55, -90.0), 0.3)
+    assert held_at is None
+
+
+def test_a_bot_turned_off_its_lane_toward_a_rescue_does_not_yield():
+    """Turned 40 deg off its lane (the simulator's crash fault drives a bot at another so): not a bot
+    driving its lane, the classifier's case; held by a yield it was never classified."""
+    m = follower_monitor()
+    pose(m, 1, (LANE_X, 0.55, -90.0), 0.0)
+    assert pose(m, 2, (LANE_X, 0.30, 50.0), 0.01).recovery_mode is None
+    assert m.record(2).yielding_to is None
+
+
+def test_a_yielding_bot_that_leaves_its_lane_is_rescued_itself():
+    m = follower_monitor()
+    held_at, t = approach(m, (LANE_X, 0.55, -90.0), 0.5)
+    assert m.record(2).yielding_to == 1
+    m.on_fsm_state(2, "LANE_RECOVERY")
+    pose(m, 2, FAR_ASPHALT, t + 0.1)                         # pushed off the road meanwhile
+    two = m.record(2)
+    assert two.distress_class == distress.OUT_OF_LANE and two.yielding_to is None
+    assert two.in_rescue or two.waiting_for is not None
+
+
+def test_the_lane_ahead_follows_the_lane_and_keeps_its_heading_in_intersections():
+    m = monitor()
+    ahead = m.lane_ahead(at(LANE_X, 0.40, 80.0, None), 0.35)
+    assert len(ahead) == 7
+    assert ahead[0].heading_rad == pytest.approx(math.pi / 2)       # turned onto the lane's heading
+    assert ahead[-1].y == pytest.approx(0.40 + 0.35) and ahead[-1].x == pytest.approx(LANE_X)
+    across = m.lane_ahead(at(LANE_X, 0.7, 0.0, None), 0.2)           # in the 4-way: straight on
+    assert [round(p.y, 3) for p in across] == [0.7] * 4

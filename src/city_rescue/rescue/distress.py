@@ -84,6 +84,11 @@ class DistressParams:
                                     # is over (two body lengths); 0: no such hold (2019)
     rescue_wait_max: float = param(10.0, low=0.0)          # s: a rescue nearby running longer than
                                     # this holds no one (it may be blocked by the bot held for it)
+    yield_reach: float = param(0.35, low=0.0)              # m of lane ahead of a lane follower checked
+                                    # for a bot in rescue (its footprint swept along it); 0: no yield
+    yield_margin: float = param(0.08, low=0.0)             # m between that sweep and the rescued bot's
+                                    # footprint: closer, the follower is held stopped (yields)
+    yield_release_margin: float = param(0.04, low=0.0)     # m more before a yielding bot is released
 
 
 class PoseHistory:

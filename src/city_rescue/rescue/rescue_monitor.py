@@ -43,12 +43,20 @@ Policy beyond 2019:
   are detected separately, e.g. one WRONG_HEADING, would otherwise be driven at once into
   each other), or the one nearby has run for `rescue_wait_max` (it may be blocked by the
   bot held for it).
+- yielding: a healthy lane follower whose footprint, swept `yield_reach` along its lane
+  ahead, comes within `yield_margin` of a bot in rescue is held stopped (recovery_mode
+  True, a zero command: the override crash partners are held with) and released when that
+  sweep is clear by yield_margin + `yield_release_margin` or the rescue is over. A real
+  Duckiebot stops only for what its camera sees: a bot under rescue merging across its lane
+  or turning in place in front of it was seen too late, and the follower drove into it (the
+  rescue's guard keeps the rescued bot off the others, not the others off it).
 """
 import math
 from dataclasses import dataclass, field, replace
 from typing import Optional
 
 from city_rescue.common import naming, validate
+from city_rescue.common.angles import wrap_angle
 from city_rescue.common.params import param
 from city_rescue.common.duckiebot_body import BOT_LENGTH, BOT_WIDTH
 from city_rescue.common.pose import Pose2D
@@ -64,6 +72,10 @@ CSLAM = "cslam"
 STOP, ALERT = "stop", "alert"            # out_of_sight_action
 NEXT, RESCUED = "next", "rescued"        # crash_turn of a pair member held stopped
 FREE_PATH_STEPS = (0.05, 0.10, 0.15, 0.20, 0.25, 0.30)   # m reversed, to rank a crash pair
+YIELD_STATES = ("LANE_FOLLOWING",)      # FSM states of a bot that may yield (drives its lane on its own)
+YIELD_STEP = 0.05                       # m between the poses of a follower's lane ahead
+YIELD_TURN_MAX = math.radians(60.0)     # a lane heading farther from the bot's own is not the lane it follows
+YIELD_HEADING_MAX = math.radians(30.0)  # farther off its lane a bot is not driving it: the classifier's case
 
 
 @dataclass(frozen=True)
@@ -178,6 +190,9 @@ class BotRecord:
     waiting_for: Optional[int] = None       # in distress, held stopped while this bot nearby
                                             # is in rescue (rescue_spacing)
     waiting_veh: str = ""
+    yielding_to: Optional[int] = None       # healthy, held stopped while this bot in rescue is in
+                                            # its lane ahead (yield_reach)
+    yielding_veh: str = ""
 
     @property
     def distress_name(self):
@@ -189,6 +204,8 @@ class BotRecord:
                 self.crash_turn, "with"), self.crash_partner_veh)
         elif self.waiting_for is not None:
             name += ", waiting for the rescue of %s" % self.waiting_veh
+        elif self.yielding_to is not None:
+            name += ", yielding to the rescue of %s" % self.yielding_veh
         return name + ", rescue failed" if self.rescue_failed else name
 
     @property
@@ -235,7 +252,9 @@ class RescueMonitor:
         self.nearby = SpatialGrid(max(2.0 * REACH + distress_params.crash_margin
                                       + distress_params.crash_release_margin,
                                       BOT_LENGTH + distress_params.queue_gap,
-                                      2.0 * REACH + distress_params.rescue_spacing))
+                                      2.0 * REACH + distress_params.rescue_spacing,
+                                      2.0 * REACH + distress_params.yield_reach + distress_params.yield_margin
+                                      + distress_params.yield_release_margin))
 
     def record(self, bot):
         return self.bots.get(bot)
@@ -272,6 +291,7 @@ class RescueMonitor:
             self._back_in_sight(record, now, actions)
         self._check_contacts(record, now, actions)
         self._check_swap(record, now, actions)
+        self._check_yield(record, now, actions)
         self._classify(record, now, actions)
         return actions
 
@@ -295,9 +315,10 @@ class RescueMonitor:
         actions.status_changed = actions.pose_updated = True
         # A bot in rescue or held is in LANE_RECOVERY already: it stays stopped in any mode.
         record.sight_stopped = self.out_of_sight_action == STOP or record.in_rescue or record.held \
-            or record.waiting_for is not None
+            or record.waiting_for is not None or record.yielding_to is not None
         record.in_rescue = False            # its agent stops the bot and ends that rescue
         record.waiting_for, record.waiting_veh = None, ""
+        record.yielding_to, record.yielding_veh = None, ""
         self._leave_pair(record, now, actions)
         if record.sight_stopped:
             record.recovery_sent = True
@@ -413,6 +434,7 @@ class RescueMonitor:
             member.distress_class = distress.CRASHED
             member.trigger = False
             member.waiting_for, member.waiting_veh = None, ""
+            member.yielding_to, member.yielding_veh = None, ""
             member_actions = actions if member is record else actions.of(member.bot)
             member_actions.classification = distress.CRASHED
             member_actions.recovery_mode = True
@@ -568,6 +590,7 @@ class RescueMonitor:
             return
         if record.rescue_failed and result != distress.DEBUG:
             return
+        record.yielding_to, record.yielding_veh = None, ""     # in distress itself: no longer yielding
         nearby = self._rescue_nearby(record, now)
         if nearby is not None:                  # stopped now, rescued when that one is over
             record.recovery_sent = True
@@ -650,7 +673,7 @@ class RescueMonitor:
         if record.out_of_sight:
             return record.sight_stopped
         return record.in_rescue or record.held or record.waiting_for is not None \
-            or record.crash_partner is not None
+            or record.crash_partner is not None or record.yielding_to is not None
 
     def _queued_behind(self, record):
         """The bot in front of this one's nose within queue_gap (centres within a body width
@@ -672,6 +695,80 @@ class RescueMonitor:
             if 0.0 < ahead <= reach and abs(across) <= BOT_WIDTH and same_way:
                 return other.bot
         return None
+
+    # ---------------------------------------------------------------- yielding to a rescue
+
+    def _check_yield(self, record, now, actions):
+        """Hold a healthy lane follower whose lane ahead a bot in rescue blocks, or release it
+        once clear (see module docstring)."""
+        yielding = record.yielding_to is not None
+        if not yielding and not self._may_yield(record):
+            return
+        blocker = self._rescue_ahead(record, yielding) if self.params.yield_reach > 0.0 else None
+        if blocker is not None:
+            if not yielding:
+                record.recovery_sent = True
+                actions.recovery_mode = True
+                actions.stop_now = True
+                actions.note = "%s yields to the rescue of %s in its lane ahead" % (record.veh, blocker.veh)
+            if blocker.bot != record.yielding_to:
+                actions.status_changed = True
+            record.yielding_to, record.yielding_veh = blocker.bot, blocker.veh
+            record.history.mark_moved(now)      # it stands on the centre's order
+            return
+        if yielding:
+            record.yielding_to, record.yielding_veh = None, ""
+            record.history.mark_moved(now)
+            actions.recovery_mode = False
+            actions.status_changed = True
+
+    def _may_yield(self, record):
+        """A monitored bot driving its lane on its own (within YIELD_HEADING_MAX of its lane's
+        heading, off intersections), in no distress nor hold of the centre's. A bot turned toward
+        another (the simulator's crash fault) is not held so: stopped, it was never classified."""
+        if not (record.monitored and record.fsm_state in YIELD_STATES and record.pose is not None
+                and record.distress_class == distress.NORMAL_OPERATION) or record.in_rescue \
+                or record.held or record.out_of_sight or record.trigger \
+                or record.waiting_for is not None or record.crash_partner is not None:
+            return False
+        pose = record.pose
+        lane = None if self.map.is_intersection(pose.x, pose.y) else self.map.ideal_heading(pose.x, pose.y)
+        return lane is not None and abs(wrap_angle(lane - pose.heading_rad)) <= YIELD_HEADING_MAX
+
+    def _rescue_ahead(self, record, yielding):
+        """The first bot in rescue, partly ahead of this bot's wheel axis, within yield_margin
+        (yielding: plus yield_release_margin) of this bot's footprint swept along its lane ahead
+        (lane_ahead), or None."""
+        p = self.params
+        margin = p.yield_margin + (p.yield_release_margin if yielding else 0.0)
+        pose, reach = record.pose, 2.0 * REACH + p.yield_reach + margin
+        rescued = [other for other in (self.bots[bot] for bot in self.nearby.near(pose.x, pose.y))
+                   if other is not record and other.in_rescue and other.pose is not None
+                   and not other.out_of_sight and abs(other.pose.x - pose.x) <= reach
+                   and abs(other.pose.y - pose.y) <= reach and _partly_ahead(pose, other.pose)]
+        if not rescued:
+            return None
+        for ahead in self.lane_ahead(pose, p.yield_reach):
+            for other in rescued:
+                if footprints_touch(ahead, other.pose, margin):
+                    return other
+        return None
+
+    def lane_ahead(self, pose, reach):
+        """Poses of a lane follower from `pose` every YIELD_STEP up to `reach` along its lane: on
+        straights and curves it turns with the map's lane heading (when that is within
+        YIELD_TURN_MAX of its own: the lane it follows); in intersections and off the lanes it
+        keeps its heading (the centre does not know the turn it chose)."""
+        x, y, heading = pose.x, pose.y, pose.heading_rad
+        poses = []
+        for _ in range(int(math.ceil(reach / YIELD_STEP - 1e-9))):
+            if not self.map.is_intersection(x, y):
+                lane = self.map.ideal_heading(x, y)
+                if lane is not None and abs(wrap_angle(lane - heading)) <= YIELD_TURN_MAX:
+                    heading = lane
+            x, y = x + YIELD_STEP * math.cos(heading), y + YIELD_STEP * math.sin(heading)
+            poses.append(Pose2D(x, y, heading))
+        return poses
 
     def on_fsm_state(self, bot, state):
         actions = Actions()
@@ -740,3 +837,11 @@ class RescueMonitor:
             actions.status_changed = True
             actions.pose_updated = True
         return actions
+
+
+def _partly_ahead(pose, other):
+    """Whether a corner of the footprint of a bot at `other` lies ahead of the wheel axis of one at
+    `pose`: a rescue behind a follower (its own rear swept along its lane touches it) is no reason
+    to hold it, driving on takes it away."""
+    cos_h, sin_h = math.cos(pose.heading_rad), math.sin(pose.heading_rad)
+    return any((cx - pose.x) * cos_h + (cy - pose.y) * sin_h > 0.0 for cx, cy in pose_footprint(other))
