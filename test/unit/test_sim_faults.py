@@ -93,6 +93,19 @@ def test_freeze_in_intersection_stops_the_bot_inside_the_intersection(lab):
     assert (world.truth(1).x, world.truth(1).y) == (frozen.x, frozen.y)
 
 
+@pytest.mark.parametrize("kind", ["hold_at_stop_line", "freeze_in_intersection"])
+def test_an_armed_fault_outlasts_a_short_hold_in_lane_recovery(lab, kind):
+    """The centre holds a healthy bot in LANE_RECOVERY for a moment when it yields to a rescue
+    ahead of it: a fault armed for the next intersection still takes effect there."""
+    world = make_world(lab)
+    assert world.inject_fault(kind, 1)[0]
+    world.set_fsm_state(1, "LANE_RECOVERY")
+    run(world, 1.0)
+    world.set_fsm_state(1, "LANE_FOLLOWING")
+    assert world.truth(1).fault == ""
+    assert run(world, 120.0, lambda w: w.truth(1).fault == kind)
+
+
 def test_hold_at_stop_line_never_gives_the_go(lab):
     world = make_world(lab)
     assert world.inject_fault("hold_at_stop_line", 1)[0]

@@ -18,11 +18,11 @@
 
 While a fault holds the motors (stall, freeze, crash) the bot's simulated navigation
 pauses too: no stop-line or intersection events, so the FSM state stays what it was.
-The physical part of every fault ends when the bot's FSM enters LANE_RECOVERY (the
-rescue has taken it over). The record (truth `fault`, `fault_since` = sim time the
-fault took effect) stays until the bot is back in LANE_FOLLOWING after that rescue;
-"hide" stays until "clear". A fault that waits for an intersection is "armed": it
-is recorded only when it takes effect.
+The physical part of every fault in effect ends when the bot's FSM enters LANE_RECOVERY
+(the rescue has taken it over); a fault still armed stays armed. The record (truth
+`fault`, `fault_since` = sim time the fault took effect) stays until the bot is back in
+LANE_FOLLOWING after that rescue; "hide" stays until "clear". A fault that waits for an
+intersection is "armed": it is recorded only when it takes effect.
 """
 import math
 from dataclasses import dataclass
@@ -223,11 +223,16 @@ def after_intersection_update(world, bot):
 
 
 def on_fsm_change(world, bot, previous, state):
-    """The rescue takes over (LANE_RECOVERY) and hands back (LANE_FOLLOWING)."""
+    """The rescue takes over (LANE_RECOVERY) and hands back (LANE_FOLLOWING). A fault still armed
+    (not in effect) stays armed: the centre may hold a healthy bot in LANE_RECOVERY for a moment
+    (yielding to a rescue ahead of it), which dropped a hold_at_stop_line in 4 of 21 bench runs;
+    a rescue of an armed bot is the referee's to disarm (Scoreboard.to_clear)."""
     fault = bot.fault
     if state == "LANE_RECOVERY":
-        fault.locked, fault.armed, fault.crash_partner = False, "", None
-        bot.intersection.hold = False
+        fault.locked, fault.crash_partner = False, None
+        if fault.kind:
+            fault.armed = ""
+            bot.intersection.hold = False
         bot.body.override = None
     elif previous == "LANE_RECOVERY" and state == "LANE_FOLLOWING" and fault.kind and fault.kind != "hide":
         world.fault_log.append((world.now, bot.number, "recovered", fault.kind))
