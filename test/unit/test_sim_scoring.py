@@ -70,6 +70,34 @@ def test_a_successful_rescue_is_scored_from_the_truth():
     assert "STUCK_GENERAL" in fault_table(board.records)
 
 
+@pytest.mark.parametrize("yield_status, success", [
+    (dict(held=True), True),                                    # held by the centre for a rescue ahead
+    (dict(held=True, rescue_failed=True), False),               # held after a failed rescue: no traffic
+])
+def test_a_handed_back_bot_the_centre_holds_for_a_rescue_ahead_keeps_its_stretch(yield_status, success):
+    """Back in its lane, the bot is held a few seconds (LANE_RECOVERY, standing) while a rescue ahead
+    of it lasts: traffic like a stop line's wait, its own rescue time is not restarted."""
+    board = Scoreboard()
+    drive(board, 0.0, 2.0)
+    board.fault_injected(2.0, "autobot01", "stall")
+    drive(board, 2.0, 14.0, fault="stall", speed=0.0)
+    board.on_status(14.0, [status(distress_class=5, in_rescue=True)])
+    drive(board, 14.0, 15.0, fsm_state="LANE_RECOVERY", speed=0.0)
+    board.on_status(15.0, [status()])
+    drive(board, 15.0, 18.0)                                  # stretch from 15 s
+    held = SimpleNamespace(veh="autobot01", distress_class=0, in_rescue=False, **yield_status)
+    board.on_status(18.0, [held])
+    for t in np.arange(18.0, 22.0, 0.1):
+        board.on_truth(t, [truth(x=3.6, fsm_state="LANE_RECOVERY", v=0.0)])
+    board.on_status(22.0, [status()])
+    drive(board, 22.0, 30.0)
+    record, = board.records
+    assert (record.result == "success") is success
+    if success:
+        assert record.rescue_time == pytest.approx(1.0, abs=0.11)
+    assert board.false_alarms == []
+
+
 def test_detection_distance_counts_driving_but_not_the_push():
     board = Scoreboard()
     drive(board, 0.0, 1.0)
@@ -482,3 +510,22 @@ def test_an_alarm_as_a_bot_starts_after_a_long_wait_is_no_false_alarm():
     drive(short, 20.0, 23.0, speed=0.0, v=0.0, fsm_state="INTERSECTION_COORDINATION")
     drive(short, 23.0, 23.6, speed=0.07, v=0.07, fsm_state="INTERSECTION_CONTROL")
     assert [e.kind for e in short.on_status(23.6, [status(distress_class=3)])] == ["false_alarm"]
+
+
+def test_a_faulted_bot_stopped_by_a_yield_before_any_alarm_is_handled_by_that_stop():
+    """A crash fault's bot driving in its lane at its partner under rescue is held by the centre's
+    yield (the fault ends with the stop) and released when that rescue is over: the stop was the
+    centre's handling, scored like a rescue (detected as NORMAL_OPERATION, so class not correct)."""
+    board = Scoreboard()
+    drive(board, 0.0, 2.0)
+    board.fault_injected(2.0, "autobot01", "crash", "autobot02")
+    drive(board, 2.0, 3.0, fault="crash")
+    board.on_status(3.0, [SimpleNamespace(veh="autobot01", distress_class=0, in_rescue=False, held=True)])
+    for t in np.arange(3.0, 6.0, 0.1):
+        board.on_truth(t, [truth(x=0.6, fsm_state="LANE_RECOVERY", fault="crash", v=0.0)])
+    board.on_status(6.0, [status()])
+    drive(board, 6.0, 18.0)
+    record = board.records[0]
+    assert record.result == "success", record.reason
+    assert record.detected_at == 3.0 and not record.class_correct
+    assert board.false_alarms == []

@@ -309,7 +309,8 @@ class RescueLab:
         out = []
         for record in self.monitor.bots.values():
             out.append(SimpleNamespace(veh=record.veh, distress_class=record.distress_class,
-                                       in_rescue=record.in_rescue, held=record.held,
+                                       in_rescue=record.in_rescue,
+                                       held=record.held or record.yielding_to is not None,
                                        crash_partner=record.crash_partner_veh, rescue_failed=record.rescue_failed,
                                        monitored=record.monitored, pose_valid=record.pose is not None))
         return out

@@ -114,6 +114,7 @@ class FaultRecord:
     _latest_start: float = field(default=None, repr=False)
     _own_expected: object = field(default=None, repr=False)    # the class before a hit made it CRASHED
     _apart_since: float = field(default=None, repr=False)      # since when the hit bots stand apart
+    _stopped_by_yield: bool = field(default=False, repr=False)  # held by a yield before any alarm
 
     @property
     def open(self):
@@ -197,6 +198,7 @@ class Scoreboard:
         self._written_off = set()      # bots whose rescue failed: their later alarms are not false
         self._healthy_since = {}       # veh -> sim time since when the truth shows it fine
         self._stand = {}               # veh -> (start, end) of its latest standstill in lane or at a stop line
+        self._yielding = set()         # bots the centre holds for a rescue ahead of them (traffic)
 
     # ---- inputs -------------------------------------------------------------------------
     def fault_injected(self, now, veh, kind, other_bot=""):
@@ -263,6 +265,10 @@ class Scoreboard:
         for status in statuses:
             previous_class, previous_rescue = self._status.get(status.veh, (NORMAL_OPERATION, False))
             self._status[status.veh] = (status.distress_class, status.in_rescue)
+            if yielding(status):
+                self._yielding.add(status.veh)
+            else:
+                self._yielding.discard(status.veh)
             # A crash pair's first bot, held after its rescue until the partner is back, is
             # still in the pair's rescue.
             rescuing = status.in_rescue or bool(
@@ -278,13 +284,21 @@ class Scoreboard:
                 if alarm and not was_alarm:
                     events.extend(self._unexplained_alarm(now, status))
                 if status.in_rescue and armed is not None:
-                    # Rescued on its way (seed 23: two bots at a crossing seen CRASHED), the bot lost
-                    # its armed fault (the simulator drops it on LANE_RECOVERY): disarmed now, not
-                    # after effect_timeout_s with every later fault waiting for it.
+                    # Rescued on its way (seed 23: two bots at a crossing seen CRASHED): disarmed now
+                    # (to_clear drops the armed fault), not after effect_timeout_s with every later
+                    # fault waiting for it.
                     events.append(self._close(now, armed, "not_in_effect", "disarmed: the centre "
                                               "rescued the bot (%s) before the fault took effect"
                                               % _name(status.distress_class)))
                 continue
+            if yielding(status) and record.kind != "hide" and (record.detected_at is None
+                                                               or record._stopped_by_yield):
+                # Stopped by the centre's yield before any alarm of its own (a crash fault's bot driving
+                # in its lane at its partner under rescue): that stop is the centre's handling, its
+                # release the end (the fault ended with the stop); it must drive on normally then.
+                record._stopped_by_yield = alarm = rescuing = True
+            else:
+                record._stopped_by_yield = False
             if alarm and record.detected_at is None:
                 record.detected_at = now
                 record.detected_class = status.distress_class
@@ -465,9 +479,12 @@ class Scoreboard:
             if lane_following or at_stop_line:
                 self._start_stretch(now, record, truth)
             return []
-        # Once handed back, normal indefinite navigation (stop line, crossing) keeps the stretch.
+        # Once handed back, normal indefinite navigation (stop line, crossing) keeps the stretch, and
+        # so does the centre holding it in its lane while a rescue ahead of it lasts (traffic, as a
+        # stop line's wait: the rescue of this bot is over).
         crossing = truth.fsm_state in INTERSECTION_FSM_STATES and truth.on_road
-        if not (lane_following or crossing) or truth.in_collision:
+        held_for_traffic = truth.veh in self._yielding and in_lane
+        if not (lane_following or crossing or held_for_traffic) or truth.in_collision:
             record.lane_following_since = None
             return []
         start_x, start_y = record._good_start_xy
@@ -573,6 +590,14 @@ class Scoreboard:
                                                                           truth.v)
         return [self._event(now, status.veh, "false_alarm", "FALSE ALARM: %s on a healthy bot%s"
                             % (_name(status.distress_class), seen))]
+
+
+def yielding(status):
+    """A BotStatus-like status of a bot the centre holds stopped for a rescue ahead of it: held,
+    in no rescue, distress nor crash pair of its own (RescueMonitor's yield)."""
+    return bool(getattr(status, "held", False)) and not status.in_rescue \
+        and status.distress_class == NORMAL_OPERATION and not getattr(status, "crash_partner", "") \
+        and not getattr(status, "rescue_failed", False)
 
 
 def summary_rows(records):
