@@ -529,3 +529,21 @@ def test_a_faulted_bot_stopped_by_a_yield_before_any_alarm_is_handled_by_that_st
     assert record.result == "success", record.reason
     assert record.detected_at == 3.0 and not record.class_correct
     assert board.false_alarms == []
+
+
+def test_a_bot_detected_and_found_normal_again_before_its_rescue_began_is_judged_from_its_release():
+    """Held beside a rescue nearby (waiting, OUT_OF_LANE) and back in its lane by itself before its
+    own rescue began (robotarium1 seed 5007): it drives on normally from its release, a success;
+    it was scored failed after rescue_timeout_s (no rescue end was ever seen)."""
+    board = Scoreboard()
+    drive(board, 0.0, 2.0)
+    board.fault_injected(2.0, "autobot01", "crash", "autobot02")
+    drive(board, 2.0, 3.0, fault="crash")
+    board.on_status(3.0, [status(distress_class=1)])          # OUT_OF_LANE, waiting: no rescue
+    for t in np.arange(3.0, 5.0, 0.1):
+        board.on_truth(t, [truth(x=0.6, fsm_state="LANE_RECOVERY", fault="crash", v=0.0)])
+    board.on_status(5.0, [status()])                           # normal again: released
+    drive(board, 5.0, 17.0)
+    record = board.records[0]
+    assert record.result == "success", record.reason
+    assert record.rescue_time == pytest.approx(2.0, abs=0.11)

@@ -321,6 +321,13 @@ class Scoreboard:
             if record._in_rescue and not rescuing:
                 record.rescue_ended_at = now
                 record._end_told = False       # finished or failed: the truth's FSM will tell
+            elif was_alarm and not alarm and record.rescue_started_at is None:
+                # Detected, held (waiting for a rescue nearby) and found normal again before its own
+                # rescue began (a crash fault's bot briefly OUT_OF_LANE beside its partner's rescue,
+                # back in its lane by itself: robotarium1 seed 5007): the centre released it, the
+                # outcome is judged from there instead of never (failed after rescue_timeout_s).
+                record.rescue_ended_at = record._latest_start = now
+                record._end_told = False
             record._in_rescue = rescuing
         return events
 
