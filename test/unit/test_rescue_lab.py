@@ -35,3 +35,15 @@ def test_a_crash_pair_is_rescued_one_at_a_time():
     assert len(pair) == 2 and all(f["detected_name"] == "CRASHED" for f in pair)
     assert all(len(in_rescue) <= 1 for in_rescue in starts)   # never both at once
     assert [f["result"] for f in pair] == ["success", "success"], [f["reason"] for f in pair]
+
+
+def test_the_status_names_a_crash_partner_only_while_the_pair_lasts():
+    """A bot whose pair is over and which the centre then holds for a rescue ahead (a yield): the
+    scoreboard took the stale partner for a pair's hold, a rescue without an alarm, and crashed
+    on its rescue time (bench_rescue --plan crash, seed 9203)."""
+    lab = RescueLab(LAB, 2, 5, "closed_loop", plan_from([]))
+    lab.run(3.0)
+    record = lab.monitor.record(1)
+    record.crash_partner, record.crash_partner_veh, record.yielding_to = None, "autobot02", 2
+    status = next(s for s in lab._statuses() if s.veh == record.veh)
+    assert status.crash_partner == "" and status.held

@@ -306,12 +306,15 @@ class RescueLab:
                 self._apply_actions(number, actions)
 
     def _statuses(self):
+        """The centre's records as /rescue/status has them (a crash partner only while in a pair:
+        a stale one made a later yield look like a pair's hold to the scoreboard)."""
         out = []
         for record in self.monitor.bots.values():
+            partner = record.crash_partner_veh if record.crash_partner is not None else ""
             out.append(SimpleNamespace(veh=record.veh, distress_class=record.distress_class,
                                        in_rescue=record.in_rescue,
                                        held=record.held or record.yielding_to is not None,
-                                       crash_partner=record.crash_partner_veh, rescue_failed=record.rescue_failed,
+                                       crash_partner=partner, rescue_failed=record.rescue_failed,
                                        monitored=record.monitored, pose_valid=record.pose is not None))
         return out
 
