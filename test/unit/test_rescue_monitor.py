@@ -673,7 +673,7 @@ def follower_monitor(**params):
     return m
 
 
-def approach(m, rescued, until_y, start=0.05, speed=0.2):
+def approach(m, rescued, until_y, start=0.05, speed=0.1):
     """Bot 2 lane-follows north from y `start` toward `until_y` while bot 1 (in rescue) stands at
     `rescued`; returns the y at which the centre held it (None: never) and the time."""
     t, y = 0.0, start
@@ -694,7 +694,7 @@ def test_a_lane_follower_yields_to_a_rescue_in_its_lane_ahead_until_it_is_over()
     rescued = (LANE_X, 0.55, -90.0)                         # WRONG_HEADING: in rescue at once
     held_at, t = approach(m, rescued, 0.5)
     assert m.record(1).in_rescue
-    assert held_at is not None and 0.55 - held_at > 0.18 + 0.2     # a body length and 0.2 m short
+    assert held_at is not None and 0.55 - held_at > 0.18 + 0.15    # a body length and 0.15 m short
     two = m.record(2)
     assert two.yielding_to == 1 and "yielding to the rescue of autobot01" in two.distress_name
     m.on_fsm_state(2, "LANE_RECOVERY")
@@ -753,9 +753,25 @@ def test_a_bot_turned_off_its_lane_toward_a_rescue_does_not_yield():
     """Turned 40 deg off its lane (the simulator's crash fault drives a bot at another so): not a bot
     driving its lane, the classifier's case; held by a yield it was never classified."""
     m = follower_monitor()
-    pose(m, 1, (LANE_X, 0.55, -90.0), 0.0)
-    assert pose(m, 2, (LANE_X, 0.30, 50.0), 0.01).recovery_mode is None
+    for k in range(25):
+        t = 0.05 * k
+        pose(m, 1, (LANE_X, 0.55, -90.0), t)
+        step = 0.005 * k
+        out = pose(m, 2, (LANE_X - 0.1 + step * 0.643, 0.1 + step * 0.766, 50.0), t + 0.01)
+        assert out.recovery_mode is None
+    assert m.record(2).history.moving and m.record(2).yielding_to is None
+
+
+def test_a_standing_bot_with_a_rescue_ahead_does_not_yield_and_is_stuck_after_stuck_time():
+    """A stalled bot 0.6 m behind a rescue in its lane (rescue_classes.test): it drives into nothing,
+    so it is not held, and is STUCK_GENERAL after stuck_time as anywhere."""
+    m = follower_monitor()
+    for k in range(115):
+        t = 0.1 * k
+        pose(m, 1, (LANE_X, 0.55, -90.0), t)
+        pose(m, 2, (LANE_X, 0.0 + 0.1, 90.0), t + 0.01)
     assert m.record(2).yielding_to is None
+    assert m.record(2).distress_class == distress.STUCK_GENERAL
 
 
 def test_a_yielding_bot_that_leaves_its_lane_is_rescued_itself():

@@ -723,11 +723,14 @@ class RescueMonitor:
             actions.status_changed = True
 
     def _may_yield(self, record):
-        """A monitored bot driving its lane on its own (within YIELD_HEADING_MAX of its lane's
-        heading, off intersections), in no distress nor hold of the centre's. A bot turned toward
-        another (the simulator's crash fault) is not held so: stopped, it was never classified."""
+        """A monitored bot driving its lane on its own (moving, within YIELD_HEADING_MAX of its
+        lane's heading, off intersections), in no distress nor hold of the centre's. A bot turned
+        toward another (the simulator's crash fault) is not held so: stopped, it was never
+        classified; nor is a standing one (it drives into nothing, and a stalled bot held so was
+        never STUCK: rescue_classes.test); it yields once it starts."""
         if not (record.monitored and record.fsm_state in YIELD_STATES and record.pose is not None
-                and record.distress_class == distress.NORMAL_OPERATION) or record.in_rescue \
+                and record.distress_class == distress.NORMAL_OPERATION
+                and record.history.moving) or record.in_rescue \
                 or record.held or record.out_of_sight or record.trigger \
                 or record.waiting_for is not None or record.crash_partner is not None:
             return False
