@@ -176,6 +176,46 @@ class LaneGraph:
         self.segments.append(seg)
         self.by_tile.setdefault((i, j), []).append(seg)
 
+    def ends_at_stop_line(self, seg):
+        """Whether a bot driving this segment stops at a stop line at its end: it leads only
+        into intersection turns (the rule of sim.intersection)."""
+        return (not seg.in_intersection and bool(seg.successors)
+                and all(self.segments[k].in_intersection for k in seg.successors))
+
+    @functools.cached_property
+    def lane_ahead(self):
+        """Per segment, the most lane a bot entering it can drive before it stands at a dead end
+        (a lane that leaves the map, m; inf where a loop is reachable). Dead ends first, then
+        every segment whose successors all have a finite length."""
+        room = [None] * len(self.segments)
+        left = [len(seg.successors) for seg in self.segments]
+        before = {seg.index: [] for seg in self.segments}
+        for seg in self.segments:
+            for k in seg.successors:
+                before[k].append(seg.index)
+        todo = [seg.index for seg in self.segments if not seg.successors]
+        while todo:
+            index = todo.pop()
+            seg = self.segments[index]
+            room[index] = seg.length + max((room[k] for k in seg.successors), default=0.0)
+            for earlier in before[index]:
+                left[earlier] -= 1
+                if left[earlier] == 0:
+                    todo.append(earlier)
+        return [math.inf if r is None else r for r in room]
+
+    @functools.lru_cache(maxsize=None)
+    def reachable(self, index):
+        """Indices of the segments a bot on segment `index` can drive into (itself excluded
+        unless a loop leads back to it)."""
+        seen, todo = set(), list(self.segments[index].successors)
+        while todo:
+            k = todo.pop()
+            if k not in seen:
+                seen.add(k)
+                todo.extend(self.segments[k].successors)
+        return frozenset(seen)
+
     def tile_at(self, x, y):
         """(i, j) of the tile under a point, or None off the map."""
         i, j = math.floor(x / self.tile_size), math.floor(y / self.tile_size)
