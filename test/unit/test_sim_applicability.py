@@ -168,3 +168,143 @@ def test_a_tile_wish_falls_back_to_any_tile_after_its_wait():
                              np.random.default_rng(0), applicability=lab)
         assert script.due(19.0, [truth], lambda veh: True) == []
         assert [veh for _, veh, _ in script.due(21.0, [truth], lambda veh: True)] == placed
+
+
+def graph_of(tiles):
+    """A lane graph from {(i, j): (kind, heading deg)} (the public maps' tile sizes)."""
+    return LaneGraph(tiles, 0.585)
+
+
+def at_lane_end(graph, seg, veh, before=0.0):
+    x, y, heading = seg.point_at(seg.length - before)
+    return SimpleNamespace(veh=veh, x=x, y=y, theta=heading, tile_kind=seg.tile_kind, on_road=True,
+                           in_lane=True, in_collision=False, v=0.0, fsm_state="LANE_FOLLOWING", fault="")
+
+
+def test_lane_ahead_is_finite_only_where_every_way_on_leaves_the_map():
+    loop = applicability("l_loop").graph
+    assert all(room == float("inf") for room in loop.lane_ahead)
+    road = graph_of({(i, 0): ("straight", 0) for i in range(4)})     # 4 tiles, both ends open
+    eastward = min((s for s in road.segments if s.heading_in == 0), key=lambda s: s.tile)
+    assert road.lane_ahead[eastward.index] == pytest.approx(4 * 0.585)
+    assert road.reachable(eastward.index) == {s.index for s in road.segments if s.heading_in == 0} - {eastward.index}
+
+
+def test_a_lone_intersection_tile_has_no_stop_line_for_the_intersection_faults():
+    """regress_4way_drivable: one 4-way tile, every arm leaves the map at once, no bot ever
+    stops at a line (the faults waited give_up_s and were 'not injected')."""
+    lone = FaultApplicability(graph_of({(0, 0): ("4way", 0)}))
+    for kind in ("hold_at_stop_line", "freeze_in_intersection"):
+        assert "no stop line" in lone.map_reason(kind)
+    assert applicability("cross_4way").map_reason("hold_at_stop_line") is None
+
+
+def test_a_fault_no_bot_can_reach_any_more_is_not_applicable_at_once_with_the_reason():
+    """calibration_map_ext: a single straight tile; the bots stand at its end (the map edge)
+    before the script starts. Every fault is not applicable, naming the bots, instead of
+    waiting give_up_s for nothing."""
+    lab = FaultApplicability(graph_of({(0, 0): ("straight", 0)}))
+    graph = lab.graph
+    truths = [at_lane_end(graph, seg, "autobot%02d" % k) for k, seg in enumerate(graph.segments, 1)]
+    plan = [PlannedFault(at=0.0, kind=kind, give_up_s=50.0) for kind in ("stall", "crash", "turn_around", "hide")]
+    script = FaultScript(plan, np.random.default_rng(0), applicability=lab, bots=2)
+    assert script.due(0.0, truths, lambda veh: True) == []
+    assert not script.pending and not script.skipped
+    reasons = dict((p.kind, reason) for p, reason in script.not_applicable)
+    assert "no bot can still reach any lane" in reasons["stall"]
+    assert "autobot01 stands at the end of a lane that leaves the map" in reasons["stall"]
+    assert "a straight tile" in reasons["turn_around"]
+    assert reasons["crash"].startswith("a crash needs two bots that still drive")
+
+
+def test_a_bot_with_lane_left_before_a_dead_end_still_gets_the_fault():
+    """straight_road_down: a dead-end road, but a bot still driving toward its end can stall."""
+    lab = FaultApplicability(graph_of({(i, 0): ("straight", 0) for i in range(4)}))
+    graph = lab.graph
+    first = min((s for s in graph.segments if s.heading_in == 0), key=lambda s: s.tile)
+    driving = truth_on(graph, first.index, "autobot01")
+    standing = at_lane_end(graph, max((s for s in graph.segments if s.heading_in == 180), key=lambda s: -s.tile[0]),
+                           "autobot02")
+    assert lab.reach_reason("stall", "any", [driving, standing]) is None
+    assert "a crash needs two bots" in lab.reach_reason("crash", "any", [driving, standing])
+    assert "autobot01 still drives" in lab.reach_reason("crash", "any", [driving, standing])
+    script = FaultScript([PlannedFault(at=0.0, kind="stall")], np.random.default_rng(0), applicability=lab)
+    assert [veh for _, veh, _ in script.due(0.0, [driving, standing], lambda veh: True)] == ["autobot01"]
+
+
+def spread_truths(lab, count):
+    """Bots lane following on straights of different tiles, more than 1 m apart (no crash pair)."""
+    graph, chosen = lab.graph, []
+    for seg in graph.segments:
+        truth = truth_on(graph, seg.index, "autobot%02d" % (len(chosen) + 1))
+        if seg.tile_kind == "straight" and all(
+                np.hypot(truth.x - other.x, truth.y - other.y) > 1.2 for other in chosen):
+            chosen.append(truth)
+        if len(chosen) == count:
+            return chosen
+    raise AssertionError("the map has no %d straights that far apart" % count)
+
+
+def test_a_waiting_crash_keeps_two_free_bots_from_less_urgent_faults():
+    """The public-map sweep planned every fault at t = 0: the crash, waiting for two free bots
+    close together, lost every bot to the faults after it (not injected on 24 of 90 runs)."""
+    lab = applicability("ethz_amod_lab_k31")
+    plan = [PlannedFault(at=0.0, kind="crash", deadline=60.0), PlannedFault(at=0.0, kind="stall", deadline=75.0)]
+    script = FaultScript(plan, np.random.default_rng(0), applicability=lab, bots=3)
+    two = spread_truths(lab, 2)
+    assert script.due(20.0, two, lambda veh: True) == []     # the stall would leave the crash one bot
+    three = spread_truths(lab, 3)
+    (planned, veh, _), = script.due(21.0, three, lambda veh: True)
+    assert planned.kind == "stall"                           # a third free bot: it may have it
+    assert [p.kind for p in script.pending] == ["crash"]
+
+
+def test_a_bot_kept_for_a_waiting_fault_may_go_to_one_scored_before_that_ones_deadline():
+    """At t = 0 a stall (scored within 45 s) gives its bot back before the crash's deadline of
+    60 s; a bot idle until then would be lost to both."""
+    lab = applicability("ethz_amod_lab_k31")
+    plan = [PlannedFault(at=0.0, kind="crash", deadline=60.0), PlannedFault(at=0.0, kind="stall", deadline=75.0)]
+    script = FaultScript(plan, np.random.default_rng(0), applicability=lab, bots=2)
+    (planned, _, _), = script.due(10.0, spread_truths(lab, 2), lambda veh: True)
+    assert planned.kind == "stall"
+
+
+def test_late_a_crash_takes_a_partner_up_to_2_m_away_over_road_or_waiting_at_its_stop_line():
+    lab = FaultApplicability(graph_of({(i, 0): ("straight", 0) for i in range(4)}))
+    graph = lab.graph
+    seg = min((s for s in graph.segments if s.heading_in == 0), key=lambda s: s.tile)
+    nxt = graph.segments[graph.segments[seg.successors[0]].successors[0]]
+    driver = truth_on(graph, seg.index, "autobot01")
+    x, y, heading = nxt.point_at(nxt.length / 2.0 + 0.1)
+    ahead = SimpleNamespace(**dict(vars(driver), veh="autobot02", x=x, y=y, theta=heading, v=0.0,
+                                   fsm_state="INTERSECTION_COORDINATION"))
+    assert 1.0 < np.hypot(ahead.x - driver.x, ahead.y - driver.y) < 2.0
+    for at, placed in ((30.0, []), (45.0, [("autobot01", "autobot02")])):
+        script = FaultScript([PlannedFault(at=0.0, kind="crash", deadline=60.0)], np.random.default_rng(0),
+                             applicability=lab, bots=2)
+        chosen = script.due(at, [driver, ahead], lambda veh: veh == "autobot01" or veh == "autobot02")
+        assert [(veh, other) for _, veh, other in chosen] == placed
+
+
+def test_of_the_faults_due_the_one_with_the_earliest_deadline_is_placed_first():
+    lab = applicability("ethz_amod_lab_k31")
+    plan = [PlannedFault(at=0.0, kind="stall", deadline=75.0), PlannedFault(at=0.0, kind="hide", deadline=70.0)]
+    script = FaultScript(plan, np.random.default_rng(0), applicability=lab, bots=1)
+    (planned, _, _), = script.due(0.0, spread_truths(lab, 1), lambda veh: True)
+    assert planned.kind == "hide"
+
+
+def test_scenario_faults_get_the_demo_deadlines_and_a_skipped_one_says_why():
+    from city_rescue.sim.fault_script import SCORED_WITHIN_S, scored_deadline, with_deadlines
+    plan = with_deadlines([PlannedFault(at=0.0, kind="freeze_in_intersection"),
+                           PlannedFault(at=0.0, kind="stall", deadline=10.0)], 120.0)
+    assert plan[0].deadline == 120.0 - SCORED_WITHIN_S["freeze_in_intersection"] == scored_deadline(
+        "freeze_in_intersection", 120.0)
+    assert plan[1].deadline == 10.0
+    lab = applicability("ethz_amod_lab_k31")
+    script = FaultScript(plan[1:], np.random.default_rng(0), applicability=lab)
+    truths = spread_truths(lab, 1)
+    assert script.due(0.0, truths, lambda veh: False) == []     # every bot busy
+    assert script.due(11.0, truths, lambda veh: False) == []    # past its deadline
+    (skipped,) = script.skipped
+    assert "none (every bot was in another fault)" in script.waited_text(skipped)

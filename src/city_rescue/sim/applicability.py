@@ -6,11 +6,20 @@ Every planned fault of a run ends up accounted for: it takes effect, or the run 
 - the map (`map_reason`): hold_at_stop_line and freeze_in_intersection need a 3-way or
   4-way tile (stop lines); a fault planned for a tile kind needs that kind; off_road needs
   ground off the road next to a lane of that kind; crash needs two bots;
+- the lanes the bots can still drive (`reach_reason`): a bot drives its lane on, so where a lane
+  leaves the map it stands at its end for good; a fault is not applicable once no bot can
+  reach its situation (a stop line, a tile of the wanted kind, ground off the road beside the
+  lane; for a crash two bots that still drive) with `MIN_LANE_AFTER` of lane after it, since a
+  rescue is scored only once the bot drives on in its lane (a single straight tile, a
+  dead-end road: the bots stood at the map edge before the script started, and the faults
+  waited give_up_s for nothing);
 - the bot (`possible_now`): an intersection fault goes to a bot whose lane leads into an
   intersection it reaches soon at its speed (on a dead-end arm it never would; a slow bot far
   from one would take longer than the scoring waits for the effect), off_road to a bot that
   has off-road ground beside it, hide and turn_around to a bot with no other bot close behind it.
 """
+import math
+
 from city_rescue.sim.faults import FaultParams, off_road_push
 from city_rescue.sim.lane_graph import INTERSECTION_KINDS
 
@@ -32,6 +41,10 @@ STAY_S = 0.75                   # s a bot chosen for a fault of a tile kind stay
 # when a bot near the end of a straight had turned into the curve (a turn-around there is no
 # WRONG_HEADING: that class is judged on straights). Short enough for a right turn's 0.26 m
 # arc at 0.19 m/s: with 1.5 s no bot driving a loop of right turns ever got its stall.
+MIN_LANE_AFTER = 0.5            # m of lane a bot needs after the fault's place: the rescue hands it
+# back there and the score wants it to drive 0.3 m on in its lane (scoring min_drive_m)
+_SITUATIONS = {"hold_at_stop_line": "a stop line", "freeze_in_intersection": "a stop line and its crossing",
+               "off_road": "a lane with ground off the road beside it"}
 _TILE_KINDS = {"straight": ("straight",), "curve": ("curve_left", "curve_right"),
                "intersection": INTERSECTION_KINDS}
 
@@ -61,6 +74,8 @@ class FaultApplicability:
             return "a bot held at a stop line waits before the intersection tile, not on it"
         if tile != "any" and tile not in groups:
             return "the map has no %s tile" % tile
+        if kind in INTERSECTION_FAULTS and not self.situation_segments(kind, tile):
+            return "no lane leads into its intersections (no stop line: every arm leaves the map)"
         if kind == "crash" and bots < 2:
             return "a crash needs two bots (the run has %d)" % bots
         if kind == "off_road":
@@ -69,6 +84,51 @@ class FaultApplicability:
                 where = "any lane" if tile == "any" else "a %s lane" % tile
                 return "no asphalt, floor or ground beyond a curve within %.1f m of %s" % (
                     self.params.off_road_max_push, where)
+        return None
+
+    def situation_segments(self, kind, tile="any"):
+        """Indices of the lane segments where a bot driving on meets the fault's situation (a stop
+        line at the segment's end; a tile of the wanted kind; off-road ground beside it) with
+        MIN_LANE_AFTER of lane after it."""
+        graph, room = self.graph, self.graph.lane_ahead
+        found = set()
+        for seg in graph.segments:
+            if kind in INTERSECTION_FAULTS:
+                if graph.ends_at_stop_line(seg) and max(room[k] for k in seg.successors) >= MIN_LANE_AFTER:
+                    found.add(seg.index)
+                continue
+            if room[seg.index] < MIN_LANE_AFTER or (tile != "any" and _tile_group(seg.tile_kind) != tile):
+                continue
+            if kind == "off_road" and seg.tile not in self.off_road_tiles():
+                continue
+            found.add(seg.index)
+        return found
+
+    def reach_reason(self, kind, tile, truths):
+        """Why no bot (free or not) can reach the fault's situation along the lanes any more, or
+        None while one can. A bot's place is its nearest lane either way (one under rescue may
+        face the other one)."""
+        wanted = self.situation_segments(kind, tile)
+        room = self.graph.lane_ahead
+        bots = []
+        for truth in truths:
+            reach, most = False, 0.0
+            for limit in (math.pi / 2.0, math.pi):
+                seg, proj = self.graph.nearest_lane(truth.x, truth.y, truth.theta, limit)
+                if seg is None:
+                    continue
+                ahead = room[seg.index] - proj.s
+                most = max(most, ahead)
+                reach = reach or (seg.index in wanted and ahead >= MIN_LANE_AFTER) or \
+                    bool(wanted & self.graph.reachable(seg.index))
+            bots.append((truth.veh, most, reach))
+        able = sum(reach for _, _, reach in bots)
+        if kind == "crash" and able < 2:
+            return "a crash needs two bots that still drive on their lanes: %s" % _lanes_left(bots, "any lane")
+        if kind != "crash" and not able:
+            what = _SITUATIONS.get(kind, "any lane" if tile == "any" else "a %s tile" % tile)
+            return "no bot can still reach %s with %.1f m of lane after it: %s" % (
+                what, MIN_LANE_AFTER, _lanes_left(bots, what))
         return None
 
     def off_road_tiles(self):
@@ -160,3 +220,20 @@ class FaultApplicability:
         """Whether a bot stands in this lane segment beyond arc length `after`."""
         proj = seg.project(truth.x, truth.y)
         return proj.beyond == 0.0 and abs(proj.d) < LANE_HALF_WIDTH and proj.s > after
+
+
+def _lanes_left(bots, what):
+    """'autobot01 stands at the end of a lane that leaves the map; autobot02 still drives; ...'."""
+    parts = []
+    for veh, ahead, reach in bots:
+        if reach:
+            parts.append("%s still drives" % veh)
+        elif ahead < 0.1:
+            parts.append("%s stands at the end of a lane that leaves the map" % veh)
+        elif ahead < MIN_LANE_AFTER:
+            parts.append("%s has only %.1f m of lane left before the map edge" % (veh, ahead))
+        elif ahead == math.inf:
+            parts.append("%s drives lanes that never lead to %s" % (veh, what))
+        else:
+            parts.append("%s has %.1f m of lane left before the map edge, none of it %s" % (veh, ahead, what))
+    return "; ".join(parts)

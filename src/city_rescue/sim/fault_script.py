@@ -5,7 +5,12 @@ on a straight for `turn_around`, two free bots for `crash`, ...; the simulator i
 holds `freeze_in_intersection` and `hold_at_stop_line` until the next intersection). At
 every ground-truth snapshot `due()` picks, among the bots free for it (healthy, not in
 an open fault), one in the wanted situation, with a seeded RNG. A fault that finds no
-bot within `give_up_s` is skipped, so a run never hangs on an unlucky layout.
+bot within `give_up_s` (or by its `deadline`) is skipped, so a run never hangs on an unlucky
+layout; one that no bot can reach any more along the lanes is not applicable (the bots stand
+at dead ends). Faults due are placed in the order of their deadlines, and a
+fault still waiting keeps the free bots it needs from the less urgent ones: otherwise a crash,
+which needs two free bots close together, found every bot taken by the faults listed after
+it, on 24 of the 90 runs of the public-map sweep.
 """
 import math
 from dataclasses import dataclass
@@ -79,8 +84,31 @@ class PlannedFault:
                    deadline=None if values.get("deadline") is None else float(values["deadline"]))
 
 
+def _urgency(planned):
+    """Of the faults due, the one that must be placed first (its deadline), then the earliest."""
+    return math.inf if planned.deadline is None else planned.deadline, planned.at
+
+
+def scored_deadline(kind, duration_s):
+    """The last time (s after the script's start) a fault of this kind can be placed and still
+    be scored before a run of `duration_s` ends (SCORED_WITHIN_S)."""
+    return duration_s - SCORED_WITHIN_S.get(kind, SCORED_WITHIN_DEFAULT_S)
+
+
+def with_deadlines(plan, duration_s):
+    """The plan with scored_deadline() for every fault that names no deadline (scenario files):
+    as in the demo, a fault placed later would be 'out of time', never scored."""
+    for planned in plan:
+        if planned.deadline is None:
+            planned.deadline = scored_deadline(planned.kind, duration_s)
+    return plan
+
+
+REACH_CHECK_S = 1.0  # s between two checks whether any bot can still reach a waiting fault's situation
 MIN_SPEED = 0.05     # m/s: a bot standing still (queued behind another) is not driving normally
 CRASH_PARTNER_MAX_M = 1.0   # bots that drive into each other are neighbours, not across the city
+CRASH_PARTNER_LATE_M = 2.0  # m over road in the last CRASH_LATE_S before the crash's deadline: the
+CRASH_LATE_S = 20.0         # crash fault drives both at 0.2 m/s, they touch within 6 s
 ANY_TILE_AFTER_S = 20.0     # s the demo's stall waits for a bot on a curve before any tile will do
 
 
@@ -111,6 +139,8 @@ class FaultScript:
         self.pending = sorted(plan, key=lambda f: f.at)
         self.start_time = start_time
         self.skipped = []
+        self.waited = {}        # id(planned) -> [most free bots seen, seen one in its situation]
+        self._reach_checked = {}    # id(planned) -> elapsed s of its last reach_reason
         self._rng = rng
 
     @property
@@ -133,12 +163,11 @@ class FaultScript:
 
     def due(self, now, truths, is_free, armed=False):
         """[(planned, veh, other_veh)] to inject now. truths: SimBotTruth-likes; is_free(veh) -> bool;
-        armed: a fault injected before has not taken effect yet."""
+        armed: a fault injected before has not taken effect yet. A fault that no bot can reach
+        any more goes to `not_applicable` with the reason."""
         elapsed = now - self.start_time
-        chosen, taken = [], set()
-        for planned in list(self.pending):
-            if planned.at > elapsed:
-                break
+        chosen, taken, reserved, lend_by = [], set(), 0, math.inf
+        for planned in sorted((p for p in self.pending if p.at <= elapsed), key=_urgency):
             if planned.past_deadline(elapsed):
                 self.skipped.append(planned)
                 self.pending.remove(planned)
@@ -153,8 +182,14 @@ class FaultScript:
                           and self._possible(planned, tile, t, truths)]
             other = ""
             if planned.kind == "crash":
-                candidates, partner_of = self._with_partner(candidates, free, planned)
-            if candidates:
+                candidates, partner_of = self._with_partner(candidates, free, planned, elapsed)
+            seen = self.waited.setdefault(id(planned), [0, False])
+            seen[0], seen[1] = max(seen[0], len(free)), seen[1] or bool(candidates)
+            needs = 2 if planned.kind == "crash" else 1
+            # A bot kept for a more urgent fault may go to one that is scored before that one's
+            # deadline: it is free again by then.
+            gives_back = elapsed + SCORED_WITHIN_S.get(planned.kind, SCORED_WITHIN_DEFAULT_S) <= lend_by
+            if candidates and (len(free) - needs >= reserved or gives_back):
                 truth = candidates[int(self._rng.integers(len(candidates)))]
                 if planned.kind == "crash":
                     other = partner_of[truth.veh]
@@ -162,10 +197,25 @@ class FaultScript:
                 taken.add(truth.veh)
                 chosen.append((planned, truth.veh, other))
                 self.pending.remove(planned)
+                continue
+            reason = None if candidates else self._unreachable(planned, tile, truths, elapsed)
+            if reason:
+                self.not_applicable.append((planned, reason))
+                self.pending.remove(planned)
             elif elapsed - planned.at > planned.give_up_s:
                 self.skipped.append(planned)
                 self.pending.remove(planned)
+            elif not waits:
+                reserved += needs
+                lend_by = min(lend_by, math.inf if planned.deadline is None else planned.deadline)
         return chosen
+
+    def _unreachable(self, planned, tile, truths, elapsed):
+        """Why no bot can reach the fault's situation any more, checked once per REACH_CHECK_S."""
+        if self._applicability is None or elapsed - self._reach_checked.get(id(planned), -math.inf) < REACH_CHECK_S:
+            return None
+        self._reach_checked[id(planned)] = elapsed
+        return self._applicability.reach_reason(planned.kind, tile, truths)
 
     def _possible(self, planned, tile, truth, truths):
         applicability = self._applicability
@@ -177,18 +227,51 @@ class FaultScript:
         self.pending.append(planned)
         self.pending.sort(key=lambda f: f.at)
 
-    @staticmethod
-    def _with_partner(candidates, free, planned):
-        """Crash candidates that have a partner; the partner is the nearest other free bot."""
+    def waited_text(self, planned):
+        """Why a skipped fault found no bot: '; free bots while it waited: at most 1, none of them
+        in its situation' (bots busy with other faults, or a situation that never came)."""
+        most, situation = self.waited.get(id(planned), (0, False))
+        return "; free bots while it waited: %s%s" % (
+            "none (every bot was in another fault)" if most == 0 else "at most %d" % most,
+            "" if most == 0 else (", one in its situation while the faults before it kept the free bots"
+                                  if situation else ", none of them in its situation"))
+
+    def _with_partner(self, candidates, free, planned, elapsed):
+        """Crash candidates that have a partner: the nearest other free bot on its lane, driving
+        or waiting at a stop line (one drives into the other), within CRASH_PARTNER_MAX_M; in the
+        last CRASH_LATE_S before the deadline within CRASH_PARTNER_LATE_M over road only (on the
+        public maps two free bots driving within 1 m of each other came too rarely: 4way's bots
+        stand at stop lines most of the time)."""
+        late = planned.deadline is not None and elapsed >= planned.deadline - CRASH_LATE_S
+        reach = CRASH_PARTNER_LATE_M if late else CRASH_PARTNER_MAX_M
         partner_of = {}
         for truth in candidates:
-            others = [t for t in free if t.veh != truth.veh and suits("crash", "any", t)
+            others = [t for t in free if t.veh != truth.veh and _crash_partner(t)
                       and (not planned.other_bot or t.veh == planned.other_bot)
-                      and math.hypot(t.x - truth.x, t.y - truth.y) <= CRASH_PARTNER_MAX_M]
+                      and math.hypot(t.x - truth.x, t.y - truth.y) <= reach
+                      and self._over_road(truth, t)]
             if others:
                 nearest = min(others, key=lambda t: math.hypot(t.x - truth.x, t.y - truth.y))
                 partner_of[truth.veh] = nearest.veh
         return [t for t in candidates if t.veh in partner_of], partner_of
+
+    def _over_road(self, a, b):
+        """Whether the straight line between two bots farther apart than CRASH_PARTNER_MAX_M
+        stays on the road (they drive it into each other; across grass both would be OUT_OF_LANE
+        long before they touch)."""
+        distance = math.hypot(b.x - a.x, b.y - a.y)
+        if distance <= CRASH_PARTNER_MAX_M or self._applicability is None:
+            return True
+        steps = int(distance / 0.05) + 1
+        return all(self._applicability.graph.on_road(a.x + (b.x - a.x) * k / steps, a.y + (b.y - a.y) * k / steps)
+                   for k in range(steps + 1))
+
+
+def _crash_partner(truth):
+    """A free bot on its lane another can drive into: lane following, or waiting at a stop line."""
+    if truth.fault or not truth.on_road or not truth.in_lane or truth.in_collision:
+        return False
+    return suits("crash", "any", truth) or truth.fsm_state == "INTERSECTION_COORDINATION"
 
 
 def _clear_of(truth, busy):
@@ -234,7 +317,7 @@ def demo_plan(duration_s=DEMO_DURATION_S):
     plan = []
     for k, kind in enumerate(kinds):
         at = 5.0 + k * spacing
-        deadline = duration_s - SCORED_WITHIN_S.get(kind, SCORED_WITHIN_DEFAULT_S)
+        deadline = scored_deadline(kind, duration_s)
         plan.append(PlannedFault(at=at, kind=kind, tile=tiles.get(kind, "any"),
                                  give_up_s=max(10.0, deadline - at), after_armed=True,
                                  any_tile_after_s=ANY_TILE_AFTER_S if kind == "stall" else 0.0,

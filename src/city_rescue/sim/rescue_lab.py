@@ -150,6 +150,7 @@ class RescueLab:
         self.to_force = {}
         self._cleared = set()
         self._skipped_told = 0
+        self._not_applicable_told = 0
         self._collisions_seen = 0
         self.rescue_collisions = []     # (time, veh a, veh b, [the bots driving under rescue],
                                         #  [the bots a crash fault drove into the other],
@@ -223,6 +224,12 @@ class RescueLab:
                 "off_road_kept_in_view": self.world.off_road_kept_in_view,
                 "events": ["%7.2f %s %s: %s" % (e.time - (self.start or 0.0), e.veh, e.kind, e.text)
                            for e in self.board.events]}
+
+    def _tell_not_applicable(self):
+        for planned, reason in self.script.not_applicable[self._not_applicable_told:]:
+            self.board.not_played(self.now, planned.kind, "not_applicable", "not applicable here: " + reason,
+                                  planned.tile)
+        self._not_applicable_told = len(self.script.not_applicable)
 
     def _tell_skipped(self):
         for planned in self.script.skipped[self._skipped_told:]:
@@ -327,9 +334,7 @@ class RescueLab:
             if self.now - self.params.start_time < self.params.ready_after or not localized:
                 return False
             self.start = self.script.start_time = self.now
-            for planned, reason in self.script.not_applicable:
-                self.board.not_played(self.now, planned.kind, "not_applicable", "not applicable here: " + reason,
-                                      planned.tile)
+            self._tell_not_applicable()
         events = self.board.on_truth(self.now, truths)
         self.board.on_status(self.now, self._statuses())
         for event in events:
@@ -348,6 +353,7 @@ class RescueLab:
             self.board.fault_injected(self.now, veh, planned.kind, other)
             if planned.force_state:
                 self.to_force[veh] = planned.force_state
+        self._tell_not_applicable()
         self._tell_skipped()
         for record in self.board.to_clear():
             if record.index not in self._cleared:

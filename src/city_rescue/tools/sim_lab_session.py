@@ -123,6 +123,7 @@ class Referee:
         self.board = Scoreboard()
         self.script = FaultScript(plan, np.random.default_rng(seed), applicability=applicability, bots=bots)
         self._skipped_told = 0
+        self._not_applicable_told = 0
         self.refusals = {}             # id(planned) -> the simulator's last refusal
         self.printer = printer
         self.start = None              # sim time the lab was ready: the script's t = 0
@@ -199,6 +200,7 @@ class Referee:
                 self._force_states(events)
                 self._retry_failed()
                 self._inject_due(msg.bots)
+                self._tell_not_applicable()
                 self._tell_skipped()
                 self._clear_closed()
                 if self.now - self.start >= duration:
@@ -236,9 +238,14 @@ class Referee:
         self.printer(0.0, "lab", "ready after %.1f sim s%s" % (
             self.now - self.first_truth, "; never localized: %s" % ", ".join(missing) if missing else
             ": every bot localized and monitored"))
-        for planned, reason in self.script.not_applicable:
+        self._tell_not_applicable()
+
+    def _tell_not_applicable(self):
+        """Faults the map cannot have, or no bot can reach any more, become records with the reason."""
+        for planned, reason in self.script.not_applicable[self._not_applicable_told:]:
             self._emit(self.board.not_played(self.now, planned.kind, "not_applicable", "not applicable here: "
                                              + reason, planned.tile))
+        self._not_applicable_told = len(self.script.not_applicable)
 
     def _inject_due(self, truths):
         for planned, veh, other in self.script.due(self.now, truths, self.board.healthy, self.board.armed()):
@@ -277,8 +284,9 @@ class Referee:
             if planned.past_deadline(self.now - self.start):
                 waited = "by t = %.0f s (placed later, it could not be scored before the run ends)" % planned.deadline
             self._emit(self.board.not_played(
-                self.now, planned.kind, "not_injected", "not injected: no free bot in the situation it needs%s %s%s"
-                % (where, waited, " (last refusal: %s)" % refused if refused else ""), planned.tile))
+                self.now, planned.kind, "not_injected", "not injected: no free bot in the situation it needs%s %s%s%s"
+                % (where, waited, self.script.waited_text(planned),
+                   " (last refusal: %s)" % refused if refused else ""), planned.tile))
         self._skipped_told = len(self.script.skipped)
 
     def _force_states(self, events):
@@ -418,7 +426,7 @@ def run_lab(spec, printer, log_path, on_master=None):
     """One run of the lab for a spec dict; returns the result dict (JSON-ready).
     on_master(uri) is called once the lab's master answers."""
     from city_rescue.sim.applicability import FaultApplicability
-    from city_rescue.sim.fault_script import PlannedFault, demo_plan
+    from city_rescue.sim.fault_script import PlannedFault, demo_plan, with_deadlines
     map_path = user_path(spec.get("map", DEFAULT_MAP))
     if not os.path.isfile(map_path):
         raise RuntimeError("no map file %s" % map_path)
@@ -428,7 +436,7 @@ def run_lab(spec, printer, log_path, on_master=None):
     seed = int(spec.get("seed", 0))
     faults = spec.get("faults")
     plan = demo_plan(duration) if faults is None else \
-        [PlannedFault.from_dict(f, "fault %d" % k) for k, f in enumerate(faults)]
+        with_deadlines([PlannedFault.from_dict(f, "fault %d" % k) for k, f in enumerate(faults)], duration)
     # The lanes first: a map without any (field1) has no road a tower layout could watch either.
     graph, bots = check_map_holds_bots(map_path, spec.get("bots", 3), fit=bool(spec.get("fit_bots")),
                                        shown=spec.get("map"))
