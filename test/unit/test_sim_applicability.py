@@ -52,7 +52,9 @@ def test_off_road_on_a_curve_of_a_map_without_asphalt_lands_beyond_the_curve():
 
 
 def test_an_intersection_fault_goes_only_to_a_bot_driving_towards_the_crossing():
-    cross = applicability("cross_4way")        # four dead-end arms around a 4-way tile
+    # four dead-end arms around a 4-way tile: one tile on from the crossing a bot stands at the map
+    # edge (by the default 2 m no intersection fault is applicable there at all)
+    cross = FaultApplicability(applicability("cross_4way").graph, min_lane_after=0.5)
     graph = cross.graph
     arms = [s for s in graph.segments if s.tile_kind == "straight"]
     towards = [s for s in arms if s.successors]
@@ -196,7 +198,9 @@ def test_a_lone_intersection_tile_has_no_stop_line_for_the_intersection_faults()
     lone = FaultApplicability(graph_of({(0, 0): ("4way", 0)}))
     for kind in ("hold_at_stop_line", "freeze_in_intersection"):
         assert "no stop line" in lone.map_reason(kind)
-    assert applicability("cross_4way").map_reason("hold_at_stop_line") is None
+    short = applicability("cross_4way").map_reason("hold_at_stop_line")
+    assert "every way on from its stop lines leaves the map within 2.0 m" in short
+    assert applicability("ethz_amod_lab_k31").map_reason("hold_at_stop_line") is None
 
 
 def test_a_fault_no_bot_can_reach_any_more_is_not_applicable_at_once_with_the_reason():
@@ -219,13 +223,16 @@ def test_a_fault_no_bot_can_reach_any_more_is_not_applicable_at_once_with_the_re
 
 def test_a_bot_with_lane_left_before_a_dead_end_still_gets_the_fault():
     """straight_road_down: a dead-end road, but a bot still driving toward its end can stall."""
-    lab = FaultApplicability(graph_of({(i, 0): ("straight", 0) for i in range(4)}))
+    lab = FaultApplicability(graph_of({(i, 0): ("straight", 0) for i in range(6)}))
     graph = lab.graph
     first = min((s for s in graph.segments if s.heading_in == 0), key=lambda s: s.tile)
     driving = truth_on(graph, first.index, "autobot01")
     standing = at_lane_end(graph, max((s for s in graph.segments if s.heading_in == 180), key=lambda s: -s.tile[0]),
                            "autobot02")
     assert lab.reach_reason("stall", "any", [driving, standing]) is None
+    near_the_end = graph.segments[sorted(graph.reachable(first.index), key=lambda k: graph.segments[k].tile)[-2]]
+    late = truth_on(graph, near_the_end.index, "autobot03")       # 0.9 m left: no 10 s of driving on
+    assert "autobot03 has only 0.9 m of lane left before the map edge" in lab.reach_reason("stall", "any", [late])
     assert "a crash needs two bots" in lab.reach_reason("crash", "any", [driving, standing])
     assert "autobot01 still drives" in lab.reach_reason("crash", "any", [driving, standing])
     script = FaultScript([PlannedFault(at=0.0, kind="stall")], np.random.default_rng(0), applicability=lab)

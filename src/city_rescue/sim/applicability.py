@@ -41,8 +41,10 @@ STAY_S = 0.75                   # s a bot chosen for a fault of a tile kind stay
 # when a bot near the end of a straight had turned into the curve (a turn-around there is no
 # WRONG_HEADING: that class is judged on straights). Short enough for a right turn's 0.26 m
 # arc at 0.19 m/s: with 1.5 s no bot driving a loop of right turns ever got its stall.
-MIN_LANE_AFTER = 0.5            # m of lane a bot needs after the fault's place: the rescue hands it
-# back there and the score wants it to drive 0.3 m on in its lane (scoring min_drive_m)
+MIN_LANE_AFTER = 2.0            # m of lane a bot needs after the fault's place: the rescue hands it
+# back there and the score wants 10 s of driving on in its lane (1.9 m at 0.19 m/s); at a lane's end
+# the bot stands past it, out of its lane (calibration_map_ext: OUT_OF_LANE every 2 s, and a hidden
+# bot rescued as soon as it was shown again)
 _SITUATIONS = {"hold_at_stop_line": "a stop line", "freeze_in_intersection": "a stop line and its crossing",
                "off_road": "a lane with ground off the road beside it"}
 _TILE_KINDS = {"straight": ("straight",), "curve": ("curve_left", "curve_right"),
@@ -57,9 +59,10 @@ def _tile_group(kind):
 
 
 class FaultApplicability:
-    def __init__(self, graph, fault_params=None):
+    def __init__(self, graph, fault_params=None, min_lane_after=MIN_LANE_AFTER):
         self.graph = graph
         self.params = fault_params or FaultParams()
+        self.min_lane_after = min_lane_after
         self._off_road_tiles = None
 
     # ---- the map --------------------------------------------------------------------------
@@ -75,7 +78,10 @@ class FaultApplicability:
         if tile != "any" and tile not in groups:
             return "the map has no %s tile" % tile
         if kind in INTERSECTION_FAULTS and not self.situation_segments(kind, tile):
-            return "no lane leads into its intersections (no stop line: every arm leaves the map)"
+            if not any(self.graph.ends_at_stop_line(seg) for seg in self.graph.segments):
+                return "no lane leads into its intersections (no stop line: every arm leaves the map)"
+            return "every way on from its stop lines leaves the map within %.1f m (a rescue is scored " \
+                "once the bot drives on in its lane for 10 s)" % self.min_lane_after
         if kind == "crash" and bots < 2:
             return "a crash needs two bots (the run has %d)" % bots
         if kind == "off_road":
@@ -89,15 +95,15 @@ class FaultApplicability:
     def situation_segments(self, kind, tile="any"):
         """Indices of the lane segments where a bot driving on meets the fault's situation (a stop
         line at the segment's end; a tile of the wanted kind; off-road ground beside it) with
-        MIN_LANE_AFTER of lane after it."""
+        `min_lane_after` of lane after it."""
         graph, room = self.graph, self.graph.lane_ahead
         found = set()
         for seg in graph.segments:
             if kind in INTERSECTION_FAULTS:
-                if graph.ends_at_stop_line(seg) and max(room[k] for k in seg.successors) >= MIN_LANE_AFTER:
+                if graph.ends_at_stop_line(seg) and max(room[k] for k in seg.successors) >= self.min_lane_after:
                     found.add(seg.index)
                 continue
-            if room[seg.index] < MIN_LANE_AFTER or (tile != "any" and _tile_group(seg.tile_kind) != tile):
+            if room[seg.index] < self.min_lane_after or (tile != "any" and _tile_group(seg.tile_kind) != tile):
                 continue
             if kind == "off_road" and seg.tile not in self.off_road_tiles():
                 continue
@@ -119,16 +125,17 @@ class FaultApplicability:
                     continue
                 ahead = room[seg.index] - proj.s
                 most = max(most, ahead)
-                reach = reach or (seg.index in wanted and ahead >= MIN_LANE_AFTER) or \
+                reach = reach or (seg.index in wanted and ahead >= self.min_lane_after) or \
                     bool(wanted & self.graph.reachable(seg.index))
             bots.append((truth.veh, most, reach))
         able = sum(reach for _, _, reach in bots)
         if kind == "crash" and able < 2:
-            return "a crash needs two bots that still drive on their lanes: %s" % _lanes_left(bots, "any lane")
+            return "a crash needs two bots that still drive on their lanes: %s" % _lanes_left(
+                bots, "any lane", self.min_lane_after)
         if kind != "crash" and not able:
             what = _SITUATIONS.get(kind, "any lane" if tile == "any" else "a %s tile" % tile)
             return "no bot can still reach %s with %.1f m of lane after it: %s" % (
-                what, MIN_LANE_AFTER, _lanes_left(bots, what))
+                what, self.min_lane_after, _lanes_left(bots, what, self.min_lane_after))
         return None
 
     def off_road_tiles(self):
@@ -222,7 +229,7 @@ class FaultApplicability:
         return proj.beyond == 0.0 and abs(proj.d) < LANE_HALF_WIDTH and proj.s > after
 
 
-def _lanes_left(bots, what):
+def _lanes_left(bots, what, needed):
     """'autobot01 stands at the end of a lane that leaves the map; autobot02 still drives; ...'."""
     parts = []
     for veh, ahead, reach in bots:
@@ -230,7 +237,7 @@ def _lanes_left(bots, what):
             parts.append("%s still drives" % veh)
         elif ahead < 0.1:
             parts.append("%s stands at the end of a lane that leaves the map" % veh)
-        elif ahead < MIN_LANE_AFTER:
+        elif ahead < needed:
             parts.append("%s has only %.1f m of lane left before the map edge" % (veh, ahead))
         elif ahead == math.inf:
             parts.append("%s drives lanes that never lead to %s" % (veh, what))
