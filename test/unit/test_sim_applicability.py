@@ -129,7 +129,7 @@ def test_a_fault_of_a_tile_kind_goes_to_a_bot_that_stays_on_that_kind_until_it_t
 def test_an_intersection_fault_skips_a_bot_with_another_in_its_lane_before_the_crossing():
     """Queued behind a bot (held at the stop line, say), it reaches the crossing only once that
     one has gone."""
-    cross = applicability("cross_4way")
+    cross = FaultApplicability(applicability("cross_4way").graph, min_lane_after=0.5)   # short exits
     graph = cross.graph
     arm = next(s for s in graph.segments if s.tile_kind == "straight" and s.successors)
     behind = truth_on(graph, arm.index)
@@ -233,6 +233,7 @@ def test_a_bot_with_lane_left_before_a_dead_end_still_gets_the_fault():
     near_the_end = graph.segments[sorted(graph.reachable(first.index), key=lambda k: graph.segments[k].tile)[-2]]
     late = truth_on(graph, near_the_end.index, "autobot03")       # 0.9 m left: no 10 s of driving on
     assert "autobot03 has only 0.9 m of lane left before the map edge" in lab.reach_reason("stall", "any", [late])
+    assert lab.possible_now("stall", driving) and not lab.possible_now("stall", late)
     assert "a crash needs two bots" in lab.reach_reason("crash", "any", [driving, standing])
     assert "autobot01 still drives" in lab.reach_reason("crash", "any", [driving, standing])
     script = FaultScript([PlannedFault(at=0.0, kind="stall")], np.random.default_rng(0), applicability=lab)

@@ -156,7 +156,11 @@ class FaultApplicability:
     # ---- one bot now ----------------------------------------------------------------------
     def possible_now(self, kind, truth, others=()):
         """Whether the fault can take effect on the bot whose ground truth this is (others:
-        the truths of the other bots, which an off_road push must not land on)."""
+        the truths of the other bots, which an off_road push must not land on), and be scored:
+        `min_lane_after` of lane ahead of it (calibration_map_ext's bot got an off_road with
+        0.3 m of lane left)."""
+        if self.lane_left(truth) < self.min_lane_after:
+            return False
         if kind in INTERSECTION_FAULTS:
             return self._intersection_ahead(truth, [o for o in others if o.veh != truth.veh])
         if kind in CLEAR_BEHIND_M:
@@ -168,6 +172,11 @@ class FaultApplicability:
             near = [(o.x, o.y) for o in others if o.veh != truth.veh]
             return off_road_push(self.graph, truth.x, truth.y, truth.theta, heading, self.params, near) is not None
         return True
+
+    def lane_left(self, truth):
+        """m of lane ahead of the bot before it stands at a dead end (inf on a loop)."""
+        seg, proj = self.graph.nearest_lane(truth.x, truth.y, truth.theta)
+        return 0.0 if seg is None else self.graph.lane_ahead[seg.index] - proj.s
 
     def stays_on(self, tile, truth, seconds=STAY_S):
         """Whether the bot is still on a `tile` kind of tile (straight, curve, intersection;
