@@ -29,7 +29,8 @@ distress:
   queue_gap: 0.25               # m (motion): a bot whose nose is this close behind another waits in a queue, not stuck
   rescue_spacing: 0.36          # m between footprints (two body lengths): a bot in distress this close to a
                                 # bot in rescue is held stopped until that rescue is over; 0: no hold (2019)
-  rescue_wait_max: 10.0         # s: a rescue nearby running longer holds no one (the held bot may block it)
+  rescue_wait_max: 10.0         # s: a rescue nearby running longer holds no one and makes no one yield
+                                # (the held or yielding bot may block it)
   yield_reach: 0.35             # m of lane ahead of a lane follower: a bot in rescue its footprint would come
                                 # within yield_margin of there holds it stopped (it yields) until clear; 0: never
   yield_margin: 0.08            # m (pose error 2-3 cm, the rescued bot's motion in a pose's 0.25 s delay)

@@ -698,15 +698,42 @@ def test_a_lane_follower_yields_to_a_rescue_in_its_lane_ahead_until_it_is_over()
     two = m.record(2)
     assert two.yielding_to == 1 and "yielding to the rescue of autobot01" in two.distress_name
     m.on_fsm_state(2, "LANE_RECOVERY")
-    for k in range(1, 300):                                  # 15 s standing: not STUCK, still held
+    for k in range(1, 140):                                  # 7 s standing: not STUCK, still held
         pose(m, 1, rescued, t + 0.05 * k)
         again = pose(m, 2, (LANE_X, held_at, 90.0), t + 0.05 * k + 0.01)
         assert again.recovery_mode is None and not again.stop_now
     assert two.distress_class == distress.NORMAL_OPERATION and not two.in_rescue
-    m.on_rescue_done(1, t + 15.0)
-    released = pose(m, 2, (LANE_X, held_at, 90.0), t + 15.05)
+    m.on_rescue_done(1, t + 7.0)
+    released = pose(m, 2, (LANE_X, held_at, 90.0), t + 7.05)
     assert released.recovery_mode is False and two.yielding_to is None
     assert two.distress_class == distress.NORMAL_OPERATION
+
+
+def test_a_follower_yields_no_longer_than_rescue_wait_max_and_not_again_to_that_rescue():
+    """Held-out demo seed 4: the follower yielding in a frozen bot's only way out left its
+    rescue without a path for 60 s; a rescue that long may be blocked by the yielding bot,
+    which drives on (as a bot held for a rescue nearby does after rescue_wait_max)."""
+    m = follower_monitor(rescue_wait_max=5.0)
+    rescued = (LANE_X, 0.55, -90.0)
+    held_at, t = approach(m, rescued, 0.5)
+    two = m.record(2)
+    assert held_at is not None and two.yielding_to == 1
+    m.on_fsm_state(2, "LANE_RECOVERY")
+    released_at = None
+    for k in range(1, 200):
+        pose(m, 1, rescued, t + 0.05 * k)
+        actions = pose(m, 2, (LANE_X, held_at, 90.0), t + 0.05 * k + 0.01)
+        if actions.recovery_mode is False:
+            released_at = t + 0.05 * k
+            break
+    assert released_at is not None and 4.9 <= released_at <= 5.3 and two.yielding_to is None
+    m.on_fsm_state(2, "LANE_FOLLOWING")
+    y = held_at
+    for k in range(1, 40):                                   # drives on: not held again
+        y += 0.1 * 0.05
+        pose(m, 1, rescued, released_at + 0.05 * k)
+        assert pose(m, 2, (LANE_X, y, 90.0), released_at + 0.05 * k + 0.01).recovery_mode is not True
+    assert two.yielding_to is None
 
 
 def test_a_follower_yields_until_the_rescued_bot_has_left_its_lane():

@@ -83,7 +83,8 @@ class DistressParams:
                                     # this close to a bot in rescue is held stopped until that rescue
                                     # is over (two body lengths); 0: no such hold (2019)
     rescue_wait_max: float = param(10.0, low=0.0)          # s: a rescue nearby running longer than
-                                    # this holds no one (it may be blocked by the bot held for it)
+                                    # this holds no one, nor makes anyone yield (it may be blocked
+                                    # by the bot held for it)
     yield_reach: float = param(0.35, low=0.0)              # m of lane ahead of a lane follower checked
                                     # for a bot in rescue (its footprint swept along it); 0: no yield
     yield_margin: float = param(0.08, low=0.0)             # m between that sweep and the rescued bot's

@@ -46,7 +46,10 @@ Policy beyond 2019:
 - yielding: a healthy lane follower whose footprint, swept `yield_reach` along its lane
   ahead, comes within `yield_margin` of a bot in rescue is held stopped (recovery_mode
   True, a zero command: the override crash partners are held with) and released when that
-  sweep is clear by yield_margin + `yield_release_margin` or the rescue is over. A real
+  sweep is clear by yield_margin + `yield_release_margin`, the rescue is over, or it has run
+  for `rescue_wait_max` (as for a bot held for a rescue nearby: the follower standing in its
+  lane may be what blocks the rescue; held-out demo seed 4: a follower yielding in a frozen
+  bot's only way out left it 'no path' for 60 s, and it yielded for all of them). A real
   Duckiebot stops only for what its camera sees: a bot under rescue merging across its lane
   or turning in place in front of it was seen too late, and the follower drove into it (the
   rescue's guard keeps the rescued bot off the others, not the others off it).
@@ -704,7 +707,7 @@ class RescueMonitor:
         yielding = record.yielding_to is not None
         if not yielding and not self._may_yield(record):
             return
-        blocker = self._rescue_ahead(record, yielding) if self.params.yield_reach > 0.0 else None
+        blocker = self._rescue_ahead(record, yielding, now) if self.params.yield_reach > 0.0 else None
         if blocker is not None:
             if not yielding:
                 record.recovery_sent = True
@@ -738,16 +741,17 @@ class RescueMonitor:
         lane = None if self.map.is_intersection(pose.x, pose.y) else self.map.ideal_heading(pose.x, pose.y)
         return lane is not None and abs(wrap_angle(lane - pose.heading_rad)) <= YIELD_HEADING_MAX
 
-    def _rescue_ahead(self, record, yielding):
-        """The first bot in rescue, partly ahead of this bot's wheel axis, within yield_margin
-        (yielding: plus yield_release_margin) of this bot's footprint swept along its lane ahead
-        (lane_ahead), or None."""
+    def _rescue_ahead(self, record, yielding, now):
+        """The first bot in rescue for less than rescue_wait_max, partly ahead of this bot's wheel
+        axis, within yield_margin (yielding: plus yield_release_margin) of this bot's footprint
+        swept along its lane ahead (lane_ahead), or None."""
         p = self.params
+        since = now - p.rescue_wait_max
         margin = p.yield_margin + (p.yield_release_margin if yielding else 0.0)
         pose, reach = record.pose, 2.0 * REACH + p.yield_reach + margin
         rescued = [other for other in (self.bots[bot] for bot in self.nearby.near(pose.x, pose.y))
                    if other is not record and other.in_rescue and other.pose is not None
-                   and not other.out_of_sight and abs(other.pose.x - pose.x) <= reach
+                   and not other.out_of_sight and other.rescue_since >= since and abs(other.pose.x - pose.x) <= reach
                    and abs(other.pose.y - pose.y) <= reach and _partly_ahead(pose, other.pose)]
         if not rescued:
             return None
