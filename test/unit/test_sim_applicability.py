@@ -277,6 +277,24 @@ def test_a_bot_kept_for_a_waiting_fault_may_go_to_one_scored_before_that_ones_de
     assert planned.kind == "stall"
 
 
+def test_a_crash_takes_a_partner_waiting_at_its_stop_line_only_late():
+    """Held-out demo seed 23: a crash into a bot waiting at its stop line at t = 9 s tangled the
+    queue behind it; such a partner is taken only in the crash's last CRASH_LATE_S."""
+    lab = FaultApplicability(graph_of({(i, 0): ("straight", 0) for i in range(4)}))
+    graph = lab.graph
+    seg = min((s for s in graph.segments if s.heading_in == 0), key=lambda s: s.tile)
+    driver = truth_on(graph, seg.index, "autobot01")
+    x, y, heading = seg.point_at(seg.length / 2.0 + 0.4)
+    waiting = SimpleNamespace(**dict(vars(driver), veh="autobot02", x=x, y=y, theta=heading, v=0.0,
+                                     fsm_state="INTERSECTION_COORDINATION"))
+    assert np.hypot(waiting.x - driver.x, waiting.y - driver.y) < 1.0
+    for at, placed in ((10.0, []), (45.0, [("autobot01", "autobot02")])):
+        script = FaultScript([PlannedFault(at=0.0, kind="crash", deadline=60.0)], np.random.default_rng(0),
+                             applicability=lab, bots=2)
+        chosen = script.due(at, [driver, waiting], lambda veh: True)
+        assert [(veh, other) for _, veh, other in chosen] == placed
+
+
 def test_late_a_crash_takes_a_partner_up_to_2_m_away_over_road_or_waiting_at_its_stop_line():
     lab = FaultApplicability(graph_of({(i, 0): ("straight", 0) for i in range(4)}))
     graph = lab.graph

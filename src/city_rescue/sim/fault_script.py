@@ -237,16 +237,19 @@ class FaultScript:
                                   if situation else ", none of them in its situation"))
 
     def _with_partner(self, candidates, free, planned, elapsed):
-        """Crash candidates that have a partner: the nearest other free bot on its lane, driving
-        or waiting at a stop line (one drives into the other), within CRASH_PARTNER_MAX_M; in the
-        last CRASH_LATE_S before the deadline within CRASH_PARTNER_LATE_M over road only (on the
-        public maps two free bots driving within 1 m of each other came too rarely: 4way's bots
-        stand at stop lines most of the time)."""
+        """Crash candidates that have a partner: the nearest other free bot lane following on its
+        lane (one drives into the other) within CRASH_PARTNER_MAX_M; in the last CRASH_LATE_S
+        before the deadline also one waiting at a stop line, within CRASH_PARTNER_LATE_M over
+        road only (on the public maps two free bots driving within 1 m of each other came too
+        rarely: 4way's bots stand at stop lines most of the time). Not earlier: a crash into a
+        bot at a stop line tangles the queue behind it too (held-out demo seed 23: a third bot
+        drove in, the pair's rescue found no path for 60 s and the bots queued behind stood for
+        the rest of the run)."""
         late = planned.deadline is not None and elapsed >= planned.deadline - CRASH_LATE_S
         reach = CRASH_PARTNER_LATE_M if late else CRASH_PARTNER_MAX_M
         partner_of = {}
         for truth in candidates:
-            others = [t for t in free if t.veh != truth.veh and _crash_partner(t)
+            others = [t for t in free if t.veh != truth.veh and _crash_partner(t, late)
                       and (not planned.other_bot or t.veh == planned.other_bot)
                       and math.hypot(t.x - truth.x, t.y - truth.y) <= reach
                       and self._over_road(truth, t)]
@@ -267,11 +270,12 @@ class FaultScript:
                    for k in range(steps + 1))
 
 
-def _crash_partner(truth):
-    """A free bot on its lane another can drive into: lane following, or waiting at a stop line."""
+def _crash_partner(truth, late):
+    """A free bot on its lane another can drive into: lane following, or (late) waiting at a
+    stop line."""
     if truth.fault or not truth.on_road or not truth.in_lane or truth.in_collision:
         return False
-    return suits("crash", "any", truth) or truth.fsm_state == "INTERSECTION_COORDINATION"
+    return suits("crash", "any", truth) or (late and truth.fsm_state == "INTERSECTION_COORDINATION")
 
 
 def _clear_of(truth, busy):
