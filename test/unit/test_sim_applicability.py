@@ -277,39 +277,37 @@ def test_a_bot_kept_for_a_waiting_fault_may_go_to_one_scored_before_that_ones_de
     assert planned.kind == "stall"
 
 
+def crash_partners_over_time(segments_ahead, offset, times):
+    """A bot lane following on a straight and one waiting at a stop line `segments_ahead` lane
+    segments further, `offset` past that one's middle: their distance and the crash pairs a
+    script whose crash has a deadline of 60 s places at each of `times`."""
+    lab = FaultApplicability(graph_of({(i, 0): ("straight", 0) for i in range(4)}))
+    graph = lab.graph
+    seg = min((s for s in graph.segments if s.heading_in == 0), key=lambda s: s.tile)
+    driver = truth_on(graph, seg.index, "autobot01")
+    for _ in range(segments_ahead):
+        seg = graph.segments[seg.successors[0]]
+    x, y, heading = seg.point_at(seg.length / 2.0 + offset)
+    waiting = SimpleNamespace(**dict(vars(driver), veh="autobot02", x=x, y=y, theta=heading, v=0.0,
+                                     fsm_state="INTERSECTION_COORDINATION"))
+    placed = []
+    for at in times:
+        script = FaultScript([PlannedFault(at=0.0, kind="crash", deadline=60.0)], np.random.default_rng(0),
+                             applicability=lab, bots=2)
+        placed.append([(veh, other) for _, veh, other in script.due(at, [driver, waiting], lambda veh: True)])
+    return np.hypot(waiting.x - driver.x, waiting.y - driver.y), placed
+
+
 def test_a_crash_takes_a_partner_waiting_at_its_stop_line_only_late():
     """Held-out demo seed 23: a crash into a bot waiting at its stop line at t = 9 s tangled the
     queue behind it; such a partner is taken only in the crash's last CRASH_LATE_S."""
-    lab = FaultApplicability(graph_of({(i, 0): ("straight", 0) for i in range(4)}))
-    graph = lab.graph
-    seg = min((s for s in graph.segments if s.heading_in == 0), key=lambda s: s.tile)
-    driver = truth_on(graph, seg.index, "autobot01")
-    x, y, heading = seg.point_at(seg.length / 2.0 + 0.4)
-    waiting = SimpleNamespace(**dict(vars(driver), veh="autobot02", x=x, y=y, theta=heading, v=0.0,
-                                     fsm_state="INTERSECTION_COORDINATION"))
-    assert np.hypot(waiting.x - driver.x, waiting.y - driver.y) < 1.0
-    for at, placed in ((10.0, []), (45.0, [("autobot01", "autobot02")])):
-        script = FaultScript([PlannedFault(at=0.0, kind="crash", deadline=60.0)], np.random.default_rng(0),
-                             applicability=lab, bots=2)
-        chosen = script.due(at, [driver, waiting], lambda veh: True)
-        assert [(veh, other) for _, veh, other in chosen] == placed
+    distance, placed = crash_partners_over_time(0, 0.4, (10.0, 45.0))
+    assert distance < 1.0 and placed == [[], [("autobot01", "autobot02")]]
 
 
 def test_late_a_crash_takes_a_partner_up_to_2_m_away_over_road_or_waiting_at_its_stop_line():
-    lab = FaultApplicability(graph_of({(i, 0): ("straight", 0) for i in range(4)}))
-    graph = lab.graph
-    seg = min((s for s in graph.segments if s.heading_in == 0), key=lambda s: s.tile)
-    nxt = graph.segments[graph.segments[seg.successors[0]].successors[0]]
-    driver = truth_on(graph, seg.index, "autobot01")
-    x, y, heading = nxt.point_at(nxt.length / 2.0 + 0.1)
-    ahead = SimpleNamespace(**dict(vars(driver), veh="autobot02", x=x, y=y, theta=heading, v=0.0,
-                                   fsm_state="INTERSECTION_COORDINATION"))
-    assert 1.0 < np.hypot(ahead.x - driver.x, ahead.y - driver.y) < 2.0
-    for at, placed in ((30.0, []), (45.0, [("autobot01", "autobot02")])):
-        script = FaultScript([PlannedFault(at=0.0, kind="crash", deadline=60.0)], np.random.default_rng(0),
-                             applicability=lab, bots=2)
-        chosen = script.due(at, [driver, ahead], lambda veh: veh == "autobot01" or veh == "autobot02")
-        assert [(veh, other) for _, veh, other in chosen] == placed
+    distance, placed = crash_partners_over_time(2, 0.1, (30.0, 45.0))
+    assert 1.0 < distance < 2.0 and placed == [[], [("autobot01", "autobot02")]]
 
 
 def test_of_the_faults_due_the_one_with_the_earliest_deadline_is_placed_first():
