@@ -486,7 +486,7 @@ class RescueCenter:
         if record.last_seen is not None:
             msg.last_seen = rospy.Time.from_sec(record.last_seen)
         msg.left_map, msg.rescue_failed = record.left_map, record.rescue_failed
-        msg.held = record.held or record.yielding_to is not None    # yielding: held for a rescue ahead
+        msg.held = record.held_stopped
         if record.crash_partner is not None:
             msg.crash_partner = record.crash_partner_veh
         return msg

@@ -215,6 +215,12 @@ class BotRecord:
     def pose(self):
         return self.history.latest
 
+    @property
+    def held_stopped(self):
+        """Held stopped by the centre without a rescue of its own (a crash partner's hold, or
+        yielding to a rescue ahead): BotStatus.held, as /rescue/status and the scoreboard see it."""
+        return self.held or self.yielding_to is not None
+
 
 @dataclass
 class Actions:

@@ -320,7 +320,7 @@ class RescueLab:
             partner = record.crash_partner_veh if record.crash_partner is not None else ""
             out.append(SimpleNamespace(veh=record.veh, distress_class=record.distress_class,
                                        in_rescue=record.in_rescue,
-                                       held=record.held or record.yielding_to is not None,
+                                       held=record.held_stopped,
                                        crash_partner=partner, rescue_failed=record.rescue_failed,
                                        monitored=record.monitored, pose_valid=record.pose is not None))
         return out
