@@ -131,6 +131,7 @@ class LaneGraph:
         self.tiles = dict(tiles)
         self.tile_size = float(tile_size)
         self.lane_offset = float(lane_offset)
+        self._reachable = {}        # segment index -> reachable(index)
         self.width = 1 + max(i for i, _ in self.tiles)
         self.height = 1 + max(j for _, j in self.tiles)
         self.segments = []
@@ -204,17 +205,20 @@ class LaneGraph:
                     todo.append(earlier)
         return [math.inf if r is None else r for r in room]
 
-    @functools.lru_cache(maxsize=None)
     def reachable(self, index):
         """Indices of the segments a bot on segment `index` can drive into (itself excluded
-        unless a loop leads back to it)."""
-        seen, todo = set(), list(self.segments[index].successors)
-        while todo:
-            k = todo.pop()
-            if k not in seen:
-                seen.add(k)
-                todo.extend(self.segments[k].successors)
-        return frozenset(seen)
+        unless a loop leads back to it); computed once per segment, in this graph (a method
+        lru_cache would keep every graph of a long benchmark alive)."""
+        cache = self._reachable
+        if index not in cache:
+            seen, todo = set(), list(self.segments[index].successors)
+            while todo:
+                k = todo.pop()
+                if k not in seen:
+                    seen.add(k)
+                    todo.extend(self.segments[k].successors)
+            cache[index] = frozenset(seen)
+        return cache[index]
 
     def tile_at(self, x, y):
         """(i, j) of the tile under a point, or None off the map."""
